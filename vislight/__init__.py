@@ -1,0 +1,52 @@
+"""vislight: explicit, exact lighting for scientific visualisation on VTK and PyVista.
+
+The lighting model is ``MODEL.md``'s classic local model; :func:`shade` is its
+reference implementation, and every renderer is tested against it.
+
+Examples
+--------
+>>> import vislight as vl
+>>> light = vl.PointLight((0, 0, 5), attenuation=(0, 0, 1))
+>>> vl.shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), [light], vl.Material()).round(3)
+array([[0.04, 0.04, 0.04]])
+"""
+
+from __future__ import annotations
+
+import os as _os
+
+# Headless by default: with no display, ask VTK for its EGL window directly
+# (Mesa's llvmpipe here) instead of failing on X first. Never needs a window.
+if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
+    _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+from .actors import clear_material, get_material, set_material
+from .geometry import face_normals, normal_matrix, transform_normals
+from .lighting import INTERPOLATIONS, Lighting
+from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from .materials import PRESETS, Material
+from .model import MODELS, Terms, shade, shade_terms
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "INTERPOLATIONS",
+    "MODELS",
+    "PRESETS",
+    "AmbientLight",
+    "DistantLight",
+    "Light",
+    "Lighting",
+    "Material",
+    "PointLight",
+    "SpotLight",
+    "Terms",
+    "clear_material",
+    "face_normals",
+    "get_material",
+    "normal_matrix",
+    "set_material",
+    "shade",
+    "shade_terms",
+    "transform_normals",
+]

@@ -1,0 +1,104 @@
+"""Geometry helpers of MODEL.md: face normals and the normal matrix."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_finite
+
+__all__ = ["face_normals", "normal_matrix", "transform_normals"]
+
+
+def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
+    """The normal matrix of a model-view matrix, robust as MODEL.md says.
+
+    ``N = (M^-1)^T`` of M's upper-left 3x3, computed as ``sign(det M) *
+    cofactor(M)`` (MODEL.md, "Normals under a model-view matrix"): the same
+    directions after normalisation, and defined where M is singular (there
+    ``sign`` is taken as +1, so a flattening M maps every normal onto the
+    flattened axis instead of to zero).
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3) or (4, 4)
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Apply as ``N @ n``; normalise afterwards.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight import normal_matrix
+    >>> normal_matrix(np.diag([2.0, 1.0, 1.0, 1.0])).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]
+    """
+    m = as_finite(M, "M")
+    if m.shape not in ((3, 3), (4, 4)):
+        raise ValueError(f"M must have shape (3, 3) or (4, 4), got shape {m.shape}")
+    a = m[:3, :3]
+    # cofactor(A)[i, j] = (-1)^(i+j) minor(i, j) = cross products of the columns' rows.
+    cof = np.stack([np.cross(a[1], a[2]), np.cross(a[2], a[0]), np.cross(a[0], a[1])])
+    det = float(np.dot(a[0], cof[0]))
+    return -cof if det < 0 else cof
+
+
+def transform_normals(M: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
+    """Transform ``(N, 3)`` normals by the normal matrix of ``M`` and renormalise.
+
+    Zero results (a degenerate normal, or one flattened away) stay zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight import transform_normals
+    >>> transform_normals(np.diag([1.0, 2.0, 1.0]), [[0, 1, 1]]).round(4).tolist()
+    [[0.0, 0.4472, 0.8944]]
+    """
+    nm = normal_matrix(M)
+    n = as_finite(normals, "normals", shape=(None, 3)) @ nm.T
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    out = np.zeros_like(n)
+    np.divide(n, length, out=out, where=length > 0)
+    return out
+
+
+def face_normals(points: ArrayLike, triangles: ArrayLike) -> NDArray[np.float64]:
+    """Unit face normals ``normalize((p2 - p1) x (p3 - p1))`` (MODEL.md, flat).
+
+    Counter-clockwise triangles face the viewer. Degenerate triangles (zero
+    area to float64 precision, relative to their edge lengths) get a zero normal,
+    which the model shades with its ambient terms only.
+
+    Parameters
+    ----------
+    points : array_like, shape (P, 3)
+    triangles : array_like of int, shape (T, 3)
+
+    Examples
+    --------
+    >>> from vislight import face_normals
+    >>> face_normals([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]).tolist()
+    [[0.0, 0.0, 1.0]]
+    """
+    pts = as_finite(points, "points", shape=(None, 3))
+    tri = np.asarray(triangles)
+    if tri.ndim != 2 or tri.shape[1] != 3:
+        raise ValueError(f"triangles must have shape (T, 3), got shape {tri.shape}")
+    if tri.size and not np.issubdtype(tri.dtype, np.integer):
+        raise TypeError(f"triangles must be integer indices, got dtype {tri.dtype}")
+    if tri.size and (tri.min() < 0 or tri.max() >= len(pts)):
+        raise ValueError(
+            f"triangles index points 0..{len(pts) - 1}, got indices {tri.min()}..{tri.max()}"
+        )
+    p1, p2, p3 = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
+    e1, e2 = p2 - p1, p3 - p1
+    c = np.cross(e1, e2)
+    area2 = np.linalg.norm(c, axis=1)
+    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+    ok = area2 > 64 * np.finfo(np.float64).eps * scale
+    out = np.zeros_like(c)
+    np.divide(c, area2[:, None], out=out, where=ok[:, None])
+    return out

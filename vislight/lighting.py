@@ -1,0 +1,182 @@
+"""``Lighting``: one lighting set-up, applied to PyVista plotters by a backend."""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Iterable
+from typing import Any
+
+from ._validate import as_scalar
+from .lights import Light
+from .model import check_lights, check_model
+
+__all__ = ["INTERPOLATIONS", "Lighting"]
+
+#: Interpolation modes of MODEL.md.
+INTERPOLATIONS = ("flat", "gouraud", "phong")
+
+
+def check_interpolation(value: str) -> str:
+    """Validate an interpolation name (``"flat"``, ``"gouraud"`` or ``"phong"``)."""
+    if not isinstance(value, str) or value.lower() not in INTERPOLATIONS:
+        raise ValueError(f"interpolation must be one of {INTERPOLATIONS}, got {value!r}")
+    return value.lower()
+
+
+class Lighting:
+    """A set of lights and the model choices that go with them.
+
+    Parameters
+    ----------
+    lights : Light or iterable of Light
+        :class:`~vislight.AmbientLight` entries are the global ambient term.
+    model : {"phong", "blinn-phong"}
+    blinn_scale : float
+        ``k`` of Blinn-Phong's ``max(n.h, 0)^(k alpha)`` (MODEL.md; 4 by default).
+    interpolation : {"flat", "gouraud", "phong"}
+    two_sided : bool
+        Flip back-facing normals towards the viewer.
+
+    Changing any attribute (``lighting.lights = ...``, ``lighting.model = ...``)
+    updates every plotter the lighting is applied to.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True, window_size=(120, 90))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((2, 2, 4))])
+    >>> _ = lighting.apply(pl, backend="vtk")
+    >>> len(pl.renderer.lights)
+    1
+    """
+
+    def __init__(
+        self,
+        lights: Light | Iterable[Light] = (),
+        *,
+        model: str = "phong",
+        blinn_scale: float = 4.0,
+        interpolation: str = "phong",
+        two_sided: bool = True,
+    ) -> None:
+        self._lights = check_lights(lights)
+        self._model = check_model(model)
+        self._blinn_scale = as_scalar(
+            blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True
+        )
+        self._interpolation = check_interpolation(interpolation)
+        self._two_sided = _check_bool(two_sided, "two_sided")
+        # plotter -> backend handle; weak on plotters so a closed plot is not kept alive
+        self._applied: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
+
+    # --- attributes -----------------------------------------------------
+    @property
+    def lights(self) -> tuple[Light, ...]:
+        """The lights (a tuple; assign a new sequence to change them)."""
+        return self._lights
+
+    @lights.setter
+    def lights(self, value: Light | Iterable[Light]) -> None:
+        self._lights = check_lights(value)
+        self._changed()
+
+    @property
+    def model(self) -> str:
+        """``"phong"`` or ``"blinn-phong"``."""
+        return self._model
+
+    @model.setter
+    def model(self, value: str) -> None:
+        self._model = check_model(value)
+        self._changed()
+
+    @property
+    def blinn_scale(self) -> float:
+        """``k`` in Blinn-Phong's exponent ``k alpha``."""
+        return self._blinn_scale
+
+    @blinn_scale.setter
+    def blinn_scale(self, value: float) -> None:
+        self._blinn_scale = as_scalar(value, "blinn_scale", minimum=0.0, exclusive_minimum=True)
+        self._changed()
+
+    @property
+    def interpolation(self) -> str:
+        """``"flat"``, ``"gouraud"`` or ``"phong"``."""
+        return self._interpolation
+
+    @interpolation.setter
+    def interpolation(self, value: str) -> None:
+        self._interpolation = check_interpolation(value)
+        self._changed()
+
+    @property
+    def two_sided(self) -> bool:
+        """Whether back faces are lit with their normal flipped towards the viewer."""
+        return self._two_sided
+
+    @two_sided.setter
+    def two_sided(self, value: bool) -> None:
+        self._two_sided = _check_bool(value, "two_sided")
+        self._changed()
+
+    def set_light(self, index: int, light: Light) -> None:
+        """Replace one light (for example a moved copy, ``light.replace(position=...)``)."""
+        lights = list(self._lights)
+        if not -len(lights) <= index < len(lights):
+            raise IndexError(f"index {index} out of range for {len(lights)} lights")
+        lights[index] = light
+        self.lights = lights
+
+    def __repr__(self) -> str:
+        return (
+            f"Lighting({list(self._lights)!r}, model={self._model!r}, "
+            f"blinn_scale={self._blinn_scale!r}, interpolation={self._interpolation!r}, "
+            f"two_sided={self._two_sided!r})"
+        )
+
+    # --- backends -------------------------------------------------------
+    def apply(self, plotter: Any, backend: str = "vtk") -> Any:
+        """Light every actor of ``plotter`` with this set-up.
+
+        ``backend="vtk"`` configures VTK's built-in pipeline (see
+        ``docs/vtk-differences.md`` for where it departs from MODEL.md).
+        Applying again with another backend replaces the first. Returns the
+        backend's handle.
+        """
+        from .renderers import get_backend
+
+        module = get_backend(backend)
+        if not hasattr(plotter, "renderers"):
+            raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+        self.remove(plotter)
+        handle = module.apply(plotter, self)
+        self._applied[plotter] = handle
+        return handle
+
+    def remove(self, plotter: Any) -> bool:
+        """Undo :meth:`apply` on ``plotter``, restoring VTK's own lighting.
+
+        Returns whether anything was removed.
+        """
+        handle = self._applied.pop(plotter, None)
+        if handle is None:
+            return False
+        handle.remove()
+        return True
+
+    def applied_to(self, plotter: Any) -> Any | None:
+        """The backend handle for ``plotter``, or ``None``."""
+        return self._applied.get(plotter)
+
+    def _changed(self) -> None:
+        for handle in list(self._applied.values()):
+            handle.update()
+
+
+def _check_bool(value: Any, field: str) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"{field} must be True or False, got {value!r}")
+    return value

@@ -1,0 +1,302 @@
+"""Light types: immutable, validated, each exposing the course's 3x3 matrix.
+
+A light is a 3x3 matrix ``L`` (MODEL.md, "Light and material matrices"):
+rows ambient, diffuse, specular; columns R, G, B; entries >= 0, possibly above
+1; ``intensity`` scales all of them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_color, as_direction, as_scalar, as_vec3, frozen
+
+__all__ = ["AmbientLight", "DistantLight", "Light", "PointLight", "SpotLight"]
+
+WHITE = (1.0, 1.0, 1.0)
+BLACK = (0.0, 0.0, 0.0)
+
+
+def _rows(
+    kind: str, color: Any, ambient: Any, diffuse: Any, specular: Any
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Resolve ``color=`` and the explicit rows (explicit rows win)."""
+    base = as_color(WHITE if color is None else color, f"{kind}.color")
+    a = np.zeros(3) if ambient is None else as_color(ambient, f"{kind}.ambient")
+    d = base if diffuse is None else as_color(diffuse, f"{kind}.diffuse")
+    s = base if specular is None else as_color(specular, f"{kind}.specular")
+    return a, d, s
+
+
+def _attenuation(kind: str, value: ArrayLike) -> tuple[float, float, float]:
+    att = as_vec3(value, f"{kind}.attenuation")
+    if np.any(att < 0):
+        raise ValueError(f"{kind}.attenuation (a, b, c) must be >= 0, got {tuple(att)}")
+    if not np.any(att > 0):
+        raise ValueError(
+            f"{kind}.attenuation (a, b, c) must not be all zero, got {tuple(att)}: "
+            "1/(a + b d + c d^2) would be infinite"
+        )
+    return (float(att[0]), float(att[1]), float(att[2]))
+
+
+@dataclasses.dataclass(frozen=True, eq=False, init=False)
+class Light:
+    """Base class of the four light types (not instantiated directly).
+
+    Attributes
+    ----------
+    ambient, diffuse, specular : ndarray of shape (3,)
+        The rows of the light matrix before ``intensity``.
+    intensity : float
+        Scales every row (>= 0).
+    shadows : bool
+        Whether the ray tracer casts shadow rays for this light.
+    """
+
+    ambient: NDArray[np.float64]
+    diffuse: NDArray[np.float64]
+    specular: NDArray[np.float64]
+    intensity: float
+    shadows: bool
+
+    def _init_common(
+        self, color, ambient, diffuse, specular, intensity, shadows, *, kind: str
+    ) -> None:
+        a, d, s = _rows(kind, color, ambient, diffuse, specular)
+        set_ = object.__setattr__
+        set_(self, "ambient", frozen(a))
+        set_(self, "diffuse", frozen(d))
+        set_(self, "specular", frozen(s))
+        set_(self, "intensity", as_scalar(intensity, f"{kind}.intensity", minimum=0.0))
+        if not isinstance(shadows, bool | np.bool_):
+            raise TypeError(f"{kind}.shadows must be True or False, got {shadows!r}")
+        set_(self, "shadows", bool(shadows))
+
+    @property
+    def matrix(self) -> NDArray[np.float64]:
+        """The 3x3 light matrix ``L`` (rows ambient, diffuse, specular), intensity applied."""
+        m = self.intensity * np.stack([self.ambient, self.diffuse, self.specular])
+        m.setflags(write=False)
+        return m
+
+    @property
+    def kind(self) -> str:
+        """``"ambient"``, ``"point"``, ``"spot"`` or ``"distant"``."""
+        return self._KIND  # type: ignore[attr-defined]
+
+    @property
+    def attenuation(self) -> tuple[float, float, float]:
+        """``(a, b, c)`` of ``1/(a + b d + c d^2)``; ``(1, 0, 0)`` for lights without it."""
+        return (1.0, 0.0, 0.0)
+
+    @property
+    def is_attenuated(self) -> bool:
+        """True when ``f_att`` is not identically 1 (MODEL.md, distance attenuation)."""
+        return self.attenuation != (1.0, 0.0, 0.0)
+
+    def replace(self, **changes: Any) -> Light:
+        """Return a copy with some constructor arguments changed.
+
+        Examples
+        --------
+        >>> from vislight import PointLight
+        >>> PointLight((0, 0, 5)).replace(position=(1, 0, 5)).position.tolist()
+        [1.0, 0.0, 5.0]
+        """
+        return type(self)(**{**self._kwargs(), **changes})
+
+    def _kwargs(self) -> dict[str, Any]:
+        return dict(
+            ambient=self.ambient,
+            diffuse=self.diffuse,
+            specular=self.specular,
+            intensity=self.intensity,
+            shadows=self.shadows,
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        a, b = self._kwargs(), other._kwargs()  # type: ignore[attr-defined]
+        return all(np.array_equal(a[k], b[k]) for k in a)
+
+    def __hash__(self) -> int:
+        return hash(
+            (type(self).__name__, *(np.asarray(v).tobytes() for v in self._kwargs().values()))
+        )
+
+    def __repr__(self) -> str:
+        parts = []
+        for key, value in self._kwargs().items():
+            if isinstance(value, np.ndarray):
+                value = tuple(round(float(x), 6) for x in value)
+            parts.append(f"{key}={value!r}")
+        return f"{type(self).__name__}({', '.join(parts)})"
+
+
+@dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)
+class AmbientLight(Light):
+    """Global ambient light ``I_a``: adds ``R_a * I_a`` to every point.
+
+    Its matrix has only the ambient row.
+
+    Examples
+    --------
+    >>> from vislight import AmbientLight
+    >>> AmbientLight((0.2, 0.2, 0.2)).matrix[0].tolist()
+    [0.2, 0.2, 0.2]
+    """
+
+    _KIND = "ambient"
+
+    def __init__(self, color: Any = (0.1, 0.1, 0.1), *, intensity: float = 1.0) -> None:
+        self._init_common(BLACK, color, BLACK, BLACK, intensity, False, kind="AmbientLight")
+
+    def _kwargs(self) -> dict[str, Any]:
+        return dict(color=self.ambient, intensity=self.intensity)
+
+
+@dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)
+class PointLight(Light):
+    """A point light at ``position`` with distance attenuation.
+
+    ``color`` sets the diffuse and specular rows (default white); the ambient
+    row defaults to black; explicit ``ambient``/``diffuse``/``specular`` win.
+    ``attenuation = (a, b, c)`` gives ``f_att = 1/(a + b d + c d^2)`` (MODEL.md);
+    ``(0, 0, 1)`` is the inverse-square law, the default ``(1, 0, 0)`` is none.
+
+    Examples
+    --------
+    >>> from vislight import PointLight
+    >>> light = PointLight((0, 0, 5), color="white", attenuation=(0, 0, 1))
+    >>> light.matrix[1].tolist()
+    [1.0, 1.0, 1.0]
+    """
+
+    position: NDArray[np.float64]
+    _attenuation: tuple[float, float, float]
+    _KIND = "point"
+
+    def __init__(
+        self,
+        position: ArrayLike = (0.0, 0.0, 1.0),
+        *,
+        color: Any = None,
+        ambient: Any = None,
+        diffuse: Any = None,
+        specular: Any = None,
+        intensity: float = 1.0,
+        attenuation: ArrayLike = (1.0, 0.0, 0.0),
+        shadows: bool = True,
+    ) -> None:
+        kind = type(self).__name__
+        self._init_common(color, ambient, diffuse, specular, intensity, shadows, kind=kind)
+        object.__setattr__(self, "position", frozen(as_vec3(position, f"{kind}.position")))
+        object.__setattr__(self, "_attenuation", _attenuation(kind, attenuation))
+
+    @property
+    def attenuation(self) -> tuple[float, float, float]:
+        return self._attenuation
+
+    def _kwargs(self) -> dict[str, Any]:
+        return dict(position=self.position, **super()._kwargs(), attenuation=self._attenuation)
+
+
+@dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)
+class SpotLight(PointLight):
+    """A spotlight: a point light limited to a cone around ``direction``.
+
+    ``cutoff`` is the half-angle ``theta_c`` in degrees, ``0 < cutoff <= 90``;
+    inside the cone ``f_spot = cos(theta) ** exponent`` (MODEL.md, spotlight).
+
+    Examples
+    --------
+    >>> from vislight import SpotLight
+    >>> spot = SpotLight((0, 0, 5), (0, 0, -1), cutoff=20, exponent=8)
+    >>> round(spot.cos_cutoff, 4)
+    0.9397
+    """
+
+    direction: NDArray[np.float64]
+    cutoff: float
+    exponent: float
+    _KIND = "spot"
+
+    def __init__(
+        self,
+        position: ArrayLike = (0.0, 0.0, 1.0),
+        direction: ArrayLike = (0.0, 0.0, -1.0),
+        *,
+        cutoff: float = 30.0,
+        exponent: float = 1.0,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(position, **kwargs)
+        object.__setattr__(
+            self, "direction", frozen(as_direction(direction, "SpotLight.direction"))
+        )
+        cut = as_scalar(cutoff, "SpotLight.cutoff", minimum=0.0, exclusive_minimum=True)
+        if cut > 90.0:
+            raise ValueError(f"SpotLight.cutoff must be in (0, 90] degrees, got {cut!r}")
+        object.__setattr__(self, "cutoff", cut)
+        object.__setattr__(
+            self, "exponent", as_scalar(exponent, "SpotLight.exponent", minimum=0.0)
+        )
+
+    @property
+    def cos_cutoff(self) -> float:
+        """``cos(theta_c)``."""
+        return float(np.cos(np.radians(self.cutoff)))
+
+    def _kwargs(self) -> dict[str, Any]:
+        kw = super()._kwargs()
+        return dict(
+            position=kw.pop("position"),
+            direction=self.direction,
+            cutoff=self.cutoff,
+            exponent=self.exponent,
+            **kw,
+        )
+
+
+@dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)
+class DistantLight(Light):
+    """A distant (directional) light; ``direction`` is the way the light travels.
+
+    ``l = -normalize(direction)`` at every point and ``f_att = 1`` (MODEL.md).
+
+    Examples
+    --------
+    >>> from vislight import DistantLight
+    >>> DistantLight((0, 0, -2)).direction.tolist()
+    [0.0, 0.0, -1.0]
+    """
+
+    direction: NDArray[np.float64]
+    _KIND = "distant"
+
+    def __init__(
+        self,
+        direction: ArrayLike = (0.0, 0.0, -1.0),
+        *,
+        color: Any = None,
+        ambient: Any = None,
+        diffuse: Any = None,
+        specular: Any = None,
+        intensity: float = 1.0,
+        shadows: bool = True,
+    ) -> None:
+        self._init_common(
+            color, ambient, diffuse, specular, intensity, shadows, kind="DistantLight"
+        )
+        object.__setattr__(
+            self, "direction", frozen(as_direction(direction, "DistantLight.direction"))
+        )
+
+    def _kwargs(self) -> dict[str, Any]:
+        return dict(direction=self.direction, **super()._kwargs())

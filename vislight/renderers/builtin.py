@@ -1,0 +1,192 @@
+"""VTK's built-in Phong pipeline, configured from vislight's lights and materials.
+
+This backend computes what VTK's OpenGL2 shaders compute, which departs from
+MODEL.md in the ways listed in ``docs/vtk-differences.md`` (only the diffuse
+colour times intensity of a light reaches the shader; no Blinn-Phong; no
+per-vertex stage; the light's own ambient row is ignored).
+What it can express, it expresses:
+
+- scene lights in world coordinates: positional lights with attenuation,
+  cone angle and exponent for spots, directional lights for distant ones;
+- the ambient term, folded into each actor's ambient colour: VTK adds
+  ``k_a C_a`` as if lit by a white ambient light of 1, so vislight writes
+  ``R_a * A`` there, with ``A = I_a + sum_i L_i,a`` (exact without scalar
+  colouring, exact with it when ``A`` is grey);
+- each actor's interpolation and two-sided lighting.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+import pyvista as pv
+
+from ..actors import get_material, has_material
+from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ..materials import Material
+
+__all__ = ["BuiltinHandle", "apply", "to_vtk_light", "total_ambient"]
+
+#: VTK treats a cone angle of 90 or more as "not a spot"; MODEL.md's cutoff may
+#: be exactly 90 (a hemisphere), which this angle reproduces to 2e-6 in cos.
+_MAX_VTK_CONE = 89.9999
+
+
+def to_vtk_light(light: Light) -> pv.Light:
+    """The ``pyvista.Light`` (a ``vtkLight``) closest to a vislight light.
+
+    Examples
+    --------
+    >>> from vislight import SpotLight
+    >>> from vislight.renderers.builtin import to_vtk_light
+    >>> to_vtk_light(SpotLight((0, 0, 5), (0, 0, -1), cutoff=25)).cone_angle
+    25.0
+    """
+    if isinstance(light, AmbientLight):
+        raise TypeError("an AmbientLight has no vtkLight; it is folded into the materials")
+    vl = pv.Light(light_type="scene light")
+    vl.SetAmbientColor(*light.ambient)
+    vl.SetDiffuseColor(*light.diffuse)
+    vl.SetSpecularColor(*light.specular)
+    vl.SetIntensity(light.intensity)
+    if isinstance(light, DistantLight):
+        vl.SetPositional(False)
+        vl.SetPosition(*(-light.direction))
+        vl.SetFocalPoint(0.0, 0.0, 0.0)
+    elif isinstance(light, PointLight):
+        vl.SetPositional(True)
+        vl.SetPosition(*light.position)
+        vl.SetAttenuationValues(*light.attenuation)
+        if isinstance(light, SpotLight):
+            vl.SetFocalPoint(*(light.position + light.direction))
+            vl.SetConeAngle(min(light.cutoff, _MAX_VTK_CONE))
+            vl.SetExponent(light.exponent)
+        else:
+            vl.SetFocalPoint(*(light.position + np.array([0.0, 0.0, -1.0])))
+            vl.SetConeAngle(180.0)  # >= 90: a point light, no cone
+    else:  # pragma: no cover
+        raise TypeError(f"unsupported light {light!r}")
+    return vl
+
+
+def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
+    """``A = I_a + sum_i L_i,a``: all the ambient light a point receives (MODEL.md)."""
+    total = np.zeros(3)
+    for light in lights:
+        total += light.matrix[0]
+    return total
+
+
+@dataclasses.dataclass
+class _ActorState:
+    actor: Any
+    prop: pv.Property
+    material: Material
+
+
+@dataclasses.dataclass
+class _RendererState:
+    renderer: Any
+    lights: list
+    two_sided: bool
+    auto_light: bool
+
+
+class BuiltinHandle:
+    """What :func:`apply` did to a plotter, so it can be updated and undone."""
+
+    def __init__(self, plotter: Any, lighting: Any) -> None:
+        self.plotter = plotter
+        self.lighting = lighting
+        self._renderers: list[_RendererState] = []
+        self._actors: dict[int, _ActorState] = {}
+        for ren in plotter.renderers:
+            self._renderers.append(
+                _RendererState(
+                    ren,
+                    list(ren.GetLights()),
+                    bool(ren.GetTwoSidedLighting()),
+                    bool(ren.GetAutomaticLightCreation()),
+                )
+            )
+        self.update()
+
+    def _lit_actors(self, ren: Any):
+        for actor in ren.GetActors():
+            prop = actor.GetProperty()
+            if prop is None or not prop.GetLighting():
+                continue  # lighting off: stays unlit
+            yield actor
+
+    def update(self) -> None:
+        """Re-read the lighting and write it into VTK again."""
+        lighting = self.lighting
+        ambient = total_ambient(lighting.lights)
+        interp = {"flat": 0, "gouraud": 1, "phong": 2}[lighting.interpolation]
+        for state in self._renderers:
+            ren = state.renderer
+            ren.RemoveAllLights()
+            ren.AutomaticLightCreationOff()
+            count = 0
+            for light in lighting.lights:
+                if not isinstance(light, AmbientLight):
+                    ren.AddLight(to_vtk_light(light))
+                    count += 1
+            if count == 0:
+                # Only ambient light: a zero-intensity light keeps VTK's lit shader
+                # (without any light VTK draws ambient + diffuse colour unlit).
+                dark = pv.Light(light_type="scene light", intensity=0.0)
+                ren.AddLight(dark)
+            ren.SetTwoSidedLighting(lighting.two_sided)
+            for actor in self._lit_actors(ren):
+                key = id(actor)
+                if key not in self._actors:
+                    prop = actor.GetProperty()
+                    saved = pv.Property()
+                    saved.DeepCopy(prop)
+                    self._actors[key] = _ActorState(actor, saved, get_material(actor))
+                elif has_material(actor):
+                    self._actors[key].material = get_material(actor)
+                material = self._actors[key].material
+                prop = actor.GetProperty()
+                material.to_property(prop)
+                _fold_ambient(prop, material, ambient)
+                prop.SetInterpolation(interp)
+                prop.SetBackfaceCulling(False)
+        self.plotter.render() if _has_window(self.plotter) else None
+
+    def remove(self) -> None:
+        """Restore the lights, properties and settings VTK had before."""
+        for state in self._renderers:
+            ren = state.renderer
+            ren.RemoveAllLights()
+            for light in state.lights:
+                ren.AddLight(light)
+            ren.SetTwoSidedLighting(state.two_sided)
+            ren.SetAutomaticLightCreation(state.auto_light)
+        for state in self._actors.values():
+            state.actor.GetProperty().DeepCopy(state.prop)
+        self._actors.clear()
+
+
+def _fold_ambient(prop: Any, material: Material, ambient: np.ndarray) -> None:
+    """Write ``R_a * A`` into VTK's ambient term ``k_a * C_a``."""
+    peak = float(ambient.max())
+    ka = material.ambient_coefficient * peak
+    if ka <= 0:
+        prop.SetAmbient(0.0)
+        return
+    color = np.asarray(prop.GetAmbientColor()) * ambient / peak
+    prop.SetAmbient(ka)
+    prop.SetAmbientColor(*color)
+
+
+def _has_window(plotter: Any) -> bool:
+    return getattr(plotter, "_rendered", False) and plotter.render_window is not None
+
+
+def apply(plotter: Any, lighting: Any) -> BuiltinHandle:
+    """Configure VTK's built-in pipeline of every renderer of ``plotter``."""
+    return BuiltinHandle(plotter, lighting)
