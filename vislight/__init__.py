@@ -21,11 +21,24 @@ if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
     _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 from .actors import clear_material, get_material, set_material
+from .diagnostics import ApproximationWarning
 from .geometry import face_normals, normal_matrix, transform_normals
 from .lighting import INTERPOLATIONS, Lighting
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from .materials import PRESETS, Material
 from .model import MODELS, Terms, shade, shade_terms
+from .spectral import (
+    SpectralColor,
+    blackbody,
+    exact_lights,
+    illuminant,
+    reflectance,
+    shade_exact,
+    shade_spectral,
+    spectral_bands,
+    spectral_products,
+    spectrum,
+)
 
 __version__ = "0.1.0"
 
@@ -34,19 +47,30 @@ __all__ = [
     "MODELS",
     "PRESETS",
     "AmbientLight",
+    "ApproximationWarning",
     "DistantLight",
     "Light",
     "Lighting",
     "Material",
     "PointLight",
+    "SpectralColor",
     "SpotLight",
     "Terms",
+    "blackbody",
     "clear_material",
+    "exact_lights",
     "face_normals",
     "get_material",
+    "illuminant",
     "normal_matrix",
+    "reflectance",
     "set_material",
     "shade",
+    "shade_exact",
+    "shade_spectral",
     "shade_terms",
+    "spectral_bands",
+    "spectral_products",
+    "spectrum",
     "transform_normals",
 ]

@@ -118,11 +118,11 @@ def as_color(value: Any, field: str, *, maximum: float | None = None) -> NDArray
         except ValueError as exc:
             raise ValueError(f"{field}: unknown colour {value!r}") from exc
         return rgb
-    rgb_attr = getattr(value, "rgb", None)  # vislight's spectral colours and pv.Color
-    if rgb_attr is not None and not isinstance(value, np.ndarray):
+    if hasattr(value, "float_rgb"):  # pyvista.Color
+        value = value.float_rgb
+    rgb_attr = getattr(value, "rgb", None)  # vislight's spectral colours
+    if rgb_attr is not None and not isinstance(value, np.ndarray | tuple | list):
         value = rgb_attr() if callable(rgb_attr) else rgb_attr
-        if hasattr(value, "float_rgb"):
-            value = value.float_rgb
     if isinstance(value, bool):
         raise TypeError(f"{field} must be a colour, got {value!r}")
     if isinstance(value, numbers.Real | np.floating | np.integer):

@@ -18,16 +18,18 @@ What it can express, it expresses:
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Any
 
 import numpy as np
 import pyvista as pv
 
 from ..actors import get_material, has_material
+from ..diagnostics import ApproximationWarning
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from ..materials import Material
 
-__all__ = ["BuiltinHandle", "apply", "to_vtk_light", "total_ambient"]
+__all__ = ["BuiltinHandle", "apply", "departures", "to_vtk_light", "total_ambient"]
 
 #: VTK treats a cone angle of 90 or more as "not a spot"; MODEL.md's cutoff may
 #: be exactly 90 (a hemisphere), which this angle reproduces to 2e-6 in cos.
@@ -123,6 +125,8 @@ class BuiltinHandle:
     def update(self) -> None:
         """Re-read the lighting and write it into VTK again."""
         lighting = self.lighting
+        for problem in departures(lighting):
+            warnings.warn(problem, ApproximationWarning, stacklevel=4)
         ambient = total_ambient(lighting.lights)
         interp = {"flat": 0, "gouraud": 1, "phong": 2}[lighting.interpolation]
         for state in self._renderers:
@@ -169,6 +173,27 @@ class BuiltinHandle:
         for state in self._actors.values():
             state.actor.GetProperty().DeepCopy(state.prop)
         self._actors.clear()
+
+
+def departures(lighting: Any) -> list[str]:
+    """What of ``lighting`` VTK's built-in pipeline cannot express (docs/vtk-differences.md)."""
+    out = []
+    if lighting.model == "blinn-phong":
+        out.append("VTK's built-in pipeline has no Blinn-Phong: it renders Phong (r.v)^alpha")
+    if lighting.interpolation == "gouraud":
+        out.append(
+            "VTK's OpenGL2 mapper has no per-vertex (Gouraud) stage: it renders per-fragment "
+            "Phong; use backend='shader' for Gouraud"
+        )
+    for i, light in enumerate(lighting.lights):
+        if not isinstance(light, AmbientLight) and not np.array_equal(
+            light.specular, light.diffuse
+        ):
+            out.append(
+                f"lights[{i}]: VTK uses the diffuse row {tuple(light.diffuse)} for the specular "
+                f"term too; the specular row {tuple(light.specular)} is ignored"
+            )
+    return out
 
 
 def _fold_ambient(prop: Any, material: Material, ambient: np.ndarray) -> None:

@@ -1,0 +1,74 @@
+"""Reading rendered images back, and the exact world point under every pixel.
+
+The point under a pixel comes from the depth buffer: each pixel centre and its
+depth are unprojected through the inverse of the camera's composite projection
+matrix, so the reference model can be evaluated at the very points the
+rasteriser shaded (used by the tests, the study and ``docs/vtk-differences.md``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["rendered_rgb", "world_points"]
+
+
+def rendered_rgb(plotter: Any) -> NDArray[np.float64]:
+    """Re-render and read back the RGB image as floats in [0, 1] (row 0 at the top).
+
+    VTK applies no transfer function, so these are the shader's linear values
+    quantised to 8 bits.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.readback import rendered_rgb
+    >>> pl = pv.Plotter(off_screen=True, window_size=(32, 24))
+    >>> rendered_rgb(pl).shape
+    (24, 32, 3)
+    """
+    plotter.render()
+    img = plotter.screenshot(return_img=True)
+    return img[..., :3].astype(np.float64) / 255.0
+
+
+def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """World points ``(H, W, 3)`` under each pixel centre, and the mask of covered pixels.
+
+    Uses the active renderer's camera; pixels showing the background are
+    masked out (their points lie on the far plane).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.readback import world_points
+    >>> pl = pv.Plotter(off_screen=True, window_size=(32, 24))
+    >>> _ = pl.add_mesh(pv.Plane())
+    >>> pts, covered = world_points(pl)
+    >>> bool(covered.any()), pts.shape
+    (True, (24, 32, 3))
+    """
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    plotter.render()
+    ren_win = plotter.ren_win
+    w, h = ren_win.GetSize()
+    z = vtk.vtkFloatArray()
+    ren_win.GetZbufferData(0, 0, w - 1, h - 1, z)
+    depth = vtk_to_numpy(z).reshape(h, w)[::-1]  # row 0 at the top, like screenshots
+    ren = plotter.renderer
+    cam = ren.GetActiveCamera()
+    m = cam.GetCompositeProjectionTransformMatrix(ren.GetTiledAspectRatio(), -1, 1)
+    mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
+    inv = np.linalg.inv(mat)
+    xs = (np.arange(w) + 0.5) / w * 2.0 - 1.0
+    ys = 1.0 - (np.arange(h) + 0.5) / h * 2.0
+    X, Y = np.meshgrid(xs, ys)
+    ndc = np.stack([X, Y, depth * 2.0 - 1.0, np.ones_like(X)], axis=-1)
+    world = ndc @ inv.T
+    pts = world[..., :3] / world[..., 3:4]
+    return pts, depth < 1.0
