@@ -158,6 +158,21 @@ def test_two_sided_flips_back_faces():
     assert two[0, 0] == pytest.approx(1.0)
 
 
+def test_two_sided_by_face_orientation():
+    # A front face whose interpolated normal leans away from the eye (a silhouette) is not
+    # flipped when the face orientation is given; the pointwise rule would flip it.
+    light = vl.PointLight((0, 0, -1))
+    m = vl.Material(0.0, 1.0, 0.0)
+    eye = (0, 0, -5)
+    by_face = vl.shade(ORIGIN, UP, eye, light, m, two_sided=True, front_facing=[True])
+    pointwise = vl.shade(ORIGIN, UP, eye, light, m, two_sided=True)
+    back = vl.shade(ORIGIN, UP, eye, light, m, two_sided=True, front_facing=[False])
+    assert by_face[0, 0] == 0.0 and pointwise[0, 0] == pytest.approx(1.0)
+    assert back[0, 0] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="front_facing"):
+        vl.shade(ORIGIN, UP, eye, light, m, two_sided=True, front_facing=[1])
+
+
 def test_visibility_scales_direct_terms_only():
     light = vl.PointLight((0, 0, 1), ambient=(0.5, 0.5, 0.5))
     lit = vl.shade(ORIGIN, UP, (0, 0, 5), light, MAT)

@@ -7,8 +7,8 @@ Examples
 --------
 >>> import vislight as vl
 >>> light = vl.PointLight((0, 0, 5), attenuation=(0, 0, 1))
->>> vl.shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), [light], vl.Material()).round(3)
-array([[0.04, 0.04, 0.04]])
+>>> vl.shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), [light], vl.Material()).round(3).tolist()
+[[0.04, 0.04, 0.04]]
 """
 
 from __future__ import annotations
@@ -27,11 +27,15 @@ from .lighting import INTERPOLATIONS, Lighting
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from .materials import PRESETS, Material
 from .model import MODELS, Terms, shade, shade_terms
+from .render import Effects, RenderResult, effects, render
+from .renderers.raytrace import RaytraceResult, raytrace
+from .scene import Scene
 from .spectral import (
     SpectralColor,
     blackbody,
     exact_lights,
     illuminant,
+    raytrace_spectral,
     reflectance,
     shade_exact,
     shade_spectral,
@@ -49,21 +53,29 @@ __all__ = [
     "AmbientLight",
     "ApproximationWarning",
     "DistantLight",
+    "Effects",
     "Light",
     "Lighting",
     "Material",
     "PointLight",
+    "RaytraceResult",
+    "RenderResult",
+    "Scene",
     "SpectralColor",
     "SpotLight",
     "Terms",
     "blackbody",
     "clear_material",
+    "effects",
     "exact_lights",
     "face_normals",
     "get_material",
     "illuminant",
     "normal_matrix",
+    "raytrace",
+    "raytrace_spectral",
     "reflectance",
+    "render",
     "set_material",
     "shade",
     "shade_exact",

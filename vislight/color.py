@@ -12,14 +12,79 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_finite
 
-__all__ = ["ENCODINGS", "delta_e", "delta_e_stats", "encode", "to_uint8"]
+__all__ = ["ENCODINGS", "TONEMAPS", "delta_e", "delta_e_stats", "encode", "to_uint8", "tonemap"]
 
 #: Output encodings; never applied silently.
 ENCODINGS = ("linear", "srgb")
 
+#: Tone-mapping operators for HDR values (``None``: none, the display clamps).
+TONEMAPS = (None, "reinhard", "aces")
 
-def encode(rgb: ArrayLike, encoding: str = "linear") -> NDArray[np.float64]:
+# Rec. 709 / sRGB luminance weights of linear RGB.
+_LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
+def tonemap(
+    rgb: ArrayLike,
+    method: str | None = "reinhard",
+    *,
+    exposure: float = 1.0,
+    white: float | None = None,
+) -> NDArray[np.float64]:
+    """Map HDR linear RGB (values above 1) to displayable linear RGB; optional.
+
+    ``x = exposure * rgb`` first, then:
+
+    - ``"reinhard"``: Reinhard et al. (2002), eq. 4, on the luminance ``Y`` of
+      ``x``: ``Y' = Y (1 + Y / white^2) / (1 + Y)``, colour scaled by
+      ``Y' / Y`` (hue and saturation kept; ``white``, the smallest luminance
+      mapped to 1, defaults to infinity: ``Y' = Y / (1 + Y)``). A saturated
+      channel may still exceed 1 and is clamped by :func:`encode`.
+    - ``"aces"``: Narkowicz's (2015) fit of the ACES filmic curve per channel,
+      ``x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)``, clipped to [0, 1].
+    - ``None``: only the exposure.
+
+    Output stays linear: encode it with :func:`encode` (``"srgb"`` for display).
+
+    Examples
+    --------
+    >>> from vislight.color import tonemap
+    >>> tonemap([[1.0, 1.0, 1.0]]).round(3).tolist()
+    [[0.5, 0.5, 0.5]]
+    """
+    from ._validate import as_scalar
+
+    if method not in TONEMAPS:
+        raise ValueError(f"tonemap method must be one of {TONEMAPS}, got {method!r}")
+    k = as_scalar(exposure, "tonemap.exposure", minimum=0.0)
+    x = k * np.maximum(as_finite(rgb, "rgb"), 0.0)
+    if x.shape[-1:] != (3,):
+        raise ValueError(f"rgb must end in 3 channels, got shape {x.shape}")
+    if method is None:
+        return x
+    if method == "aces":
+        return np.clip(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
+    y = x @ _LUMA
+    if white is None:
+        y_out = y / (1.0 + y)
+    else:
+        w = as_scalar(white, "tonemap.white", minimum=0.0, exclusive_minimum=True)
+        y_out = y * (1.0 + y / (w * w)) / (1.0 + y)
+    scale = np.divide(y_out, y, out=np.zeros_like(y), where=y > 0)
+    return x * scale[..., None]
+
+
+def encode(
+    rgb: ArrayLike,
+    encoding: str = "linear",
+    *,
+    tonemap: str | None = None,
+    exposure: float = 1.0,
+) -> NDArray[np.float64]:
     """Clamp linear RGB to [0, 1] (MODEL.md: display clamps) and optionally sRGB-encode.
+
+    With ``tonemap`` (``"reinhard"`` or ``"aces"``, see :func:`tonemap`), HDR
+    values are tone mapped first; by default they are only clamped.
 
     Examples
     --------
@@ -29,7 +94,10 @@ def encode(rgb: ArrayLike, encoding: str = "linear") -> NDArray[np.float64]:
     """
     if encoding not in ENCODINGS:
         raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
-    x = np.clip(as_finite(rgb, "rgb"), 0.0, 1.0)
+    x = as_finite(rgb, "rgb")
+    if tonemap is not None or exposure != 1.0:
+        x = _tonemap(x, tonemap, exposure=exposure)
+    x = np.clip(x, 0.0, 1.0)
     if encoding == "srgb":
         import colour
 
@@ -37,9 +105,15 @@ def encode(rgb: ArrayLike, encoding: str = "linear") -> NDArray[np.float64]:
     return x
 
 
-def to_uint8(rgb: ArrayLike, encoding: str = "linear") -> NDArray[np.uint8]:
+def to_uint8(
+    rgb: ArrayLike, encoding: str = "linear", *, tonemap: str | None = None, exposure: float = 1.0
+) -> NDArray[np.uint8]:
     """Quantise to 8 bits after :func:`encode` (round half up, as OpenGL does)."""
-    return np.floor(encode(rgb, encoding) * 255.0 + 0.5).astype(np.uint8)
+    x = encode(rgb, encoding, tonemap=tonemap, exposure=exposure)
+    return np.floor(x * 255.0 + 0.5).astype(np.uint8)
+
+
+_tonemap = tonemap  # encode's keyword shadows the function's name
 
 
 def _as_float_image(img: ArrayLike, field: str) -> NDArray[np.float64]:

@@ -17,6 +17,9 @@ import numpy as np
 __all__ = ["demo_lighting", "demo_plotter", "parse_size", "render_demo"]
 
 PLOTTER_BACKENDS = ("vtk", "shader")
+#: ``vislight demo --backend``: the plotter backends, the ray tracer, and "auto"
+#: (the ray tracer when a global effect is called for, see :func:`vislight.render`).
+BACKENDS = (*PLOTTER_BACKENDS, "raytrace", "auto")
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -75,8 +78,13 @@ def _surface() -> Any:
     return surf.compute_normals(auto_orient_normals=False, split_vertices=False)
 
 
-def demo_plotter(size: tuple[int, int] = (1600, 1200), *, multi_samples: int = 4):
+def demo_plotter(
+    size: tuple[int, int] = (1600, 1200), *, multi_samples: int = 4, reflective_floor: bool = False
+):
     """A PyVista plotter holding the demo scene (no lighting applied yet).
+
+    ``reflective_floor=True`` gives the floor ``reflectivity=0.3`` (a mirror-like
+    floor for the ray tracer; the GPU backends ignore it).
 
     Examples
     --------
@@ -98,7 +106,12 @@ def demo_plotter(size: tuple[int, int] = (1600, 1200), *, multi_samples: int = 4
     vl.set_material(
         pl.add_mesh(floor, color=(0.82, 0.82, 0.8), name="floor"),
         vl.Material(
-            ambient=0.5, diffuse=0.6, specular=0.1, shininess=10, color=(0.78, 0.78, 0.76)
+            ambient=0.5,
+            diffuse=0.6,
+            specular=0.1,
+            shininess=10,
+            color=(0.78, 0.78, 0.76),
+            reflectivity=0.3 if reflective_floor else 0.0,
         ),
     )
     sphere = pv.Sphere(
@@ -120,13 +133,28 @@ def render_demo(
     *,
     size: tuple[int, int] = (1600, 1200),
     backend: str = "vtk",
+    samples: int = 1,
 ) -> dict[str, Any]:
-    """Render the demo scene off-screen to a PNG; returns what was done and its cost."""
+    """Render the demo scene off-screen to a PNG; returns what was done and its cost.
+
+    ``backend="raytrace"`` (or ``"auto"``) traces the scene with shadows and a
+    reflective floor, ``samples`` rays per pixel.
+    """
     t0 = time.perf_counter()
-    pl = demo_plotter(size)
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     lighting = demo_lighting()
     if backend not in PLOTTER_BACKENDS:
-        raise ValueError(f"backend must be one of {PLOTTER_BACKENDS}, got {backend!r}")
+        from .render import render
+
+        pl = demo_plotter(size, multi_samples=0, reflective_floor=True)
+        res = render(pl, lighting, backend=backend, samples=samples, max_depth=2)
+        out = res.save(output)
+        pl.close()
+        return {"output": str(out), "backend": res.backend, "size": size,
+                "seconds": time.perf_counter() - t0, "reason": res.reason,
+                "rays": res.stats.get("rays")}  # fmt: skip
+    pl = demo_plotter(size)
     lighting.apply(pl, backend=backend)
     pl.render()
     out = Path(output)
@@ -141,14 +169,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vislight demo``."""
     parser.add_argument("-o", "--output", default="vislight-demo.png", help="PNG to write")
     parser.add_argument("--size", default="1600x1200", help="WxH in pixels (default 1600x1200)")
-    parser.add_argument("--backend", default="vtk", choices=PLOTTER_BACKENDS)
+    parser.add_argument("--backend", default="vtk", choices=BACKENDS)
+    parser.add_argument(
+        "--samples", type=int, default=1, help="rays per pixel for --backend raytrace/auto"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``vislight demo``."""
-    info = render_demo(args.output, size=parse_size(args.size), backend=args.backend)
+    info = render_demo(
+        args.output, size=parse_size(args.size), backend=args.backend, samples=args.samples
+    )
     w, h = info["size"]
     print(
         f"wrote {info['output']} ({w}x{h}, backend {info['backend']}) in {info['seconds']:.2f} s"
     )
+    if "reason" in info:
+        print(f"  {info['reason']}; rays: {info['rays']}")
     return 0

@@ -171,6 +171,40 @@ class Lighting:
         """The backend handle for ``plotter``, or ``None``."""
         return self._applied.get(plotter)
 
+    def glsl(self, **kwargs: Any) -> str:
+        """The GLSL the ``"shader"`` backend generates for this set-up (for reading).
+
+        Keyword arguments go to :func:`vislight.renderers.glsl.glsl`
+        (``material=``, ``general=``).
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> "f_spot" in vl.Lighting([vl.PointLight()]).glsl()
+        False
+        """
+        from .renderers.glsl import glsl
+
+        return glsl(self, **kwargs)
+
+    def effects(self, plotter: Any) -> Any:
+        """The light kinds and global effects ``plotter``'s scene calls for under this lighting.
+
+        See :func:`vislight.effects` (shadows, reflection, refraction).
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> import vislight as vl
+        >>> pl = pv.Plotter(off_screen=True)
+        >>> _ = pl.add_mesh(pv.Sphere())
+        >>> vl.Lighting([vl.PointLight((0, 0, 5))]).effects(pl).global_effects
+        ('shadows',)
+        """
+        from .render import effects
+
+        return effects(plotter, self)
+
     def _changed(self) -> None:
         for handle in list(self._applied.values()):
             handle.update()

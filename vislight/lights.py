@@ -8,6 +8,7 @@ rows ambient, diffuse, specular; columns R, G, B; entries >= 0, possibly above
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,27 @@ def _rows(
     d = base if diffuse is None else as_color(diffuse, f"{kind}.diffuse")
     s = base if specular is None else as_color(specular, f"{kind}.specular")
     return a, d, s
+
+
+class SpectraMap(dict):
+    """Read-only row name -> spectral colour mapping (``Light.spectra``, ``Material.spectra``).
+
+    A ``dict`` subclass so that lights and materials stay picklable and copyable.
+    """
+
+    def _read_only(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("spectra is read-only")
+
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    clear = pop = popitem = setdefault = update = _read_only
+
+    def __reduce__(self):
+        return (SpectraMap, (dict(self),))
+
+
+def _spectral(value: Any) -> Any:
+    """The :class:`vislight.spectral.SpectralColor` behind a colour argument, else None."""
+    return value if getattr(type(value), "is_spectral", False) is True else None
 
 
 def _attenuation(kind: str, value: ArrayLike) -> tuple[float, float, float]:
@@ -56,6 +78,11 @@ class Light:
         Scales every row (>= 0).
     shadows : bool
         Whether the ray tracer casts shadow rays for this light.
+    spectra : mapping
+        Row name (``"ambient"``, ``"diffuse"``, ``"specular"``) to the
+        :class:`~vislight.spectral.SpectralColor` the row was made from, or
+        None for a row given as RGB. Used by :mod:`vislight.spectral`; not part
+        of equality or the hash (they compare the RGB rows).
     """
 
     ambient: NDArray[np.float64]
@@ -63,6 +90,7 @@ class Light:
     specular: NDArray[np.float64]
     intensity: float
     shadows: bool
+    spectra: Mapping[str, Any]
 
     def _init_common(
         self, color, ambient, diffuse, specular, intensity, shadows, *, kind: str
@@ -76,6 +104,12 @@ class Light:
         if not isinstance(shadows, bool | np.bool_):
             raise TypeError(f"{kind}.shadows must be True or False, got {shadows!r}")
         set_(self, "shadows", bool(shadows))
+        spectra = {
+            "ambient": _spectral(ambient),
+            "diffuse": _spectral(color if diffuse is None else diffuse),
+            "specular": _spectral(color if specular is None else specular),
+        }
+        set_(self, "spectra", SpectraMap(spectra))
 
     @property
     def matrix(self) -> NDArray[np.float64]:
@@ -108,7 +142,15 @@ class Light:
         >>> PointLight((0, 0, 5)).replace(position=(1, 0, 5)).position.tolist()
         [1.0, 0.0, 5.0]
         """
-        return type(self)(**{**self._kwargs(), **changes})
+        kwargs = self._kwargs()
+        if "color" in changes and "color" not in kwargs:  # color= sets the rows it sets
+            kwargs.pop("diffuse")
+            kwargs.pop("specular")
+        for key in ("ambient", "diffuse", "specular", "color"):  # keep unchanged spectra
+            spectral = self.spectra.get("ambient" if key == "color" else key)
+            if key in kwargs and key not in changes and spectral is not None:
+                kwargs[key] = spectral
+        return type(self)(**{**kwargs, **changes})
 
     def _kwargs(self) -> dict[str, Any]:
         return dict(

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_color, as_finite, as_scalar, frozen
+from .lights import SpectraMap
 
 __all__ = ["Material", "PRESETS"]
 
@@ -31,6 +33,27 @@ def _row(value: Any, color: NDArray, field: str) -> tuple[NDArray, float]:
     row = as_color(value, field, maximum=1.0)
     k = float(row.max())
     return row, k
+
+
+def _row_spectrum(value: Any, color: Any, field: str) -> Any:
+    """The :class:`vislight.spectral.SpectralColor` behind a row, else None.
+
+    A row given as a spectral colour keeps it; a coefficient times a spectral
+    ``color`` keeps that colour scaled by the coefficient.
+    """
+    spectral = lambda v: getattr(type(v), "is_spectral", False) is True  # noqa: E731
+    if spectral(value):
+        out = value
+    elif spectral(color) and isinstance(value, numbers.Real | np.floating | np.integer):
+        out = color.scaled(float(value))
+    else:
+        return None
+    if out.kind != "reflectance":
+        raise ValueError(
+            f"{field}: {out.name!r} is a light spectrum; a material needs a reflectance "
+            "(vislight.reflectance or vislight.spectrum(..., kind='reflectance'))"
+        )
+    return out
 
 
 @dataclasses.dataclass(frozen=True, eq=False, init=False)
@@ -55,6 +78,14 @@ class Material:
     name : str, optional
         A label (the presets carry theirs).
 
+    Attributes
+    ----------
+    spectra : mapping
+        Row name (``"ambient"``, ``"diffuse"``, ``"specular"``) to the spectral
+        reflectance (:class:`~vislight.spectral.SpectralColor`) the row was
+        made from, or None for a row given as RGB. Used by
+        :mod:`vislight.spectral`; not part of equality or the hash.
+
     Examples
     --------
     >>> from vislight import Material
@@ -74,6 +105,7 @@ class Material:
     ambient_coefficient: float
     diffuse_coefficient: float
     name: str | None
+    spectra: Mapping[str, Any]
 
     def __init__(
         self,
@@ -114,6 +146,12 @@ class Material:
         set_(self, "ambient_coefficient", ka)
         set_(self, "diffuse_coefficient", kd)
         set_(self, "name", name)
+        spectra = {
+            "ambient": _row_spectrum(ambient, color, "Material.ambient"),
+            "diffuse": _row_spectrum(diffuse, color, "Material.diffuse"),
+            "specular": _row_spectrum(specular, None, "Material.specular"),
+        }
+        set_(self, "spectra", SpectraMap(spectra))
 
     @property
     def matrix(self) -> NDArray[np.float64]:
@@ -261,6 +299,9 @@ class Material:
             reflectivity=self.reflectivity, transmission=self.transmission, ior=self.ior,
             name=self.name,
         )  # fmt: skip
+        for row in ("ambient", "diffuse", "specular"):  # keep unchanged spectra
+            if row not in changes and "color" not in changes and self.spectra[row] is not None:
+                kw[row] = self.spectra[row]
         kw.update(changes)
         out = Material(**kw)
         if not {"ambient", "diffuse", "color"} & changes.keys():

@@ -108,12 +108,11 @@ def shade_terms(
     view_direction: ArrayLike | None = None,
     colors: ArrayLike | None = None,
     visibility: Sequence[ArrayLike | None] | None = None,
+    front_facing: ArrayLike | None = None,
 ) -> Terms:
     """Evaluate MODEL.md at each point and return the terms one by one.
 
-    Same arguments as :func:`shade`; ``visibility`` (the ray tracer's shadow
-    term ``V``, MODEL.md "Shadows") is one ``(N,)`` array or ``None`` per
-    light, multiplying that light's diffuse and specular terms.
+    Same arguments as :func:`shade`.
 
     Examples
     --------
@@ -155,8 +154,19 @@ def shade_terms(
     # n: unit normal; a zero normal stays zero, so only ambient terms survive.
     N, n_ok = _normalize(n_raw.T)
     if two_sided:
-        # Back face: flip n towards the viewer (MODEL.md hard cases).
-        flip = _dot(N, V) < 0
+        # Back face: flip n towards the viewer (MODEL.md hard cases). A face's side is its
+        # geometric orientation when known (front_facing, as gl_FrontFacing); without faces
+        # the pointwise rule n.v < 0 stands in for it. They differ only at silhouettes.
+        if front_facing is not None:
+            ff = np.asarray(front_facing)
+            if ff.shape != (npts,) or ff.dtype != np.bool_:
+                raise ValueError(
+                    f"front_facing must be a boolean array of shape ({npts},), "
+                    f"got {ff.dtype} of shape {ff.shape}"
+                )
+            flip = ~ff
+        else:
+            flip = _dot(N, V) < 0
         N[:, flip] *= -1.0
 
     if colors is not None:
@@ -258,6 +268,7 @@ def shade(
     view_direction: ArrayLike | None = None,
     colors: ArrayLike | None = None,
     visibility: Sequence[ArrayLike | None] | None = None,
+    front_facing: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
     """The colour of each point under MODEL.md's local model (linear, unclamped).
 
@@ -284,7 +295,11 @@ def shade(
         Scalar-mapped colours replacing the material colour of the ambient and
         diffuse rows (coefficients kept), as VTK does.
     visibility : sequence, optional
-        Per-light shadow factor ``V`` (ray tracer).
+        Per-light shadow factor ``V`` (MODEL.md "Shadows"): one ``(N,)`` array or
+        ``None`` per light, multiplying its diffuse and specular terms.
+    front_facing : array_like of bool, shape (N,), optional
+        With ``two_sided``: whether each point's face is front-facing (as
+        ``gl_FrontFacing``); back faces get ``-n``. Without it, ``n.v < 0`` decides.
 
     Returns
     -------
@@ -294,11 +309,11 @@ def shade(
     Examples
     --------
     >>> from vislight import PointLight, Material, shade
-    >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).round(3)
-    array([[1., 1., 1.]])
+    >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).tolist()
+    [[1.0, 1.0, 1.0]]
     """
     return shade_terms(
         points, normals, eye, lights, material, model=model, blinn_scale=blinn_scale,
         two_sided=two_sided, view_direction=view_direction, colors=colors,
-        visibility=visibility,
+        visibility=visibility, front_facing=front_facing,
     ).total()  # fmt: skip

@@ -1,0 +1,645 @@
+"""The ray tracer against analytic scenes and against the local reference model.
+
+Every scene here has a known answer: the outline of a sphere's shadow, the
+mirror image of an object, the lateral shift of a line seen through a glass
+slab (Snell's law), and MODEL.md's local model at exact hit points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+from scipy.ndimage import binary_dilation, binary_erosion
+
+import vislight as vl
+from vislight.color import delta_e_stats
+from vislight.renderers.raytrace import Tracer, schlick, specular_per_view
+
+W, H = 160, 120
+
+
+def plotter(size=(W, H), background=(0.0, 0.0, 0.0)) -> pv.Plotter:
+    pl = pv.Plotter(off_screen=True, window_size=list(size))
+    pl.ren_win.SetMultiSamples(0)
+    pl.set_background(background)
+    return pl
+
+
+def top_down(pl: pv.Plotter, center=(0.0, 0.0), scale=1.5) -> None:
+    """Parallel projection looking straight down -z, half height ``scale``."""
+    cx, cy = center
+    pl.camera_position = [(cx, cy, 20.0), (cx, cy, 0.0), (0.0, 1.0, 0.0)]
+    pl.camera.parallel_projection = True
+    pl.camera.parallel_scale = scale
+
+
+def pixel_xy(center, scale, size=(W, H)):
+    """World (x, y) of every pixel centre of a :func:`top_down` view: ``(H, W)`` each."""
+    w, h = size
+    i = np.arange(w) + 0.5
+    j = np.arange(h) + 0.5
+    x = center[0] + (2 * i / w - 1) * scale * w / h
+    y = center[1] + (1 - 2 * j / h) * scale
+    return np.meshgrid(x, y)
+
+
+def unlit(pl, mesh, color, **kw):
+    """An actor drawn unlit with exactly ``color`` (ambient 0, diffuse 1)."""
+    actor = pl.add_mesh(mesh, color=color, lighting=False, ambient=0.0, diffuse=1.0, **kw)
+    return vl.set_material(actor, vl.Material(0.0, 1.0, 0.0, 1.0, color=color))
+
+
+BLACK = vl.Material(0.0, 0.0, 0.0, 1.0)
+
+
+# --- hard shadows --------------------------------------------------------------------
+def test_sphere_shadow_matches_analytic_outline():
+    """A distant light at 45 deg: the shadow of a sphere (radius r, centre height h) on
+    z = 0 is the ellipse centred at x = h tan(a), semi-axes r / cos(a) and r."""
+    r, h, a = 0.5, 1.5, np.radians(45.0)
+    center, scale = (1.0, 0.0), 1.5
+    pl = plotter()
+    sphere = pv.Sphere(radius=r, center=(0, 0, h), theta_resolution=256, phi_resolution=128)
+    vl.set_material(pl.add_mesh(sphere), vl.Material(0.1, 0.7, 0.0, 1.0))
+    plane = pv.Plane(center=(1, 0, 0), i_size=6, j_size=6)
+    vl.set_material(pl.add_mesh(plane), vl.Material(0.1, 0.7, 0.0, 1.0))
+    top_down(pl, center, scale)
+    light = vl.DistantLight((np.sin(a), 0.0, -np.cos(a)))
+    res = vl.raytrace(pl, vl.Lighting([light, vl.AmbientLight(1.0)]), max_depth=0)
+    img = res.linear[..., 0]
+    x, y = pixel_xy(center, scale)
+    on_plane = np.hypot(x, y) > r + 0.05  # not covered by the sphere seen from above
+    lit_value = 0.7 * np.cos(a)
+    shadowed = img < 0.5 * lit_value
+    inside = ((x - h * np.tan(a)) / (r / np.cos(a))) ** 2 + (y / r) ** 2 < 1.0
+    band = binary_dilation(inside, iterations=1) & ~binary_erosion(inside, iterations=1)
+    check = on_plane & ~band
+    assert np.count_nonzero(inside & check) > 1000
+    assert np.array_equal(shadowed[check], inside[check])
+    # Shadowed pixels keep exactly the ambient term; lit ones the full diffuse term.
+    assert np.allclose(img[check & inside], 0.1, atol=1e-6)
+    assert np.allclose(img[check & ~inside], 0.1 + lit_value, atol=1e-5)
+    assert res.stats["rays"]["shadow"] > 0
+
+
+def test_point_light_shadow_and_no_acne_on_a_plane():
+    """A point light above a plane and nothing between: every shadow ray is unblocked
+    (no acne), so shadows on and off give the same image; a blocker then darkens the
+    analytic disc below it (similar triangles)."""
+    pl = plotter()
+    vl.set_material(
+        pl.add_mesh(pv.Plane(i_size=6, j_size=6, i_resolution=40, j_resolution=40)),
+        vl.Material(0.1, 0.7, 0.3, 8.0),
+    )
+    top_down(pl)
+    lighting = vl.Lighting(
+        [vl.PointLight((0.3, 0.2, 3.0), attenuation=(1, 0, 0.05)), vl.AmbientLight(1.0)]
+    )
+    on = vl.raytrace(pl, lighting, max_depth=0, shadows=True)
+    off = vl.raytrace(pl, lighting, max_depth=0, shadows=False)
+    assert np.array_equal(on.linear, off.linear)
+    assert on.stats["rays"]["shadow"] == W * H
+    assert off.stats["rays"]["shadow"] == 0
+
+    # A small disc at height 1 under the light at height 3: shadow radius 1.5 x.
+    disc = pv.Disc(center=(0.3, 0.2, 1.0), inner=0.0, outer=0.4, c_res=256)
+    vl.set_material(pl.add_mesh(disc), BLACK)
+    res = vl.raytrace(pl, lighting, max_depth=0)
+    x, y = pixel_xy((0, 0), 1.5)
+    rr = np.hypot(x - 0.3, y - 0.2)
+    ring = (rr > 0.4 + 0.05) & (rr < 0.6 - 0.03)  # seen past the disc, inside its shadow
+    outside = rr > 0.6 + 0.03
+    assert np.all(res.linear[ring] == pytest.approx(0.1, abs=1e-6))
+    assert np.all(res.linear[outside][:, 0] > 0.15)
+
+
+def test_shadow_rays_only_for_lights_that_cast_them_and_points_facing_them():
+    pl = plotter()
+    vl.set_material(pl.add_mesh(pv.Sphere(radius=0.8)), vl.Material())
+    pl.camera_position = [(0, -5, 0), (0, 0, 0), (0, 0, 1)]
+    lit = vl.PointLight((0, -5, 0))
+    dark = vl.DistantLight((0, 0, -1), shadows=False)
+    res = vl.raytrace(pl, vl.Lighting([lit, dark]), max_depth=0)
+    hits = int(np.count_nonzero(vl.raytrace(pl, [lit], alpha=True).linear[..., 3]))
+    # The light at the eye faces every visible point: one ray per hit; none for `dark`.
+    assert res.stats["rays"]["shadow"] == hits
+    back = vl.raytrace(pl, vl.Lighting([vl.PointLight((0, 5, 0))]), max_depth=0)
+    # A light behind the sphere faces almost no visible point: no rays for the rest.
+    assert back.stats["rays"]["shadow"] < 0.05 * hits
+    assert back.stats["shadow_skipped"] > 0.9 * hits
+
+
+# --- reflection ----------------------------------------------------------------------
+def test_mirror_plane_shows_the_object_where_geometry_puts_it():
+    """A perfect black mirror (k_r = 1) at z = 0 and an unlit red sphere above it: the
+    reflection is exactly the primary-ray image of the sphere mirrored to z -> -z."""
+    c, r = np.array([0.0, 0.0, 0.7]), 0.5
+    pl = plotter()
+    unlit(
+        pl,
+        pv.Sphere(radius=r, center=c, theta_resolution=256, phi_resolution=128),
+        (1.0, 0.0, 0.0),
+    )
+    mirror = pl.add_mesh(pv.Plane(i_size=8, j_size=8))
+    vl.set_material(mirror, vl.Material(0.0, 0.0, 0.0, 1.0, reflectivity=1.0))
+    pl.camera_position = [(0.0, -6.0, 2.5), (0.0, 0.0, 0.2), (0.0, 0.0, 1.0)]
+    pl.camera.view_angle = 30.0
+    res = vl.raytrace(pl, vl.Lighting([vl.AmbientLight(0.2)]), max_depth=1)
+    scene = vl.Scene.from_plotter(pl)
+    o, d = scene.camera.rays(W, H)
+
+    def hits_sphere(center):
+        oc = o - center
+        b = np.einsum("ij,ij->i", oc, d)
+        disc = b * b - (np.einsum("ij,ij->i", oc, oc) - r * r)
+        t = -b - np.sqrt(np.maximum(disc, 0))
+        return ((disc > 0) & (t > 0)).reshape(H, W)
+
+    real = hits_sphere(c)
+    virtual = hits_sphere(c * [1, 1, -1]) & ~real
+    red = res.linear[..., 0] > 0.5
+    for mask in (real, virtual):
+        band = binary_dilation(mask, iterations=1) & ~binary_erosion(mask, iterations=1)
+        assert np.count_nonzero(mask & ~band) > 200
+        assert np.array_equal(
+            red[~band & (mask | ~(real | virtual))], mask[~band & (mask | ~(real | virtual))]
+        )
+    inner = binary_erosion(virtual, iterations=2)
+    assert np.allclose(res.linear[inner], [1.0, 0.0, 0.0], atol=1e-9)
+    assert res.stats["rays"]["reflection"] > 0
+
+
+def test_reflection_rays_only_from_reflective_materials():
+    pl = plotter()
+    vl.set_material(pl.add_mesh(pv.Sphere()), vl.Material())
+    vl.set_material(pl.add_mesh(pv.Plane(i_size=4, j_size=4)), vl.Material())
+    res = vl.raytrace(pl, [vl.PointLight((0, 0, 5))], max_depth=3)
+    assert res.stats["rays"]["reflection"] == res.stats["rays"]["refraction"] == 0
+
+
+# --- refraction ----------------------------------------------------------------------
+def _slab_scene(ior: float, theta: float, thickness: float):
+    pl = plotter()
+    # Glass slab between z = -t and z = 0: no local colour, all transmission.
+    slab = pv.Box(bounds=(-6, 6, -6, 6, -thickness, 0.0))
+    vl.set_material(pl.add_mesh(slab), vl.Material(0.0, 0.0, 0.0, 1.0, transmission=1.0, ior=ior))
+    # A red line (thin strip along y) on the plane z = -t - 0.5, seen through the slab.
+    line = pv.Plane(center=(0, 0, -thickness - 0.5), i_size=0.1, j_size=6)
+    unlit(pl, line, (1.0, 0.0, 0.0))
+    d = np.array([np.sin(theta), 0.0, -np.cos(theta)])
+    focal = np.array([0.0, 0.0, -thickness - 0.5])
+    pl.camera_position = [tuple(focal - 10 * d), tuple(focal), (0.0, 1.0, 0.0)]
+    pl.camera.parallel_projection = True
+    pl.camera.parallel_scale = 1.0
+    return pl
+
+
+def _line_center(img) -> float:
+    """Column of the red line's centre (intensity-weighted), in pixels, averaged over rows."""
+    red = img[..., 0]
+    cols = np.arange(red.shape[1]) + 0.5
+    return float(np.mean((red * cols).sum(1) / red.sum(1)))
+
+
+def test_glass_slab_shifts_a_line_by_snells_law():
+    theta, t, ior = np.radians(40.0), 0.8, 1.5
+    images = {}
+    for n in (1.0, ior):
+        res = vl.raytrace(_slab_scene(n, theta, t), [vl.AmbientLight(0.0)], max_depth=4)
+        images[n] = res.linear
+        assert res.stats["rays"]["refraction"] > 0
+    theta_t = np.arcsin(np.sin(theta) / ior)
+    shift_world = t * np.sin(theta - theta_t) / np.cos(theta_t)  # lateral displacement
+    shift_px = shift_world / (2.0 / H)  # parallel scale 1: 2 world units per H pixels
+    # Inside the slab the ray bends towards the normal and travels less far along +x,
+    # so the line is seen by rays further along the camera's right (cos t, 0, sin t).
+    measured = _line_center(images[ior]) - _line_center(images[1.0])
+    assert measured == pytest.approx(shift_px, abs=0.15)
+    assert shift_px > 5  # the test would see a wrong law
+    # ior = 1: no bend, only Fresnel's (tiny) reflection: the line where it lies.
+    assert _line_center(images[1.0]) == pytest.approx(W / 2, abs=0.1)
+
+
+def test_total_internal_reflection_and_schlick():
+    # Normal incidence: F = R0 = ((1 - 1.5) / 2.5)^2 = 0.04; grazing: F -> 1.
+    assert schlick(np.array([1.0]), np.array([1.0]), 1.0, 1.5)[0] == pytest.approx(0.04)
+    assert schlick(np.array([0.0]), np.array([0.5]), 1.0, 1.5)[0] == pytest.approx(1.0)
+    # Leaving glass, Schlick takes the cosine on the air side.
+    assert schlick(np.array([0.9]), np.array([0.3]), 1.5, 1.0)[0] == pytest.approx(
+        0.04 + 0.96 * 0.7**5
+    )
+    # From inside a glass block (camera inside), rays meet the top face at 60 deg from
+    # the normal: beyond the critical angle asin(1/1.5) = 41.8 deg, total internal
+    # reflection, no refracted ray; at 30 deg both rays are traced.
+    for angle, refracted in ((60.0, 0), (30.0, 64)):
+        pl = plotter()
+        block = pv.Box(bounds=(-5, 5, -5, 5, -1, 0))
+        vl.set_material(pl.add_mesh(block), vl.Material(0, 0, 0, 1, transmission=1.0, ior=1.5))
+        a = np.radians(angle)
+        pl.camera_position = [(0, 0, -0.5), (np.sin(a), 0, -0.5 + np.cos(a)), (0, 1, 0)]
+        pl.camera.view_angle = 2.0
+        res = vl.raytrace(pl, [vl.AmbientLight(0.0)], max_depth=1, size=(8, 8))
+        assert res.stats["rays"]["refraction"] == refracted
+        assert res.stats["rays"]["reflection"] == 64  # TIR (F = 1) or Fresnel's share
+
+
+# --- the local model -------------------------------------------------------------------
+def test_depth0_matches_reference_at_exact_hit_points_on_a_plane():
+    """max_depth 0, shadows off: the plane z = 0 seen in perspective and in parallel,
+    under all light kinds, equals vislight.shade at the analytic hit points."""
+    lights = [
+        vl.AmbientLight(0.15),
+        vl.PointLight((1, -1, 2), attenuation=(1, 0.1, 0.05), color=(1.0, 0.9, 0.8)),
+        vl.SpotLight((-1, 0.5, 2.5), (0.3, -0.1, -1), cutoff=25, exponent=6, intensity=0.7),
+        vl.DistantLight((0.2, 0.4, -1), intensity=0.4),
+    ]
+    mat = vl.Material(0.2, 0.6, 0.5, 24.0, color=(0.3, 0.6, 0.9))
+    for parallel in (False, True):
+        for model in ("phong", "blinn-phong"):
+            pl = plotter()
+            plane = pv.Plane(i_size=20, j_size=20, i_resolution=3, j_resolution=3)
+            vl.set_material(pl.add_mesh(plane), mat)
+            pl.camera_position = [(0.5, -3, 2.5), (0, 0, 0), (0, 0, 1)]
+            pl.camera.parallel_projection = parallel
+            lighting = vl.Lighting(lights, model=model)
+            res = vl.raytrace(pl, lighting, max_depth=0, shadows=False)
+            scene = vl.Scene.from_plotter(pl)
+            o, d = scene.camera.rays(W, H)
+            t = -o[:, 2] / d[:, 2]
+            p = o + t[:, None] * d
+            n = np.tile([0.0, 0.0, 1.0], (p.shape[0], 1))
+            kw = {"view_direction": scene.camera.direction} if parallel else {}
+            eye = None if parallel else scene.camera.position
+            ref = vl.shade(p, n, eye, lights, mat, model=model, two_sided=True, **kw)
+            np.testing.assert_allclose(res.linear.reshape(-1, 3), ref, atol=2e-6)
+
+
+def test_depth0_on_a_sphere_matches_reference_at_analytic_hits():
+    """A finely tessellated sphere: the traced colour equals shade() at the analytic
+    sphere's hit points and normals up to the tessellation (stated: mean < 2e-3)."""
+    r = 1.0
+    pl = plotter()
+    sphere = pv.Sphere(radius=r, theta_resolution=256, phi_resolution=128)
+    mat = vl.Material(0.1, 0.7, 0.4, 30.0)
+    vl.set_material(pl.add_mesh(sphere), mat)
+    pl.camera_position = [(0, -4, 1), (0, 0, 0), (0, 0, 1)]
+    lights = [vl.PointLight((2, -3, 3)), vl.AmbientLight(0.1)]
+    res = vl.raytrace(pl, lights, max_depth=0, shadows=False, alpha=True)
+    scene = vl.Scene.from_plotter(pl)
+    o, d = scene.camera.rays(W, H)
+    b = np.einsum("ij,ij->i", o, d)
+    disc = b * b - (np.einsum("ij,ij->i", o, o) - r * r)
+    hit = disc > 0
+    t = -b - np.sqrt(np.maximum(disc, 0))
+    p = o + t[:, None] * d
+    ref = vl.shade(p[hit], p[hit] / r, scene.camera.position, lights, mat, two_sided=True)
+    got = res.linear.reshape(-1, 4)
+    inner = binary_erosion(hit.reshape(H, W), iterations=2).ravel()
+    diff = np.abs(
+        got[inner, :3]
+        - vl.shade(p[inner], p[inner], scene.camera.position, lights, mat, two_sided=True)
+    )
+    assert diff.mean() < 2e-3 and diff.max() < 0.05
+    assert ref.shape[0] == np.count_nonzero(hit)
+    assert np.array_equal(got[inner, 3], np.ones(np.count_nonzero(inner)))
+
+
+def _local_scene():
+    pl = plotter()
+    sphere = pv.Sphere(radius=0.6, center=(0, 0, 0.6), theta_resolution=64, phi_resolution=32)
+    vl.set_material(pl.add_mesh(sphere), vl.Material(0.2, 0.6, 0.5, 20, color=(0.9, 0.5, 0.2)))
+    vl.set_material(pl.add_mesh(pv.Plane(i_size=4, j_size=4)), vl.Material(0.2, 0.7, 0.1, 10))
+    pl.camera_position = [(3, -4, 3), (0, 0, 0.4), (0, 0, 1)]
+    return pl
+
+
+def test_depth0_matches_gpu_backends_image():
+    """The same local model on the GPU: the shader backend's image (and VTK's own,
+    which expresses this diffuse-and-Phong scene) within mean Delta E 0.5, p95 1.5,
+    on pixels away from silhouettes (MSAA off, 160x120)."""
+    lighting = vl.Lighting(
+        [
+            vl.AmbientLight(0.2),
+            vl.PointLight((2, -2, 3), attenuation=(1, 0, 0.05)),
+            vl.SpotLight((-2, -1, 3), (0.5, 0.2, -1), cutoff=30, exponent=4, intensity=0.6),
+            vl.DistantLight((0.3, 0.5, -1), intensity=0.3),
+        ]
+    )
+    rt = vl.raytrace(_local_scene(), lighting, max_depth=0, shadows=False, alpha=True)
+    mask = binary_erosion(rt.linear[..., 3] > 0.5, iterations=1)
+    for backend in ("shader", "vtk"):
+        pl = _local_scene()
+        lighting.apply(pl, backend=backend)
+        pl.render()
+        img = pl.screenshot(return_img=True)[..., :3] / 255.0
+        lighting.remove(pl)
+        pl.close()
+        st = delta_e_stats(np.clip(rt.linear[..., :3], 0, 1), img, mask=mask)
+        assert st["delta_e_mean"] < 0.5, (backend, st)
+        assert st["delta_e_p95"] < 1.5, (backend, st)
+
+
+def test_specular_per_view_equals_reference_for_one_eye():
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(500, 3))
+    n = rng.normal(size=(500, 3))
+    eye = np.array([0.5, -4.0, 2.0])
+    lights = [
+        vl.PointLight((1, 2, 3), attenuation=(0.5, 0.1, 0.02)),
+        vl.SpotLight((0, 0, 4), (0, 0.1, -1), cutoff=40, exponent=3),
+        vl.DistantLight((1, -1, -1), specular=(0.5, 0.8, 1.0)),
+        vl.AmbientLight(0.3),
+    ]
+    mat = vl.Material(0.1, 0.5, 0.8, 17.0)
+    vis = [rng.random(500) > 0.3, None, rng.random(500), None]
+    for model in ("phong", "blinn-phong"):
+        terms = vl.shade_terms(p, n, eye, lights, mat, model=model, visibility=vis)
+        ref = sum(terms.specular)
+        got = specular_per_view(p, n, eye - p, lights, mat, model=model, visibility=vis)
+        np.testing.assert_allclose(got, ref, atol=1e-12)
+
+
+def test_scalar_colors_through_the_lookup_table():
+    """A plane coloured by its x coordinate through viridis: the traced colour equals
+    shade(colors=lut(x)) at each hit (scalars interpolated, then mapped, as VTK does)."""
+    pl = plotter()
+    plane = pv.Plane(i_size=4, j_size=4, i_resolution=8, j_resolution=8)
+    plane["x"] = plane.points[:, 0]
+    actor = pl.add_mesh(plane, scalars="x", cmap="viridis", show_scalar_bar=False)
+    mat = vl.Material(0.3, 0.6, 0.0, 1.0)
+    vl.set_material(actor, mat)
+    top_down(pl, scale=1.5)
+    light = vl.DistantLight((0, 0, -1))
+    res = vl.raytrace(pl, [light], max_depth=0)
+    x, y = pixel_xy((0, 0), 1.5)
+    lut = actor.GetMapper().GetLookupTable()
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+
+    colors = vtk_to_numpy(lut.MapScalars(numpy_to_vtk(x.ravel().copy()), 1, -1, 3)) / 255.0
+    p = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    n = np.tile([0, 0, 1.0], (x.size, 1))
+    ref = vl.shade(p, n, None, [light], mat, view_direction=(0, 0, -1), colors=colors)
+    diff = np.abs(res.linear.reshape(-1, 3) - ref).max(1)
+    # float32 barycentrics move a few scalars across one of the table's 256 bins.
+    assert np.mean(diff < 2e-6) > 0.99
+    assert diff.max() < 0.01
+
+
+def test_actor_matrix_is_applied():
+    pl = plotter()
+    actor = pl.add_mesh(pv.Cube())
+    actor.position = (3.0, 0.0, 0.0)
+    actor.scale = (2.0, 1.0, 1.0)
+    scene = vl.Scene.from_plotter(pl)
+    lo, hi = scene.bounds
+    np.testing.assert_allclose(lo, [2.0, -0.5, -0.5])
+    np.testing.assert_allclose(hi, [4.0, 0.5, 0.5])
+    # Unit normals after the non-uniform scale: (M^-1)^T keeps them perpendicular.
+    np.testing.assert_allclose(np.linalg.norm(scene.meshes[0].normals, axis=1), 1.0)
+
+
+def test_camera_rays_match_vtk_projection():
+    """An unlit sphere: the pixels the tracer covers are those VTK rasterises (away
+    from the silhouette), in perspective and parallel projection."""
+    for parallel in (False, True):
+        pl = plotter()
+        unlit(
+            pl,
+            pv.Sphere(radius=0.7, center=(0.3, 0.1, 0), theta_resolution=128, phi_resolution=64),
+            (1.0, 1.0, 1.0),
+        )
+        pl.camera_position = [(1, -3, 2), (0, 0, 0), (0, 0, 1)]
+        pl.camera.parallel_projection = parallel
+        res = vl.raytrace(pl, [vl.AmbientLight(0.0)], max_depth=0)
+        pl.render()
+        vtk_mask = pl.screenshot(return_img=True)[..., 0] > 127
+        rt_mask = res.linear[..., 0] > 0.5
+        band = binary_dilation(vtk_mask) & ~binary_erosion(vtk_mask)
+        assert np.count_nonzero(vtk_mask) > 1000
+        assert np.array_equal(rt_mask[~band], vtk_mask[~band])
+
+
+# --- energy, determinism, sampling --------------------------------------------------
+def test_energy_never_increases_along_a_path():
+    """Two facing mirrors (k_r = 0.9) and a glass sphere in front of a white background
+    with no light: every pixel is <= the background, each extra bounce adds at most
+    its path weight, and the recorded path weights never grow with depth."""
+    pl = plotter(background=(1.0, 1.0, 1.0))
+    for z in (0.0, 2.0):
+        mirror = pl.add_mesh(pv.Plane(center=(0, 0, z), i_size=6, j_size=6))
+        vl.set_material(mirror, vl.Material(0, 0, 0, 1, reflectivity=0.9))
+    glass = pl.add_mesh(pv.Sphere(radius=0.4, center=(0, 0, 1), theta_resolution=48))
+    vl.set_material(glass, vl.Material(0, 0, 0, 1, reflectivity=0.05, transmission=0.95))
+    pl.camera_position = [(4, -0.5, 1.0), (0, 0, 1.0), (0, 0, 1)]
+    previous = None
+    for depth in range(0, 6):
+        res = vl.raytrace(pl, [vl.AmbientLight(0.0)], max_depth=depth, min_weight=0.0)
+        img = res.linear
+        assert img.max() <= 1.0 + 1e-12
+        weights = list(res.stats["max_weight"].values())
+        assert all(b <= a + 1e-12 for a, b in zip(weights, weights[1:], strict=False))
+        assert weights[0] == 1.0 and max(weights) <= 1.0
+        if previous is not None:
+            assert np.all(img >= previous - 1e-12)  # more bounces only add light
+            # The new depth's rays of a pixel share their parent's weight (k_r + k_t <= 1,
+            # F + (1 - F) = 1), and each returns at most 1 here: the light added is at
+            # most the largest path weight one depth up.
+            added = np.max(img - previous)
+            assert added <= res.stats["max_weight"][depth - 1] + 1e-12
+        previous = img
+
+
+def test_deterministic_and_stratified_supersampling():
+    pl = _local_scene()
+    lighting = [vl.PointLight((2, -2, 3)), vl.AmbientLight(0.1)]
+    a = vl.raytrace(pl, lighting, samples=4, threads=2, size=(64, 48))
+    b = vl.raytrace(pl, lighting, samples=4, threads=1, size=(64, 48))
+    c = vl.raytrace(pl, lighting, samples=4, seed=1, size=(64, 48))
+    one = vl.raytrace(pl, lighting, samples=1, size=(64, 48))
+    assert np.array_equal(a.linear, b.linear)
+    assert not np.array_equal(a.linear, c.linear)
+    assert a.stats["rays"]["primary"] == 4 * 64 * 48
+    # Anti-aliasing: edges get intermediate values; flat regions agree with 1 sample.
+    assert np.abs(a.linear - one.linear).mean() < 0.02
+    assert len(np.unique(a.linear[..., 0].round(4))) > len(np.unique(one.linear[..., 0].round(4)))
+
+
+def test_result_encoding_alpha_and_save(tmp_path):
+    pl = _local_scene()
+    res = vl.raytrace(pl, [vl.PointLight((2, -2, 3))], alpha=True, encoding="srgb", size=(40, 30))
+    assert res.image.shape == (30, 40, 4)
+    lin = res.encoded("linear")
+    assert np.all(res.image[..., :3] >= lin[..., :3] - 1e-12)  # sRGB brightens
+    assert set(np.unique(res.image[..., 3])) <= {0.0, 1.0}
+    path = res.save(tmp_path / "x.png")
+    back = pv.read(path)
+    assert back.dimensions[:2] == (40, 30)
+    assert res.stats["seconds"]["total"] > 0
+    assert set(res.stats["rays"]) >= {"primary", "shadow", "reflection", "refraction"}
+
+
+def test_translucent_surface_blends_what_is_behind():
+    pl = plotter()
+    unlit(pl, pv.Plane(center=(0, 0, 0), i_size=8, j_size=8), (0.0, 0.0, 1.0))
+    glass = unlit(
+        pl, pv.Plane(center=(0, 0, 1), i_size=8, j_size=8), (1.0, 0.0, 0.0), opacity=0.25
+    )
+    vl.set_material(glass, vl.Material(0, 1.0, 0, 1, color=(1.0, 0, 0), opacity=0.25))
+    top_down(pl)
+    res = vl.raytrace(pl, [vl.AmbientLight(0.0)], max_depth=0)
+    np.testing.assert_allclose(res.linear[H // 2, W // 2], [0.25, 0.0, 0.75], atol=1e-12)
+    assert res.stats["rays"]["transparency"] == W * H
+
+
+# --- bad input ------------------------------------------------------------------------
+def test_bad_input_is_a_clear_error():
+    pl = _local_scene()
+    lights = [vl.PointLight((0, 0, 5))]
+    with pytest.raises(ValueError, match="max_depth"):
+        vl.raytrace(pl, lights, max_depth=-1)
+    with pytest.raises(TypeError, match="max_depth"):
+        vl.raytrace(pl, lights, max_depth=1.5)
+    with pytest.raises(ValueError, match="samples"):
+        vl.raytrace(pl, lights, samples=0)
+    with pytest.raises(ValueError, match="encoding"):
+        vl.raytrace(pl, lights, encoding="gamma")
+    with pytest.raises(ValueError, match="ior"):
+        vl.Material(transmission=0.5, ior=0.0)
+    with pytest.raises(ValueError, match="ior"):
+        vl.Material(ior=-1.5)
+    with pytest.raises(ValueError, match="reflectivity \\+ Material.transmission"):
+        vl.Material(reflectivity=0.6, transmission=0.5)
+    with pytest.raises(TypeError, match="plotter"):
+        vl.raytrace("not a plotter", lights)
+    with pytest.raises(TypeError, match="lighting"):
+        vl.raytrace(pl, "bright")
+    empty = plotter()
+    with pytest.raises(ValueError, match="empty"):
+        vl.raytrace(empty, lights)
+    hidden = plotter()
+    hidden.add_mesh(pv.Sphere()).visibility = False
+    with pytest.raises(ValueError, match="empty"):
+        vl.raytrace(hidden, lights)
+    scene = vl.Scene.from_plotter(pl)
+    with pytest.raises(TypeError, match="lighting"):
+        Tracer(scene, lights)
+    with pytest.raises(ValueError, match="min_weight"):
+        Tracer(scene, vl.Lighting(lights), min_weight=2.0)
+
+
+def test_gradient_background_and_progress_bar(capsys):
+    """Missed rays return the background as VTK draws it: a vertical gradient from
+    Background (bottom) to Background2 (top), sampled at pixel centres."""
+    pl = plotter()
+    pl.set_background((0.0, 0.0, 0.0), top=(1.0, 0.5, 0.25))
+    vl.set_material(pl.add_mesh(pv.Sphere(radius=0.1)), vl.Material())
+    res = vl.raytrace(pl, [vl.AmbientLight(0.1)], max_depth=0, progress=True)
+    col = res.linear[:, 0]
+    expected = (np.arange(H)[::-1] + 0.5) / H
+    top = np.array(pl.renderer.GetBackground2())  # PyVista stores colours in 8 bits
+    np.testing.assert_allclose(col, expected[:, None] * top[None, :], atol=1e-12)
+    # VTK's own gradient agrees to one 8-bit step.
+    pl.render()
+    vtk_col = pl.screenshot(return_img=True)[:, 0, 0] / 255.0
+    assert np.abs(vtk_col - expected).max() <= 1.5 / 255
+    assert "raytrace" in capsys.readouterr().err  # the tqdm bar, asked for
+
+
+def test_cell_scalars_and_flat_interpolation():
+    """Cell scalars colour whole triangles (no interpolation); flat interpolation shades
+    a tessellated sphere with its face normals (piecewise-constant under a distant light)."""
+    pl = plotter()
+    plane = pv.Plane(i_size=4, j_size=4, i_resolution=2, j_resolution=2)
+    plane.cell_data["c"] = np.arange(plane.n_cells, dtype=float)
+    actor = pl.add_mesh(plane, scalars="c", cmap="viridis", show_scalar_bar=False)
+    vl.set_material(actor, vl.Material(0.0, 1.0, 0.0, 1.0))
+    top_down(pl, scale=1.5)
+    res = vl.raytrace(pl, [vl.DistantLight((0, 0, -1))], max_depth=0)
+    colors = {tuple(np.round(c, 6)) for c in res.linear.reshape(-1, 3)}
+    assert len(colors) == 4  # one colour per cell
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+
+    lut = actor.GetMapper().GetLookupTable()
+    mapped = vtk_to_numpy(lut.MapScalars(numpy_to_vtk(np.arange(4.0)), 1, -1, 3)) / 255.0
+    assert colors == {tuple(np.round(c, 6)) for c in mapped}
+
+    pl = plotter()
+    sphere = pv.Sphere(theta_resolution=8, phi_resolution=8)
+    vl.set_material(pl.add_mesh(sphere), vl.Material(0.1, 0.7, 0.0, 1.0))  # no specular
+    pl.camera_position = [(0, -4, 0), (0, 0, 0), (0, 0, 1)]
+    light = [vl.DistantLight((0, 1, 0))]
+    flat = vl.raytrace(pl, vl.Lighting(light, interpolation="flat"), max_depth=0)
+    smooth = vl.raytrace(pl, vl.Lighting(light, interpolation="phong"), max_depth=0)
+    n_flat = len(np.unique(flat.linear[..., 0].round(9)))
+    n_smooth = len(np.unique(smooth.linear[..., 0].round(9)))
+    assert n_flat <= sphere.n_cells + 1 < n_smooth / 4  # a value per face (+ background)
+
+
+def test_reflection_shades_like_the_mirrored_scene_seen_directly():
+    """A perfect mirror at z = 0: the reflection of a shiny sphere under a point and a spot
+    light equals, pixel by pixel, the direct view of the scene mirrored in z (sphere and
+    lights mirrored, no mirror): the secondary rays' per-view specular against the
+    primary rays' reference shading."""
+    c, r = np.array([0.0, 0.0, 0.8]), 0.5
+    flip = np.array([1.0, 1.0, -1.0])
+    lights = [
+        vl.PointLight((1.0, -1.0, 3.0), attenuation=(1, 0.1, 0.02)),
+        vl.SpotLight((-1.0, -2.0, 2.5), (0.4, 0.8, -0.7), cutoff=35, exponent=5),
+        vl.DistantLight((0.3, 0.2, -1.0), intensity=0.3),
+    ]
+    mirrored = [
+        lights[0].replace(position=lights[0].position * flip),
+        lights[1].replace(
+            position=lights[1].position * flip, direction=lights[1].direction * flip
+        ),
+        lights[2].replace(direction=lights[2].direction * flip),
+    ]
+    mat = vl.Material(0.0, 0.6, 0.7, 25.0, color=(0.9, 0.6, 0.3))
+    camera = [(0.3, -5.0, 1.5), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+
+    def sphere(center):
+        return pv.Sphere(radius=r, center=center, theta_resolution=96, phi_resolution=48)
+
+    for model in ("phong", "blinn-phong"):
+        pl = plotter()
+        vl.set_material(pl.add_mesh(sphere(c)), mat)
+        mirror = pl.add_mesh(pv.Plane(i_size=20, j_size=20))
+        vl.set_material(mirror, vl.Material(0.0, 0.0, 0.0, 1.0, reflectivity=1.0))
+        pl.camera_position = camera
+        seen = vl.raytrace(pl, vl.Lighting(lights, model=model), max_depth=1, shadows=False)
+
+        direct_pl = plotter()
+        virtual = sphere(c)  # the same triangles mirrored, normals with them
+        virtual.points *= flip
+        virtual.point_data["Normals"] *= flip
+        vl.set_material(direct_pl.add_mesh(virtual), mat)
+        direct_pl.camera_position = camera
+        direct = vl.raytrace(
+            direct_pl, vl.Lighting(mirrored, model=model), max_depth=0, shadows=False, alpha=True
+        )
+        scene = vl.Scene.from_plotter(pl)
+        o, d = scene.camera.rays(W, H)
+        oc = o - c
+        b = np.einsum("ij,ij->i", oc, d)
+        real = (b * b - (np.einsum("ij,ij->i", oc, oc) - r * r) > 0).reshape(H, W)
+        region = binary_erosion((direct.linear[..., 3] > 0.5) & ~real, iterations=2)
+        assert np.count_nonzero(region) > 300
+        assert direct.linear[..., :3][region].max() > 0.5  # a highlight is in the region
+        np.testing.assert_allclose(seen.linear[region], direct.linear[..., :3][region], atol=1e-5)
+
+
+def test_volume_meshes_are_traced_by_their_surface():
+    """A non-PolyData actor (an unstructured grid): its outer surface is extracted,
+    triangulated and given normals; the cube it shows covers what VTK draws."""
+    pl = plotter()
+    grid = pv.ImageData(dimensions=(4, 4, 4), spacing=(0.5, 0.5, 0.5), origin=(-0.75,) * 3)
+    unlit(pl, grid.cast_to_unstructured_grid(), (1.0, 1.0, 1.0))
+    pl.camera_position = [(3, -4, 2.5), (0, 0, 0), (0, 0, 1)]
+    scene = vl.Scene.from_plotter(pl)
+    assert scene.meshes[0].n_triangles == 6 * 9 * 2  # the surface only, in triangles
+    res = vl.raytrace(pl, [vl.AmbientLight(0.0)], max_depth=0)
+    pl.render()
+    vtk_mask = pl.screenshot(return_img=True)[..., 0] > 127
+    band = binary_dilation(vtk_mask) & ~binary_erosion(vtk_mask)
+    assert np.array_equal((res.linear[..., 0] > 0.5)[~band], vtk_mask[~band])

@@ -1,0 +1,548 @@
+"""GLSL for MODEL.md, generated from small snippets for exactly what a scene needs.
+
+:func:`spec_for` reduces a :class:`~vislight.Lighting` and a material to a
+:class:`ShaderSpec`: the light kinds in order, which lights are attenuated,
+which have a specular term, the specular model, two-sided lighting and the
+interpolation. Only these *structural* facts shape the source;
+every value (colours, positions, coefficients, shininess) is a uniform, so
+changing a value never recompiles (see :mod:`vislight.renderers.shader`).
+
+:func:`replacements` turns a spec into VTK shader replacements
+(``(stage, tag, replace_first) -> code``) and :func:`source` into one
+readable text.  The generated code
+
+- has no spot code without spotlights, no attenuation arithmetic for lights
+  whose attenuation is ``(1, 0, 0)``, and no specular code for a light whose
+  specular row is zero or a material without a specular row;
+- guards every hard case of MODEL.md: ``normalize(0)`` (zero normal: only the
+  ambient terms), ``d = 0`` (the light at the point: only its ambient row),
+  ``v + l = 0`` (``S = 0``) and ``pow(0, 0)`` (``alpha = 0``: ``S = 1`` where
+  ``n.l > 0``; huge ``alpha`` underflows to 0);
+- treats a *back face* (two-sided lighting) as the triangle facing away,
+  ``gl_FrontFacing == false``, and flips its normal; the vertex stage of
+  Gouraud, which cannot see the face, computes both orientations.
+
+Examples
+--------
+>>> from vislight import Lighting, PointLight
+>>> from vislight.renderers.glsl import source, spec_for
+>>> text = source(spec_for(Lighting([PointLight((0, 0, 5))])))
+>>> "f_spot" in text, "f_att" in text, "vl_Ls0" in text
+(False, False, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from ..lights import AmbientLight, DistantLight, PointLight, SpotLight
+from ..materials import Material
+
+__all__ = [
+    "ActorLighting",
+    "LightSpec",
+    "ShaderSpec",
+    "effective",
+    "general_spec",
+    "glsl",
+    "replacements",
+    "source",
+    "spec_for",
+    "uniform_types",
+]
+
+#: Below this length (relative to 1) an interpolated normal counts as zero
+#: (MODEL.md hard case "zero-length normal"), as in the numpy reference.
+ZERO_NORMAL = 1e-12
+#: ``d`` below this fraction of ``max(1, |p|)`` counts as ``d = 0`` (float32 resolution).
+ZERO_DISTANCE = 1e-6
+#: ``|v + l|`` below this counts as zero (``S = 0``, MODEL.md).
+ZERO_HALFWAY = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class LightSpec:
+    """Structural facts of one non-ambient light.
+
+    ``kind`` is ``"point"``, ``"spot"``, ``"distant"`` or ``"general"`` (one
+    slot that handles every kind through uniforms: the everything-enabled
+    shader the benchmark compares against).
+    """
+
+    kind: str
+    attenuated: bool
+    specular: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class ShaderSpec:
+    """Everything that shapes the generated source (values are uniforms)."""
+
+    lights: tuple[LightSpec, ...]
+    model: str
+    two_sided: bool
+    interpolation: str
+
+    @property
+    def has_specular(self) -> bool:
+        """Whether any light emits specular code."""
+        return any(light.specular for light in self.lights)
+
+    @property
+    def stages(self) -> tuple[str, ...]:
+        """Shader stages that carry the lighting uniforms."""
+        return ("vertex", "fragment") if self.interpolation == "gouraud" else ("fragment",)
+
+
+@dataclasses.dataclass(frozen=True)
+class ActorLighting:
+    """The lighting whose rows one actor's uniforms carry (made by :func:`effective`).
+
+    It has the attributes :func:`spec_for` and the shader's value functions
+    read (``lights``, ``model``, ``blinn_scale``, ``interpolation``,
+    ``two_sided``); ``spectral`` says whether the light rows are the spectral
+    products of :func:`vislight.exact_lights` (then the material is white).
+    """
+
+    lights: tuple
+    model: str
+    blinn_scale: float
+    interpolation: str
+    two_sided: bool
+    spectral: bool
+
+
+def _has_spectra(obj: Any) -> bool:
+    return any(v is not None for v in (getattr(obj, "spectra", None) or {}).values())
+
+
+def effective(
+    lighting: Any, material: Material | None, *, scalar_colors: bool = False
+) -> tuple[ActorLighting, Material | None]:
+    """The light rows and material the shader feeds an actor with ``material``.
+
+    Where a light row or the material carries a spectrum (``.spectra``) and the
+    actor is not coloured by scalars, the lights are those of
+    :func:`vislight.exact_lights` (same geometry, rows = the spectral products
+    ``P_i,row`` of MODEL.md's ``R_row * L_i,row``, desaturated into gamut) and
+    the material is white (rows of ones, same shininess): the componentwise
+    products the GLSL computes are then the spectral ones, at no cost per
+    pixel. Otherwise (no spectrum, or scalar-mapped colours, which are RGB
+    without a spectrum) the lighting's own rows and the material are used.
+
+    Examples
+    --------
+    >>> import vislight as vl
+    >>> lighting = vl.Lighting([vl.PointLight((0, 0, 5), color=vl.illuminant("A"))])
+    >>> m = vl.Material(color=vl.reflectance("dark skin"))
+    >>> lit, white = effective(lighting, m)
+    >>> lit.spectral, white.diffuse.tolist()
+    (True, [1.0, 1.0, 1.0])
+    >>> effective(lighting, m, scalar_colors=True)[0].spectral
+    False
+    """
+    if not hasattr(lighting, "lights") or not hasattr(lighting, "interpolation"):
+        raise TypeError(f"lighting must be a vislight Lighting, got {type(lighting).__name__}")
+    if material is not None and not isinstance(material, Material):
+        raise TypeError(f"material must be a vislight Material, got {material!r}")
+    lights = tuple(lighting.lights)
+    spectral = (
+        material is not None
+        and not scalar_colors
+        and (_has_spectra(material) or any(_has_spectra(light) for light in lights))
+    )
+    if spectral:
+        from ..spectral import exact_lights
+
+        lights, material = exact_lights(lights, material)
+    lit = ActorLighting(
+        lights, lighting.model, float(lighting.blinn_scale), lighting.interpolation,
+        bool(lighting.two_sided), bool(spectral),
+    )  # fmt: skip
+    return lit, material
+
+
+def spec_for(lighting: Any, material: Material | None = None) -> ShaderSpec:
+    """The structure of the shader for ``lighting`` on a ``material``.
+
+    With ``material=None`` the material is assumed to have a specular row.
+    The structure follows the rows given; for a spectral scene give it the
+    rows the shader feeds, ``spec_for(*effective(lighting, material))``, so that
+    a light gets specular code exactly when its specular product is non-zero.
+
+    Examples
+    --------
+    >>> from vislight import DistantLight, Lighting, Material, SpotLight
+    >>> lighting = Lighting([SpotLight((0, 0, 5)), DistantLight((0, 0, -1))])
+    >>> [s.kind for s in spec_for(lighting).lights]
+    ['spot', 'distant']
+    >>> spec_for(lighting, Material(specular=0.0)).has_specular
+    False
+    """
+    if not hasattr(lighting, "lights") or not hasattr(lighting, "interpolation"):
+        raise TypeError(f"lighting must be a vislight Lighting, got {type(lighting).__name__}")
+    if material is not None and not isinstance(material, Material):
+        raise TypeError(f"material must be a vislight Material, got {material!r}")
+    mat_spec = True if material is None else material.has_specular
+    out = []
+    for light in lighting.lights:
+        if isinstance(light, AmbientLight):
+            continue  # folded into the ambient uniform vl_A
+        if isinstance(light, SpotLight):
+            kind = "spot"
+        elif isinstance(light, PointLight):
+            kind = "point"
+        elif isinstance(light, DistantLight):
+            kind = "distant"
+        else:  # pragma: no cover - Lighting admits only these
+            raise TypeError(f"unsupported light {light!r}")
+        out.append(
+            LightSpec(
+                kind,
+                attenuated=kind != "distant" and light.is_attenuated,
+                specular=bool(mat_spec and light.matrix[2].any()),
+            )
+        )
+    return ShaderSpec(tuple(out), lighting.model, lighting.two_sided, lighting.interpolation)
+
+
+def general_spec(spec: ShaderSpec) -> ShaderSpec:
+    """The everything-enabled variant of ``spec``: every light slot general.
+
+    Each slot computes position or direction, attenuation, the spot cone and
+    the specular term whatever the light is (the benchmark's baseline for
+    what specialisation saves).
+    """
+    lights = tuple(LightSpec("general", True, True) for _ in spec.lights)
+    return dataclasses.replace(spec, lights=lights)
+
+
+def uniform_types(spec: ShaderSpec) -> dict[str, str]:
+    """Name -> GLSL type of every uniform the spec's source reads.
+
+    Examples
+    --------
+    >>> from vislight import Lighting, PointLight
+    >>> sorted(uniform_types(spec_for(Lighting([PointLight()]))))[:4]
+    ['vl_A', 'vl_Ld0', 'vl_Ls0', 'vl_P0']
+    """
+    out = {
+        "vl_A": "vec3",  # I_a + sum_i L_i,a (MODEL.md: ambient rows never attenuated)
+        "vl_matA": "vec3",  # R_a
+        "vl_matD": "vec3",  # R_d
+        "vl_ka": "float",  # k_a: scalar colouring keeps the coefficients
+        "vl_kd": "float",  # k_d
+        "vl_parallel": "float",  # 1 for a parallel projection
+    }
+    if spec.has_specular:
+        out["vl_matS"] = "vec3"  # R_s
+        out["vl_shin"] = "float"  # alpha (Phong) or k alpha (Blinn-Phong)
+    for i, light in enumerate(spec.lights):
+        out[f"vl_Ld{i}"] = "vec3"
+        if light.specular:
+            out[f"vl_Ls{i}"] = "vec3"
+        if light.kind == "general":
+            out[f"vl_Q{i}"] = "vec4"  # (q, 1) or (l, 0)
+        elif light.kind == "distant":
+            out[f"vl_W{i}"] = "vec3"  # l = -normalize(w), view space
+        else:
+            out[f"vl_P{i}"] = "vec3"  # q, view space
+        if light.attenuated:
+            out[f"vl_att{i}"] = "vec3"
+        if light.kind in ("spot", "general"):
+            out[f"vl_U{i}"] = "vec3"  # spot axis u, view space
+            out[f"vl_cos{i}"] = "float"  # cos(theta_c)
+            out[f"vl_exp{i}"] = "float"  # e
+    return out
+
+
+# --- snippets ---------------------------------------------------------------
+
+_HELPERS = f"""\
+// vislight: x^e for x >= 0 without pow(0, 0) (MODEL.md: alpha = 0 gives 1)
+// and without NaN for huge e (underflows to 0).
+float vl_pow(float x, float e)
+{{
+  if (e == 0.0) return 1.0;
+  return (x > 0.0) ? pow(min(x, 1.0), e) : 0.0;
+}}
+// normalize() that keeps a zero vector zero (MODEL.md: zero normal)
+vec3 vl_unit(vec3 a, float eps)
+{{
+  float len = length(a);
+  return (len > eps) ? a / len : vec3(0.0);
+}}
+const float VL_ZERO_NORMAL = {ZERO_NORMAL:g};
+"""
+
+
+def _terms(i: int, light: LightSpec, model: str, factor: str, normal: str, suffix: str) -> str:
+    """Diffuse and specular of light ``i`` for the normal ``normal`` (MODEL.md sum)."""
+    lines = [
+        f"    float vl_ndl{suffix} = dot({normal}, vl_l);",
+        f"    if (vl_ndl{suffix} > 0.0) {{  // S = 0 and no diffuse where n.l <= 0",
+        f"      vl_dif{suffix} += {factor}vl_Ld{i} * vl_ndl{suffix};",
+    ]
+    if light.specular:
+        if model == "phong":
+            lines.append(
+                f"      float vl_S = vl_pow(max(dot(2.0 * vl_ndl{suffix} * {normal} - vl_l, vl_V),"
+                " 0.0), vl_shin);  // (r.v)^alpha"
+            )
+        else:
+            lines += [
+                "      vec3 vl_h = vl_V + vl_l;",
+                "      float vl_hl = length(vl_h);  // v + l = 0: S = 0",
+                f"      float vl_S = (vl_hl > {ZERO_HALFWAY:g}) ? vl_pow(max(dot({normal}, vl_h)"
+                " / vl_hl, 0.0), vl_shin) : 0.0;  // (n.h)^(k alpha)",
+            ]
+        lines.append(f"      vl_spe{suffix} += {factor}vl_Ls{i} * vl_S;")
+    lines.append("    }")
+    return "\n".join(lines) + "\n"
+
+
+def _light_block(i: int, light: LightSpec, model: str, both_sides: bool = False) -> str:
+    """The terms of light ``i`` added to ``vl_dif`` and ``vl_spe`` (MODEL.md sum).
+
+    ``both_sides`` also adds the terms for the flipped normal to ``vl_difB`` and
+    ``vl_speB`` (the vertex stage of two-sided Gouraud, which cannot know the
+    face's orientation; the fragment stage picks one by ``gl_FrontFacing``).
+    """
+    lines = [f"  {{ // light {i}: {light.kind}"]
+    guard = False
+    if light.kind == "distant":
+        lines.append(f"    vec3 vl_l = vl_W{i};")
+    else:
+        if light.kind == "general":
+            # w = 1: q - p; w = 0: the direction l itself (d = 1)
+            lines.append(f"    vec3 vl_tl = vl_Q{i}.xyz - vl_Q{i}.w * vl_pos;")
+        else:
+            lines.append(f"    vec3 vl_tl = vl_P{i} - vl_pos;  // q - p")
+        lines += [
+            "    float vl_d = length(vl_tl);",
+            "    if (vl_d > vl_deps) {  // d = 0: only this light's ambient row",
+            "    vec3 vl_l = vl_tl / vl_d;",
+        ]
+        guard = True
+    factor = ""
+    if light.attenuated:
+        lines.append(
+            f"    float vl_f = 1.0 / dot(vl_att{i}, vec3(1.0, vl_d, vl_d * vl_d));"
+            "  // f_att = 1/(a + b d + c d^2)"
+        )
+        factor = "vl_f * "
+    if light.kind in ("spot", "general"):
+        if not light.attenuated:
+            lines.append("    float vl_f = 1.0;")
+        lines += [
+            f"    float vl_ct = -dot(vl_U{i}, vl_l);  // cos(theta) = u.(-l)",
+            f"    vl_f *= (vl_ct >= vl_cos{i}) ? vl_pow(vl_ct, vl_exp{i}) : 0.0;  // f_spot",
+        ]
+        factor = "vl_f * "
+    text = "\n".join(lines) + "\n" + _terms(i, light, model, factor, "vl_N", "")
+    if both_sides:
+        text += _terms(i, light, model, factor, "-vl_N", "B")
+    if guard:
+        text += "    }\n"
+    return text + "  }\n"
+
+
+def _model_body(spec: ShaderSpec, pos: str, raw_normal: str, stage: str = "fragment") -> str:
+    """Normal, view vector and the light sum at position ``pos`` (view coordinates)."""
+    both = stage == "vertex" and spec.two_sided
+    out = [
+        f"  vec3 vl_pos = {pos};",
+        f"  vec3 vl_N = vl_unit({raw_normal}, VL_ZERO_NORMAL);  // zero normal: ambient only",
+        "  vec3 vl_V = (vl_parallel > 0.5) ? vec3(0.0, 0.0, 1.0) : vl_unit(-vl_pos, 0.0);",
+    ]
+    if spec.two_sided and stage == "fragment":
+        out.append(
+            "  if (gl_FrontFacing == false) { vl_N = -vl_N; }  // two-sided: a back face's n"
+            " towards the viewer"
+        )
+    out.append("  vec3 vl_dif = vec3(0.0);")
+    if both:
+        out.append("  vec3 vl_difB = vec3(0.0);")
+    if spec.has_specular:
+        out.append("  vec3 vl_spe = vec3(0.0);")
+        if both:
+            out.append("  vec3 vl_speB = vec3(0.0);")
+    if any(light.kind != "distant" for light in spec.lights):
+        out.append(f"  float vl_deps = {ZERO_DISTANCE:g} * max(1.0, length(vl_pos));")
+    text = "\n".join(out) + "\n"
+    for i, light in enumerate(spec.lights):
+        text += _light_block(i, light, spec.model, both)
+    return text
+
+
+_FACE_NORMAL = """\
+  // face normal from screen-space derivatives of the view-space position:
+  // (p2 - p1) x (p3 - p1) of a counter-clockwise triangle (MODEL.md, flat)
+  vec3 vl_nraw = cross(vl_fdx, vl_fdy);
+  if (gl_FrontFacing == false) { vl_nraw = -vl_nraw; }
+"""
+
+_COLORS = """\
+#ifdef VL_UNIFORM_COLOR
+  vec3 vl_Ra = vl_matA;
+  vec3 vl_Rd = vl_matD;
+#else
+  // scalar colouring: the mapped colour c replaces the material colour,
+  // R_a = k_a c and R_d = k_d c (VTK gives ambientColor = k_a' c, diffuseColor = k_d' c)
+  vec3 vl_c = (ambientIntensity > 0.0) ? ambientColor / ambientIntensity
+    : ((diffuseIntensity > 0.0) ? diffuseColor / diffuseIntensity : vec3(0.0));
+  vec3 vl_Ra = vl_ka * vl_c;
+  vec3 vl_Rd = vl_kd * vl_c;
+#endif
+"""
+
+
+def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
+    """VTK shader replacements for ``spec``: ``(stage, original, replace_first) -> code``.
+
+    Pre-replacements (``replace_first=True``) put vislight's code at VTK's
+    tags before VTK fills them; post-replacements mark what VTK generated
+    (point normals, uniform material colour) with ``#define`` s that the code
+    tests, so one source serves meshes with and without point normals.
+    """
+    fs_total = "vl_Ra * vl_A + vl_Rd * vl_dif" + (
+        " + vl_matS * vl_spe" if spec.has_specular else ""
+    )
+    out: dict[tuple[str, str, bool], str] = {}
+    # marks: what VTK generated
+    out[("fragment", "in vec3 normalVCVSOutput;", False)] = (
+        "in vec3 normalVCVSOutput;\n#define VL_POINT_NORMALS 1"
+    )
+    out[("fragment", "vec3 ambientColor = ambientIntensity * ambientColorUniform;", False)] = (
+        "vec3 ambientColor = ambientIntensity * ambientColorUniform;\n#define VL_UNIFORM_COLOR 1"
+    )
+    out[("fragment", "float emix = clamp(", False)] = "\n#define VL_EDGES 1\nfloat emix = clamp("
+    # Gouraud: the light sums travel from the vertex stage as varyings
+    # (both orientations when two-sided: the vertex stage cannot see the face)
+    varyings = ["vl_dif"] + (["vl_spe"] if spec.has_specular else [])
+    if spec.two_sided:
+        varyings += [name + "B" for name in varyings]
+    gouraud = spec.interpolation == "gouraud"
+    fs_dec = "//VTK::Light::Dec\n" + _HELPERS
+    if gouraud:
+        fs_dec += "".join(f"in vec3 {name}VSOut;\n" for name in varyings)
+    out[("fragment", "//VTK::Light::Dec", True)] = fs_dec
+    out[("fragment", "//VTK::UniformFlow::Impl", True)] = (
+        "#ifndef VL_POINT_NORMALS\n"
+        "  // derivatives in uniform control flow, scaled to O(1) as VTK does\n"
+        "  float vl_fs = 1.0 / max(length(fwidth(vertexVC.xyz)), 1e-30);\n"
+        "  vec3 vl_fdx = dFdx(vertexVC.xyz) * vl_fs;\n"
+        "  vec3 vl_fdy = dFdy(vertexVC.xyz) * vl_fs;\n"
+        "#endif\n"
+        "  //VTK::UniformFlow::Impl\n"
+    )
+    # the raw normal: VTK would normalise it (NaN for a zero normal) and flip back faces
+    out[("fragment", "//VTK::Normal::Impl", True)] = (
+        "#ifdef VL_POINT_NORMALS\n"
+        "  vec3 vl_nraw = normalVCVSOutput;  // interpolated, not yet renormalised\n"
+        "#else\n" + _FACE_NORMAL + "#endif\n"
+    )
+    if gouraud:
+        picked = ""
+        for name in varyings[: 2 if spec.has_specular else 1]:
+            if spec.two_sided:
+                picked += (
+                    f"  vec3 {name} = gl_FrontFacing ? {name}VSOut : {name}BVSOut;"
+                    "  // two-sided: the back face's terms\n"
+                )
+            else:
+                picked += f"  vec3 {name} = {name}VSOut;\n"
+        fs_light = (
+            "#ifdef VL_POINT_NORMALS\n"
+            "  // Gouraud: the light terms were evaluated per vertex and interpolated\n"
+            + picked
+            + "#else\n"
+            "  // no point normals: face normals per fragment (flat result)\n"
+            + _model_body(spec, "vertexVC.xyz", "vl_nraw")
+            + "#endif\n"
+        )
+    else:
+        fs_light = _model_body(spec, "vertexVC.xyz", "vl_nraw")
+    out[("fragment", "//VTK::Light::Impl", True)] = (
+        "  // vislight: MODEL.md, view coordinates\n"
+        + fs_light
+        + _COLORS
+        + f"  gl_FragData[0] = vec4({fs_total}, opacity);\n"
+        + "#ifdef VL_EDGES\n"
+        "  // show_edges: VTK's edge colour, unlit, over the lit surface\n"
+        "  gl_FragData[0].rgb = mix(gl_FragData[0].rgb, edgeColor, emix * edgeOpacity);\n"
+        "#endif\n"
+    )
+    if gouraud:
+        out[("vertex", "out vec3 normalVCVSOutput;", False)] = (
+            "out vec3 normalVCVSOutput;\n#define VL_POINT_NORMALS 1"
+        )
+        out[("vertex", "//VTK::Light::Dec", True)] = (
+            "//VTK::Light::Dec\n"
+            + _HELPERS
+            + "".join(f"out vec3 {name}VSOut;\n" for name in varyings)
+        )
+        vs = (
+            "#ifdef VL_POINT_NORMALS\n"
+            "  vec3 vl_nraw = normalVCVSOutput;\n"
+            "#else\n"
+            "  vec3 vl_nraw = vec3(0.0);  // the fragment stage uses face normals\n"
+            "#endif\n"
+            "  // vislight Gouraud: MODEL.md at the vertex, view coordinates\n"
+            + _model_body(spec, "vertexVCVSOutput.xyz", "vl_nraw", stage="vertex")
+            + "".join(f"  {name}VSOut = {name};\n" for name in varyings)
+        )
+        out[("vertex", "//VTK::Light::Impl", True)] = vs + "  //VTK::Light::Impl\n"
+        # a geometry shader (wide lines, some picking passes) passes the varyings on
+        gs_dec = "".join(f"in vec3 {n}VSOut[];\nout vec3 {n}GSOut;\n" for n in varyings)
+        gs_impl = "".join(f"{n}GSOut = {n}VSOut[i];\n" for n in varyings)
+        out[("geometry", "//VTK::Picking::Dec", True)] = gs_dec + "//VTK::Picking::Dec"
+        out[("geometry", "//VTK::Picking::Impl", True)] = gs_impl + "//VTK::Picking::Impl"
+    return out
+
+
+def source(spec: ShaderSpec) -> str:
+    """The generated GLSL of ``spec`` as one readable text (for reading and teaching).
+
+    Examples
+    --------
+    >>> from vislight import DistantLight, Lighting
+    >>> print(source(spec_for(Lighting([DistantLight()]))).splitlines()[0])
+    // vislight shader: 1 light(s) [distant], model phong, interpolation phong, two-sided
+    """
+    kinds = ", ".join(
+        light.kind + (" attenuated" if light.attenuated else "") for light in spec.lights
+    )
+    head = (
+        f"// vislight shader: {len(spec.lights)} light(s) [{kinds}], model {spec.model}, "
+        f"interpolation {spec.interpolation}, {'two-sided' if spec.two_sided else 'one-sided'}\n"
+    )
+    parts = [head]
+    for stage in spec.stages:
+        decl = "".join(f"uniform {t} {name};\n" for name, t in uniform_types(spec).items())
+        parts.append(f"// ---- {stage}: uniforms (at //VTK::CustomUniforms::Dec)\n{decl}")
+    for (stage, original, first), code in replacements(spec).items():
+        when = "before" if first else "after"
+        parts.append(f"// ---- {stage}: replaces {original!r} ({when} VTK's own)\n{code}\n")
+    return "\n".join(parts)
+
+
+def glsl(lighting: Any, material: Material | None = None, *, general: bool = False) -> str:
+    """The generated source for ``lighting`` (and a material); see :func:`source`.
+
+    ``general=True`` gives the everything-enabled variant (:func:`general_spec`).
+    With a spectral ``material`` or spectral lights the structure follows the
+    spectral products (:func:`effective`), as the shader's for an actor
+    without scalar colours.
+
+    Examples
+    --------
+    >>> from vislight import Lighting, PointLight
+    >>> "f_att" in glsl(Lighting([PointLight((0, 0, 5), attenuation=(0, 0, 1))]))
+    True
+    """
+    if not isinstance(general, bool):
+        raise TypeError(f"general must be True or False, got {general!r}")
+    spec = spec_for(*effective(lighting, material))  # the rows the shader feeds
+    return source(general_spec(spec) if general else spec)

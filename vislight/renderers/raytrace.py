@@ -1,0 +1,968 @@
+"""Whitted-style ray tracing of a PyVista plotter's scene, with Embree.
+
+The local colour at every hit point is MODEL.md's local model, evaluated by
+:func:`vislight.shade_terms` (the reference); the tracer adds the global terms
+of MODEL.md ("Global terms") and nothing the scene does not call for:
+
+- one shadow ray per light and point, only for lights with ``shadows=True``
+  and only for points that face the light (``n.l > 0``, inside a spot's cone);
+- reflected and refracted rays only from materials with ``reflectivity`` or
+  ``transmission`` above 0, up to ``max_depth`` and while the path weight
+  stays above ``min_weight``;
+- rays are traced as wavefronts (all rays of one depth at once): shading is
+  vectorised numpy with no Python loop per ray.
+
+Intersection is Intel Embree 4 through ``embreex``, with one acceleration
+structure built per render (``MEASURED.md``: 6-12 M rays/s per thread, versus
+13k-350k rays/s for VTK's locators driven from Python).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import os
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..color import ENCODINGS, encode, to_uint8
+from ..lighting import Lighting
+from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ..materials import Material
+from ..model import shade_terms
+from ..scene import Scene, SceneMesh
+
+__all__ = ["RaytraceResult", "Tracer", "raytrace", "KINDS"]
+
+#: Ray kinds counted in :attr:`RaytraceResult.stats`.
+KINDS = ("primary", "shadow", "reflection", "refraction", "transparency")
+
+#: Offsets off a surface, relative to the scene's bounding-box diagonal (MODEL.md,
+#: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
+#: the extent; 1e-5 keeps two orders of magnitude above that.
+_EPS_REL = 1e-5
+
+#: Layers a ray may pass through straight (opacity < 1) on one path.
+_MAX_LAYERS = 32
+
+
+@dataclasses.dataclass
+class RaytraceResult:
+    """A ray-traced image and what it cost.
+
+    Attributes
+    ----------
+    linear : ndarray, shape (H, W, 3) or (H, W, 4)
+        Linear RGB, unclamped (MODEL.md values); the 4th channel is coverage.
+    encoding : {"linear", "srgb"}
+        How :attr:`image` is encoded.
+    stats : dict
+        ``rays``: counts by kind (``primary``, ``shadow``, ``reflection``,
+        ``refraction``, ``transparency``) and ``shadow_skipped`` (points facing
+        away from a shadow-casting light, for which no ray was cast);
+        ``seconds``: wall time by phase (``scene``, ``build``, ``trace``,
+        ``total``) and worker time by kind of work (``intersect``, ``shadow``,
+        ``shade``); ``max_weight``: the largest path weight at each depth;
+        ``samples``, ``max_depth``, ``threads``, ``triangles``, ``size``.
+    """
+
+    linear: NDArray[np.float64]
+    stats: dict[str, Any]
+    encoding: str = "linear"
+    rays: list | None = None
+
+    @property
+    def image(self) -> NDArray[np.float64]:
+        """The image in :attr:`encoding`: clamped to [0, 1], sRGB-encoded if asked.
+
+        ``"linear"`` returns the linear values clamped to [0, 1] (MODEL.md: display
+        clamps); the alpha channel, if any, is kept as is.
+        """
+        return self.encoded(self.encoding)
+
+    def encoded(self, encoding: str = "linear") -> NDArray[np.float64]:
+        """The image clamped and encoded (``"linear"`` or ``"srgb"``)."""
+        if encoding not in ENCODINGS:
+            raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+        rgb = encode(self.linear[..., :3], encoding)
+        if self.linear.shape[-1] == 4:
+            return np.concatenate([rgb, np.clip(self.linear[..., 3:], 0, 1)], axis=-1)
+        return rgb
+
+    def save(self, path: str | Path, encoding: str | None = None) -> Path:
+        """Write the image as an 8-bit PNG (``encoding`` defaults to :attr:`encoding`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.renderers.raytrace import RaytraceResult
+        >>> import tempfile, os
+        >>> res = RaytraceResult(np.full((2, 2, 3), 0.5), {})
+        >>> p = res.save(os.path.join(tempfile.mkdtemp(), "x.png"))
+        >>> p.suffix
+        '.png'
+        """
+        import pyvista as pv
+
+        enc = self.encoding if encoding is None else encoding
+        rgb = to_uint8(self.linear[..., :3], enc)
+        if self.linear.shape[-1] == 4:
+            a = np.floor(np.clip(self.linear[..., 3:], 0, 1) * 255 + 0.5).astype(np.uint8)
+            rgb = np.concatenate([rgb, a], axis=-1)
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        h, w, c = rgb.shape
+        img = pv.ImageData(dimensions=(w, h, 1))
+        img.point_data["rgb"] = rgb[::-1].reshape(-1, c)
+        writer = _png_writer()
+        writer.SetFileName(str(out))
+        writer.SetInputData(img)
+        writer.Write()
+        return out
+
+
+def _png_writer() -> Any:
+    from vtkmodules.vtkIOImage import vtkPNGWriter
+
+    return vtkPNGWriter()
+
+
+class _Geometry:
+    """All meshes merged into one Embree geometry, plus per-triangle attributes."""
+
+    def __init__(self, meshes: Sequence[SceneMesh]) -> None:
+        from embreex import mesh_construction, rtcore_scene
+
+        self.meshes = list(meshes)
+        offsets = np.cumsum([0] + [m.points.shape[0] for m in meshes])
+        tri_offsets = np.cumsum([0] + [m.n_triangles for m in meshes])
+        self.tri_offsets = tri_offsets
+        self.point_offsets = offsets
+        self.points = np.concatenate([m.points for m in meshes])
+        self.tris = np.concatenate(
+            [m.triangles + o for m, o in zip(meshes, offsets, strict=False)]
+        )
+        self.vnormals = np.concatenate([m.normals for m in meshes])
+        self.fnormals = np.concatenate([m.face_normals for m in meshes])
+        # Per triangle, packed in one row so that a hit needs one gather (np.take of
+        # contiguous rows is ~8x faster than seven separate fancy indexings): p0 and the
+        # edges, p = p0 + u e1 + v e2 (Embree's u, v); the vertex normals likewise
+        # (interpolated, MODEL.md "Phong"); the unit face normal.
+        t = self.tris
+        pts, vn = self.points, self.vnormals
+        self.tri_data = np.concatenate(
+            [
+                pts[t[:, 0]],
+                pts[t[:, 1]] - pts[t[:, 0]],
+                pts[t[:, 2]] - pts[t[:, 0]],
+                vn[t[:, 0]],
+                vn[t[:, 1]] - vn[t[:, 0]],
+                vn[t[:, 2]] - vn[t[:, 0]],
+                self.fnormals,
+            ],
+            axis=1,
+        )
+        self.mesh_of_tri = np.repeat(np.arange(len(meshes)), [m.n_triangles for m in meshes])
+        lo, hi = self.points.min(0), self.points.max(0)
+        self.center = (lo + hi) / 2.0
+        self.diagonal = max(float(np.linalg.norm(hi - lo)), 1e-12)
+        self.eps = _EPS_REL * self.diagonal
+        self.scene = rtcore_scene.EmbreeScene()
+        # embreex copies element by element from Python (about 1 us per triangle): float64
+        # vertices convert faster there than float32 ones; Embree stores float32 either way.
+        verts = np.ascontiguousarray(self.points - self.center)
+        mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
+        # The BVH is built (committed) on the first run(): do it now, on this thread.
+        self.scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32))
+
+    def _cast(self, o: NDArray, d: NDArray) -> tuple[NDArray, NDArray]:
+        return (
+            np.ascontiguousarray(o - self.center, dtype=np.float32),
+            np.ascontiguousarray(d, dtype=np.float32),
+        )
+
+    def intersect(self, o: NDArray, d: NDArray) -> dict[str, NDArray]:
+        """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``."""
+        o32, d32 = self._cast(o, d)
+        return self.scene.run(o32, d32, output=1)
+
+
+@dataclasses.dataclass
+class _Counts:
+    rays: dict[str, int]
+    seconds: dict[str, float]
+    max_weight: dict[int, float]
+    shadow_skipped: int = 0
+    record: list | None = None
+    pending_shadow: float = 0.0
+
+    @classmethod
+    def new(cls, record: bool) -> _Counts:
+        return cls(
+            {k: 0 for k in KINDS},
+            {"intersect": 0.0, "shadow": 0.0, "shade": 0.0},
+            {},
+            0,
+            [] if record else None,
+        )
+
+    def merge(self, other: _Counts) -> None:
+        for k, v in other.rays.items():
+            self.rays[k] += v
+        for k, v in other.seconds.items():
+            self.seconds[k] += v
+        for k, v in other.max_weight.items():
+            self.max_weight[k] = max(self.max_weight.get(k, 0.0), v)
+        self.shadow_skipped += other.shadow_skipped
+        if self.record is not None and other.record is not None:
+            self.record.extend(other.record)
+
+
+class Tracer:
+    """A scene prepared for tracing: Embree's BVH built once, lights and materials read.
+
+    Parameters
+    ----------
+    scene : Scene
+    lighting : Lighting
+    max_depth : int
+        Deepest secondary ray (the primary ray is depth 0), ``>= 0``.
+    shadows : bool
+        Cast shadow rays for the lights that ask for them (``Light.shadows``).
+    min_weight : float
+        Secondary rays whose path weight falls below this are not traced.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> from vislight.renderers.raytrace import Tracer
+    >>> pl = pv.Plotter(off_screen=True, window_size=(32, 24))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> tracer = Tracer(vl.Scene.from_plotter(pl), vl.Lighting([vl.PointLight((0, 0, 5))]))
+    >>> tracer.render().linear.shape
+    (24, 32, 3)
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        lighting: Lighting,
+        *,
+        max_depth: int = 3,
+        shadows: bool = True,
+        min_weight: float = 1e-3,
+    ) -> None:
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a vislight Scene, got {type(scene).__name__}")
+        if not isinstance(lighting, Lighting):
+            raise TypeError(f"lighting must be a vislight Lighting, got {lighting!r}")
+        self.max_depth = _check_int(max_depth, "max_depth", 0)
+        if not isinstance(shadows, bool):
+            raise TypeError(f"shadows must be True or False, got {shadows!r}")
+        if not (isinstance(min_weight, int | float) and 0.0 <= float(min_weight) < 1.0):
+            raise ValueError(f"min_weight must be in [0, 1), got {min_weight!r}")
+        self.min_weight = float(min_weight)
+        meshes = [m for m in scene.meshes if m.opacity > 0.0]
+        if not meshes:
+            raise ValueError("scene is empty: every mesh has opacity 0")
+        for m in meshes:
+            _check_material(m.material, m.name)
+        self.scene = scene
+        self.lighting = lighting
+        self.lights = tuple(lighting.lights)
+        self.shadow_lights = tuple(
+            i
+            for i, light in enumerate(self.lights)
+            if shadows
+            and light.shadows
+            and not isinstance(light, AmbientLight)
+            and bool(np.any(light.matrix[1:] > 0))
+        )
+        t0 = time.perf_counter()
+        self.geometry = _Geometry(meshes)
+        self.build_seconds = time.perf_counter() - t0
+        self._lut_lock = threading.Lock()
+
+    # --- rendering ------------------------------------------------------
+    def render(
+        self,
+        *,
+        samples: int = 1,
+        seed: int = 0,
+        alpha: bool = False,
+        threads: int | None = None,
+        progress: bool | None = None,
+        chunk: int = 65536,
+        record_rays: bool = False,
+        size: tuple[int, int] | None = None,
+    ) -> RaytraceResult:
+        """Trace the image; see :func:`raytrace` for the parameters."""
+        samples = _check_int(samples, "samples", 1)
+        chunk = _check_int(chunk, "chunk", 1)
+        if threads is None:
+            threads = default_threads()
+        threads = _check_int(threads, "threads", 1)
+        w, h = self.scene.window_size if size is None else (int(size[0]), int(size[1]))
+        t_start = time.perf_counter()
+        bg = self.scene.background_image(w, h).reshape(-1, 3)
+        n_pix = w * h
+        # One job per block of pixels, all its samples summed in a fixed order: the
+        # image does not depend on how the threads interleave (deterministic).
+        block = max(256, chunk // samples)
+        jobs = list(range(0, n_pix, block))
+        acc = np.zeros((n_pix, 4))
+        total = _Counts.new(record_rays)
+        lock = threading.Lock()
+
+        def work(start: int) -> int:
+            stop = min(start + block, n_pix)
+            counts = _Counts.new(record_rays)
+            for s in range(samples):
+                off = sample_offsets(samples, s, stop - start, seed, start)
+                o, d = self._primary(w, h, off, start, stop)
+                rgb, cov = self._trace(o, d, bg[start:stop], counts)
+                acc[start:stop, :3] += rgb
+                acc[start:stop, 3] += cov
+            with lock:
+                total.merge(counts)
+            return (stop - start) * samples
+
+        if progress is None:
+            progress = sys.stderr.isatty() and n_pix * samples >= 1_000_000
+        from tqdm.auto import tqdm
+
+        bar = tqdm(
+            total=n_pix * samples, unit="px", desc="raytrace", disable=not progress, leave=False
+        )
+        try:
+            if threads == 1 or len(jobs) == 1:
+                for job in jobs:
+                    bar.update(work(job))
+            else:
+                with concurrent.futures.ThreadPoolExecutor(threads) as pool:
+                    for n in pool.map(work, jobs):
+                        bar.update(n)
+        finally:
+            bar.close()
+        acc /= samples
+        img = acc.reshape(h, w, 4)
+        if not alpha:
+            img = img[..., :3].copy()
+        t_total = time.perf_counter() - t_start
+        stats = {
+            "rays": dict(total.rays),
+            "shadow_skipped": total.shadow_skipped,
+            "seconds": {
+                "build": self.build_seconds,
+                "trace": t_total,
+                **{k: v for k, v in total.seconds.items()},
+            },
+            "max_weight": dict(sorted(total.max_weight.items())),
+            "samples": samples,
+            "max_depth": self.max_depth,
+            "threads": threads,
+            "triangles": int(self.geometry.tris.shape[0]),
+            "size": (w, h),
+        }
+        return RaytraceResult(img, stats, rays=total.record)
+
+    def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
+        """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
+        sub-pixel ``offsets`` ``(stop - start, 2)``."""
+        rows, cols = np.divmod(np.arange(start, stop), w)
+        return self.scene.camera.pixel_rays(w, h, cols, rows, offsets)
+
+    # --- one wavefront per depth ------------------------------------------
+    def _trace(self, o: NDArray, d: NDArray, bg: NDArray, counts: _Counts):
+        """Trace primary rays ``o, d`` (one per pixel of ``bg``); returns colour and coverage."""
+        geo = self.geometry
+        n = o.shape[0]
+        out = np.zeros((n, 3))
+        pix = np.arange(n)
+        weight = np.ones(n)
+        depth = 0
+        layers = np.zeros(n, dtype=np.int64)
+        coverage = np.zeros(n)
+        primary = True
+        while pix.size:
+            if primary:
+                counts.rays["primary"] += int(pix.size)
+            t0 = time.perf_counter()
+            hit = geo.intersect(o, d)
+            counts.seconds["intersect"] += time.perf_counter() - t0
+            if counts.record is not None:
+                counts.record.append(("intersect", o.copy(), d.copy(), None))
+            prim = np.asarray(hit["primID"])
+            miss = prim < 0
+            if primary:
+                coverage[pix[~miss]] = 1.0
+            # A ray that meets nothing returns the background colour (MODEL.md, "Depth").
+            pm = pix[miss]
+            _accumulate(out, pm, weight[miss, None] * bg[pm], unique=primary)
+            m = ~miss
+            if not np.any(m):
+                break
+            children = self._shade_hits(
+                o[m],
+                d[m],
+                prim[m],
+                np.asarray(hit["u"])[m],
+                np.asarray(hit["v"])[m],
+                pix[m],
+                weight[m],
+                layers[m],
+                depth,
+                primary,
+                out,
+                counts,
+            )
+            primary = False
+            depth += 1
+            if not children:
+                break
+            o = np.concatenate([c[0] for c in children])
+            d = np.concatenate([c[1] for c in children])
+            pix = np.concatenate([c[2] for c in children])
+            weight = np.concatenate([c[3] for c in children])
+            layers = np.concatenate([c[4] for c in children])
+            for c in children:
+                counts.rays[c[5]] += int(c[0].shape[0])
+            counts.max_weight[depth] = max(counts.max_weight.get(depth, 0.0), float(weight.max()))
+        counts.max_weight.setdefault(0, 1.0)
+        return out, coverage
+
+    def _shade_hits(
+        self, o, d, prim, u, v, pix, weight, layers, depth, primary, out, counts
+    ) -> list[tuple]:
+        """Shade the hit points of one wavefront into ``out``; return the child rays."""
+        geo = self.geometry
+        flat_all = self.lighting.interpolation == "flat"
+        mesh_id = geo.mesh_of_tri[prim]
+        present = np.flatnonzero(np.bincount(mesh_id, minlength=len(geo.meshes)))
+        children: list[tuple] = []
+        for mi in present:
+            mesh = geo.meshes[mi]
+            if present.size == 1:
+                sel = slice(None)
+                pr, us, vs = prim, u[:, None], v[:, None]
+            else:
+                sel = np.flatnonzero(mesh_id == mi)
+                pr, us, vs = prim[sel], u[sel, None], v[sel, None]
+            td = np.take(geo.tri_data, pr, axis=0)
+            # Hit point from the float64 vertices (exact on the triangle), not o + t d.
+            ps = td[:, 0:3] + us * td[:, 3:6] + vs * td[:, 6:9]
+            ngs = td[:, 18:21]
+            ds = d[sel]
+            if mesh.flat or flat_all:
+                ns = ngs.copy()
+            else:
+                ns = td[:, 9:12] + us * td[:, 12:15] + vs * td[:, 15:18]
+            colors = self._colors(mesh, mi, pr, us, vs)
+            t0 = time.perf_counter()
+            if mesh.lighting:
+                local = self._local(ps, ns, ngs, ds, mesh.material, colors, primary, counts)
+            else:
+                mat = mesh.material
+                if colors is None:
+                    local = np.broadcast_to(mat.ambient + mat.diffuse, ps.shape)
+                else:  # VTK unlit: (k_a + k_d) c
+                    local = (mat.ambient_coefficient + mat.diffuse_coefficient) * colors
+            # Shading time, less the shadow rays cast from inside it (counted apart).
+            counts.seconds["shade"] += time.perf_counter() - t0 - counts.pending_shadow
+            counts.pending_shadow = 0.0
+            w = weight[sel]
+            px = pix[sel]
+            _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
+            children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
+        return children
+
+    def _colors(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray | None:
+        """Scalar-mapped colours at the hit points (``None`` without scalar colouring)."""
+        if mesh.point_colors is None and mesh.cell_colors is None:
+            return None
+        geo = self.geometry
+        t = geo.tris[prim] - geo.point_offsets[mesh_index]
+        b0 = 1.0 - u - v
+        if mesh.point_scalars is not None:
+            s = mesh.point_scalars
+            sv = (b0 * s[t[:, 0], None] + u * s[t[:, 1], None] + v * s[t[:, 2], None])[:, 0]
+            with self._lut_lock:  # VTK's lookup table is not documented thread-safe
+                return mesh.map_scalars(sv)
+        if mesh.point_colors is not None:
+            c = mesh.point_colors
+            return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
+        return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
+
+    def _local(self, p, n, ng, d, material, colors, primary, counts) -> NDArray:
+        """MODEL.md's local colour at hit points, with shadow visibility ``V``."""
+        lighting = self.lighting
+        v = -d  # towards the viewer (the ray's origin)
+        n = _unit(n)
+        if lighting.two_sided:
+            # MODEL.md hard cases: a back face is lit with n flipped towards the viewer.
+            flip = np.einsum("ij,ij->i", n, v) < 0
+            n[flip] *= -1.0
+        vis = self._visibility(p, n, ng, counts)
+        cam = self.scene.camera
+        kw = dict(
+            model=lighting.model,
+            blinn_scale=lighting.blinn_scale,
+            two_sided=False,
+            colors=colors,
+            visibility=vis,
+        )
+        if primary:
+            # Primary rays: one eye (or one view direction): the reference as is.
+            if cam.parallel_projection:
+                return shade_terms(
+                    p, n, None, self.lights, material, view_direction=cam.direction, **kw
+                ).total()
+            return shade_terms(p, n, cam.position, self.lights, material, **kw).total()
+        # Secondary rays: v = -d differs per point. Ambient and diffuse do not depend
+        # on v: the reference gives them; the specular term is evaluated per view.
+        nospec = material.replace(specular=0.0)
+        terms = shade_terms(p, n, cam.position, self.lights, nospec, **kw)
+        total = terms.total()
+        if material.has_specular:
+            total += specular_per_view(
+                p,
+                n,
+                v,
+                self.lights,
+                material,
+                model=lighting.model,
+                blinn_scale=lighting.blinn_scale,
+                visibility=vis,
+            )
+        return total
+
+    def _visibility(self, p, n, ng, counts) -> list | None:
+        """Per-light shadow factor ``V`` (MODEL.md, "Shadows"); ``None`` entries: no test."""
+        if not self.shadow_lights:
+            return None
+        geo = self.geometry
+        vis: list[NDArray | None] = [None] * len(self.lights)
+        t0 = time.perf_counter()
+        pc = p - geo.center  # Embree's frame (float32 relative to the scene's centre)
+        for i in self.shadow_lights:
+            light = self.lights[i]
+            l_vec, dist, reach = _to_light(light, p)
+            if dist is None:  # distant: one direction for every point
+                ndl, ngl = n @ l_vec[0], ng @ l_vec[0]
+            else:
+                ndl = np.einsum("ij,ij->i", n, l_vec)
+                ngl = np.einsum("ij,ij->i", ng, l_vec)
+            # Only points that face the light (n.l > 0) and that it reaches need a ray.
+            need = reach & (ndl > 0)
+            idx = np.flatnonzero(need)
+            counts.shadow_skipped += int(np.count_nonzero(reach)) - int(idx.size)
+            vi = np.ones(p.shape[0])
+            if idx.size:
+                # Start eps off the face, towards the light (self-intersection).
+                li = np.broadcast_to(l_vec[0], (idx.size, 3)) if dist is None else l_vec[idx]
+                start, skip = _offset(pc[idx], li, ng[idx], ngl[idx], geo.eps)
+                orig = start.astype(np.float32)
+                dirs = np.ascontiguousarray(li, dtype=np.float32)
+                if dist is None:
+                    tfar = np.full(idx.size, 1e30, np.float32)
+                else:  # stop short of the light itself
+                    tfar = np.maximum(dist[idx] - skip - geo.eps, 0.0).astype(np.float32)
+                res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
+                blocked = np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not
+                if counts.record is not None:
+                    counts.record.append(("occluded", orig + geo.center, dirs.copy(), tfar))
+                vi[idx[blocked]] = 0.0
+                counts.rays["shadow"] += int(idx.size)
+            vis[i] = vi
+        dt = time.perf_counter() - t0
+        counts.seconds["shadow"] += dt
+        counts.pending_shadow = dt
+        return vis
+
+    def _spawn(self, mesh, p, d, n, ng, pix, w, layers, depth) -> list[tuple]:
+        """Reflected, refracted and pass-through rays (MODEL.md, "Reflection and transmission")."""
+        mat = mesh.material
+        a = mesh.opacity
+        out: list[tuple] = []
+        eps = self.geometry.eps
+        thr = self.min_weight
+        if a < 1.0:
+            # Straight through a translucent surface (VTK-style opacity blending).
+            wt = (1.0 - a) * w
+            keep = (wt > thr) & (layers < _MAX_LAYERS)
+            if np.any(keep):
+                dk, ngk = d[keep], ng[keep]
+                orig, _ = _offset(p[keep], dk, ngk, np.einsum("ij,ij->i", dk, ngk), eps)
+                out.append((orig, dk, pix[keep], wt[keep], layers[keep] + 1, "transparency"))
+        if not mat.is_global or depth >= self.max_depth:
+            return out
+        nlen = _norm(n)[:, None]
+        n = np.divide(n, nlen, out=ng.copy(), where=nlen > 1e-12)
+        dn = np.einsum("ij,ij->i", d, n)
+        nf = np.where((dn < 0)[:, None], n, -n)  # shading normal facing the incoming ray
+        cos_i = np.abs(dn)
+        kr = np.full(p.shape[0], mat.reflectivity)
+        refl_w = a * w * kr
+        if mat.transmission > 0:
+            entering = np.einsum("ij,ij->i", d, ng) < 0
+            eta = np.where(entering, 1.0 / mat.ior, mat.ior)
+            k = 1.0 - eta**2 * (1.0 - cos_i**2)
+            tir = k < 0
+            cos_t = np.sqrt(np.maximum(k, 0.0))
+            t_dir = eta[:, None] * d + (eta * cos_i - cos_t)[:, None] * nf  # Snell's law
+            F = schlick(
+                cos_i, cos_t, np.where(entering, 1.0, mat.ior), np.where(entering, mat.ior, 1.0)
+            )
+            F[tir] = 1.0  # total internal reflection
+            refl_w = refl_w + a * w * mat.transmission * F
+            wt = a * w * mat.transmission * (1.0 - F)
+            keep = wt > thr
+            if np.any(keep):
+                td = t_dir[keep]
+                td /= _norm(td)[:, None]
+                ngk = ng[keep]
+                cos = np.einsum("ij,ij->i", td, ngk)
+                cos[cos == 0] = -1e-12  # grazing: go through
+                orig, _ = _offset(p[keep], td, ngk, cos, eps)
+                out.append((orig, td, pix[keep], wt[keep], layers[keep], "refraction"))
+        keep = refl_w > thr
+        if np.any(keep):
+            dk, nk, ngk = d[keep], nf[keep], ng[keep]
+            r = dk - 2.0 * np.einsum("ij,ij->i", dk, nk)[:, None] * nk  # d - 2 (d.n) n
+            # A shading normal can send r below the surface: reflect about the face then.
+            incoming_side = -np.sign(np.einsum("ij,ij->i", dk, ngk))
+            bad = np.sign(np.einsum("ij,ij->i", r, ngk)) != incoming_side
+            if np.any(bad):
+                gb = ngk[bad]
+                r[bad] = dk[bad] - 2.0 * np.einsum("ij,ij->i", dk[bad], gb)[:, None] * gb
+            r /= _norm(r)[:, None]
+            cos = np.einsum("ij,ij->i", r, ngk)
+            cos = np.where(cos == 0, 1e-12 * np.where(incoming_side == 0, 1.0, incoming_side), cos)
+            orig, _ = _offset(p[keep], r, ngk, cos, eps)
+            out.append((orig, r, pix[keep], refl_w[keep], layers[keep], "reflection"))
+        return out
+
+
+def _offset(
+    p: NDArray, dirs: NDArray, ng: NDArray, cos: NDArray, eps: float
+) -> tuple[NDArray, NDArray]:
+    """Ray origins ``eps`` off the surface, on the side ``dirs`` leaves to (MODEL.md,
+    "Self-intersection"), reached mostly *along* the ray: ``p + t d`` with
+    ``t = eps / max(|d.n_g|, 0.05)``, plus the rest of ``eps`` along the face normal for
+    grazing rays. Moving along the ray keeps it on its exact line (an offset along the
+    normal would shift a reflected ray sideways by ``eps``). ``cos`` is ``d.n_g`` (its
+    sign picks the side). Returns the origins and ``t``.
+    """
+    ac = np.abs(cos)
+    t = eps / np.maximum(ac, 0.05)
+    extra = np.maximum(eps - t * ac, 0.0) * np.where(cos < 0, -1.0, 1.0)
+    return p + t[:, None] * dirs + extra[:, None] * ng, t
+
+
+def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:
+    """``out[pix] += values``, also where ``pix`` repeats (several rays of one pixel)."""
+    if unique:
+        out[pix] += values
+        return
+    n = out.shape[0]
+    for c in range(out.shape[1]):
+        out[:, c] += np.bincount(pix, weights=values[:, c], minlength=n)
+
+
+def _norm(v: NDArray) -> NDArray:
+    """Row lengths of an ``(N, 3)`` array (faster than ``np.linalg.norm``)."""
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
+
+
+def _unit(v: NDArray) -> NDArray:
+    """Rows normalised; zero rows stay zero."""
+    n = _norm(v)[:, None]
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
+
+
+def schlick(cos_i: NDArray, cos_t: NDArray, n1: NDArray | float, n2: NDArray | float) -> NDArray:
+    """Schlick's approximation of the Fresnel reflectance (MODEL.md, "Reflection").
+
+    ``F = R0 + (1 - R0) (1 - cos)^5`` with ``R0 = ((n1 - n2) / (n1 + n2))^2``;
+    ``cos`` is the cosine on the side of the lower index (the incident angle
+    entering a denser medium, the transmitted angle leaving it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight.renderers.raytrace import schlick
+    >>> round(float(schlick(np.array([1.0]), np.array([1.0]), 1.0, 1.5)[0]), 6)
+    0.04
+    """
+    n1 = np.asarray(n1, dtype=np.float64)
+    n2 = np.asarray(n2, dtype=np.float64)
+    r0 = ((n1 - n2) / (n1 + n2)) ** 2
+    c = np.where(n1 <= n2, cos_i, cos_t)
+    return r0 + (1.0 - r0) * (1.0 - np.clip(c, 0.0, 1.0)) ** 5
+
+
+def _to_light(light: Light, p: NDArray) -> tuple[NDArray, NDArray | None, NDArray]:
+    """``l`` (unit, towards the light), the distance (``None`` for distant lights), and
+    where the light reaches at all (``d > 0``; inside a spot's cone)."""
+    if isinstance(light, DistantLight):
+        l_vec = np.broadcast_to(-light.direction, p.shape)
+        return l_vec, None, np.ones(p.shape[0], dtype=bool)
+    to = light.position - p
+    dist = _norm(to)
+    reach = dist > 1e-12 * max(1.0, float(np.abs(light.position).max()))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l_vec = to / dist[:, None]
+    if not reach.all():
+        l_vec[~reach] = 0.0  # the light at the point: only its ambient row (MODEL.md)
+    if isinstance(light, SpotLight):
+        reach &= (l_vec @ -light.direction) >= light.cos_cutoff
+    return l_vec, dist, reach
+
+
+def specular_per_view(
+    points: NDArray,
+    normals: NDArray,
+    views: NDArray,
+    lights: Sequence[Light],
+    material: Material,
+    *,
+    model: str = "phong",
+    blinn_scale: float = 4.0,
+    visibility: Sequence[NDArray | None] | None = None,
+) -> NDArray[np.float64]:
+    """MODEL.md's specular terms summed over lights, with one view vector per point.
+
+    :func:`vislight.shade` takes one eye; a secondary ray's viewer is its own
+    origin (``v = -d``). This evaluates the same formulas (``S`` for Phong or
+    Blinn-Phong, ``f_att``, ``f_spot``, ``S = 0`` where ``n.l <= 0``) with
+    ``views`` given per point; ``tests/test_raytrace.py`` holds it to
+    :func:`vislight.shade_terms` where the views share one eye.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight import PointLight, Material
+    >>> from vislight.renderers.raytrace import specular_per_view
+    >>> p, n = np.zeros((1, 3)), np.array([[0.0, 0, 1]])
+    >>> specular_per_view(p, n, n, [PointLight((0, 0, 5))], Material()).round(3).tolist()
+    [[0.3, 0.3, 0.3]]
+    """
+    npts = points.shape[0]
+    out = np.zeros((npts, 3))
+    vlen = np.linalg.norm(views, axis=1, keepdims=True)
+    V = np.divide(views, vlen, out=np.zeros_like(views), where=vlen > 1e-12)
+    nlen = np.linalg.norm(normals, axis=1, keepdims=True)
+    N = np.divide(normals, nlen, out=np.zeros_like(normals), where=nlen > 1e-12)
+    n_ok = nlen[:, 0] > 1e-12
+    with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
+        for i, light in enumerate(lights):
+            if isinstance(light, AmbientLight):
+                continue
+            Ls = light.matrix[2]
+            if not np.any(Ls > 0):
+                continue
+            l_vec, dist, lit = _to_light(light, points)
+            if isinstance(light, SpotLight):
+                lit = lit.copy()
+            f = np.ones(npts)
+            if isinstance(light, PointLight):
+                if light.is_attenuated:
+                    a, b, c = light.attenuation
+                    denom = a + b * dist + c * dist * dist
+                    lit = lit & (denom > 0)
+                    np.divide(1.0, denom, out=f, where=lit)
+                if isinstance(light, SpotLight):
+                    cos_t = l_vec @ -light.direction
+                    f_spot = np.zeros(npts)
+                    f_spot[lit] = np.power(np.maximum(cos_t[lit], 0.0), light.exponent)
+                    f = f * f_spot
+            ndotl = np.einsum("ij,ij->i", N, l_vec)
+            front = lit & n_ok & (ndotl > 0)
+            wgt = np.where(front, f, 0.0)
+            if visibility is not None and visibility[i] is not None:
+                wgt = wgt * visibility[i]
+            if model == "phong":
+                R = 2.0 * ndotl[:, None] * N - l_vec  # r = 2 (n.l) n - l
+                base = np.maximum(np.einsum("ij,ij->i", R, V), 0.0)
+                expo = material.shininess
+                defined = front
+            else:
+                H = V + l_vec
+                hl = np.linalg.norm(H, axis=1, keepdims=True)
+                h_ok = hl[:, 0] > 1e-12
+                H = np.divide(H, hl, out=np.zeros_like(H), where=hl > 1e-12)
+                base = np.maximum(np.einsum("ij,ij->i", N, H), 0.0)
+                expo = blinn_scale * material.shininess
+                defined = front & h_ok
+            if expo == 0.0:
+                S = np.where(defined, 1.0, 0.0)
+            else:
+                S = np.where(defined, np.power(base, expo), 0.0)
+            out += material.specular * Ls * (wgt * S)[:, None]
+    return out
+
+
+def sample_offsets(samples: int, sample: int, n: int, seed: int, block: int) -> NDArray:
+    """Sub-pixel positions ``(n, 2)`` of sample ``sample`` for ``n`` pixels of one block.
+
+    One sample: the pixel centre ``(0.5, 0.5)``, as VTK rasterises. More:
+    stratified jitter, ``samples = gx * gy`` strata (``gx`` the largest divisor
+    ``<= sqrt(samples)``), one uniform point per stratum and pixel, drawn from
+    numpy's PCG64 seeded with ``(seed, sample, block)``: deterministic, and
+    generated block by block (memory grows with the block, not the image).
+
+    Examples
+    --------
+    >>> from vislight.renderers.raytrace import sample_offsets
+    >>> sample_offsets(1, 0, 2, 0, 0).tolist()
+    [[0.5, 0.5], [0.5, 0.5]]
+    >>> bool(((sample_offsets(4, 3, 100, 0, 0) >= 0.5)).all())  # stratum (1, 1)
+    True
+    """
+    if samples == 1:
+        return np.full((n, 2), 0.5)
+    gx = max(d for d in range(1, int(np.sqrt(samples)) + 1) if samples % d == 0)
+    gy = samples // gx
+    sx, sy = sample % gx, sample // gx
+    jit = np.random.default_rng([seed, sample, block]).random((n, 2))
+    return np.stack([(sx + jit[:, 0]) / gx, (sy + jit[:, 1]) / gy], axis=-1)
+
+
+def default_threads() -> int:
+    """Worker threads when none are asked for: 2 when a second core is free, else 1.
+
+    Embree releases the GIL and so do numpy's large operations, so two threads
+    overlap on an idle 2-core machine; on a busy one (load average above
+    ``cpus - 1``) a second thread only adds GIL hand-offs: measured here at
+    0.5-1.2x the one-thread time (``docs/raytrace.md``). The image does not
+    depend on the number of threads.
+    """
+    cpus = os.cpu_count() or 1
+    if cpus < 2:
+        return 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # not on every platform
+        return 2
+    return 2 if load < cpus - 1 else 1
+
+
+def _check_int(value: Any, field: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{field} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{field} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_material(material: Material, name: str) -> None:
+    """Materials validate themselves; re-check what the tracer relies on."""
+    if material.ior <= 0:
+        raise ValueError(f"{name}: Material.ior must be > 0, got {material.ior!r}")
+    if material.reflectivity + material.transmission > 1.0 + 1e-12:
+        raise ValueError(
+            f"{name}: Material.reflectivity + Material.transmission must be <= 1, got "
+            f"{material.reflectivity!r} + {material.transmission!r}"
+        )
+
+
+def raytrace(
+    plotter: Any,
+    lighting: Lighting | Light | Sequence[Light],
+    *,
+    max_depth: int = 3,
+    samples: int = 1,
+    shadows: bool = True,
+    min_weight: float = 1e-3,
+    seed: int = 0,
+    alpha: bool = False,
+    encoding: str = "linear",
+    threads: int | None = None,
+    progress: bool | None = None,
+    size: tuple[int, int] | None = None,
+    record_rays: bool = False,
+) -> RaytraceResult:
+    """Ray-trace a PyVista plotter's scene: MODEL.md's local model plus global terms.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        Its active renderer's visible surfaces, camera, window size and background.
+    lighting : Lighting, Light or sequence of Light
+        The lights and model choices (a bare light list uses :class:`Lighting`'s defaults).
+    max_depth : int
+        Deepest secondary ray (primary = depth 0); 0 gives the local model (with shadows).
+    samples : int
+        Rays per pixel: 1 samples the pixel centre (as VTK does); more are stratified
+        and jittered with ``seed``, and averaged in linear RGB.
+    shadows : bool
+        Hard shadows for the lights whose ``shadows`` is on (one ray per light and point).
+    min_weight : float
+        Secondary rays whose path weight is below this are not traced.
+    seed : int
+        Seed of the jitter (the output is the same for the same seed).
+    alpha : bool
+        Add a 4th channel: the fraction of samples that hit a surface.
+    encoding : {"linear", "srgb"}
+        Encoding of :attr:`RaytraceResult.image` and the default of ``save``.
+    threads : int, optional
+        Worker threads over blocks of pixels; by default 2 when a second core is free,
+        else 1 (:func:`default_threads`). The image is the same either way.
+    progress : bool, optional
+        Show a tqdm progress bar (default: on a terminal, for 1M rays or more).
+    size : (int, int), optional
+        ``(width, height)`` instead of the plotter's window size.
+    record_rays : bool
+        Keep every batch of rays cast (for benchmarks replaying them through Embree).
+
+    Returns
+    -------
+    RaytraceResult
+        ``.image``, ``.linear``, ``.stats`` (ray counts by kind, seconds by phase)
+        and ``.save(path)``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True, window_size=(40, 30))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> res = vl.raytrace(pl, vl.Lighting([vl.PointLight((0, 0, 5))]), max_depth=0)
+    >>> res.image.shape, res.stats["rays"]["primary"]
+    ((30, 40, 3), 1200)
+    """
+    t0 = time.perf_counter()
+    if isinstance(lighting, Light) or (
+        isinstance(lighting, Sequence) and not isinstance(lighting, str | bytes)
+    ):
+        lighting = Lighting(lighting)
+    if not isinstance(lighting, Lighting):
+        raise TypeError(f"lighting must be a Lighting or lights, got {lighting!r}")
+    if encoding not in ENCODINGS:
+        raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+    _check_int(max_depth, "max_depth", 0)
+    _check_int(samples, "samples", 1)
+    scene = Scene.from_plotter(plotter, interpolation=lighting.interpolation)
+    t_scene = time.perf_counter() - t0
+    tracer = Tracer(scene, lighting, max_depth=max_depth, shadows=shadows, min_weight=min_weight)
+    res = tracer.render(
+        samples=samples,
+        seed=seed,
+        alpha=alpha,
+        threads=threads,
+        progress=progress,
+        size=size,
+        record_rays=record_rays,
+    )
+    res.encoding = encoding
+    res.stats["seconds"]["scene"] = t_scene
+    res.stats["seconds"]["total"] = time.perf_counter() - t0
+    return res
