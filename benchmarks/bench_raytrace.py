@@ -1,7 +1,9 @@
 """What the ray tracer costs, against raw Embree and against VTK's shadow maps.
 
 Four measurements, each a median of repeats after a warm-up, in one process
-(the machine is shared and noisy: ratios taken in the same run are what count):
+(the machine is shared and noisy: ratios taken in the same run are what count;
+in 1 and 2 the things compared are timed interleaved, a, b, a, b, ..., so that a
+change of load hits them alike):
 
 1. **Shading overhead.** The demo scene (46k triangles, 4 lights, a reflective
    floor) traced at 1024x768 with shadows and 2 bounces; every batch of rays it
@@ -11,8 +13,10 @@ Four measurements, each a median of repeats after a warm-up, in one process
    throughput on the same rays, and the tracer with 1 thread against 2.
 2. **The 1M-triangle figure.** A sphere of ~1M triangles on a reflective floor,
    a distant and a point light casting shadows, 2 bounces, 1024x768: total time
-   (scene extraction, BVH build, tracing) against the raw intersection time of
-   the same rays (goal: under 3 s, at most 2x raw).
+   (scene extraction, BVH build, tracing) with 1 and 2 threads against the raw
+   intersection time of the same rays (goal: under 3 s, at most 2x raw); and the
+   Embree build through vislight's one-copy mesh path against embreex's
+   ``TriangleMesh``.
 3. **The alternative engine.** ``vtkStaticCellLocator.IntersectWithLine`` per ray
    from Python against Embree on the same rays (why Embree).
 4. **Shadow maps.** VTK's shadow-map pass (PyVista ``enable_shadows``) against
@@ -75,31 +79,56 @@ def _total_rays(stats: dict) -> int:
     return sum(stats["rays"].values())
 
 
+def _alternate(fns: dict, repeats: int) -> dict[str, list[float]]:
+    """Time each function ``repeats`` times, interleaved (a, b, a, b, ...) after one
+    warm-up each, so that a change in the machine's load hits every one alike."""
+    for fn in fns.values():
+        fn()
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return times
+
+
+def _summary(times: dict[str, list[float]]) -> dict:
+    return {k: {"median": statistics.median(v), "min": min(v), "max": max(v)}
+            for k, v in times.items()}  # fmt: skip
+
+
 def bench_overhead(repeats: int, size=SIZE) -> dict:
     pl = demo_plotter(size, multi_samples=0, reflective_floor=True)
     lighting = demo_lighting()
     scene = vl.Scene.from_plotter(pl, interpolation=lighting.interpolation)
     tracer = Tracer(scene, lighting, max_depth=2)
-    out: dict = {"triangles": scene.n_triangles, "size": size}
-    for threads in (1, 2):
-        t, res = _median(lambda th=threads: tracer.render(threads=th, progress=False), repeats)
-        out[f"trace_s_{threads}t"] = t
-        out[f"phases_{threads}t"] = res.stats["seconds"]
     res = tracer.render(threads=1, progress=False, record_rays=True)
-    raw = statistics.median(replay(tracer, res.rays) for _ in range(max(repeats, 1)))
-    n = _total_rays(res.stats)
-    out.update(
-        rays=res.stats["rays"],
-        total_rays=n,
-        raw_embree_s=raw,
-        raw_mrays_per_s=n / raw / 1e6,
-        tracer_mrays_per_s_1t=n / out["trace_s_1t"] / 1e6,
-        tracer_mrays_per_s_2t=n / out["trace_s_2t"] / 1e6,
-        overhead_1t=out["trace_s_1t"] / raw,
-        speedup_2t=out["trace_s_1t"] / out["trace_s_2t"],
+    times = _alternate(
+        {
+            "raw_embree": lambda: replay(tracer, res.rays),
+            "trace_1t": lambda: tracer.render(threads=1, progress=False),
+            "trace_2t": lambda: tracer.render(threads=2, progress=False),
+        },
+        max(repeats, 1),
     )
+    med = {k: statistics.median(v) for k, v in times.items()}
+    n = _total_rays(res.stats)
     pl.close()
-    return out
+    return {
+        "triangles": scene.n_triangles,
+        "size": size,
+        "rays": res.stats["rays"],
+        "total_rays": n,
+        "times": _summary(times),
+        "phases_1t": res.stats["seconds"],
+        "raw_mrays_per_s": n / med["raw_embree"] / 1e6,
+        "tracer_mrays_per_s_1t": n / med["trace_1t"] / 1e6,
+        "tracer_mrays_per_s_2t": n / med["trace_2t"] / 1e6,
+        "overhead_1t": med["trace_1t"] / med["raw_embree"],
+        "overhead_2t": med["trace_2t"] / med["raw_embree"],
+        "speedup_2t": med["trace_1t"] / med["trace_2t"],
+    }
 
 
 def million_plotter(size=SIZE, resolution: int = 708) -> pv.Plotter:
@@ -124,30 +153,56 @@ MILLION_LIGHTS = [
 
 
 def bench_million(repeats: int, size=SIZE, resolution: int = 708) -> dict:
+    """The 1M-triangle figure: the whole ``vl.raytrace`` call (1 and 2 threads) and the
+    raw Embree replay of its rays, interleaved; the BVH build through the one-copy
+    mesh path against embreex's ``TriangleMesh``, interleaved too."""
+    import vislight.renderers.raytrace as rt
+
     pl = million_plotter(size, resolution)
     lighting = vl.Lighting(MILLION_LIGHTS)
-
-    def full():
-        return vl.raytrace(pl, lighting, max_depth=2, progress=False)
-
-    t, res = _median(full, repeats)
     rec = vl.raytrace(pl, lighting, max_depth=2, progress=False, record_rays=True, threads=1)
     scene = vl.Scene.from_plotter(pl)
     tracer = Tracer(scene, lighting, max_depth=2)
-    raw = statistics.median(replay(tracer, rec.rays) for _ in range(max(repeats, 1)))
+    last: dict = {}
+
+    def full(threads):
+        last[threads] = vl.raytrace(pl, lighting, max_depth=2, progress=False, threads=threads)
+
+    def build(fast):
+        rt._FAST_MESH = fast
+        try:
+            Tracer(scene, lighting, max_depth=2)
+        finally:
+            rt._FAST_MESH = True
+
+    times = _alternate(
+        {
+            "raw_embree": lambda: replay(tracer, rec.rays),
+            "total_1t": lambda: full(1),
+            "total_2t": lambda: full(2),
+            "build_fast": lambda: build(True),
+            "build_embreex": lambda: build(False),
+        },
+        max(repeats, 1),
+    )
+    med = {k: statistics.median(v) for k, v in times.items()}
+    res = last[1]
     n = _total_rays(res.stats)
     pl.close()
     return {
         "triangles": res.stats["triangles"],
         "size": size,
-        "total_s": t,
-        "phases": res.stats["seconds"],
+        "times": _summary(times),
+        "phases_1t": res.stats["seconds"],
+        "phases_2t": last[2].stats["seconds"],
         "rays": res.stats["rays"],
         "shadow_skipped": res.stats["shadow_skipped"],
-        "raw_embree_s_1thread": raw,
-        "total_over_raw": t / raw,
-        "trace_over_raw": res.stats["seconds"]["trace"] / raw,
-        "mrays_per_s": n / res.stats["seconds"]["trace"] / 1e6,
+        "total_over_raw_1t": med["total_1t"] / med["raw_embree"],
+        "total_over_raw_2t": med["total_2t"] / med["raw_embree"],
+        "trace_over_raw_1t": res.stats["seconds"]["trace"] / med["raw_embree"],
+        "trace_over_raw_2t": last[2].stats["seconds"]["trace"] / med["raw_embree"],
+        "mrays_per_s_1t": n / res.stats["seconds"]["trace"] / 1e6,
+        "build_embreex_over_fast": med["build_embreex"] / med["build_fast"],
     }
 
 

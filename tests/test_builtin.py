@@ -167,6 +167,9 @@ def test_builtin_warns_for_what_it_cannot_do(small_plotter):
         vl.Lighting([vl.PointLight()], model="blinn-phong").apply(small_plotter)
     with pytest.warns(vl.ApproximationWarning, match="Gouraud"):
         vl.Lighting([vl.PointLight()], interpolation="gouraud").apply(small_plotter)
+    vl.set_material(small_plotter.add_mesh(pv.Cube()), vl.Material(shininess=500))
+    with pytest.warns(vl.ApproximationWarning, match="clamps specular power to 128"):
+        vl.Lighting([vl.PointLight()]).apply(small_plotter)
 
 
 # --- image cache (pytest-pyvista): the built-in backend on a few meshes ----------------------

@@ -643,3 +643,163 @@ def test_volume_meshes_are_traced_by_their_surface():
     vtk_mask = pl.screenshot(return_img=True)[..., 0] > 127
     band = binary_dilation(vtk_mask) & ~binary_erosion(vtk_mask)
     assert np.array_equal((res.linear[..., 0] > 0.5)[~band], vtk_mask[~band])
+
+
+# --- spectrally exact direct light (issue 6) -----------------------------------------
+def _spectral_lights():
+    return [
+        vl.AmbientLight(vl.illuminant("D50").scaled(0.1)),
+        vl.PointLight((1, -1, 2), color=vl.blackbody(2700), attenuation=(1, 0.1, 0.02)),
+        vl.SpotLight(
+            (-1, 0.5, 2.5),
+            (0.3, -0.1, -1),
+            cutoff=30,
+            exponent=4,
+            color=vl.illuminant("FL2"),
+            intensity=0.7,
+        ),  # fmt: skip
+    ]
+
+
+def test_depth0_spectral_material_equals_shade_exact_at_hit_points():
+    """A ColorChecker reflectance under a blackbody, a D50 ambient and an FL2 spot: the
+    tracer at max_depth 0 gives vislight.shade_exact (exact products, desaturated into
+    gamut, as exact_lights feeds them) at the analytic hit points; spectral=False gives
+    the componentwise RGB model (vislight.shade), which differs visibly."""
+    lights = _spectral_lights()
+    mat = vl.Material(0.2, 0.6, 0.4, 24.0, color=vl.reflectance("orange"))
+    pl = plotter()
+    plane = pv.Plane(i_size=20, j_size=20, i_resolution=3, j_resolution=3)
+    vl.set_material(pl.add_mesh(plane), mat)
+    pl.camera_position = [(0.5, -3, 2.5), (0, 0, 0), (0, 0, 1)]
+    res = vl.raytrace(pl, lights, max_depth=0)
+    scene = vl.Scene.from_plotter(pl)
+    o, d = scene.camera.rays(W, H)
+    p = o + (-o[:, 2] / d[:, 2])[:, None] * d
+    n = np.tile([0.0, 0.0, 1.0], (p.shape[0], 1))
+    eye = scene.camera.position
+    ref = vl.shade_exact(p, n, eye, lights, mat, gamut="desaturate", two_sided=True)
+    np.testing.assert_allclose(res.linear.reshape(-1, 3), ref, atol=2e-6)
+    rgb = vl.raytrace(pl, lights, max_depth=0, spectral=False)
+    np.testing.assert_allclose(
+        rgb.linear.reshape(-1, 3), vl.shade(p, n, eye, lights, mat, two_sided=True), atol=2e-6
+    )
+    assert delta_e_stats(rgb.linear, res.linear)["delta_e_p95"] > 1.0
+
+
+def test_spectral_products_computed_once_per_material_and_rgb_for_scalars():
+    lights = _spectral_lights()
+    orange = vl.Material(color=vl.reflectance("orange"))
+    pl = plotter()
+    for x in (-1.0, 0.0):
+        vl.set_material(pl.add_mesh(pv.Sphere(radius=0.4, center=(x, 0, 0))), orange)
+    grey = pv.Sphere(radius=0.4, center=(1, 0, 0))
+    grey["s"] = grey.points[:, 2]
+    vl.set_material(pl.add_mesh(grey, scalars="s"), orange)
+    tracer = Tracer(vl.Scene.from_plotter(pl), vl.Lighting(lights))
+    a, b, c = tracer.shading
+    assert a is b and a[2] and a[1].diffuse.tolist() == [1.0, 1.0, 1.0]
+    for light, exact in zip(lights, a[0], strict=True):
+        np.testing.assert_allclose(
+            exact.matrix, vl.spectral_products(light, orange, gamut="desaturate"), atol=1e-12
+        )
+    assert not c[2] and c[0] == tuple(lights)  # scalar colours: RGB without a spectrum
+    rgb = Tracer(vl.Scene.from_plotter(pl), vl.Lighting(lights), spectral=False)
+    assert not any(s[2] for s in rgb.shading)
+    with pytest.raises(TypeError, match="spectral"):
+        Tracer(vl.Scene.from_plotter(pl), vl.Lighting(lights), spectral="yes")
+
+
+def test_reflections_spectral_bands_agree_with_exact_products():
+    """One reflective material (MODEL.md's k_r is a scalar): the fully spectral tracer
+    on the full grid equals the exact-products tracer through shadows and two bounces;
+    with 16 bands it stays within a small CIEDE2000."""
+    mat = vl.Material(0.1, 0.7, 0.3, 20.0, reflectivity=0.4, color=vl.reflectance("purple"))
+    lights = [vl.AmbientLight(vl.illuminant("A").scaled(0.1)),
+              vl.PointLight((1, 1, 3), color=vl.illuminant("A"))]  # fmt: skip
+    assert all(vl.spectral_products(li, mat).min() >= 0 for li in lights)  # in gamut
+
+    def scene():
+        pl = plotter((32, 24), background=(0.2, 0.3, 0.4))
+        vl.set_material(pl.add_mesh(pv.Sphere(radius=0.5, theta_resolution=12)), mat)
+        floor = pv.Plane(center=(0, 0, -0.5), i_size=3, j_size=3)
+        vl.set_material(pl.add_mesh(floor), mat)
+        pl.camera_position = [(0, -3, 1.5), (0, 0, -0.2), (0, 0, 1)]
+        return pl
+
+    exact = vl.raytrace(scene(), lights, max_depth=2, threads=1)
+    assert exact.stats["rays"]["reflection"] > 0 and exact.stats["rays"]["shadow"] > 0
+    full = vl.raytrace_spectral(scene(), lights, bands=471, max_depth=2, threads=1)
+    np.testing.assert_allclose(full.linear, exact.linear, rtol=1e-9, atol=1e-12)
+    coarse = vl.raytrace_spectral(scene(), lights, bands=16, max_depth=2, threads=1)
+    assert delta_e_stats(coarse.linear, exact.linear)["delta_e_p95"] < 1.0
+
+
+def test_fast_embree_mesh_is_bit_identical_to_embreex_triangle_mesh(monkeypatch):
+    """The one-copy mesh path hits exactly what embreex's TriangleMesh does."""
+    import vislight.renderers.raytrace as rt
+
+    pl = plotter((32, 24))
+    pl.add_mesh(pv.Sphere(theta_resolution=40, phi_resolution=30))
+    pl.add_mesh(pv.Plane(center=(0, 0, -0.6), i_size=3, j_size=3))
+    scene = vl.Scene.from_plotter(pl)
+    lighting = vl.Lighting([vl.PointLight((1, 1, 3))])
+    fast = Tracer(scene, lighting)
+    monkeypatch.setattr(rt, "_FAST_MESH", False)
+    slow = Tracer(scene, lighting)
+    assert fast.geometry.fast_mesh and not slow.geometry.fast_mesh
+    rng = np.random.default_rng(1)
+    o = rng.normal(size=(5000, 3)) * 0.2 + [0, 0, 3]
+    d = rng.normal(size=(5000, 3)) * 0.4 + [0, 0, -1]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    a, b = fast.geometry.intersect(o, d), slow.geometry.intersect(o, d)
+    assert 0.3 < float(np.mean(np.asarray(a["primID"]) >= 0)) < 1.0
+    for key in ("primID", "geomID", "u", "v", "tfar", "Ng"):
+        np.testing.assert_array_equal(np.asarray(a[key]), np.asarray(b[key]))
+    np.testing.assert_array_equal(fast.render().linear, slow.render().linear)
+
+
+@pytest.mark.parametrize("model", ["phong", "blinn-phong"])
+def test_local_shading_equals_reference_terms_for_every_light_kind(model):
+    """The tracer's fused local shading against vislight.shade_terms (primary rays:
+    the camera's eye or view direction) and against shade_terms without specular plus
+    specular_per_view (secondary rays, v = -d), with scalar colours and two-sided
+    lighting, at random points and normals (some facing away, some zero)."""
+    lights = [
+        vl.AmbientLight(0.15),
+        vl.PointLight((1, -1, 2), attenuation=(1, 0.1, 0.05), color=(1.0, 0.9, 0.8)),
+        vl.SpotLight((-1, 0.5, 2.5), (0.3, -0.1, -1), cutoff=40, exponent=6, intensity=0.7),
+        vl.DistantLight((0.2, 0.4, -1), intensity=0.4, specular=(0.5, 0.2, 0.9)),
+    ]
+    mat = vl.Material(0.2, 0.6, 0.5, 24.0, color=(0.3, 0.6, 0.9))
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(4000, 3)) * 0.5
+    n = rng.normal(size=(4000, 3))
+    n[:50] = 0.0
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    colors = rng.random((4000, 3))
+    for parallel in (False, True):
+        pl = plotter((16, 12))
+        pl.add_mesh(pv.Sphere())
+        pl.camera_position = [(0.5, -3, 2.5), (0, 0, 0), (0, 0, 1)]
+        pl.camera.parallel_projection = parallel
+        lighting = vl.Lighting(lights, model=model, two_sided=True)
+        tracer = Tracer(vl.Scene.from_plotter(pl), lighting, shadows=False)
+        cam = tracer.scene.camera
+        kw = dict(model=model, two_sided=True)
+        view = {"view_direction": cam.direction} if parallel else {}
+        eye = None if parallel else cam.position
+        counts = vl.renderers.raytrace._Counts.new(False)
+        for c in (None, colors):
+            got = tracer._local(p, n.copy(), n, d, tracer.lights, mat, c, True, counts)
+            ref = vl.shade(p, n, eye, lights, mat, colors=c, **view, **kw)
+            np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)
+        got = tracer._local(p, n.copy(), n, d, tracer.lights, mat, colors, False, counts)
+        # Secondary rays: the viewer is the ray's origin; two-sided flips n towards -d.
+        nf = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        nf[np.einsum("ij,ij->i", nf, -d) < 0] *= -1.0
+        ref = vl.shade(p, nf, (0, 0, 0), lights, mat.replace(specular=0.0), colors=colors,
+                       model=model)  # fmt: skip
+        ref += specular_per_view(p, nf, -d, lights, mat, model=model)
+        np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)

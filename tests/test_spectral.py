@@ -441,7 +441,8 @@ def test_raytrace_spectral_full_grid_equals_exact_products():
     assert spectral_img.stats["bands"] == 471 and spectral_img.stats["rays"]["reflection"] > 0
     np.testing.assert_allclose(spectral_img.linear, exact_img.linear, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(spectral_img.linear[0, 0], [0.2, 0.3, 0.4], atol=2e-3)  # bg
-    rgb_img = vl.raytrace(_two_meshes(m), lights, max_depth=2)
+    assert np.allclose(vl.raytrace(_two_meshes(m), lights, max_depth=2).linear, exact_img.linear)
+    rgb_img = vl.raytrace(_two_meshes(m), lights, max_depth=2, spectral=False)
     assert float(delta_e(rgb_img.linear, exact_img.linear).max()) > 1.0  # RGB is off
 
 

@@ -125,8 +125,8 @@ def test_exact_camera_model_matches_vtk_pixel_for_pixel():
     pl.close()
     assert (covered != (ids == 0)).sum() <= 4  # the same pixels are the sphere's
     stats = compare(img, ref, covered & (ids == 0))
-    assert stats["delta_e_mean"] < 0.5
-    assert stats["max_abs_255"] <= 3
+    assert stats["delta_e_mean"] < 0.1
+    assert stats["max_abs_255"] <= 2
 
 
 def test_local_phong_in_float64_is_the_reference():
@@ -152,3 +152,25 @@ def test_missing_dependency_is_reported_not_faked(tmp_path, monkeypatch):
 def test_unknown_experiment_is_rejected(tmp_path):
     with pytest.raises(ValueError, match="only"):
         run_study(tmp_path, quick=True, only=["nope"])
+
+
+def test_partial_run_keeps_the_other_experiments_and_replot_rebuilds(quick, tmp_path):
+    import shutil
+
+    from vislight.study import replot
+
+    out = tmp_path / "study"
+    shutil.copytree(quick["out"], out)
+    before = [r for r in quick["rows"] if r["experiment"] != "shadows"]
+    result = run_study(out, quick=True, only=["shadows"], log=lambda s: None)
+    rows = list(csv.DictReader((out / "study.csv").open(encoding="utf-8")))
+    assert len([r for r in rows if r["experiment"] != "shadows"]) == len(before)
+    assert len([r for r in rows if r["experiment"] == "shadows"]) == len(
+        [r for r in result["rows"] if r["experiment"] == "shadows"]
+    )
+    assert [r["triangles"] for r in rows if r["experiment"] == "interpolation"] == [
+        r["triangles"] for r in before if r["experiment"] == "interpolation"
+    ]  # integers stay integers through the merge
+    (out / "study.md").unlink()
+    paths = replot(out)
+    assert (out / "study.md").exists() and any(p.name == "scaling.png" for p in paths)

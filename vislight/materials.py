@@ -242,7 +242,9 @@ class Material:
         The coefficients go to ``ambient``/``diffuse``/``specular`` and the row
         colours divided by them to the colours, so that VTK's scalar colouring
         (which replaces the colour, keeps the coefficient) behaves as in
-        :func:`vislight.shade` with ``colors=``. Returns ``prop``.
+        :func:`vislight.shade` with ``colors=``. VTK clamps the specular power to
+        128; a material kept on an actor by :func:`vislight.set_material` keeps its
+        full shininess for vislight's own renderers. Returns ``prop``.
 
         Examples
         --------

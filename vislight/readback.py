@@ -39,7 +39,7 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """World points ``(H, W, 3)`` under each pixel centre, and the mask of covered pixels.
 
     Uses the active renderer's camera; pixels showing the background are
-    masked out (their points lie on the far plane).
+    masked out and their points are NaN.
 
     Examples
     --------
@@ -70,5 +70,7 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     X, Y = np.meshgrid(xs, ys)
     ndc = np.stack([X, Y, depth * 2.0 - 1.0, np.ones_like(X)], axis=-1)
     world = ndc @ inv.T
-    pts = world[..., :3] / world[..., 3:4]
-    return pts, depth < 1.0
+    covered = depth < 1.0
+    pts = np.full((h, w, 3), np.nan)
+    pts[covered] = world[covered][:, :3] / world[covered][:, 3:4]
+    return pts, covered

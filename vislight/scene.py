@@ -366,8 +366,9 @@ def _extract_actor(actor: Any, *, interpolation: str) -> SceneMesh | None:
             consistent_normals=False,
         )
     tris = surf.regular_faces.astype(np.int64)
-    keep = ~np.all(tris == tris[:, :1], axis=1)
-    tris = tris[keep]
+    keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
+    if not keep.all():
+        tris = tris[keep]
 
     M = np.array(
         [[actor.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)], dtype=float
@@ -376,13 +377,17 @@ def _extract_actor(actor: Any, *, interpolation: str) -> SceneMesh | None:
     pts = np.array(surf.points, dtype=np.float64)  # a copy: the scene is a snapshot
     if not identity:
         pts = pts @ M[:3, :3].T + M[:3, 3]
-    e1, e2 = pts[tris[:, 1]] - pts[tris[:, 0]], pts[tris[:, 2]] - pts[tris[:, 0]]
+    corners = np.take(pts, tris.ravel(), axis=0).reshape(-1, 3, 3)  # one gather
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    del corners
     fn = np.empty_like(e1)  # MODEL.md "Flat": (p2 - p1) x (p3 - p1), faster than np.cross
     fn[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
     fn[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
     fn[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    fl = np.linalg.norm(fn, axis=1, keepdims=True)
-    fn = np.divide(fn, fl, out=np.zeros_like(fn), where=fl > 0)
+    fl = np.sqrt(np.einsum("ij,ij->i", fn, fn))[:, None]
+    np.divide(fn, fl, out=fn, where=fl > 0)
+    fn[fl[:, 0] <= 0] = 0.0
     if interpolation == "flat" or surf.point_data.active_normals is None:
         normals = np.zeros_like(pts)  # unused with flat shading
         flat = True

@@ -64,6 +64,7 @@ __all__ = [
     "Bands",
     "SpectralColor",
     "blackbody",
+    "effective_lights",
     "exact_lights",
     "illuminant",
     "illuminant_names",
@@ -732,6 +733,63 @@ def exact_lights(
         for li in lights
     )
     return out, _white_material(material)
+
+
+def _has_spectra(obj: Any) -> bool:
+    return any(v is not None for v in _spectra(obj).values())
+
+
+def effective_lights(
+    lights: Light | Sequence[Light],
+    material: Material | None,
+    *,
+    scalar_colors: bool = False,
+) -> tuple[tuple[Light, ...], Material | None, bool]:
+    """The light rows and material a renderer feeds one surface with ``material``.
+
+    Where a light row or the material carries a spectrum (``.spectra``) and
+    the surface is not coloured by scalars, these are :func:`exact_lights`
+    (same geometry, rows = the spectral products ``P_i,row`` that replace
+    MODEL.md's componentwise ``R_row * L_i,row``, desaturated into gamut) and
+    a white material (rows of ones, same shininess and global terms): the
+    componentwise products any MODEL.md renderer computes are then the
+    spectral ones, at no cost per pixel. Otherwise (no spectrum, no material,
+    or scalar-mapped colours, which are RGB without a spectrum) the lights
+    and the material are returned unchanged. The shader backend
+    (:func:`vislight.renderers.glsl.effective`) and the ray tracer both use it.
+
+    Returns
+    -------
+    lights : tuple of Light
+    material : Material or None
+    is_spectral : bool
+        Whether the rows are the spectral products.
+
+    Examples
+    --------
+    >>> import vislight as vl
+    >>> from vislight.spectral import effective_lights
+    >>> lights = [vl.PointLight((0, 0, 5), color=vl.illuminant("A"))]
+    >>> m = vl.Material(color=vl.reflectance("dark skin"))
+    >>> lit, white, spectral = effective_lights(lights, m)
+    >>> spectral, white.diffuse.tolist()
+    (True, [1.0, 1.0, 1.0])
+    >>> effective_lights(lights, m, scalar_colors=True)[2]
+    False
+    """
+    from .model import check_lights
+
+    if material is not None and not isinstance(material, Material):
+        raise TypeError(f"material must be a vislight Material, got {material!r}")
+    lights = check_lights(lights)
+    spectral = (
+        material is not None
+        and not scalar_colors
+        and (_has_spectra(material) or any(_has_spectra(light) for light in lights))
+    )
+    if spectral:
+        lights, material = exact_lights(lights, material)
+    return lights, material, bool(spectral)
 
 
 def _reject_colors(kwargs: dict[str, Any], who: str) -> None:

@@ -155,6 +155,14 @@ class BuiltinHandle:
                     self._actors[key].material = get_material(actor)
                 material = self._actors[key].material
                 prop = actor.GetProperty()
+                if material.shininess > prop.GetSpecularPowerMaxValue():
+                    warnings.warn(
+                        f"VTK clamps specular power to {prop.GetSpecularPowerMaxValue():g}: "
+                        f"shininess {material.shininess:g} renders as "
+                        f"{prop.GetSpecularPowerMaxValue():g}; use backend='shader'",
+                        ApproximationWarning,
+                        stacklevel=3,
+                    )
                 material.to_property(prop)
                 _fold_ambient(prop, material, ambient)
                 prop.SetInterpolation(interp)

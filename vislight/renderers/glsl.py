@@ -113,14 +113,13 @@ class ActorLighting:
     spectral: bool
 
 
-def _has_spectra(obj: Any) -> bool:
-    return any(v is not None for v in (getattr(obj, "spectra", None) or {}).values())
-
-
 def effective(
     lighting: Any, material: Material | None, *, scalar_colors: bool = False
 ) -> tuple[ActorLighting, Material | None]:
     """The light rows and material the shader feeds an actor with ``material``.
+
+    A thin wrapper of :func:`vislight.spectral.effective_lights` (shared with
+    the ray tracer) that packs the rows with the lighting's model choices.
 
     Where a light row or the material carries a spectrum (``.spectra``) and the
     actor is not coloured by scalars, the lights are those of
@@ -146,16 +145,11 @@ def effective(
         raise TypeError(f"lighting must be a vislight Lighting, got {type(lighting).__name__}")
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
-    lights = tuple(lighting.lights)
-    spectral = (
-        material is not None
-        and not scalar_colors
-        and (_has_spectra(material) or any(_has_spectra(light) for light in lights))
-    )
-    if spectral:
-        from ..spectral import exact_lights
+    from ..spectral import effective_lights
 
-        lights, material = exact_lights(lights, material)
+    lights, material, spectral = effective_lights(
+        tuple(lighting.lights), material, scalar_colors=scalar_colors
+    )
     lit = ActorLighting(
         lights, lighting.model, float(lighting.blinn_scale), lighting.interpolation,
         bool(lighting.two_sided), bool(spectral),

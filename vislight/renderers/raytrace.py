@@ -1,7 +1,9 @@
 """Whitted-style ray tracing of a PyVista plotter's scene, with Embree.
 
-The local colour at every hit point is MODEL.md's local model, evaluated by
-:func:`vislight.shade_terms` (the reference); the tracer adds the global terms
+The local colour at every hit point is MODEL.md's local model, the formulas of
+:func:`vislight.shade_terms` (the reference, which the tests hold the tracer to)
+evaluated in the hits' own layout, with the per-light geometry shared by the
+shadow test and the shading; the tracer adds the global terms
 of MODEL.md ("Global terms") and nothing the scene does not call for:
 
 - one shadow ray per light and point, only for lights with ``shadows=True``
@@ -36,8 +38,8 @@ from ..color import ENCODINGS, encode, to_uint8
 from ..lighting import Lighting
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from ..materials import Material
-from ..model import shade_terms
 from ..scene import Scene, SceneMesh
+from ..spectral import effective_lights
 
 __all__ = ["RaytraceResult", "Tracer", "raytrace", "KINDS"]
 
@@ -151,34 +153,18 @@ class _Geometry:
         )
         self.vnormals = np.concatenate([m.normals for m in meshes])
         self.fnormals = np.concatenate([m.face_normals for m in meshes])
-        # Per triangle, packed in one row so that a hit needs one gather (np.take of
-        # contiguous rows is ~8x faster than seven separate fancy indexings): p0 and the
-        # edges, p = p0 + u e1 + v e2 (Embree's u, v); the vertex normals likewise
-        # (interpolated, MODEL.md "Phong"); the unit face normal.
-        t = self.tris
-        pts, vn = self.points, self.vnormals
-        self.tri_data = np.concatenate(
-            [
-                pts[t[:, 0]],
-                pts[t[:, 1]] - pts[t[:, 0]],
-                pts[t[:, 2]] - pts[t[:, 0]],
-                vn[t[:, 0]],
-                vn[t[:, 1]] - vn[t[:, 0]],
-                vn[t[:, 2]] - vn[t[:, 0]],
-                self.fnormals,
-            ],
-            axis=1,
-        )
         self.mesh_of_tri = np.repeat(np.arange(len(meshes)), [m.n_triangles for m in meshes])
         lo, hi = self.points.min(0), self.points.max(0)
         self.center = (lo + hi) / 2.0
         self.diagonal = max(float(np.linalg.norm(hi - lo)), 1e-12)
         self.eps = _EPS_REL * self.diagonal
         self.scene = rtcore_scene.EmbreeScene()
-        # embreex copies element by element from Python (about 1 us per triangle): float64
-        # vertices convert faster there than float32 ones; Embree stores float32 either way.
         verts = np.ascontiguousarray(self.points - self.center)
-        mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
+        # embreex's TriangleMesh copies element by element (about 1.2 us per triangle, 1.1-1.6
+        # s for 1M); _embree_mesh fills the same Embree buffers with one memcpy each.
+        self.fast_mesh = _FAST_MESH and _embree_mesh(self.scene, verts, self.tris)
+        if not self.fast_mesh:
+            mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
         # The BVH is built (committed) on the first run(): do it now, on this thread.
         self.scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32))
 
@@ -192,6 +178,113 @@ class _Geometry:
         """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``."""
         o32, d32 = self._cast(o, d)
         return self.scene.run(o32, d32, output=1)
+
+    def hit_data(self, prim: NDArray, u: NDArray, v: NDArray, smooth: bool):
+        """Hit points, interpolated normals (``None`` unless ``smooth``) and face normals.
+
+        ``p = p0 + u (p1 - p0) + v (p2 - p0)`` with Embree's barycentrics, from the
+        float64 vertices (exact on the triangle, not ``o + t d``); the vertex normals
+        likewise (MODEL.md "Phong"). Gathered per hit (one ``np.take`` of the three
+        corners): as fast per hit as a precomputed per-triangle table, and nothing to
+        build (a 1M-triangle table took 0.3-0.5 s).
+        """
+        corners = np.take(self.tris, prim, axis=0).ravel()
+        g = np.take(self.points, corners, axis=0).reshape(-1, 3, 3)
+        p0 = g[:, 0]
+        p = p0 + u * (g[:, 1] - p0) + v * (g[:, 2] - p0)
+        n = None
+        if smooth:
+            g = np.take(self.vnormals, corners, axis=0).reshape(-1, 3, 3)
+            n0 = g[:, 0]
+            n = n0 + u * (g[:, 1] - n0) + v * (g[:, 2] - n0)
+        return p, n, np.take(self.fnormals, prim, axis=0)
+
+
+#: Build Embree meshes through :func:`_embree_mesh` (False: embreex's TriangleMesh).
+_FAST_MESH = True
+_EMBREE: Any = None
+
+
+def _embree_lib() -> Any:
+    """ctypes handle of the libembree4 that embreex loaded (the same instance), or None."""
+    global _EMBREE
+    if _EMBREE is None:
+        import ctypes
+        import glob
+
+        import embreex
+
+        libs = os.path.join(os.path.dirname(embreex.__file__), os.pardir, "embreex.libs")
+        found = sorted(glob.glob(os.path.join(libs, "libembree4*.so*")))
+        if not found:
+            _EMBREE = False
+            return None
+        lib = ctypes.CDLL(found[0])
+        vp, c_int, c_uint, c_size = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint, ctypes.c_size_t
+        lib.rtcNewGeometry.restype = vp
+        lib.rtcNewGeometry.argtypes = [vp, c_int]
+        lib.rtcSetNewGeometryBuffer.restype = vp
+        lib.rtcSetNewGeometryBuffer.argtypes = [vp, c_int, c_uint, c_int, c_size, c_size]
+        lib.rtcCommitGeometry.argtypes = [vp]
+        lib.rtcAttachGeometry.argtypes = [vp, vp]
+        lib.rtcAttachGeometry.restype = c_uint
+        lib.rtcReleaseGeometry.argtypes = [vp]
+        _EMBREE = lib
+    return _EMBREE or None
+
+
+def _embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
+    """Attach a triangle mesh to an uncommitted embreex scene with one copy per buffer.
+
+    Embree 4's C API (``rtcNewGeometry``, ``rtcSetNewGeometryBuffer``,
+    ``rtcAttachGeometry``) through ctypes, on the ``RTCScene`` and ``RTCDevice`` of
+    embreex's objects (their Cython layout, ``rtcore_scene.pxd``: ``scene_i``,
+    ``is_committed``, ``device``, checked here before use). The buffers hold the same
+    float32 vertices and uint32 indices as ``TriangleMesh`` writes: hits are
+    bit-identical (``tests/test_raytrace.py``). Returns False, having done nothing,
+    where the layout or the library is not as expected (the caller falls back).
+    """
+    import ctypes
+    import gc
+
+    from embreex import rtcore
+
+    lib = _embree_lib()
+    if lib is None or type(scene).__basicsize__ < 40 or scene.is_committed != 0:
+        return False
+    base = id(scene)
+    committed = ctypes.c_int.from_address(base + 24)
+    scene.is_committed = 12345  # the public int must be where the layout says
+    moved = committed.value == 12345
+    scene.is_committed = 0
+    dev_obj = ctypes.c_void_p.from_address(base + 32).value
+    # The device field must be the EmbreeDevice the scene holds (found through the
+    # garbage collector's view of its references: no raw pointer is followed unchecked).
+    devices = [r for r in gc.get_referents(scene) if isinstance(r, rtcore.EmbreeDevice)]
+    if not moved or len(devices) != 1 or dev_obj != id(devices[0]):
+        return False
+    rtc_scene = ctypes.c_void_p.from_address(base + 16).value
+    device = ctypes.c_void_p.from_address(dev_obj + 16).value
+    if not rtc_scene or not device:
+        return False
+    nv, nt = verts.shape[0], tris.shape[0]
+    geom = lib.rtcNewGeometry(device, 0)  # RTC_GEOMETRY_TYPE_TRIANGLE
+    if not geom:
+        return False
+    # RTC_BUFFER_TYPE_VERTEX = 1 with RTC_FORMAT_FLOAT3 = 0x9003, INDEX = 0 with UINT3 = 0x5003.
+    vbuf = lib.rtcSetNewGeometryBuffer(geom, 1, 0, 0x9003, 12, nv)
+    ibuf = lib.rtcSetNewGeometryBuffer(geom, 0, 0, 0x5003, 12, nt)
+    if not vbuf or not ibuf:
+        lib.rtcReleaseGeometry(geom)
+        return False
+    v_out = np.ctypeslib.as_array((ctypes.c_float * (3 * nv)).from_address(vbuf))
+    i_out = np.ctypeslib.as_array((ctypes.c_uint32 * (3 * nt)).from_address(ibuf))
+    v_out.reshape(nv, 3)[:] = verts  # float64 -> float32, round to nearest (as embreex)
+    i_out.reshape(nt, 3)[:] = tris
+    lib.rtcCommitGeometry(geom)
+    lib.rtcAttachGeometry(rtc_scene, geom)
+    lib.rtcReleaseGeometry(geom)  # the scene holds it
+    return True
 
 
 @dataclasses.dataclass
@@ -238,6 +331,12 @@ class Tracer:
         Cast shadow rays for the lights that ask for them (``Light.shadows``).
     min_weight : float
         Secondary rays whose path weight falls below this are not traced.
+    spectral : bool
+        Where a mesh's material or a light carries a spectrum (and the mesh is
+        not coloured by scalars), shade it with the spectrally exact products
+        of :func:`vislight.spectral.effective_lights` (one 3x3 matrix per light
+        and material, computed here once); ``False`` keeps the componentwise RGB
+        products (to measure their error).
 
     Examples
     --------
@@ -259,6 +358,7 @@ class Tracer:
         max_depth: int = 3,
         shadows: bool = True,
         min_weight: float = 1e-3,
+        spectral: bool = True,
     ) -> None:
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a vislight Scene, got {type(scene).__name__}")
@@ -270,6 +370,8 @@ class Tracer:
         if not (isinstance(min_weight, int | float) and 0.0 <= float(min_weight) < 1.0):
             raise ValueError(f"min_weight must be in [0, 1), got {min_weight!r}")
         self.min_weight = float(min_weight)
+        if not isinstance(spectral, bool):
+            raise TypeError(f"spectral must be True or False, got {spectral!r}")
         meshes = [m for m in scene.meshes if m.opacity > 0.0]
         if not meshes:
             raise ValueError("scene is empty: every mesh has opacity 0")
@@ -286,6 +388,20 @@ class Tracer:
             and not isinstance(light, AmbientLight)
             and bool(np.any(light.matrix[1:] > 0))
         )
+        # Per mesh, the light rows and material its local shading uses (issue 6): the
+        # spectral products where a spectrum is given, computed once per material.
+        self.shading: list[tuple[tuple[Light, ...], Material, bool]] = []
+        cache: dict[int, tuple[tuple[Light, ...], Material, bool]] = {}
+        for m in meshes:
+            scalar = any(x is not None for x in (m.point_colors, m.cell_colors, m.point_scalars))
+            if not spectral:
+                self.shading.append((self.lights, m.material, False))
+                continue
+            key = (id(m.material), scalar)  # spectra are not part of Material equality
+            if key not in cache:
+                cache[key] = effective_lights(self.lights, m.material, scalar_colors=scalar)
+            self.shading.append(cache[key])
+        self.shadow_set = frozenset(self.shadow_lights)
         t0 = time.perf_counter()
         self.geometry = _Geometry(meshes)
         self.build_seconds = time.perf_counter() - t0
@@ -456,19 +572,16 @@ class Tracer:
             else:
                 sel = np.flatnonzero(mesh_id == mi)
                 pr, us, vs = prim[sel], u[sel, None], v[sel, None]
-            td = np.take(geo.tri_data, pr, axis=0)
-            # Hit point from the float64 vertices (exact on the triangle), not o + t d.
-            ps = td[:, 0:3] + us * td[:, 3:6] + vs * td[:, 6:9]
-            ngs = td[:, 18:21]
+            flat = mesh.flat or flat_all
+            ps, ns, ngs = geo.hit_data(pr, us, vs, smooth=not flat)
             ds = d[sel]
-            if mesh.flat or flat_all:
+            if flat:
                 ns = ngs.copy()
-            else:
-                ns = td[:, 9:12] + us * td[:, 12:15] + vs * td[:, 15:18]
             colors = self._colors(mesh, mi, pr, us, vs)
             t0 = time.perf_counter()
             if mesh.lighting:
-                local = self._local(ps, ns, ngs, ds, mesh.material, colors, primary, counts)
+                lights, material, _ = self.shading[mi]
+                local = self._local(ps, ns, ngs, ds, lights, material, colors, primary, counts)
             else:
                 mat = mesh.material
                 if colors is None:
@@ -501,91 +614,177 @@ class Tracer:
             return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
         return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
 
-    def _local(self, p, n, ng, d, material, colors, primary, counts) -> NDArray:
-        """MODEL.md's local colour at hit points, with shadow visibility ``V``."""
+    def _local(self, p, n, ng, d, lights, material, colors, primary, counts) -> NDArray:
+        """MODEL.md's local colour at hit points, with shadow visibility ``V``.
+
+        The same formulas as :func:`vislight.shade_terms` (the reference; the tests hold
+        this to it), evaluated in the ``(N, 3)`` layout of the hits with the per-light
+        geometry (``l``, ``n.l``, the reach) computed once and shared by the shadow
+        test and the shading; the constant ambient rows summed once per material.
+        """
         lighting = self.lighting
-        v = -d  # towards the viewer (the ray's origin)
+        npts = p.shape[0]
         n = _unit(n)
+        n_ok = np.einsum("ij,ij->i", n, n) > 0.25  # unit rows; zero normals stay zero
+        cam = self.scene.camera
+        # v: towards the viewer. Primary rays: the eye (or the view direction) as in the
+        # reference; secondary rays: the ray's own origin, v = -d (d is unit).
+        if not primary:
+            view = -d
+        elif cam.parallel_projection:
+            vd = cam.direction / np.linalg.norm(cam.direction)
+            view = np.broadcast_to(-vd, p.shape)
+        else:
+            view = _unit(cam.position - p)
         if lighting.two_sided:
             # MODEL.md hard cases: a back face is lit with n flipped towards the viewer.
-            flip = np.einsum("ij,ij->i", n, v) < 0
+            flip = np.einsum("ij,ij->i", n, view) < 0
             n[flip] *= -1.0
-        vis = self._visibility(p, n, ng, counts)
-        cam = self.scene.camera
-        kw = dict(
-            model=lighting.model,
-            blinn_scale=lighting.blinn_scale,
-            two_sided=False,
-            colors=colors,
-            visibility=vis,
-        )
-        if primary:
-            # Primary rays: one eye (or one view direction): the reference as is.
-            if cam.parallel_projection:
-                return shade_terms(
-                    p, n, None, self.lights, material, view_direction=cam.direction, **kw
-                ).total()
-            return shade_terms(p, n, cam.position, self.lights, material, **kw).total()
-        # Secondary rays: v = -d differs per point. Ambient and diffuse do not depend
-        # on v: the reference gives them; the specular term is evaluated per view.
-        nospec = material.replace(specular=0.0)
-        terms = shade_terms(p, n, cam.position, self.lights, nospec, **kw)
-        total = terms.total()
-        if material.has_specular:
-            total += specular_per_view(
-                p,
-                n,
-                v,
-                self.lights,
-                material,
-                model=lighting.model,
-                blinn_scale=lighting.blinn_scale,
-                visibility=vis,
-            )
-        return total
+        if colors is not None:
+            ra, rd = material.with_colors(colors)
+        else:
+            ra, rd = material.ambient, material.diffuse
+        rs = material.specular
+        # Ambient rows (global and per light) never depend on geometry: sum them once.
+        la = np.zeros(3)
+        for light in lights:
+            la = la + light.matrix[0]
+        out = np.empty((npts, 3))
+        out[:] = ra * la
+        # Diffuse and specular: per light a weight per point times a constant row (or the
+        # scalar colour times one); gathered as columns of W and summed by one W @ C.
+        w_cols: list[NDArray] = []
+        c_rows: list[NDArray] = []
+        nv = None
+        geom = []
+        with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
+            for i, light in enumerate(lights):
+                if isinstance(light, AmbientLight):
+                    continue
+                L = light.matrix
+                spec = material.has_specular and bool(np.any(L[2] > 0))
+                if not (np.any(L[1] > 0) or spec):
+                    continue
+                l_vec, dist, reach = _to_light(light, p)
+                if dist is None:
+                    ndotl = n @ l_vec[0]
+                else:
+                    ndotl = np.einsum("ij,ij->i", n, l_vec)
+                front = reach & n_ok & (ndotl > 0)
+                geom.append((i, light, l_vec, dist, ndotl, front, spec, reach))
+            vis = self._visibility(p, ng, geom, counts)
+            for (_, light, l_vec, dist, ndotl, front, spec, _), vi in zip(geom, vis, strict=True):
+                L = light.matrix
+                f = front.astype(np.float64) if vi is None else np.where(front, vi, 0.0)
+                if isinstance(light, PointLight):
+                    if light.is_attenuated:
+                        a, b, c = light.attenuation
+                        denom = a + b * dist + c * dist * dist
+                        ok = front & (denom > 0)
+                        np.divide(f, denom, out=f, where=ok)
+                        f[~ok] = 0.0
+                    if isinstance(light, SpotLight):
+                        cos_t = l_vec @ -light.direction  # u . (-l)
+                        f_spot = np.zeros(npts)
+                        # Inside the cone (reach); 0 ** 0 = 1 by definition.
+                        f_spot[front] = np.power(np.maximum(cos_t[front], 0.0), light.exponent)
+                        f *= f_spot
+                if np.any(L[1] > 0):
+                    wd = f * np.maximum(ndotl, 0.0)
+                    if colors is None:
+                        w_cols.append(wd)
+                        c_rows.append(rd * L[1])
+                    else:
+                        out += wd[:, None] * (rd * L[1])
+                if not spec:
+                    continue
+                if lighting.model == "phong":
+                    # r = 2 (n.l) n - l, S = max(r.v, 0)^alpha
+                    if nv is None:
+                        nv = np.einsum("ij,ij->i", n, view)
+                    if dist is None:
+                        lv = view @ l_vec[0]
+                    else:
+                        lv = np.einsum("ij,ij->i", l_vec, view)
+                    rv = 2.0 * ndotl * nv - lv
+                    base = np.maximum(rv, 0.0)
+                    expo = material.shininess
+                    defined = front
+                else:
+                    h = view + l_vec
+                    hl = np.sqrt(np.einsum("ij,ij->i", h, h))
+                    h_ok = hl > 1e-12  # v + l = 0: S = 0
+                    base = np.maximum(np.einsum("ij,ij->i", n, h), 0.0)
+                    np.divide(base, hl, out=base, where=h_ok)
+                    expo = lighting.blinn_scale * material.shininess
+                    defined = front & h_ok
+                if expo == 0.0:
+                    S = np.where(defined, 1.0, 0.0)
+                else:
+                    S = np.where(defined, np.power(base, expo), 0.0)
+                w_cols.append(f * S)
+                c_rows.append(rs * L[2])
+        if w_cols:
+            out += np.column_stack(w_cols) @ np.array(c_rows)
+        return out
 
-    def _visibility(self, p, n, ng, counts) -> list | None:
-        """Per-light shadow factor ``V`` (MODEL.md, "Shadows"); ``None`` entries: no test."""
+    def _visibility(self, p, ng, geom, counts) -> list:
+        """Shadow factor ``V`` (MODEL.md, "Shadows") per entry of ``geom``; ``None``: 1.
+
+        Only points that face a shadow-casting light (``n.l > 0``) and that it reaches
+        get a ray; the rays of all lights go to Embree in one ``OCCLUDED`` call.
+        """
+        out: list[NDArray | None] = [None] * len(geom)
         if not self.shadow_lights:
-            return None
+            return out
         geo = self.geometry
-        vis: list[NDArray | None] = [None] * len(self.lights)
         t0 = time.perf_counter()
         pc = p - geo.center  # Embree's frame (float32 relative to the scene's centre)
-        for i in self.shadow_lights:
-            light = self.lights[i]
-            l_vec, dist, reach = _to_light(light, p)
-            if dist is None:  # distant: one direction for every point
-                ndl, ngl = n @ l_vec[0], ng @ l_vec[0]
-            else:
-                ndl = np.einsum("ij,ij->i", n, l_vec)
-                ngl = np.einsum("ij,ij->i", ng, l_vec)
-            # Only points that face the light (n.l > 0) and that it reaches need a ray.
-            need = reach & (ndl > 0)
-            idx = np.flatnonzero(need)
+        batches = []
+        total = 0
+        for k, (i, _, l_vec, dist, _, front, _, reach) in enumerate(geom):
+            if i not in self.shadow_set:
+                continue
+            idx = np.flatnonzero(front)
             counts.shadow_skipped += int(np.count_nonzero(reach)) - int(idx.size)
-            vi = np.ones(p.shape[0])
-            if idx.size:
-                # Start eps off the face, towards the light (self-intersection).
-                li = np.broadcast_to(l_vec[0], (idx.size, 3)) if dist is None else l_vec[idx]
-                start, skip = _offset(pc[idx], li, ng[idx], ngl[idx], geo.eps)
-                orig = start.astype(np.float32)
-                dirs = np.ascontiguousarray(li, dtype=np.float32)
+            if not idx.size:
+                continue  # no point faces the light: V is not needed
+            # Start eps off the face, towards the light (self-intersection).
+            li = np.broadcast_to(l_vec[0], (idx.size, 3)) if dist is None else l_vec[idx]
+            ngi = ng[idx]
+            batches.append((k, idx, li, ngi, dist))
+            total += idx.size
+        if batches:
+            # All lights' rays in one float32 batch, written in place (no concatenation).
+            orig = np.empty((total, 3), np.float32)
+            dirs = np.empty((total, 3), np.float32)
+            tfar = np.empty(total, np.float32)
+            start = 0
+            for _, idx, li, ngi, dist in batches:
+                sl = slice(start, start + idx.size)
+                cos = np.einsum("ij,ij->i", ngi, li)
+                orig[sl], skip = _offset(pc[idx], li, ngi, cos, geo.eps)
+                dirs[sl] = li
                 if dist is None:
-                    tfar = np.full(idx.size, 1e30, np.float32)
+                    tfar[sl] = 1e30
                 else:  # stop short of the light itself
-                    tfar = np.maximum(dist[idx] - skip - geo.eps, 0.0).astype(np.float32)
-                res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
-                blocked = np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not
-                if counts.record is not None:
-                    counts.record.append(("occluded", orig + geo.center, dirs.copy(), tfar))
-                vi[idx[blocked]] = 0.0
-                counts.rays["shadow"] += int(idx.size)
-            vis[i] = vi
+                    tfar[sl] = np.maximum(dist[idx] - skip - geo.eps, 0.0)
+                start += idx.size
+            res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
+            blocked = np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not
+            if counts.record is not None:
+                counts.record.append(("occluded", orig + geo.center, dirs, tfar))
+            counts.rays["shadow"] += int(orig.shape[0])
+            start = 0
+            for k, idx, *_ in batches:
+                vi = np.ones(p.shape[0])
+                vi[idx[blocked[start : start + idx.size]]] = 0.0
+                start += idx.size
+                out[k] = vi
         dt = time.perf_counter() - t0
         counts.seconds["shadow"] += dt
         counts.pending_shadow = dt
-        return vis
+        return out
 
     def _spawn(self, mesh, p, d, n, ng, pix, w, layers, depth) -> list[tuple]:
         """Reflected, refracted and pass-through rays (MODEL.md, "Reflection and transmission")."""
@@ -663,8 +862,13 @@ def _offset(
     """
     ac = np.abs(cos)
     t = eps / np.maximum(ac, 0.05)
-    extra = np.maximum(eps - t * ac, 0.0) * np.where(cos < 0, -1.0, 1.0)
-    return p + t[:, None] * dirs + extra[:, None] * ng, t
+    out = p + t[:, None] * dirs
+    rest = eps - t * ac
+    grazing = rest > 0  # elsewhere the normal term is 0: skip it (same values)
+    if grazing.any():
+        extra = rest[grazing] * np.where(cos[grazing] < 0, -1.0, 1.0)
+        out[grazing] += extra[:, None] * ng[grazing]
+    return out, t
 
 
 def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:
@@ -840,10 +1044,10 @@ def default_threads() -> int:
     """Worker threads when none are asked for: 2 when a second core is free, else 1.
 
     Embree releases the GIL and so do numpy's large operations, so two threads
-    overlap on an idle 2-core machine; on a busy one (load average above
-    ``cpus - 1``) a second thread only adds GIL hand-offs: measured here at
-    0.5-1.2x the one-thread time (``docs/raytrace.md``). The image does not
-    depend on the number of threads.
+    overlap. The load average counts this process too: at 1.3-2.2 (this render
+    plus about one other process) two threads measured 1.0-1.6x faster than one
+    (``docs/raytrace.md``); above ``cpus`` (every core already busy) one thread
+    is used. The image does not depend on the number of threads.
     """
     cpus = os.cpu_count() or 1
     if cpus < 2:
@@ -852,7 +1056,7 @@ def default_threads() -> int:
         load = os.getloadavg()[0]
     except (AttributeError, OSError):  # not on every platform
         return 2
-    return 2 if load < cpus - 1 else 1
+    return 2 if load < cpus else 1
 
 
 def _check_int(value: Any, field: str, minimum: int) -> int:
@@ -889,6 +1093,7 @@ def raytrace(
     progress: bool | None = None,
     size: tuple[int, int] | None = None,
     record_rays: bool = False,
+    spectral: bool = True,
 ) -> RaytraceResult:
     """Ray-trace a PyVista plotter's scene: MODEL.md's local model plus global terms.
 
@@ -922,6 +1127,11 @@ def raytrace(
         ``(width, height)`` instead of the plotter's window size.
     record_rays : bool
         Keep every batch of rays cast (for benchmarks replaying them through Embree).
+    spectral : bool
+        Spectrally exact direct light (issue 6) for meshes whose material or lights
+        carry a spectrum: each (light, material) pair's products are integrated once
+        (:func:`vislight.spectral.effective_lights`); ``False`` uses the componentwise
+        RGB products. Meshes coloured by scalars always use RGB.
 
     Returns
     -------
@@ -952,7 +1162,14 @@ def raytrace(
     _check_int(samples, "samples", 1)
     scene = Scene.from_plotter(plotter, interpolation=lighting.interpolation)
     t_scene = time.perf_counter() - t0
-    tracer = Tracer(scene, lighting, max_depth=max_depth, shadows=shadows, min_weight=min_weight)
+    tracer = Tracer(
+        scene,
+        lighting,
+        max_depth=max_depth,
+        shadows=shadows,
+        min_weight=min_weight,
+        spectral=spectral,
+    )
     res = tracer.render(
         samples=samples,
         seed=seed,

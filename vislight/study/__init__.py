@@ -140,6 +140,8 @@ def run_study(
         meta["missing"] = {k: v for k, v in old.get("missing", {}).items() if k not in names}
         meta["missing"].update(missing)
         meta["command"] = old.get("command", meta["command"])
+        meta["seconds"] = old.get("seconds", meta["seconds"])
+        meta["quick"] = old.get("quick", quick)
         meta["partial"] = sorted(set(old.get("partial", [])) | set(names))
     report.write_csv(rows, out / "study.csv")
     report.write_meta(meta, out)

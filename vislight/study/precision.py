@@ -180,6 +180,16 @@ def run(config: Config, log: Any = print) -> list[dict]:
                     f"{int((mask & covered).sum())}/{int(mask.sum())} px",
                 }
                 panels[f"{renderer}, {data} mesh, {s:g}"] = img
+        if s == 0.0:
+            # the output format's own error: the exact float image against its 8-bit rounding
+            from ..color import delta_e_stats, to_uint8
+
+            results[("8-bit-linear-output", "numpy")] = {
+                "time_ms": common.time_median(partial(to_uint8, ref), reps),
+                **delta_e_stats(to_uint8(ref), ref, mask=mask),
+                "note": "float reference against the same image rounded to 8 bits (not "
+                "counted elsewhere: every other row compares 8-bit against 8-bit)",
+            }
         if s == offsets[-1]:
             panels["exact"] = ref
             common.save_gallery(config, "precision", panels)

@@ -44,6 +44,13 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def _cell(value: Any) -> Any:
+    """Integers stay integers through a read-back (``48``, not ``48.0``)."""
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return int(value)
+    return value
+
+
 def write_csv(rows: Sequence[dict], path: Path) -> Path:
     """Write the rows with the columns of :data:`~vislight.study.common.COLUMNS`."""
     path = Path(path)
@@ -51,7 +58,7 @@ def write_csv(rows: Sequence[dict], path: Path) -> Path:
         writer = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: row.get(k, "") for k in COLUMNS})
+            writer.writerow({k: _cell(row.get(k, "")) for k in COLUMNS})
     return path
 
 
@@ -286,6 +293,8 @@ def _plot_precision(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for variant in dict.fromkeys(r["variant"] for r in rows):
         s = sorted((r for r in rows if r["variant"] == variant), key=lambda r: float(r["offset"]))
+        if len(s) < 2:
+            continue  # a single-offset row (the 8-bit output's own error) is in the table
         x = np.maximum(_num(s, "offset"), 1.0)
         ax.plot(x, _num(s, "delta_e_mean"), marker="o", label=variant)
     ax.set_xscale("log")
@@ -313,6 +322,7 @@ def _plot_time_vs_change(rows: Sequence[dict], out: Path, plt: Any, name: str) -
             ax.annotate(r["variant"], (xi, yi), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")  # fmt: skip
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib_null())
     ax.set_xlabel("time, ms (median)")
     ax.set_ylabel("mean CIEDE2000 vs reference")
     ax.set_title(f"{name}: time against error")
@@ -383,6 +393,10 @@ def _plot_scaling(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
                     label=f"{renderer} (b = {b:.2f})")  # fmt: skip
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib_null())
+        if kind == "lights":
+            counts = sorted({int(float(r["lights"])) for r in sub})
+            ax.set_xticks(counts, [str(c) for c in counts])
         ax.set_xlabel(kind)
         ax.set_ylabel("time, ms (median)")
         ax.set_title(f"cost against {kind}")
@@ -404,6 +418,18 @@ def _plot_bars(rows: Sequence[dict], out: Path, plt: Any, name: str) -> list[Pat
     ax2 = ax1.twinx()
     ax2.bar(x + 0.2, _num(rows, "delta_e_mean"), 0.4, color="tab:orange", label="mean dE")
     ax2.set_ylabel("mean CIEDE2000 vs reference", color="tab:orange")
+    ax2.set_ylim(0, max(1.0, 1.3 * float(np.nanmax(_num(rows, "delta_e_mean")))))
+    for xi, r in zip(x, rows, strict=True):
+        if r.get("time_ratio", "") not in ("", None):
+            ax1.annotate(
+                f"{float(r['time_ratio']):.2f}x",
+                (xi - 0.2, float(r["time_ms"])),
+                ha="center",
+                fontsize=7,
+                xytext=(0, 2),
+                textcoords="offset points",
+            )
+    # fmt: skip
     ax1.set_xticks(x, labels, fontsize=7)
     ax1.set_title(f"{name}: time and error")
     fig.tight_layout()
@@ -427,16 +453,24 @@ def _plot_colour(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
         err = [next((float(r["delta_e_mean"]) for r in rows if split(r) == (li, mode)), np.nan)
                for li in lights]  # fmt: skip
         ax1.bar(x + (k - (len(modes) - 1) / 2) * width, err, width, label=mode)
-    ax1.set_xticks(x, lights, fontsize=8)
+    ax1.set_xticks(x, lights, fontsize=8, rotation=20)
     ax1.set_ylabel("mean CIEDE2000 vs exact spectral")
     ax1.set_title("colour: error of each mode, by light")
     ax1.legend(fontsize=7)
     ax1.grid(True, axis="y", alpha=0.3)
-    med = [np.nanmedian([float(r["time_ms"]) for r in rows if split(r)[1] == m]) for m in modes]
+
+    def ratio(r: dict) -> float:
+        value = r.get("time_ratio", "")
+        return float(value) if value not in ("", None) else np.nan
+
+    med = [np.nanmedian([ratio(r) for r in rows if split(r)[1] == m]) for m in modes]
     ax2.bar(np.arange(len(modes)), med, color="tab:gray")
+    for k, value in enumerate(med):
+        ax2.annotate(f"{value:.2f}x", (k, value), ha="center", fontsize=7, xytext=(0, 2),
+                     textcoords="offset points")  # fmt: skip
     ax2.set_xticks(np.arange(len(modes)), modes, fontsize=8, rotation=20)
     ax2.set_yscale("log")
-    ax2.set_ylabel("time, ms (median over lights)")
+    ax2.set_ylabel("time / rgb time (median over groups)")
     ax2.set_title("colour: cost of each mode")
     ax2.grid(True, axis="y", which="both", alpha=0.3)
     fig.tight_layout()

@@ -83,6 +83,7 @@ def _measure(points: list[tuple[float, Any, tuple[int, int], int]], config: Conf
 
     ``points`` holds ``(work, scene, window size, sphere resolution)``.
     """
+    label = "sphere resolution" if kind == "triangles" else kind
     setups = []
     for work, scene, size, res in points:
         pl = scene.plotter(size, res)
@@ -116,11 +117,11 @@ def _measure(points: list[tuple[float, Any, tuple[int, int], int]], config: Conf
                     pixels=size[0] * size[1],
                     lights=len(scene.lights) - 1,
                     time_ms=times[(i, name)],
-                    note=f"{kind}={work:g}; window {size[0]}x{size[1]}",
+                    note=f"{label}={work:g}; window {size[0]}x{size[1]}",
                     **compare(img, ref, m),
                 )  # fmt: skip
             )
-        log(f"  scaling {kind}={work:g}: "
+        log(f"  scaling {label}={work:g}: "
             + ", ".join(f"{k} {times[(i, k)]:.1f} ms" for k in renderers))  # fmt: skip
         for _, _, p in renderers.values():
             if p is not None:
