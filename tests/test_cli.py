@@ -13,15 +13,18 @@ from vislight.cli import main
 from vislight.demo import parse_size
 
 
-def test_demo_writes_a_real_picture(tmp_path, capsys):
+@pytest.mark.parametrize("backend", [None, "vtk", "shader"])
+def test_demo_writes_a_real_picture(tmp_path, capsys, backend):
     out = tmp_path / "demo.png"
-    assert main(["demo", "-o", str(out), "--size", "240x180"]) == 0
+    extra = [] if backend is None else ["--backend", backend]
+    assert main(["demo", "-o", str(out), "--size", "240x180", *extra]) == 0
     img = np.asarray(Image.open(out).convert("RGB"))
     assert img.shape == (180, 240, 3)
     assert img.std() > 20  # not empty, not uniform
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 500
     text = capsys.readouterr().out
     assert "wrote" in text and str(out) in text and " s" in text
+    assert f"backend {backend or 'shader'}" in text
 
 
 def test_python_dash_m_works(tmp_path):

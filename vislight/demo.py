@@ -101,7 +101,7 @@ def demo_plotter(
     pl.ren_win.SetMultiSamples(multi_samples)  # 0 for pixel comparisons and benchmarks
     pl.set_background((0.97, 0.97, 0.98), top=(0.78, 0.82, 0.88))
     floor = pv.Plane(
-        center=(0.3, 0.3, 0.0), i_size=7.5, j_size=6.0, i_resolution=60, j_resolution=48
+        center=(0.3, 1.2, 0.0), i_size=12.0, j_size=10.0, i_resolution=96, j_resolution=80
     )
     vl.set_material(
         pl.add_mesh(floor, color=(0.82, 0.82, 0.8), name="floor"),
@@ -123,7 +123,7 @@ def demo_plotter(
         pl.add_mesh(surf, scalars="height", cmap="viridis", show_scalar_bar=False, name="surface"),
         vl.Material(ambient=0.35, diffuse=0.8, specular=0.35, shininess=40),
     )
-    pl.camera_position = [(0.9, -7.0, 4.1), (0.2, 0.25, 0.55), (0.0, 0.0, 1.0)]
+    pl.camera_position = [(0.7, -8.6, 5.4), (0.25, 0.3, 0.45), (0.0, 0.0, 1.0)]
     pl.camera.view_angle = 30.0
     return pl
 
@@ -132,7 +132,7 @@ def render_demo(
     output: str | Path = "vislight-demo.png",
     *,
     size: tuple[int, int] = (1600, 1200),
-    backend: str = "vtk",
+    backend: str = "shader",
     samples: int = 1,
 ) -> dict[str, Any]:
     """Render the demo scene off-screen to a PNG; returns what was done and its cost.
@@ -169,7 +169,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vislight demo``."""
     parser.add_argument("-o", "--output", default="vislight-demo.png", help="PNG to write")
     parser.add_argument("--size", default="1600x1200", help="WxH in pixels (default 1600x1200)")
-    parser.add_argument("--backend", default="vtk", choices=BACKENDS)
+    parser.add_argument(
+        "--backend",
+        default="shader",
+        choices=BACKENDS,
+        help="shader (MODEL.md exactly; default), vtk (VTK's own pipeline), raytrace "
+        "(shadows and a reflective floor), auto (the cheapest that gives the effects)",
+    )
     parser.add_argument(
         "--samples", type=int, default=1, help="rays per pixel for --backend raytrace/auto"
     )

@@ -60,6 +60,7 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     z = vtk.vtkFloatArray()
     ren_win.GetZbufferData(0, 0, w - 1, h - 1, z)
     depth = vtk_to_numpy(z).reshape(h, w)[::-1]  # row 0 at the top, like screenshots
+    depth = np.where(np.isfinite(depth), depth, 1.0)  # an unwritten buffer reads as far
     ren = plotter.renderer
     cam = ren.GetActiveCamera()
     m = cam.GetCompositeProjectionTransformMatrix(ren.GetTiledAspectRatio(), -1, 1)

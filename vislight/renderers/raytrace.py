@@ -12,7 +12,10 @@ of MODEL.md ("Global terms") and nothing the scene does not call for:
   ``transmission`` above 0, up to ``max_depth`` and while the path weight
   stays above ``min_weight``;
 - rays are traced as wavefronts (all rays of one depth at once): shading is
-  vectorised numpy with no Python loop per ray.
+  vectorised numpy with no Python loop per ray;
+- where a light or a material carries a spectrum, a mesh is shaded with the
+  spectrally exact products of :func:`vislight.spectral.effective_lights`,
+  computed once per material (issue 6).
 
 Intersection is Intel Embree 4 through ``embreex``, with one acceleration
 structure built per render (``MEASURED.md``: 6-12 M rays/s per thread, versus
