@@ -803,3 +803,128 @@ def test_local_shading_equals_reference_terms_for_every_light_kind(model):
                        model=model)  # fmt: skip
         ref += specular_per_view(p, nf, -d, lights, mat, model=model)
         np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)
+
+
+# --- shadow terminator (Hanika 2021) ---------------------------------------------------
+def _coarse_sphere_scene(resolution):
+    pl = plotter()
+    kw = (
+        {}
+        if resolution is None
+        else {"theta_resolution": resolution, "phi_resolution": resolution}
+    )
+    vl.set_material(pl.add_mesh(pv.Sphere(**kw)), vl.Material.preset("gold"))
+    pl.camera_position = [(0, -3, 0), (0, 0, 0), (0, 0, 1)]
+    return pl
+
+
+@pytest.mark.parametrize("resolution", [None, 16])
+@pytest.mark.parametrize(
+    "light",
+    [vl.DistantLight((1.0, 0.6, 0.3)), vl.PointLight((-6.0, -3.6, -1.8))],
+    ids=["distant", "point"],
+)
+def test_shadow_boundary_on_a_smooth_sphere_follows_the_shading_terminator(
+    monkeypatch, resolution, light
+):
+    """One light and a convex sphere: self-shadowing may only darken points with
+    n.l <= 0, which the shading already leaves unlit, so shadows on and off agree. From
+    the flat triangle (no correction) the rays of the points with n.l > 0 > n_g.l run
+    into the sphere: a staircase of dark triangles along the terminator."""
+    import vislight.renderers.raytrace as rt
+
+    lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
+    pl = _coarse_sphere_scene(resolution)
+    off = vl.raytrace(pl, lighting, max_depth=0, shadows=False).linear
+    on = vl.raytrace(pl, lighting, max_depth=0).linear
+    assert np.abs(on - off).max() < 1e-12
+    monkeypatch.setattr(rt, "_TERMINATOR", False)
+    before = vl.raytrace(pl, lighting, max_depth=0).linear
+    assert np.count_nonzero(np.abs(before - off).max(-1) > 1 / 255) > 20
+
+
+def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeypatch):
+    """A small sphere still shadows a big smooth one; flat-shaded meshes and planes with
+    one normal are traced from the hit point exactly as before."""
+    import vislight.renderers.raytrace as rt
+
+    light = vl.DistantLight((-1.0, 1.0, 0.0))  # from +x, -y
+    lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
+    pl = _coarse_sphere_scene(24)
+    vl.set_material(
+        pl.add_mesh(pv.Sphere(radius=0.15, center=(0.8, -0.8, 0.0))), vl.Material.preset("gold")
+    )
+    pl.camera_position = [(0, -4, 0), (0, 0, 0), (0, 0, 1)]
+    on = vl.raytrace(pl, lighting, max_depth=0).linear
+    off = vl.raytrace(pl, lighting, max_depth=0, shadows=False).linear
+    shadowed = np.abs(on - off).max(-1) > 0.05
+    assert np.count_nonzero(shadowed) > 30
+    # Flat interpolation and a floor: the same image with and without the correction.
+    flat = vl.Lighting([vl.AmbientLight(0.2), light], interpolation="flat", two_sided=False)
+    pl.add_mesh(pv.Plane(center=(0, 0, -0.6), i_size=4, j_size=4, i_resolution=8))
+    scene = vl.Scene.from_plotter(pl)
+    images = {}
+    for corrected in (True, False):
+        monkeypatch.setattr(rt, "_TERMINATOR", corrected)
+        images[corrected] = vl.raytrace(pl, flat, max_depth=0).linear
+        geo = Tracer(scene, lighting).geometry
+        assert geo.curved == [True, True, False]
+    np.testing.assert_array_equal(images[True], images[False])
+
+
+def test_shadow_origins_project_onto_the_corner_tangent_planes():
+    """P' = P + sum_X w_X t_X, t_X = (P - X) - min(0, (P - X).n_X) n_X (Hanika 2021)."""
+    pl = plotter((8, 6))
+    pl.add_mesh(pv.Sphere(radius=1.0, theta_resolution=12, phi_resolution=12))
+    geo = Tracer(vl.Scene.from_plotter(pl), vl.Lighting([vl.DistantLight((0, 0, -1))])).geometry
+    rng = np.random.default_rng(3)
+    prim = rng.integers(0, geo.tris.shape[0], 2000)
+    u, v = rng.random(2000), rng.random(2000)
+    out = u + v > 1
+    u[out], v[out] = 1 - u[out], 1 - v[out]
+    p, _, _ = geo.hit_data(prim, u[:, None], v[:, None], smooth=False)
+    got = geo.shadow_origins(p, prim, u, v)
+    # The formula as written, term by term.
+    x = geo.points[geo.tris[prim]]
+    nx = geo.vnormals[geo.tris[prim]]
+    d = p[:, None, :] - x
+    t = d - np.minimum(np.einsum("ijk,ijk->ij", d, nx), 0.0)[..., None] * nx
+    w = np.column_stack([1 - u - v, u, v])
+    np.testing.assert_allclose(got, p + np.einsum("ij,ijk->ik", w, t), atol=1e-12)
+    # On a unit sphere (radial normals) P' is lifted outwards, off the chord, and no
+    # farther than the tangent planes reach within an edge e of their corner.
+    r0, r1 = np.linalg.norm(p - geo.center, axis=1), np.linalg.norm(got - geo.center, axis=1)
+    inner = (u > 0.05) & (v > 0.05) & (u + v < 0.95)
+    assert np.all(r1[inner] > r0[inner] + 1e-4)
+    e = np.linalg.norm(x - np.roll(x, 1, axis=1), axis=2).max(1)
+    assert np.all(r1 <= np.sqrt(1.0 + e**2))
+    # Corners stay put; normals flipped to face a viewer inside: no lift (concave side).
+    corner = geo.shadow_origins(x[:, 1], prim, np.ones(2000), np.zeros(2000))
+    np.testing.assert_allclose(corner, x[:, 1], atol=1e-12)
+    flipped = geo.shadow_origins(p, prim, u, v, np.ones(2000, bool))
+    np.testing.assert_allclose(flipped, p, atol=1e-12)
+
+
+def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkeypatch):
+    """The issue's scene (two-sided, a spot light, 2 bounces): with the correction, shadows
+    on and off differ only within 2 px of the silhouette, where an interpolated normal
+    facing away from the viewer is flipped (lit from behind the sphere, and shadowed by
+    it); without it, along the terminator too."""
+    import vislight.renderers.raytrace as rt
+
+    pl = plotter()
+    vl.set_material(pl.add_mesh(pv.Sphere()), vl.Material.preset("gold"))
+    lighting = vl.Lighting(
+        [vl.AmbientLight(0.2), vl.SpotLight((0, -2, 3), (0, 1, -1.5), cutoff=25)]
+    )
+    off = vl.raytrace(pl, lighting, max_depth=2, shadows=False, alpha=True).linear
+    covered = off[..., 3] > 0
+    band = covered & ~binary_erosion(covered, iterations=2)
+    interior = {}
+    for corrected in (True, False):
+        monkeypatch.setattr(rt, "_TERMINATOR", corrected)
+        on = vl.raytrace(pl, lighting, max_depth=2, alpha=True).linear
+        differ = np.abs(on - off)[..., :3].max(-1) > 1 / 255
+        interior[corrected] = int(np.count_nonzero(differ & ~band))
+    assert interior[True] == 0
+    assert interior[False] > 20

@@ -75,6 +75,8 @@ def _surface() -> Any:
     z = 0.55 * np.cos(3.2 * r) * np.exp(-0.55 * r) + 0.15 * np.sin(2.5 * x)
     surf.points[:, 2] = 0.75 + z
     surf["height"] = z
+    # pv.Plane carries its own (0, 0, 1) normals, which compute_normals would keep.
+    surf.point_data.pop("Normals", None)
     return surf.compute_normals(auto_orient_normals=False, split_vertices=False)
 
 

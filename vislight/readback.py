@@ -11,9 +11,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["rendered_rgb", "world_points"]
+__all__ = ["rendered_rgb", "unproject", "world_points"]
 
 
 def rendered_rgb(plotter: Any) -> NDArray[np.float64]:
@@ -61,17 +61,39 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     ren_win.GetZbufferData(0, 0, w - 1, h - 1, z)
     depth = vtk_to_numpy(z).reshape(h, w)[::-1]  # row 0 at the top, like screenshots
     depth = np.where(np.isfinite(depth), depth, 1.0)  # an unwritten buffer reads as far
+    covered = depth < 1.0
+    pts = np.full((h, w, 3), np.nan)
+    pts[covered] = unproject(plotter, depth * 2.0 - 1.0)[covered]
+    return pts, covered
+
+
+def unproject(plotter: Any, ndc_z: ArrayLike, *, aspect: float | None = None) -> NDArray:
+    """World points ``(H, W, 3)`` of every pixel centre at normalised depths ``ndc_z``.
+
+    Pixel ``(row i, column j)`` of a ``W x H`` image has its centre at normalised device
+    coordinates ``x = 2 (j + 0.5) / W - 1``, ``y = 1 - 2 (i + 0.5) / H``; with ``ndc_z``
+    (a scalar or an ``(H, W)`` array, -1 near and 1 far) it is mapped back through the
+    inverse of the active camera's composite projection matrix (at the renderer's aspect
+    ratio unless ``aspect`` is given).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.readback import unproject
+    >>> pl = pv.Plotter(off_screen=True, window_size=(32, 24))
+    >>> unproject(pl, -1.0).shape
+    (24, 32, 3)
+    """
+    w, h = (int(v) for v in plotter.ren_win.GetSize())
     ren = plotter.renderer
     cam = ren.GetActiveCamera()
-    m = cam.GetCompositeProjectionTransformMatrix(ren.GetTiledAspectRatio(), -1, 1)
-    mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
-    inv = np.linalg.inv(mat)
+    ratio = ren.GetTiledAspectRatio() if aspect is None else aspect
+    m = cam.GetCompositeProjectionTransformMatrix(ratio, -1, 1)
+    inv = np.linalg.inv(np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)]))
     xs = (np.arange(w) + 0.5) / w * 2.0 - 1.0
     ys = 1.0 - (np.arange(h) + 0.5) / h * 2.0
     X, Y = np.meshgrid(xs, ys)
-    ndc = np.stack([X, Y, depth * 2.0 - 1.0, np.ones_like(X)], axis=-1)
-    world = ndc @ inv.T
-    covered = depth < 1.0
-    pts = np.full((h, w, 3), np.nan)
-    pts[covered] = world[covered][:, :3] / world[covered][:, 3:4]
-    return pts, covered
+    Z = np.broadcast_to(np.asarray(ndc_z, dtype=np.float64), X.shape)
+    world = np.stack([X, Y, Z, np.ones_like(X)], axis=-1) @ inv.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return world[..., :3] / world[..., 3:4]

@@ -54,6 +54,10 @@ KINDS = ("primary", "shadow", "reflection", "refraction", "transparency")
 #: the extent; 1e-5 keeps two orders of magnitude above that.
 _EPS_REL = 1e-5
 
+#: Start shadow rays of smoothly shaded meshes from Hanika's terminator-corrected point
+#: (:meth:`_Geometry.shadow_origins`); False: from the hit point on the flat triangle.
+_TERMINATOR = True
+
 #: Layers a ray may pass through straight (opacity < 1) on one path.
 _MAX_LAYERS = 32
 
@@ -161,6 +165,9 @@ class _Geometry:
         self.center = (lo + hi) / 2.0
         self.diagonal = max(float(np.linalg.norm(hi - lo)), 1e-12)
         self.eps = _EPS_REL * self.diagonal
+        #: Per mesh: can the terminator correction move a point? Not on a plane whose
+        #: vertex normals all equal its normal (a floor): ``(P - X).n_X = 0`` there.
+        self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes]
         self.scene = rtcore_scene.EmbreeScene()
         verts = np.ascontiguousarray(self.points - self.center)
         # embreex's TriangleMesh copies element by element (about 1.2 us per triangle, 1.1-1.6
@@ -201,6 +208,46 @@ class _Geometry:
             n0 = g[:, 0]
             n = n0 + u * (g[:, 1] - n0) + v * (g[:, 2] - n0)
         return p, n, np.take(self.fnormals, prim, axis=0)
+
+    def shadow_origins(
+        self, p: NDArray, prim: NDArray, u: NDArray, v: NDArray, flip: NDArray | None = None
+    ) -> NDArray:
+        """Shadow-ray origins of smoothly shaded hits, corrected for the shadow terminator.
+
+        Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II, ch. 4 (2021): the
+        hit ``P`` on the flat triangle is lifted to ``P' = P + sum_X w_X t_X`` with
+        ``t_X = (P - X) - min(0, (P - X).n_X) n_X`` for the corners ``X`` (vertex
+        normals ``n_X``, barycentric weights ``w = (1 - u - v, u, v)``): ``P`` projected
+        onto each corner's tangent plane where it lies below it, blended. Since
+        ``sum_X w_X (P - X) = 0`` this is ``P - sum_X w_X min(0, (P - X).n_X) n_X``,
+        computed so. ``flip`` marks hits whose shading normal was turned to face the
+        viewer (two-sided lighting): their corner normals are turned likewise. ``u``,
+        ``v`` are ``(N,)`` or ``(N, 1)``; returns ``(N, 3)`` float64 points.
+        """
+        u = np.reshape(u, -1)
+        v = np.reshape(v, -1)
+        corners = np.take(self.tris, prim, axis=0).T  # (3, N): one contiguous row per corner
+        out = p.copy()
+        for k, w in enumerate((1.0 - u - v, u, v)):
+            nk = np.take(self.vnormals, corners[k], axis=0)
+            h = np.einsum("ij,ij->i", p - np.take(self.points, corners[k], axis=0), nk)
+            if flip is None:
+                np.minimum(h, 0.0, out=h)  # min(0, (P - X).n_X)
+            else:  # n_X -> -n_X where flipped: min(0, -h) (-n_X) = max(0, h) n_X
+                h = np.where(flip, np.maximum(h, 0.0), np.minimum(h, 0.0))
+            h *= w
+            out -= h[:, None] * nk
+        return out
+
+
+def _planar(mesh: SceneMesh, tol: float) -> bool:
+    """One vertex normal for all points, and all points on one plane normal to it."""
+    n = mesh.normals
+    if n.shape[0] == 0:
+        return True
+    if np.ptp(n, axis=0).max() > 1e-9:
+        return False
+    return bool(np.ptp(mesh.points @ n[0]) <= tol)
 
 
 #: Build Embree meshes through :func:`_embree_mesh` (False: embreex's TriangleMesh).
@@ -584,7 +631,10 @@ class Tracer:
             t0 = time.perf_counter()
             if mesh.lighting:
                 lights, material, _ = self.shading[mi]
-                local = self._local(ps, ns, ngs, ds, lights, material, colors, primary, counts)
+                bary = None if flat or not geo.curved[mi] else (pr, us, vs)
+                local = self._local(
+                    ps, ns, ngs, ds, lights, material, colors, primary, counts, bary=bary
+                )
             else:
                 mat = mesh.material
                 if colors is None:
@@ -617,13 +667,15 @@ class Tracer:
             return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
         return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
 
-    def _local(self, p, n, ng, d, lights, material, colors, primary, counts) -> NDArray:
+    def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
         """MODEL.md's local colour at hit points, with shadow visibility ``V``.
 
         The same formulas as :func:`vislight.shade_terms` (the reference; the tests hold
         this to it), evaluated in the ``(N, 3)`` layout of the hits with the per-light
         geometry (``l``, ``n.l``, the reach) computed once and shared by the shadow
         test and the shading; the constant ambient rows summed once per material.
+        ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
+        correction of :meth:`_Geometry.shadow_origins` (``None``: flat shading).
         """
         lighting = self.lighting
         npts = p.shape[0]
@@ -639,6 +691,7 @@ class Tracer:
             view = np.broadcast_to(-vd, p.shape)
         else:
             view = _unit(cam.position - p)
+        flip = None
         if lighting.two_sided:
             # MODEL.md hard cases: a back face is lit with n flipped towards the viewer.
             flip = np.einsum("ij,ij->i", n, view) < 0
@@ -675,7 +728,7 @@ class Tracer:
                     ndotl = np.einsum("ij,ij->i", n, l_vec)
                 front = reach & n_ok & (ndotl > 0)
                 geom.append((i, light, l_vec, dist, ndotl, front, spec, reach))
-            vis = self._visibility(p, ng, geom, counts)
+            vis = self._visibility(p, ng, geom, counts, bary, flip)
             for (_, light, l_vec, dist, ndotl, front, spec, _), vi in zip(geom, vis, strict=True):
                 L = light.matrix
                 f = front.astype(np.float64) if vi is None else np.where(front, vi, 0.0)
@@ -731,11 +784,14 @@ class Tracer:
             out += np.column_stack(w_cols) @ np.array(c_rows)
         return out
 
-    def _visibility(self, p, ng, geom, counts) -> list:
+    def _visibility(self, p, ng, geom, counts, bary=None, flip=None) -> list:
         """Shadow factor ``V`` (MODEL.md, "Shadows") per entry of ``geom``; ``None``: 1.
 
         Only points that face a shadow-casting light (``n.l > 0``) and that it reaches
-        get a ray; the rays of all lights go to Embree in one ``OCCLUDED`` call.
+        get a ray; the rays of all lights go to Embree in one ``OCCLUDED`` call. With
+        ``bary`` (smooth shading) the rays start from the terminator-corrected points
+        of :meth:`_Geometry.shadow_origins`, computed once for the points any light
+        needs, then ``eps`` off the face as before (MODEL.md, "Self-intersection").
         """
         out: list[NDArray | None] = [None] * len(geom)
         if not self.shadow_lights:
@@ -757,6 +813,24 @@ class Tracer:
             ngi = ng[idx]
             batches.append((k, idx, li, ngi, dist))
             total += idx.size
+        lift = None  # P' - P (terminator correction) at the points that need a ray
+        if batches and bary is not None and _TERMINATOR:
+            if len(batches) == 1:
+                sel = batches[0][1]
+            else:
+                need = np.zeros(p.shape[0], dtype=bool)
+                for _, idx, *_ in batches:
+                    need[idx] = True
+                sel = np.flatnonzero(need)
+            prim, u, v = bary
+            ps = p[sel]
+            moved = geo.shadow_origins(
+                ps, prim[sel], u[sel], v[sel], None if flip is None else flip[sel]
+            )
+            pc[sel] = moved - geo.center
+            if any(b[4] is not None for b in batches):  # point lights: nearer / farther
+                lift = np.zeros_like(p)
+                lift[sel] = moved - ps
         if batches:
             # All lights' rays in one float32 batch, written in place (no concatenation).
             orig = np.empty((total, 3), np.float32)
@@ -770,8 +844,11 @@ class Tracer:
                 dirs[sl] = li
                 if dist is None:
                     tfar[sl] = 1e30
-                else:  # stop short of the light itself
-                    tfar[sl] = np.maximum(dist[idx] - skip - geo.eps, 0.0)
+                else:  # stop short of the light itself (its nearest point on the ray)
+                    reach = dist[idx] - skip - geo.eps
+                    if lift is not None:
+                        reach -= np.einsum("ij,ij->i", lift[idx], li)
+                    tfar[sl] = np.maximum(reach, 0.0)
                 start += idx.size
             res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
             blocked = np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not

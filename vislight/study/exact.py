@@ -58,10 +58,6 @@ class Rays:
         return self.origins.shape[:2]
 
 
-def _matrix(vtk_matrix: Any) -> NDArray[np.float64]:
-    return np.array([[vtk_matrix.GetElement(i, j) for j in range(4)] for i in range(4)])
-
-
 def camera_rays(plotter: Any) -> Rays:
     """The pixel-centre rays of a PyVista plotter's active camera.
 
@@ -81,23 +77,14 @@ def camera_rays(plotter: Any) -> Rays:
     >>> camera_rays(pl).shape
     (30, 40)
     """
+    from ..readback import unproject
+
     ren = plotter.renderer
     width, height = (int(v) for v in plotter.window_size)
     ren.ResetCameraClippingRange()
     cam = ren.GetActiveCamera()
     aspect = width / height
-    m = _matrix(cam.GetCompositeProjectionTransformMatrix(aspect, -1.0, 1.0))
-    inv = np.linalg.inv(m)
-    jj, ii = np.meshgrid(np.arange(width, dtype=float), np.arange(height, dtype=float))
-    x = 2.0 * (jj + 0.5) / width - 1.0
-    y = 2.0 * (height - ii - 0.5) / height - 1.0
-
-    def unproject(z: float) -> NDArray[np.float64]:
-        ndc = np.stack([x, y, np.full_like(x, z), np.ones_like(x)], axis=-1)
-        world = ndc @ inv.T
-        return world[..., :3] / world[..., 3:]
-
-    near, far = unproject(-1.0), unproject(1.0)
+    near, far = unproject(plotter, -1.0, aspect=aspect), unproject(plotter, 1.0, aspect=aspect)
     d = far - near
     d /= np.linalg.norm(d, axis=-1, keepdims=True)
     if cam.GetParallelProjection():
