@@ -29,7 +29,14 @@ from ..diagnostics import ApproximationWarning
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from ..materials import Material
 
-__all__ = ["BuiltinHandle", "apply", "departures", "to_vtk_light", "total_ambient"]
+__all__ = [
+    "BuiltinHandle",
+    "apply",
+    "departures",
+    "install_lights",
+    "to_vtk_light",
+    "total_ambient",
+]
 
 #: VTK treats a cone angle of 90 or more as "not a spot"; MODEL.md's cutoff may
 #: be exactly 90 (a hemisphere), which this angle reproduces to 2e-6 in cos.
@@ -71,6 +78,26 @@ def to_vtk_light(light: Light) -> pv.Light:
     else:  # pragma: no cover
         raise TypeError(f"unsupported light {light!r}")
     return vl
+
+
+def install_lights(renderer: Any, lighting: Any) -> None:
+    """Replace a renderer's lights by scene lights made from ``lighting``'s lights.
+
+    Ambient lights have no vtkLight (they are folded into the materials). With no other
+    light a zero-intensity one is added: it keeps VTK's lit shader path (without any
+    light VTK draws ambient + diffuse colour unlit, and ``normalVCVSOutput`` is not
+    declared for the shader backend). Also sets two-sided lighting.
+    """
+    renderer.RemoveAllLights()
+    renderer.AutomaticLightCreationOff()
+    count = 0
+    for light in lighting.lights:
+        if not isinstance(light, AmbientLight):
+            renderer.AddLight(to_vtk_light(light))
+            count += 1
+    if count == 0:
+        renderer.AddLight(pv.Light(light_type="scene light", intensity=0.0))
+    renderer.SetTwoSidedLighting(lighting.two_sided)
 
 
 def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
@@ -131,19 +158,7 @@ class BuiltinHandle:
         interp = {"flat": 0, "gouraud": 1, "phong": 2}[lighting.interpolation]
         for state in self._renderers:
             ren = state.renderer
-            ren.RemoveAllLights()
-            ren.AutomaticLightCreationOff()
-            count = 0
-            for light in lighting.lights:
-                if not isinstance(light, AmbientLight):
-                    ren.AddLight(to_vtk_light(light))
-                    count += 1
-            if count == 0:
-                # Only ambient light: a zero-intensity light keeps VTK's lit shader
-                # (without any light VTK draws ambient + diffuse colour unlit).
-                dark = pv.Light(light_type="scene light", intensity=0.0)
-                ren.AddLight(dark)
-            ren.SetTwoSidedLighting(lighting.two_sided)
+            install_lights(ren, lighting)
             for actor in self._lit_actors(ren):
                 key = id(actor)
                 if key not in self._actors:

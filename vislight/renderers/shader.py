@@ -43,14 +43,13 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import pyvista as pv
 import vtk
 
 from ..actors import get_material
 from ..lights import AmbientLight, DistantLight, SpotLight
 from ..materials import Material
 from . import glsl
-from .builtin import to_vtk_light, total_ambient
+from .builtin import install_lights, total_ambient
 
 __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geometry"]
 
@@ -301,18 +300,7 @@ class ShaderHandle:
             return
         lighting = self.lighting
         for state in self._renderers:
-            ren = state.renderer
-            ren.RemoveAllLights()
-            ren.AutomaticLightCreationOff()
-            count = 0
-            for light in lighting.lights:
-                if not isinstance(light, AmbientLight):
-                    ren.AddLight(to_vtk_light(light))
-                    count += 1
-            if count == 0:
-                # keeps VTK's lit shader path (normalVCVSOutput declared)
-                ren.AddLight(pv.Light(light_type="scene light", intensity=0.0))
-            ren.SetTwoSidedLighting(lighting.two_sided)
+            install_lights(state.renderer, lighting)
         for state in list(self._actors.values()):
             state.token = ()  # re-read every material, rewrite every uniform
         for rstate in self._renderers:
