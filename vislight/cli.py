@@ -12,6 +12,7 @@ __all__ = ["COMMANDS", "main"]
 #: Sub-command -> (module with ``add_arguments(parser)`` and ``run(args)``, help).
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("vislight.demo", "render the built-in default scene to a PNG"),
+    "render": ("vislight.figure", "render a mesh file to a PNG report figure"),
     "study": ("vislight.study", "measure what accuracy costs in time"),
 }
 

@@ -59,11 +59,12 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     w, h = ren_win.GetSize()
     z = vtk.vtkFloatArray()
     ren_win.GetZbufferData(0, 0, w - 1, h - 1, z)
-    depth = vtk_to_numpy(z).reshape(h, w)[::-1]  # row 0 at the top, like screenshots
-    depth = np.where(np.isfinite(depth), depth, 1.0)  # an unwritten buffer reads as far
-    covered = depth < 1.0
+    # Row 0 at the top, like screenshots; float64, so that junk in pixels nothing was drawn
+    # on (llvmpipe can leave FLT_MAX there) cannot overflow.
+    depth = vtk_to_numpy(z).reshape(h, w)[::-1].astype(np.float64)
+    covered = np.isfinite(depth) & (depth >= 0.0) & (depth < 1.0)
     pts = np.full((h, w, 3), np.nan)
-    pts[covered] = unproject(plotter, depth * 2.0 - 1.0)[covered]
+    pts[covered] = unproject(plotter, np.where(covered, depth * 2.0 - 1.0, 1.0))[covered]
     return pts, covered
 
 

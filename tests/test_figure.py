@@ -1,0 +1,63 @@
+"""``vislight render``: a report figure of a mesh file, headless."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+from PIL import Image
+
+from vislight.cli import main
+from vislight.figure import render_file, studio_lighting
+
+
+@pytest.fixture
+def mesh_file(tmp_path):
+    path = tmp_path / "hills.vtk"
+    pv.ParametricRandomHills(random_seed=1, u_res=30, v_res=30).elevation().save(path)
+    return path
+
+
+@pytest.mark.parametrize("backend", ["shader", "raytrace"])
+def test_render_writes_a_lit_picture(mesh_file, tmp_path, backend):
+    out = tmp_path / "fig.png"
+    info = render_file(mesh_file, out, scalars="Elevation", size=(96, 72), backend=backend,
+                       samples=1)  # fmt: skip
+    assert info["backend"] == backend
+    img = np.asarray(Image.open(out).convert("RGB")).astype(float)
+    assert img.shape == (72, 96, 3)
+    covered = img.min(-1) < 250  # not the white background
+    assert covered.mean() > 0.2
+    assert img[covered].std() > 10  # lit, not flat
+
+
+def test_cli_render_auto_says_what_it_chose(mesh_file, tmp_path, capsys):
+    out = tmp_path / "auto.png"
+    assert main(["render", str(mesh_file), "-o", str(out), "--size", "64x48", "--samples",
+                 "1"]) == 0  # fmt: skip
+    text = capsys.readouterr().out
+    assert "backend raytrace" in text and "shadows" in text
+    assert main(["render", str(mesh_file), "-o", str(out), "--size", "64x48",
+                 "--no-shadows"]) == 0  # fmt: skip
+    assert "backend shader" in capsys.readouterr().out
+
+
+def test_render_bad_input(mesh_file, tmp_path, capsys):
+    with pytest.raises(ValueError, match="path: no such file"):
+        render_file(tmp_path / "nope.vtk", tmp_path / "x.png")
+    with pytest.raises(ValueError, match="scalars: 'height'"):
+        render_file(mesh_file, tmp_path / "x.png", scalars="height")
+    with pytest.raises(ValueError, match="backend must be one of"):
+        render_file(mesh_file, tmp_path / "x.png", backend="opengl")
+    assert main(["render", str(mesh_file), "--size", "10x10"]) == 2
+    assert "size" in capsys.readouterr().err
+
+
+def test_studio_lighting_faces_the_eye():
+    lighting = studio_lighting((-1, 1, -1, 1, -1, 1), eye=(10, 0, 0))
+    key = lighting.lights[1]
+    assert key.position[0] > 1  # on the eye's side of the box
+    with pytest.raises(ValueError, match="bounds"):
+        studio_lighting((1, 0, 0, 1, 0, 1))
+    with pytest.raises(ValueError, match="eye must differ"):
+        studio_lighting((-1, 1, -1, 1, -1, 1), eye=(0, 0, 0))
