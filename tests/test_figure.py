@@ -47,6 +47,8 @@ def test_render_bad_input(mesh_file, tmp_path, capsys):
         render_file(tmp_path / "nope.vtk", tmp_path / "x.png")
     with pytest.raises(ValueError, match="scalars: 'height'"):
         render_file(mesh_file, tmp_path / "x.png", scalars="height")
+    with pytest.raises(ValueError, match="cmap: unknown colormap 'nope'"):
+        render_file(mesh_file, tmp_path / "x.png", cmap="nope")
     with pytest.raises(ValueError, match="backend must be one of"):
         render_file(mesh_file, tmp_path / "x.png", backend="opengl")
     assert main(["render", str(mesh_file), "--size", "10x10"]) == 2

@@ -109,6 +109,10 @@ def render_file(
     mesh = mesh.extract_surface(algorithm=None) if not isinstance(mesh, pv.PolyData) else mesh
     if mesh.n_points == 0:
         raise ValueError(f"path: {str(src)!r} holds no surface to render")
+    import matplotlib
+
+    if cmap not in matplotlib.colormaps:
+        raise ValueError(f"cmap: unknown colormap {cmap!r}")
     if scalars is not None and scalars not in mesh.array_names:
         raise ValueError(
             f"scalars: {scalars!r} is not an array of the mesh; has {mesh.array_names}"
