@@ -34,10 +34,14 @@ NAMES = [
 ]
 
 
+def path_of(name: str) -> Path:
+    """An example's script, wherever its gallery section puts it (examples/SECTION/NAME.py)."""
+    (path,) = EXAMPLES.glob(f"*/{name}.py")
+    return path
+
+
 def load(name: str):
-    spec = importlib.util.spec_from_file_location(
-        f"vislight_example_{name}", EXAMPLES / f"{name}.py"
-    )
+    spec = importlib.util.spec_from_file_location(f"vislight_example_{name}", path_of(name))
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -59,7 +63,7 @@ def assert_real_picture(img: np.ndarray) -> None:
 
 
 def test_every_example_is_tested():
-    assert sorted(p.stem for p in EXAMPLES.glob("*.py")) == sorted(NAMES)
+    assert sorted(p.stem for p in EXAMPLES.glob("*/*.py")) == sorted(NAMES)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -79,7 +83,7 @@ def test_example_runs_as_a_script_with_output_and_show(tmp_path):
     proc = subprocess.run(
         [
             sys.executable,
-            str(EXAMPLES / "attenuation.py"),
+            str(path_of("attenuation")),
             "--size",
             "160x120",
             "--msaa",

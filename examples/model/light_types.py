@@ -1,12 +1,13 @@
 #!/usr/bin/env python
 """The four light types of MODEL.md, each alone and then all together.
+===================================================================
 
 A sphere on a floor under an ambient, a distant, a point and a spot light:
 one panel per light (only that light's terms), then their sum. The colour of
 a point is the sum over lights, so the last panel is the sum of the others
 (before the display clamps at 1).
 
-Run ``python examples/light_types.py`` (writes ``light_types.png`` here);
+Run ``python examples/model/light_types.py`` (writes ``light_types.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--backend``, ``--show``.
 """
 
@@ -101,4 +102,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """The spotlight's cone and exponent: f_spot = cos(theta)^e inside theta <= theta_c.
+=================================================================================
 
 A spotlight 3 units above a plane points straight down. The top row changes
 the cut-off angle ``theta_c`` with exponent 0 (a hard-edged disc); the bottom
@@ -7,7 +8,7 @@ row keeps ``theta_c = 40 deg`` and raises the exponent ``e``, which softens the
 disc towards its centre. The white circle on the plane marks the cut-off,
 radius ``3 tan(theta_c)``. Under the panels: ``f_spot`` against ``theta``.
 
-Run ``python examples/spotlight.py`` (writes ``spotlight.png`` here);
+Run ``python examples/model/spotlight.py`` (writes ``spotlight.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--backend``, ``--show``.
 """
 
@@ -126,4 +127,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """Specular models side by side: Phong at alpha, Blinn-Phong at 4 alpha and at alpha, VTK.
+=======================================================================================
 
 One sphere, one point light, one shininess ``alpha``:
 
@@ -15,7 +16,7 @@ Under the panels: the profile of the highlight along the image's middle row,
 the lines computed with :func:`vislight.shade` at the exact sphere points
 under each pixel of that row, the markers read from the rendered images.
 
-Run ``python examples/specular_models.py`` (writes ``specular_models.png``
+Run ``python examples/model/specular_models.py`` (writes ``specular_models.png``
 here); ``--output``, ``--size WxH`` (per panel), ``--alpha``, ``--show``.
 Needs the shader backend.
 """
@@ -158,4 +159,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

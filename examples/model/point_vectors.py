@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """The vectors of one point: n, l, v, r, h drawn as arrows, every dot product, every term.
+=======================================================================================
 
 At a chosen point ``p`` of a sphere (``--theta``/``--phi``, degrees), for the
 point light: the unit normal ``n``, ``l`` towards the light, ``v`` towards the
@@ -8,7 +9,7 @@ eye, the reflection ``r = 2 (n.l) n - l`` and the halfway vector
 are written on the figure and printed; the bar chart shows each term of the
 sum, per light, computed with :func:`vislight.shade_terms`.
 
-Run ``python examples/point_vectors.py`` (writes ``point_vectors.png`` here);
+Run ``python examples/model/point_vectors.py`` (writes ``point_vectors.png`` here);
 ``--output``, ``--size WxH`` (the 3D panel), ``--backend``, ``--show``.
 """
 
@@ -179,4 +180,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """Flat, Gouraud and Phong interpolation on a low-poly sphere under the same light.
+================================================================================
 
 Same mesh (a 12 x 8 UV sphere), same point light, same material; only where
 MODEL.md is evaluated changes:
@@ -15,7 +16,7 @@ shader's Gouraud panel (within 2/255 at the 99th percentile, tested), since no
 vertex colour here exceeds 1 (the 8-bit vertex colours clamp before
 interpolating; a shader clamps after).
 
-Run ``python examples/interpolation.py`` (writes ``interpolation.png`` here);
+Run ``python examples/model/interpolation.py`` (writes ``interpolation.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--show``. Needs the shader backend.
 """
 
@@ -92,4 +93,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

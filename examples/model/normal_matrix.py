@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """Normals under a non-uniform scale: M n (wrong) against (M^-1)^T n (right).
+==========================================================================
 
 A unit sphere is stretched by ``M = diag(2, 0.6, 1)`` into an ellipsoid. Its
 points transform by ``M``; its normals must transform by the normal matrix
@@ -10,7 +11,7 @@ the shape. Both ellipsoids carry their normals as point data and are lit the
 same way; arrows show the normals along the equator and one meridian. The
 third panel colours the angle between ``M n`` and the true normal.
 
-Run ``python examples/normal_matrix.py`` (writes ``normal_matrix.png`` here);
+Run ``python examples/model/normal_matrix.py`` (writes ``normal_matrix.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--backend``, ``--show``.
 """
 
@@ -156,4 +157,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

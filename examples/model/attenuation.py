@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """Distance attenuation: the curve f_att = 1/(a + b d + c d^2) and a plane lit by it.
+==================================================================================
 
 A point light hangs at height 1 over a large plane; each panel uses one
 ``(a, b, c)``. Under the panels, the curves themselves: the brightness of the
@@ -7,7 +8,7 @@ plane at distance ``d`` from the light is ``f_att(d)`` times
 ``R_d L_d max(n.l, 0)`` (MODEL.md), and ``n.l = 1/d`` here, since the light is
 at height 1.
 
-Run ``python examples/attenuation.py`` (writes ``attenuation.png`` here);
+Run ``python examples/model/attenuation.py`` (writes ``attenuation.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--backend``, ``--show``.
 """
 
@@ -99,4 +100,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python
 """Ray-tracing depth 0, 1, 2 and 3 side by side, with shadows on (top) and off (bottom).
+=====================================================================================
 
 Three spheres on a floor: a mirror (reflectivity 0.85), a glass ball
 (transmission 0.9, ior 1.5) and a matte red one; the floor reflects a little.
@@ -9,7 +10,7 @@ alone; each extra level lets one more bounce through (the mirror shows the
 others at depth 1, the others' reflections in it at depth 2...). With shadows
 on, a light's diffuse and specular terms are multiplied by its visibility V.
 
-Run ``python examples/raytrace_depth.py`` (writes ``raytrace_depth.png`` here);
+Run ``python examples/global_effects/raytrace_depth.py`` (writes ``raytrace_depth.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--show``. Needs the ray tracer.
 """
 
@@ -118,4 +119,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(teach.run_example(main, None))
+    # Exit only on failure, so that sphinx-gallery can run the script too.
+    if status := teach.run_example(main, None):
+        sys.exit(status)
