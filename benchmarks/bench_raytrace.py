@@ -43,6 +43,7 @@ import pyvista as pv
 
 import vislight as vl
 from vislight.demo import demo_lighting, demo_plotter
+from vislight.output import save_figure, write_image, write_text
 from vislight.renderers.raytrace import Tracer
 
 SIZE = (1024, 768)
@@ -372,7 +373,7 @@ def _outline_figure(img_map, img_rt, size, path: Path) -> None:
         ax.set_yticks([])
     axes[0].legend(loc="lower left", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path, dpi=90)
     plt.close(fig)
 
 
@@ -383,7 +384,7 @@ def write_images(directory: Path, size=(800, 600)) -> None:
     pl = demo_plotter(size, multi_samples=0)
     lighting.apply(pl, backend="vtk")
     pl.render()
-    pl.screenshot(str(directory / "raytrace-demo-vtk.png"))
+    write_image(directory / "raytrace-demo-vtk.png", pl.screenshot(return_img=True))
     pl.close()
     pl = demo_plotter(size, multi_samples=0, reflective_floor=True)
     vl.raytrace(pl, lighting, max_depth=2, samples=4).save(directory / "raytrace-demo.png")
@@ -452,7 +453,7 @@ def main(argv=None) -> int:
     if args.images:
         write_images(args.images)
     if args.json:
-        args.json.write_text(json.dumps(results, indent=1, default=float))
+        write_text(args.json, json.dumps(results, indent=1, default=float))
     return 0
 
 

@@ -37,6 +37,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl  # noqa: I001  (sets the headless EGL window first)
+from vislight.output import write_image, write_text
 from vislight.renderers.shader import ShaderHandle
 
 SIZE = (1024, 768)
@@ -197,7 +198,7 @@ def docs_images(outdir: Path) -> None:
         draw.text((6, 4), "VTK built-in", fill=(255, 255, 255))
         draw.text((326, 4), "vislight shader", fill=(255, 255, 255))
         target = outdir / f"shader-{key.replace('_', '-')}.png"
-        pair.save(target)
+        write_image(target, np.asarray(pair))
         print("wrote", target)
 
 
@@ -231,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         out["backends"] = bench_backends(sizes, configs, reps, args.warmup)
     out["specialisation"] = bench_specialisation(reps, args.warmup)
     if args.json:
-        args.json.write_text(json.dumps(out, indent=2))
+        write_text(args.json, json.dumps(out, indent=2))
     return 0
 
 

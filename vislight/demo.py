@@ -142,9 +142,12 @@ def render_demo(
     ``backend="raytrace"`` (or ``"auto"``) traces the scene with shadows and a
     reflective floor, ``samples`` rays per pixel.
     """
+    from .output import check_output, image_path, write_image
+
     t0 = time.perf_counter()
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    output = check_output(image_path(output))  # refused before any work
     lighting = demo_lighting()
     if backend not in PLOTTER_BACKENDS:
         from .render import render
@@ -159,9 +162,7 @@ def render_demo(
     pl = demo_plotter(size)
     lighting.apply(pl, backend=backend)
     pl.render()
-    out = Path(output)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    pl.screenshot(str(out))
+    out = write_image(output, pl.screenshot(return_img=True))
     pl.close()
     return {"output": str(out), "backend": backend, "size": size,
             "seconds": time.perf_counter() - t0}  # fmt: skip
@@ -169,7 +170,10 @@ def render_demo(
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vislight demo``."""
-    parser.add_argument("-o", "--output", default="vislight-demo.png", help="PNG to write")
+    parser.add_argument(
+        "-o", "--output", default="vislight-demo.png",
+        help="PNG or JPEG to write (no suffix: .png added)",
+    )  # fmt: skip
     parser.add_argument("--size", default="1600x1200", help="WxH in pixels (default 1600x1200)")
     parser.add_argument(
         "--backend",

@@ -95,11 +95,13 @@ def render_file(
 
     import vislight as vl
 
+    from .output import check_output, image_path, write_image
     from .render import render
 
     t0 = time.perf_counter()
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    out = check_output(image_path(output))  # refused before any work
     src = Path(path)
     if not src.is_file():
         raise ValueError(f"path: no such file {str(src)!r}")
@@ -129,16 +131,14 @@ def render_file(
     pl.camera_position = "iso"
     pl.reset_camera()
     lighting = studio_lighting(mesh.bounds, pl.camera.position, shadows=shadows)
-    out = Path(output)
-    out.parent.mkdir(parents=True, exist_ok=True)
     if backend in ("vtk", "shader"):
         lighting.apply(pl, backend=backend)
         pl.render()
-        pl.screenshot(str(out))
+        out = write_image(out, pl.screenshot(return_img=True))
         chosen, reason = backend, f"backend {backend!r} asked for"
     else:
         res = render(pl, lighting, backend=backend, samples=samples, max_depth=2)
-        res.save(out, encoding=encoding)
+        out = res.save(out, encoding=encoding)
         chosen, reason = res.backend, res.reason
     pl.close()
     return {"output": str(out), "backend": chosen, "reason": reason, "size": size,
@@ -148,7 +148,10 @@ def render_file(
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vislight render``."""
     parser.add_argument("path", help="a mesh file pyvista.read understands")
-    parser.add_argument("-o", "--output", default=None, help="PNG to write (default: PATH.png)")
+    parser.add_argument(
+        "-o", "--output", default=None,
+        help="PNG or JPEG to write (default: PATH.png; no suffix: .png added)",
+    )  # fmt: skip
     parser.add_argument("--scalars", default=None, help="colour by this point or cell array")
     parser.add_argument("--cmap", default="viridis", help="colormap for --scalars")
     parser.add_argument("--size", default="1600x1200", help="WxH in pixels (default 1600x1200)")

@@ -1255,9 +1255,11 @@ def finish(fig: Any, args: Any) -> Path:
     wrote ...x.png
     'x.png'
     """
+    from .output import save_figure
+
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=fig.dpi, facecolor="white")
+    out = save_figure(fig, out, dpi=fig.dpi, facecolor="white")
     print(f"wrote {out}")
     if getattr(args, "show", False):
         if has_display():

@@ -106,7 +106,12 @@ class RaytraceResult:
         return rgb
 
     def save(self, path: str | Path, encoding: str | None = None) -> Path:
-        """Write the image as an 8-bit PNG (``encoding`` defaults to :attr:`encoding`).
+        """Write the image as an 8-bit PNG or JPEG (by suffix), atomically.
+
+        ``encoding`` defaults to :attr:`encoding`. A path without a suffix gets
+        ``.png``; another suffix raises :class:`vislight.output.UnsupportedOutputError`,
+        a failed write :class:`vislight.output.OutputError` (no partial file is left).
+        Returns the path written.
 
         Examples
         --------
@@ -118,29 +123,14 @@ class RaytraceResult:
         >>> p.suffix
         '.png'
         """
-        import pyvista as pv
+        from ..output import write_image
 
         enc = self.encoding if encoding is None else encoding
         rgb = to_uint8(self.linear[..., :3], enc)
         if self.linear.shape[-1] == 4:
             a = np.floor(np.clip(self.linear[..., 3:], 0, 1) * 255 + 0.5).astype(np.uint8)
             rgb = np.concatenate([rgb, a], axis=-1)
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        h, w, c = rgb.shape
-        img = pv.ImageData(dimensions=(w, h, 1))
-        img.point_data["rgb"] = rgb[::-1].reshape(-1, c)
-        writer = _png_writer()
-        writer.SetFileName(str(out))
-        writer.SetInputData(img)
-        writer.Write()
-        return out
-
-
-def _png_writer() -> Any:
-    from vtkmodules.vtkIOImage import vtkPNGWriter
-
-    return vtkPNGWriter()
+        return write_image(path, rgb)
 
 
 class _Geometry:

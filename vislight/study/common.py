@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..color import delta_e_stats, to_uint8
+from ..output import save_figure
 
 __all__ = [
     "COLUMNS",
@@ -292,7 +293,7 @@ def save_gallery(config: Config, name: str, panels: Mapping[str, ArrayLike]) -> 
         ax.set_title(title, fontsize=8)
     fig.tight_layout()
     path = os.path.join(config.output, f"{name}_images.png")
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

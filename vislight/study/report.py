@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..output import atomic_open, save_figure, write_text
 from .common import COLUMNS, fit_exponent
 
 __all__ = [
@@ -54,7 +55,7 @@ def _cell(value: Any) -> Any:
 def write_csv(rows: Sequence[dict], path: Path) -> Path:
     """Write the rows with the columns of :data:`~vislight.study.common.COLUMNS`."""
     path = Path(path)
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with atomic_open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
         writer.writeheader()
         for row in rows:
@@ -80,7 +81,7 @@ def read_csv(path: Path) -> list[dict]:
 def write_meta(meta: dict, out: Path) -> Path:
     """Write ``study.json``: the machine, command, repeats and what was not measured."""
     path = Path(out) / "study.json"
-    path.write_text(json.dumps(meta, indent=1), encoding="utf-8")
+    write_text(path, json.dumps(meta, indent=1))
     return path
 
 
@@ -159,7 +160,7 @@ def write_markdown(
         for p in plots:
             lines.append(f"![{Path(p).stem}]({Path(p).name})")
         lines.append("")
-    Path(path).write_text("\n".join(lines), encoding="utf-8")
+    write_text(path, "\n".join(lines))
     return Path(path)
 
 
@@ -221,7 +222,7 @@ def _plot_interpolation(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]
     fig.suptitle("interpolation: error against frame time (labels: triangles)", fontsize=10)
     fig.tight_layout()
     paths.append(out / "interpolation_pareto.png")
-    fig.savefig(paths[-1], dpi=110)
+    save_figure(fig, paths[-1], dpi=110)
     plt.close(fig)
 
     fig, axes = plt.subplots(1, len(scenes), figsize=(6.2 * len(scenes), 4.6), squeeze=False)
@@ -247,7 +248,7 @@ def _plot_interpolation(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]
         ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     paths.append(out / "interpolation_error.png")
-    fig.savefig(paths[-1], dpi=110)
+    save_figure(fig, paths[-1], dpi=110)
     plt.close(fig)
     return paths
 
@@ -284,7 +285,7 @@ def _plot_specular(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
     fig.suptitle("specular models against exact Phong (analytic surfaces)", fontsize=10)
     fig.tight_layout()
     path = out / "specular.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -307,7 +308,7 @@ def _plot_precision(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
     ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "precision.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -330,7 +331,7 @@ def _plot_time_vs_change(rows: Sequence[dict], out: Path, plt: Any, name: str) -
     ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / f"{name}.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -355,7 +356,7 @@ def _plot_global(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
         ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "global.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -404,7 +405,7 @@ def _plot_scaling(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
         ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "scaling.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -434,7 +435,7 @@ def _plot_bars(rows: Sequence[dict], out: Path, plt: Any, name: str) -> list[Pat
     ax1.set_title(f"{name}: time and error")
     fig.tight_layout()
     path = out / f"{name}.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -475,7 +476,7 @@ def _plot_colour(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
     ax2.grid(True, axis="y", which="both", alpha=0.3)
     fig.tight_layout()
     path = out / "colour.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
