@@ -424,7 +424,9 @@ def test_lighting_switched_off_later_restores_vtk():
 
 
 def test_zero_normals_give_ambient_only():
-    lighting = vl.Lighting([vl.AmbientLight(0.3), vl.PointLight((0, 0, 2), ambient=0.1)])
+    lighting = vl.Lighting(  # Phong: the zero point normals are used (flat would not)
+        [vl.AmbientLight(0.3), vl.PointLight((0, 0, 2), ambient=0.1)], interpolation="phong"
+    )
     pl, _, _ = scene(lighting, mesh=quad(normals="zero"))
     img = show(pl)
     ref, mask, _ = reference(pl, lighting, MAT, normal=(0.0, 0.0, 0.0))

@@ -242,7 +242,7 @@ def test_each_actor_gets_its_own_products():
 
 def test_switching_illuminants_only_changes_uniforms():
     light = vl.PointLight((1.0, 0.0, 2.0), color=(1.0, 1.0, 1.0))  # RGB to start with
-    lighting = vl.Lighting([vl.AmbientLight(0.1), light])
+    lighting = vl.Lighting([vl.AmbientLight(0.1), light], interpolation="phong")
     material = patch("cyan")
     pl, (actor,), handle = scene(lighting, [material])
     programs = Programs(actor)
@@ -275,7 +275,7 @@ def test_specialisation_follows_the_products():
     narrow = vl.spectrum(([440, 445, 450, 455, 460], [0, 1, 2, 1, 0]), name="blue line")
     wl = np.arange(360.0, 831.0)
     red_only = vl.reflectance((wl, np.where(wl >= 600, 0.9, 0.0)), name="red only")
-    lighting = vl.Lighting([vl.PointLight((0, 0, 3), color=narrow)])
+    lighting = vl.Lighting([vl.PointLight((0, 0, 3), color=narrow)], interpolation="phong")
     # the specular rows (light: blue, material: red) are both non-zero as RGB,
     # but their spectral product is zero: no specular code
     material = vl.Material(color=(0.5, 0.5, 0.5), specular=red_only, shininess=10)

@@ -20,11 +20,11 @@ import os as _os
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
     _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-from .actors import clear_material, get_material, set_material
+from .actors import clear_material, get_interpolation, get_material, set_material
 from .diagnostics import ApproximationWarning
 from .geometry import face_normals, normal_matrix, transform_normals
 from .lighting import INTERPOLATIONS, Lighting
-from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
 from .materials import PRESETS, Material
 from .model import MODELS, Terms, shade, shade_terms
 from .render import Effects, RenderResult, effects, render
@@ -69,6 +69,7 @@ __all__ = [
     "effects",
     "exact_lights",
     "face_normals",
+    "get_interpolation",
     "get_material",
     "illuminant",
     "normal_matrix",
@@ -76,6 +77,7 @@ __all__ = [
     "raytrace_spectral",
     "reflectance",
     "render",
+    "resolve_lights",
     "set_material",
     "shade",
     "shade_exact",

@@ -31,7 +31,9 @@ def frozen(arr: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _short(value: Any) -> str:
-    text = repr(value)
+    from .diagnostics import plain  # numbers written plainly, never np.float64(...)
+
+    text = plain(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 

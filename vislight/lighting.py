@@ -16,10 +16,12 @@ __all__ = ["INTERPOLATIONS", "Lighting"]
 INTERPOLATIONS = ("flat", "gouraud", "phong")
 
 
-def check_interpolation(value: str) -> str:
-    """Validate an interpolation name (``"flat"``, ``"gouraud"`` or ``"phong"``)."""
+def check_interpolation(value: str | None) -> str | None:
+    """Validate an interpolation name (``"flat"``, ``"gouraud"``, ``"phong"``, or ``None``)."""
+    if value is None:
+        return None
     if not isinstance(value, str) or value.lower() not in INTERPOLATIONS:
-        raise ValueError(f"interpolation must be one of {INTERPOLATIONS}, got {value!r}")
+        raise ValueError(f"interpolation must be one of {INTERPOLATIONS} or None, got {value!r}")
     return value.lower()
 
 
@@ -33,7 +35,10 @@ class Lighting:
     model : {"phong", "blinn-phong"}
     blinn_scale : float
         ``k`` of Blinn-Phong's ``max(n.h, 0)^(k alpha)`` (MODEL.md; 4 by default).
-    interpolation : {"flat", "gouraud", "phong"}
+    interpolation : {None, "flat", "gouraud", "phong"}
+        ``None`` (the default): every actor keeps its own interpolation (its VTK
+        property's, PyVista's flat default or ``smooth_shading=True``'s Phong, or
+        ``vl.set_material(actor, interpolation=...)``); a name overrides it for all.
     two_sided : bool
         Flip back-facing normals towards the viewer.
 
@@ -58,7 +63,7 @@ class Lighting:
         *,
         model: str = "phong",
         blinn_scale: float = 4.0,
-        interpolation: str = "phong",
+        interpolation: str | None = None,
         two_sided: bool = True,
     ) -> None:
         self._lights = check_lights(lights)
@@ -103,12 +108,12 @@ class Lighting:
         self._changed()
 
     @property
-    def interpolation(self) -> str:
-        """``"flat"``, ``"gouraud"`` or ``"phong"``."""
+    def interpolation(self) -> str | None:
+        """``"flat"``, ``"gouraud"``, ``"phong"``, or ``None`` (each actor its own)."""
         return self._interpolation
 
     @interpolation.setter
-    def interpolation(self, value: str) -> None:
+    def interpolation(self, value: str | None) -> None:
         self._interpolation = check_interpolation(value)
         self._changed()
 
@@ -165,6 +170,9 @@ class Lighting:
         if handle is None:
             return False
         handle.remove()
+        # re-render, so that the very next screenshot shows VTK's own lighting
+        if getattr(plotter, "_rendered", False) and getattr(plotter, "render_window", None):
+            plotter.render()
         return True
 
     def applied_to(self, plotter: Any) -> Any | None:

@@ -15,11 +15,116 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_color, as_direction, as_scalar, as_vec3, frozen
+from .diagnostics import plain
 
-__all__ = ["AmbientLight", "DistantLight", "Light", "PointLight", "SpotLight"]
+__all__ = [
+    "FRAMES",
+    "AmbientLight",
+    "DistantLight",
+    "Light",
+    "PointLight",
+    "SpotLight",
+    "camera_light_matrix",
+    "resolve_lights",
+]
 
 WHITE = (1.0, 1.0, 1.0)
 BLACK = (0.0, 0.0, 0.0)
+
+#: The frames a light's position and direction may be given in: ``"world"``
+#: coordinates, or ``"camera"`` coordinates that move with the camera (docs/model.md,
+#: "Lights in the camera's frame"; VTK's camera lights and headlight).
+FRAMES = ("world", "camera")
+
+
+def _check_frame(kind: str, value: Any) -> str:
+    if not isinstance(value, str) or value.lower() not in FRAMES:
+        raise ValueError(f"{kind}.frame must be one of {FRAMES}, got {value!r}")
+    return value.lower()
+
+
+def _camera_vectors(camera: Any) -> tuple[NDArray, NDArray, NDArray]:
+    """Position, focal point and view-up of a ``vtkCamera`` or a :class:`vislight.scene.Camera`."""
+    if hasattr(camera, "GetPosition"):
+        return (
+            np.array(camera.GetPosition(), dtype=np.float64),
+            np.array(camera.GetFocalPoint(), dtype=np.float64),
+            np.array(camera.GetViewUp(), dtype=np.float64),
+        )
+    try:
+        return (
+            np.asarray(camera.position, dtype=np.float64),
+            np.asarray(camera.focal_point, dtype=np.float64),
+            np.asarray(camera.view_up, dtype=np.float64),
+        )
+    except AttributeError:
+        raise TypeError(
+            f"camera must be a vtkCamera or have position, focal_point and view_up, "
+            f"got {type(camera).__name__}"
+        ) from None
+
+
+def camera_light_matrix(camera: Any) -> NDArray[np.float64]:
+    """The 4x4 map from camera-frame light coordinates to world coordinates.
+
+    It is VTK's ``vtkCamera::GetCameraLightTransformMatrix``: the inverse view
+    transform, scaled by the camera distance ``d`` and shifted by ``(0, 0, -1)``, so
+    that ``(0, 0, 1)`` is the camera position, ``(0, 0, 0)`` the focal point, ``+y``
+    the view-up and ``+x`` the right of the image (docs/model.md, "Lights in the
+    camera's frame").
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> cam = pv.Camera()
+    >>> cam.position, cam.focal_point = (0, 0, 10), (0, 0, 0)
+    >>> m = camera_light_matrix(cam)
+    >>> (m @ [0, 0, 1, 1])[:3].round(6).tolist()
+    [0.0, 0.0, 10.0]
+    """
+    pos, focal, up = _camera_vectors(camera)
+    w = pos - focal
+    d = float(np.linalg.norm(w))
+    if not d > 0:
+        raise ValueError(f"camera position and focal point coincide at {tuple(pos.tolist())}")
+    w = w / d
+    x = np.cross(up, w)
+    nx = float(np.linalg.norm(x))
+    if not nx > 0:
+        raise ValueError(f"camera view_up {tuple(up.tolist())} is parallel to the view direction")
+    x = x / nx
+    y = np.cross(w, x)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2] = d * x, d * y, d * w  # R^T scaled by d
+    m[:3, 3] = pos - d * w  # then the shift (0, 0, -1): the origin is the focal point
+    return m
+
+
+def resolve_lights(lights: Any, camera: Any) -> tuple[Light, ...]:
+    """The lights with every camera-frame light placed in the world at ``camera``.
+
+    World-frame lights are returned as they are.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight import DistantLight
+    >>> cam = pv.Camera()
+    >>> cam.position, cam.focal_point = (10, 0, 0), (0, 0, 0)
+    >>> cam.up = (0, 0, 1)
+    >>> (head,) = resolve_lights([DistantLight((0, 0, -1), frame="camera")], cam)
+    >>> head.direction.round(6).tolist(), head.frame
+    ([-1.0, 0.0, 0.0], 'world')
+    """
+    out = []
+    matrix = None
+    for light in lights:
+        if getattr(light, "frame", "world") == "camera":
+            if matrix is None:
+                matrix = camera_light_matrix(camera)
+            light = light.in_world(matrix)
+        out.append(light)
+    return tuple(out)
 
 
 def _rows(
@@ -57,10 +162,10 @@ def _spectral(value: Any) -> Any:
 def _attenuation(kind: str, value: ArrayLike) -> tuple[float, float, float]:
     att = as_vec3(value, f"{kind}.attenuation")
     if np.any(att < 0):
-        raise ValueError(f"{kind}.attenuation (a, b, c) must be >= 0, got {tuple(att)}")
+        raise ValueError(f"{kind}.attenuation (a, b, c) must be >= 0, got {plain(att)}")
     if not np.any(att > 0):
         raise ValueError(
-            f"{kind}.attenuation (a, b, c) must not be all zero, got {tuple(att)}: "
+            f"{kind}.attenuation (a, b, c) must not be all zero, got {plain(att)}: "
             "1/(a + b d + c d^2) would be infinite"
         )
     return (float(att[0]), float(att[1]), float(att[2]))
@@ -78,6 +183,14 @@ class Light:
         Scales every row (>= 0).
     shadows : bool
         Whether the ray tracer casts shadow rays for this light.
+    shadow_strength : float
+        ``s`` in [0, 1]: a point in this light's shadow keeps ``1 - s`` of the light's
+        diffuse and specular terms (docs/model.md, "Shadows"; VTK's
+        ``shadow_attenuation``). 1, the default, is a full shadow.
+    frame : {"world", "camera"}
+        Whether position and direction are world coordinates or move with the camera
+        (docs/model.md, "Lights in the camera's frame"). Always ``"world"`` for an
+        :class:`AmbientLight`.
     spectra : mapping
         Row name (``"ambient"``, ``"diffuse"``, ``"specular"``) to the
         :class:`~vislight.spectral.SpectralColor` the row was made from, or
@@ -90,10 +203,22 @@ class Light:
     specular: NDArray[np.float64]
     intensity: float
     shadows: bool
+    shadow_strength: float
+    frame: str
     spectra: Mapping[str, Any]
 
     def _init_common(
-        self, color, ambient, diffuse, specular, intensity, shadows, *, kind: str
+        self,
+        color,
+        ambient,
+        diffuse,
+        specular,
+        intensity,
+        shadows,
+        *,
+        kind: str,
+        shadow_strength: Any = 1.0,
+        frame: Any = "world",
     ) -> None:
         a, d, s = _rows(kind, color, ambient, diffuse, specular)
         set_ = object.__setattr__
@@ -104,6 +229,9 @@ class Light:
         if not isinstance(shadows, bool | np.bool_):
             raise TypeError(f"{kind}.shadows must be True or False, got {shadows!r}")
         set_(self, "shadows", bool(shadows))
+        strength = as_scalar(shadow_strength, f"{kind}.shadow_strength", minimum=0.0, maximum=1.0)
+        set_(self, "shadow_strength", strength)
+        set_(self, "frame", _check_frame(kind, frame))
         spectra = {
             "ambient": _spectral(ambient),
             "diffuse": _spectral(color if diffuse is None else diffuse),
@@ -133,6 +261,31 @@ class Light:
         """True when ``f_att`` is not identically 1 (MODEL.md, distance attenuation)."""
         return self.attenuation != (1.0, 0.0, 0.0)
 
+    def shadow_factor(self, visibility: ArrayLike) -> NDArray[np.float64]:
+        """The factor on this light's diffuse and specular terms for a visibility ``V``.
+
+        ``1 - s (1 - V)`` with ``s`` the :attr:`shadow_strength` (docs/model.md,
+        "Shadows"): ``V = 1`` (lit) gives 1, ``V = 0`` (in shadow) gives ``1 - s``;
+        it is VTK's ``1 - attenuation + attenuation * V`` (``vtkShadowMapPass``).
+
+        Examples
+        --------
+        >>> from vislight import PointLight
+        >>> PointLight(shadow_strength=0.5).shadow_factor([0.0, 1.0]).tolist()
+        [0.5, 1.0]
+        """
+        vis = np.asarray(visibility, dtype=np.float64)
+        s = self.shadow_strength
+        return vis if s == 1.0 else 1.0 - s * (1.0 - vis)
+
+    def in_world(self, matrix: ArrayLike) -> Light:
+        """This light in world coordinates, for a camera-frame light.
+
+        ``matrix`` maps camera-frame coordinates to the world
+        (:func:`camera_light_matrix`); a world-frame light is returned unchanged.
+        """
+        return self
+
     def replace(self, **changes: Any) -> Light:
         """Return a copy with some constructor arguments changed.
 
@@ -159,6 +312,8 @@ class Light:
             specular=self.specular,
             intensity=self.intensity,
             shadows=self.shadows,
+            shadow_strength=self.shadow_strength,
+            frame=self.frame,
         )
 
     def __eq__(self, other: object) -> bool:
@@ -177,6 +332,8 @@ class Light:
         for key, value in self._kwargs().items():
             if isinstance(value, np.ndarray):
                 value = tuple(round(float(x), 6) for x in value)
+            elif isinstance(value, tuple):
+                value = tuple(float(x) for x in value)
             parts.append(f"{key}={value!r}")
         return f"{type(self).__name__}({', '.join(parts)})"
 
@@ -211,6 +368,9 @@ class PointLight(Light):
     row defaults to black; explicit ``ambient``/``diffuse``/``specular`` win.
     ``attenuation = (a, b, c)`` gives ``f_att = 1/(a + b d + c d^2)`` (MODEL.md);
     ``(0, 0, 1)`` is the inverse-square law, the default ``(1, 0, 0)`` is none.
+    ``shadow_strength`` (in [0, 1]) is how dark its shadows are (docs/model.md,
+    "Shadows"); ``frame="camera"`` gives ``position`` in the camera's frame, where
+    ``(0, 0, 1)`` is the camera and ``(0, 0, 0)`` the focal point (VTK's camera lights).
 
     Examples
     --------
@@ -235,15 +395,26 @@ class PointLight(Light):
         intensity: float = 1.0,
         attenuation: ArrayLike = (1.0, 0.0, 0.0),
         shadows: bool = True,
+        shadow_strength: float = 1.0,
+        frame: str = "world",
     ) -> None:
         kind = type(self).__name__
-        self._init_common(color, ambient, diffuse, specular, intensity, shadows, kind=kind)
+        self._init_common(
+            color, ambient, diffuse, specular, intensity, shadows, kind=kind,
+            shadow_strength=shadow_strength, frame=frame,
+        )  # fmt: skip
         object.__setattr__(self, "position", frozen(as_vec3(position, f"{kind}.position")))
         object.__setattr__(self, "_attenuation", _attenuation(kind, attenuation))
 
     @property
     def attenuation(self) -> tuple[float, float, float]:
         return self._attenuation
+
+    def in_world(self, matrix: ArrayLike) -> Light:
+        if self.frame == "world":
+            return self
+        m = np.asarray(matrix, dtype=np.float64)
+        return self.replace(position=m[:3, :3] @ self.position + m[:3, 3], frame="world")
 
     def _kwargs(self) -> dict[str, Any]:
         return dict(position=self.position, **super()._kwargs(), attenuation=self._attenuation)
@@ -295,6 +466,16 @@ class SpotLight(PointLight):
         """``cos(theta_c)``."""
         return float(np.cos(np.radians(self.cutoff)))
 
+    def in_world(self, matrix: ArrayLike) -> Light:
+        if self.frame == "world":
+            return self
+        m = np.asarray(matrix, dtype=np.float64)
+        return self.replace(
+            position=m[:3, :3] @ self.position + m[:3, 3],
+            direction=m[:3, :3] @ self.direction,  # normalised by the constructor
+            frame="world",
+        )
+
     def _kwargs(self) -> dict[str, Any]:
         kw = super()._kwargs()
         return dict(
@@ -311,12 +492,16 @@ class DistantLight(Light):
     """A distant (directional) light; ``direction`` is the way the light travels.
 
     ``l = -normalize(direction)`` at every point and ``f_att = 1`` (MODEL.md).
+    ``frame="camera"`` gives the direction in the camera's frame, ``(0, 0, -1)``
+    pointing from the camera to the focal point: a headlight.
 
     Examples
     --------
     >>> from vislight import DistantLight
     >>> DistantLight((0, 0, -2)).direction.tolist()
     [0.0, 0.0, -1.0]
+    >>> DistantLight((0, 0, -1), frame="camera").frame  # a headlight
+    'camera'
     """
 
     direction: NDArray[np.float64]
@@ -332,13 +517,22 @@ class DistantLight(Light):
         specular: Any = None,
         intensity: float = 1.0,
         shadows: bool = True,
+        shadow_strength: float = 1.0,
+        frame: str = "world",
     ) -> None:
         self._init_common(
-            color, ambient, diffuse, specular, intensity, shadows, kind="DistantLight"
-        )
+            color, ambient, diffuse, specular, intensity, shadows, kind="DistantLight",
+            shadow_strength=shadow_strength, frame=frame,
+        )  # fmt: skip
         object.__setattr__(
             self, "direction", frozen(as_direction(direction, "DistantLight.direction"))
         )
+
+    def in_world(self, matrix: ArrayLike) -> Light:
+        if self.frame == "world":
+            return self
+        m = np.asarray(matrix, dtype=np.float64)
+        return self.replace(direction=m[:3, :3] @ self.direction, frame="world")
 
     def _kwargs(self) -> dict[str, Any]:
         return dict(direction=self.direction, **super()._kwargs())

@@ -184,6 +184,13 @@ def shade_terms(
             f"visibility must have one entry per light ({len(lights)}), got {len(visibility)}"
         )
 
+    for i, light in enumerate(lights):
+        if getattr(light, "frame", "world") != "world":
+            raise ValueError(
+                f"lights[{i}] has frame={light.frame!r}: place it at a camera first with "
+                "vl.resolve_lights(lights, camera) (docs/model.md, lights in the camera's frame)"
+            )
+
     zeros = np.zeros((3, npts))
     g_amb = zeros.copy()
     amb, dif, spe, kept = [], [], [], []
@@ -230,7 +237,7 @@ def shade_terms(
                 vis = as_finite(visibility[i], f"visibility[{i}]")
                 if vis.shape != (npts,):
                     raise ValueError(f"visibility[{i}] must have shape ({npts},), got {vis.shape}")
-                w = w * vis
+                w = w * light.shadow_factor(vis)  # 1 - s (1 - V): docs/model.md "Shadows"
             dif.append((Rd * L[1][:, None] * (w * np.maximum(ndotl, 0.0))).T)
 
             if not (material.has_specular and np.any(L[2] > 0)):
@@ -295,8 +302,9 @@ def shade(
         Scalar-mapped colours replacing the material colour of the ambient and
         diffuse rows (coefficients kept), as VTK does.
     visibility : sequence, optional
-        Per-light shadow factor ``V`` (MODEL.md "Shadows"): one ``(N,)`` array or
-        ``None`` per light, multiplying its diffuse and specular terms.
+        Per-light visibility ``V`` in [0, 1] (docs/model.md "Shadows"): one ``(N,)``
+        array or ``None`` per light; the light's diffuse and specular terms are
+        multiplied by ``1 - s (1 - V)``, ``s`` its ``shadow_strength``.
     front_facing : array_like of bool, shape (N,), optional
         With ``two_sided``: whether each point's face is front-facing (as
         ``gl_FrontFacing``); back faces get ``-n``. Without it, ``n.v < 0`` decides.

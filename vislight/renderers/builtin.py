@@ -12,20 +12,24 @@ What it can express, it expresses:
   ``k_a C_a`` as if lit by a white ambient light of 1, so vislight writes
   ``R_a * A`` there, with ``A = I_a + sum_i L_i,a`` (exact without scalar
   colouring, exact with it when ``A`` is grey);
-- each actor's interpolation and two-sided lighting.
+- camera-frame lights as VTK camera lights (``DistantLight((0, 0, -1),
+  frame="camera")`` as VTK's headlight), which VTK moves with the camera itself;
+- each light's ``shadow_strength`` as its ``shadow_attenuation``, used by VTK's
+  shadow pass where the plot has one (``plotter.enable_shadows()``);
+- each actor's own interpolation (``Lighting(interpolation=None)``) or the
+  lighting's, and two-sided lighting.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import warnings
 from typing import Any
 
 import numpy as np
 import pyvista as pv
 
-from ..actors import get_material, has_material
-from ..diagnostics import ApproximationWarning
+from ..actors import actor_departures, get_interpolation, get_material, has_material
+from ..diagnostics import WarnOnce, actor_label, plain
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from ..materials import Material
 
@@ -55,11 +59,16 @@ def to_vtk_light(light: Light) -> pv.Light:
     """
     if isinstance(light, AmbientLight):
         raise TypeError("an AmbientLight has no vtkLight; it is folded into the materials")
-    vl = pv.Light(light_type="scene light")
+    camera = light.frame == "camera"
+    if is_headlight(light):
+        vl = pv.Light(light_type="headlight")  # VTK places it at the camera every render
+    else:
+        vl = pv.Light(light_type="camera light" if camera else "scene light")
     vl.SetAmbientColor(*light.ambient)
     vl.SetDiffuseColor(*light.diffuse)
     vl.SetSpecularColor(*light.specular)
     vl.SetIntensity(light.intensity)
+    vl.SetShadowAttenuation(light.shadow_strength)  # docs/model.md "Shadows"
     if isinstance(light, DistantLight):
         vl.SetPositional(False)
         vl.SetPosition(*(-light.direction))
@@ -78,6 +87,22 @@ def to_vtk_light(light: Light) -> pv.Light:
     else:  # pragma: no cover
         raise TypeError(f"unsupported light {light!r}")
     return vl
+
+
+def is_headlight(light: Light) -> bool:
+    """Whether ``light`` is VTK's headlight: a camera-frame distant light along the view.
+
+    Examples
+    --------
+    >>> from vislight import DistantLight
+    >>> is_headlight(DistantLight((0, 0, -1), frame="camera"))
+    True
+    """
+    return (
+        isinstance(light, DistantLight)
+        and light.frame == "camera"
+        and bool(np.allclose(light.direction, (0.0, 0.0, -1.0), rtol=0.0, atol=1e-12))
+    )
 
 
 def install_lights(renderer: Any, lighting: Any) -> None:
@@ -111,8 +136,10 @@ def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
 @dataclasses.dataclass
 class _ActorState:
     actor: Any
-    prop: pv.Property
+    prop: pv.Property  # the property as it was before apply
     material: Material
+    own_interpolation: int = 1  # the actor's own VTK interpolation code
+    written: int | None = None  # the code this backend wrote, if any
 
 
 @dataclasses.dataclass
@@ -131,6 +158,7 @@ class BuiltinHandle:
         self.lighting = lighting
         self._renderers: list[_RendererState] = []
         self._actors: dict[int, _ActorState] = {}
+        self._warn = WarnOnce()  # each departure once per apply
         for ren in plotter.renderers:
             self._renderers.append(
                 _RendererState(
@@ -143,45 +171,67 @@ class BuiltinHandle:
         self.update()
 
     def _lit_actors(self, ren: Any):
-        for actor in ren.GetActors():
+        for index, actor in enumerate(ren.GetActors()):
             prop = actor.GetProperty()
             if prop is None or not prop.GetLighting():
                 continue  # lighting off: stays unlit
-            yield actor
+            yield index, actor
 
     def update(self) -> None:
         """Re-read the lighting and write it into VTK again."""
         lighting = self.lighting
         for problem in departures(lighting):
-            warnings.warn(problem, ApproximationWarning, stacklevel=4)
+            self._warn(problem, stacklevel=4)
         ambient = total_ambient(lighting.lights)
-        interp = {"flat": 0, "gouraud": 1, "phong": 2}[lighting.interpolation]
+        codes = {"flat": 0, "gouraud": 1, "phong": 2}
         for state in self._renderers:
             ren = state.renderer
             install_lights(ren, lighting)
-            for actor in self._lit_actors(ren):
+            for index, actor in self._lit_actors(ren):
                 key = id(actor)
+                prop = actor.GetProperty()
                 if key not in self._actors:
-                    prop = actor.GetProperty()
                     saved = pv.Property()
                     saved.DeepCopy(prop)
-                    self._actors[key] = _ActorState(actor, saved, get_material(actor))
+                    self._actors[key] = _ActorState(
+                        actor, saved, get_material(actor), prop.GetInterpolation()
+                    )
                 elif has_material(actor):
                     self._actors[key].material = get_material(actor)
-                material = self._actors[key].material
-                prop = actor.GetProperty()
+                st = self._actors[key]
+                material = st.material
+                # the actor's own interpolation: the property's, unless it is what we wrote
+                current = prop.GetInterpolation()
+                if st.written is None or current != st.written:
+                    st.own_interpolation = current
+                name = get_interpolation(
+                    actor, lighting.interpolation, vtk_interpolation=st.own_interpolation
+                )
+                label = actor_label(actor, index)
+                for problem in actor_departures(
+                    actor, index, backend="vtk", renderer=ren, edges=False, prop=st.prop
+                ):
+                    self._warn(problem, stacklevel=4)
+                if name == "gouraud" and lighting.interpolation is None:  # else departures()
+                    self._warn(
+                        f"{label}: interpolation 'gouraud': VTK's OpenGL2 mapper has no "
+                        "per-vertex stage and renders per-fragment Phong; use "
+                        "backend='shader' for Gouraud",
+                        stacklevel=4,
+                    )
                 if material.shininess > prop.GetSpecularPowerMaxValue():
-                    warnings.warn(
-                        f"VTK clamps specular power to {prop.GetSpecularPowerMaxValue():g}: "
-                        f"shininess {material.shininess:g} renders as "
-                        f"{prop.GetSpecularPowerMaxValue():g}; use backend='shader'",
-                        ApproximationWarning,
-                        stacklevel=3,
+                    cap = prop.GetSpecularPowerMaxValue()
+                    self._warn(
+                        f"{label}: VTK clamps specular power to {plain(cap)}: shininess "
+                        f"{plain(material.shininess)} renders as {plain(cap)}; "
+                        "use backend='shader'",
+                        stacklevel=4,
                     )
                 material.to_property(prop)
                 _fold_ambient(prop, material, ambient)
-                prop.SetInterpolation(interp)
-                prop.SetBackfaceCulling(False)
+                if current != codes[name]:
+                    prop.SetInterpolation(codes[name])
+                    st.written = codes[name]
         self.plotter.render() if _has_window(self.plotter) else None
 
     def remove(self) -> None:
@@ -208,14 +258,19 @@ def departures(lighting: Any) -> list[str]:
             "VTK's OpenGL2 mapper has no per-vertex (Gouraud) stage: it renders per-fragment "
             "Phong; use backend='shader' for Gouraud"
         )
-    for i, light in enumerate(lighting.lights):
-        if not isinstance(light, AmbientLight) and not np.array_equal(
-            light.specular, light.diffuse
-        ):
+    lit = [(i, x) for i, x in enumerate(lighting.lights) if not isinstance(x, AmbientLight)]
+    for i, light in lit:
+        if not np.array_equal(light.specular, light.diffuse):
             out.append(
-                f"lights[{i}]: VTK uses the diffuse row {tuple(light.diffuse)} for the specular "
-                f"term too; the specular row {tuple(light.specular)} is ignored"
+                f"lights[{i}]: VTK uses the diffuse row {plain(light.diffuse)} for the specular "
+                f"term too; the specular row {plain(light.specular)} is ignored"
             )
+    if len(lit) == 1 and is_headlight(lit[0][1]):
+        out.append(
+            f"lights[{lit[0][0]}]: VTK draws a lone headlight with diffuse max(n.z, 0) and "
+            "specular pow(n.z, alpha) in view coordinates, not MODEL.md's (r.v)^alpha "
+            "(docs/vtk-differences.md); use backend='shader' for the model"
+        )
     return out
 
 

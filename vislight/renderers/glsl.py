@@ -198,7 +198,8 @@ def spec_for(lighting: Any, material: Material | None = None) -> ShaderSpec:
                 specular=bool(mat_spec and light.matrix[2].any()),
             )
         )
-    return ShaderSpec(tuple(out), lighting.model, lighting.two_sided, lighting.interpolation)
+    interpolation = lighting.interpolation or "phong"  # None: the actor's own (shader.py)
+    return ShaderSpec(tuple(out), lighting.model, lighting.two_sided, interpolation)
 
 
 def general_spec(spec: ShaderSpec) -> ShaderSpec:

@@ -45,8 +45,9 @@ from typing import Any
 import numpy as np
 import vtk
 
-from ..actors import get_material
-from ..lights import AmbientLight, DistantLight, SpotLight
+from ..actors import actor_departures, get_interpolation, get_material
+from ..diagnostics import WarnOnce
+from ..lights import AmbientLight, DistantLight, SpotLight, resolve_lights
 from ..materials import Material
 from . import glsl
 from .builtin import install_lights, total_ambient
@@ -117,7 +118,10 @@ def view_geometry(lighting: Any, spec: glsl.ShaderSpec, camera: Any) -> dict[str
     view = _matrix(camera.GetViewTransformMatrix())
     rot, shift = view[:3, :3], view[:3, 3]
     out: dict[str, Any] = {"vl_parallel": 1.0 if camera.GetParallelProjection() else 0.0}
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
+    # camera-frame lights placed at this camera (docs/model.md), every render
+    lights = [
+        x for x in resolve_lights(lighting.lights, camera) if not isinstance(x, AmbientLight)
+    ]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         if isinstance(light, DistantLight):
             l_vc = _unit(rot @ -light.direction)
@@ -205,7 +209,8 @@ def _scalar_colored(mapper: Any) -> bool:
 @dataclasses.dataclass
 class _ActorState:
     actor: Any
-    interpolation: int  # the property's before apply
+    interpolation: int  # the actor's own (the property's before apply, or changed since)
+    written: int | None = None  # the interpolation code this backend wrote
     spec: glsl.ShaderSpec | None = None
     types: dict[str, str] = dataclasses.field(default_factory=dict)
     material: Material | None = None
@@ -245,6 +250,7 @@ class ShaderHandle:
         self._renderers: list[_RendererState] = []
         self._actors: dict[int, _ActorState] = {}
         self._removed = False
+        self._warn = WarnOnce()
         for ren in plotter.renderers:
             state = _RendererState(
                 ren,
@@ -318,9 +324,9 @@ class ShaderHandle:
         geometry: dict[glsl.ShaderSpec, dict[str, Any]] = {}
         actors = ren.GetActors()
         actors.InitTraversal()
-        for _ in range(actors.GetNumberOfItems()):
+        for index in range(actors.GetNumberOfItems()):
             actor = actors.GetNextActor()
-            state = self._sync_actor(actor)
+            state = self._sync_actor(actor, index, ren)
             if state is None or state.spec is None:
                 continue
             spec = state.spec
@@ -328,7 +334,7 @@ class ShaderHandle:
                 geometry[spec] = view_geometry(self.lighting, spec, cam)
             self._set(state, geometry[spec])
 
-    def _sync_actor(self, actor: Any) -> _ActorState | None:
+    def _sync_actor(self, actor: Any, index: int = 0, ren: Any = None) -> _ActorState | None:
         prop = actor.GetProperty()
         wanted = (
             prop is not None
@@ -345,6 +351,13 @@ class ShaderHandle:
         if state is None:
             state = _ActorState(actor, prop.GetInterpolation())
             self._actors[key] = state
+        current = prop.GetInterpolation()
+        if state.written is None or current != state.written:  # the actor's own, maybe new
+            state.interpolation = current
+            for problem in actor_departures(
+                actor, index, backend="shader", renderer=ren, edges=False
+            ):
+                self._warn(problem, stacklevel=5)
         colored = _scalar_colored(actor.GetMapper())
         token = (id(getattr(actor, "_vislight_material", None)), prop.GetMTime(), colored)
         if token == state.token and state.spec is not None:
@@ -352,15 +365,20 @@ class ShaderHandle:
         # the rows this actor's uniforms carry: spectral products, or the RGB rows
         lit, material = glsl.effective(self.lighting, get_material(actor), scalar_colors=colored)
         assert material is not None
+        name = get_interpolation(
+            actor, self.lighting.interpolation, vtk_interpolation=state.interpolation
+        )
+        lit = dataclasses.replace(lit, interpolation=name)  # this actor's interpolation
         spec = glsl.spec_for(lit, material)
         if not self.specialize:
             spec = glsl.general_spec(spec)
         if spec != state.spec:
             self._install(state, spec)
         state.material, state.lighting = material, lit
-        interp = _VTK_FLAT if self.lighting.interpolation == "flat" else _VTK_PHONG
+        interp = _VTK_FLAT if name == "flat" else _VTK_PHONG
         if prop.GetInterpolation() != interp:
             prop.SetInterpolation(interp)  # flat: VTK uploads no point normals
+            state.written = interp
         self._set(state, light_values(lit, spec))
         self._set(state, material_values(lit, material, spec))
         state.token = (token[0], prop.GetMTime(), colored)
