@@ -31,6 +31,8 @@ NAMES = [
     "point_vectors",
     "normal_matrix",
     "raytrace_depth",
+    "colour_temperatures",
+    "report_figure",
 ]
 
 

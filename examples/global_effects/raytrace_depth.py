@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""Ray-tracing depth 0, 1, 2 and 3 side by side, with shadows on (top) and off (bottom).
-=====================================================================================
+"""Ray-tracing depth
+=================
+
+Ray-tracing depth 0, 1, 2 and 3 side by side, with shadows on (top) and off (bottom).
 
 Three spheres on a floor: a mirror (reflectivity 0.85), a glass ball
 (transmission 0.9, ior 1.5) and a matte red one; the floor reflects a little.
@@ -23,6 +25,12 @@ import pyvista as pv
 
 import vislight as vl
 from vislight import teach
+
+# %%
+# Three spheres on a floor: a mirror, a glass ball and a matte one. Each bounce of the
+# ray tracer adds what the local model cannot give: reflections, refraction, shadows.
+
+TITLE = "Ray-tracing depth 0, 1, 2 and 3 side by side, with shadows on (top) and off (bottom)."
 
 
 def scene() -> list:
@@ -68,9 +76,13 @@ def scene() -> list:
     ]
 
 
+# %%
+# Depth 0 to 3 side by side, shadows on (top) and off (bottom).
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = teach.example_parser(
-        __doc__.splitlines()[0], "raytrace_depth.png", backend=None, default_size="320x240"
+        TITLE, "raytrace_depth.png", backend=None, default_size="320x240"
     )
     args = teach.parse_args(parser, argv)
     lighting = vl.Lighting(
@@ -116,6 +128,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""Distance attenuation: the curve f_att = 1/(a + b d + c d^2) and a plane lit by it.
-==================================================================================
+"""Distance attenuation
+====================
+
+Distance attenuation: the curve f_att = 1/(a + b d + c d^2) and a plane lit by it.
 
 A point light hangs at height 1 over a large plane; each panel uses one
 ``(a, b, c)``. Under the panels, the curves themselves: the brightness of the
@@ -23,6 +25,10 @@ import pyvista as pv
 import vislight as vl
 from vislight import teach
 
+# %%
+# Each case is one triple ``(a, b, c)`` of ``1/(a + b d + c d^2)``; the light hangs at
+# height 1 over a large plane, so ``d`` grows from 1 under the light to the plane's edge.
+
 #: (a, b, c) and a colour for each panel and curve.
 CASES = [
     ((1.0, 0.0, 0.0), "none: (1, 0, 0)", "#444444"),
@@ -33,8 +39,15 @@ CASES = [
 LIGHT = (0.0, 0.0, 1.0)
 
 
+TITLE = "Distance attenuation: the curve f_att = 1/(a + b d + c d^2) and a plane lit by it."
+
+
+# %%
+# The figure: the attenuation curve of each case, and the plane it lights.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(__doc__.splitlines()[0], "attenuation.png")
+    parser = teach.example_parser(TITLE, "attenuation.png")
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
     plane = pv.Plane(
@@ -97,6 +110,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""Flat, Gouraud and Phong interpolation on a low-poly sphere under the same light.
-================================================================================
+"""Flat, Gouraud and Phong interpolation
+=====================================
+
+Flat, Gouraud and Phong interpolation on a low-poly sphere under the same light.
 
 Same mesh (a 12 x 8 UV sphere), same point light, same material; only where
 MODEL.md is evaluated changes:
@@ -30,6 +32,10 @@ import pyvista as pv
 import vislight as vl
 from vislight import teach
 
+# %%
+# One low-poly sphere, one point light, one material: only where the model is
+# evaluated changes (per face, per vertex, per pixel).
+
 #: The scene: a 12 x 8 UV sphere; the light sits where vertex 57's mirror
 #: direction points, so that one vertex catches the highlight exactly.
 MATERIAL = vl.Material(
@@ -39,13 +45,21 @@ LIGHTS = [vl.AmbientLight(0.25), vl.PointLight((-1.12, -3.0, 3.76), intensity=1.
 CAMERA = [(1.2, -4.6, 2.2), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
 
 
+TITLE = "Flat, Gouraud and Phong interpolation on a low-poly sphere under the same light."
+
+
 def low_poly_sphere() -> pv.PolyData:
     """The 12 x 8 UV sphere with its (smooth) vertex normals."""
     return pv.Sphere(radius=1.0, theta_resolution=12, phi_resolution=8)
 
 
+# %%
+# Three panels, one per interpolation; Gouraud misses the highlight that falls between
+# vertices, Phong catches it.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(__doc__.splitlines()[0], "interpolation.png", backend=None)
+    parser = teach.example_parser(TITLE, "interpolation.png", backend=None)
     args = teach.parse_args(parser, argv)
     sphere = low_poly_sphere()
     material = MATERIAL
@@ -90,6 +104,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""The four light types of MODEL.md, each alone and then all together.
-===================================================================
+"""Light types
+===========
+
+The four light types of MODEL.md, each alone and then all together.
 
 A sphere on a floor under an ambient, a distant, a point and a spot light:
 one panel per light (only that light's terms), then their sum. The colour of
@@ -20,6 +22,12 @@ import pyvista as pv
 
 import vislight as vl
 from vislight import teach
+
+# %%
+# The scene: a sphere on a floor, and one light of each kind. Each light is a 3x3
+# matrix (rows ambient, diffuse, specular; columns RGB), and ``light.matrix`` shows it.
+
+TITLE = "The four light types of MODEL.md, each alone and then all together."
 
 
 def scene() -> list:
@@ -70,8 +78,15 @@ FORMULAS = {
 }
 
 
+# %%
+# One panel per light, then all four: ``teach.compare`` renders each variant with the same
+# camera and backend, and writes the formula of the light's term under its panel.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(__doc__.splitlines()[0], "light_types.png")
+    parser = teach.example_parser(
+        "The four light types of MODEL.md, each alone and then all together.", "light_types.png"
+    )
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
     ls = lights()
@@ -99,6 +114,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

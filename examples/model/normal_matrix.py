@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""Normals under a non-uniform scale: M n (wrong) against (M^-1)^T n (right).
-==========================================================================
+"""The normal matrix
+=================
+
+Normals under a non-uniform scale: M n (wrong) against (M^-1)^T n (right).
 
 A unit sphere is stretched by ``M = diag(2, 0.6, 1)`` into an ellipsoid. Its
 points transform by ``M``; its normals must transform by the normal matrix
@@ -26,8 +28,15 @@ import pyvista as pv
 import vislight as vl
 from vislight import teach
 
+# %%
+# A unit sphere stretched by ``M``. Points move by ``M``; normals must move by the
+# normal matrix ``(M^-1)^T``, or they stop being perpendicular to the surface.
+
 M = np.diag([2.0, 0.6, 1.0])
 CAMERA = [(3.2, -5.6, 3.8), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+
+
+TITLE = "Normals under a non-uniform scale: M n (wrong) against (M^-1)^T n (right)."
 
 
 def ellipsoid(normals: str) -> pv.PolyData:
@@ -74,8 +83,13 @@ def angle_error_deg(wrong: pv.PolyData, right: pv.PolyData) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
+# %%
+# Left: normals moved by ``M`` (wrong); right: by ``vl.normal_matrix(M)`` (right), with the
+# angle error of each normal.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(__doc__.splitlines()[0], "normal_matrix.png")
+    parser = teach.example_parser(TITLE, "normal_matrix.png")
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
     wrong, right = ellipsoid("wrong"), ellipsoid("right")
@@ -154,6 +168,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"angle between M n and (M^-1)^T n: max {err.max():.2f} deg, mean {err.mean():.2f} deg")
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""The vectors of one point: n, l, v, r, h drawn as arrows, every dot product, every term.
-=======================================================================================
+"""The vectors of one point
+========================
+
+The vectors of one point: n, l, v, r, h drawn as arrows, every dot product, every term.
 
 At a chosen point ``p`` of a sphere (``--theta``/``--phi``, degrees), for the
 point light: the unit normal ``n``, ``l`` towards the light, ``v`` towards the
@@ -25,6 +27,10 @@ from matplotlib.figure import Figure
 import vislight as vl
 from vislight import teach
 
+# %%
+# One point of a sphere, its viewer and two lights. ``teach.point_vectors`` gives
+# n, l, v, r and h there, and every dot product of the model.
+
 EYE = np.array([0.8, -4.6, 2.0])
 MATERIAL = vl.Material(
     ambient=0.2, diffuse=0.7, specular=0.5, shininess=24, color=(0.55, 0.7, 0.95)
@@ -42,6 +48,9 @@ LIGHTS = [
 ]
 
 
+TITLE = "The vectors of one point: n, l, v, r, h drawn as arrows, every dot product, every term."
+
+
 def surface_point(theta: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
     """Point and outward normal of the unit sphere at azimuth theta, polar angle phi."""
     t, f = np.radians(theta), np.radians(phi)
@@ -49,10 +58,13 @@ def surface_point(theta: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
     return n.copy(), n
 
 
+# %%
+# The 3D panel draws the vectors as arrows; ``teach.term_bars`` shows each term of the
+# formula at that point, per light.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(
-        __doc__.splitlines()[0], "point_vectors.png", default_size="460x420", backend=None
-    )
+    parser = teach.example_parser(TITLE, "point_vectors.png", default_size="460x420", backend=None)
     parser.add_argument("--theta", type=float, default=-70.0, help="azimuth of p (deg)")
     parser.add_argument("--phi", type=float, default=64.0, help="polar angle of p (deg)")
     args = teach.parse_args(parser, argv)
@@ -177,6 +189,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

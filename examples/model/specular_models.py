@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""Specular models side by side: Phong at alpha, Blinn-Phong at 4 alpha and at alpha, VTK.
-=======================================================================================
+"""Specular models and the 4-alpha rule
+====================================
+
+Specular models side by side: Phong at alpha, Blinn-Phong at 4 alpha and at alpha, VTK.
 
 One sphere, one point light, one shininess ``alpha``:
 
@@ -33,10 +35,17 @@ import pyvista as pv
 import vislight as vl
 from vislight import teach
 
+# %%
+# One sphere, one point light, one shininess alpha. Phong's ``max(r.v, 0)^alpha`` and
+# Blinn-Phong's ``max(n.h, 0)^(4 alpha)`` agree head-on and part at grazing light.
+
 EYE = np.array([0.0, -5.0, 0.0])
 CAMERA = [tuple(EYE), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
 VIEW_ANGLE = 30.0
 LIGHT = vl.PointLight((3.0, -4.0, 0.0), intensity=1.0)
+
+
+TITLE = "Specular models side by side: Phong at alpha, Blinn-Phong at 4 alpha and at alpha, VTK."
 
 
 def material_for(alpha: float) -> vl.Material:
@@ -68,9 +77,14 @@ def row_points(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return cols[hit], p, p.copy()
 
 
+# %%
+# Four panels: Phong at alpha, Blinn-Phong at 4 alpha, Blinn-Phong at alpha, and VTK's
+# own pipeline, with the specular term along one row of pixels below.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = teach.example_parser(
-        __doc__.splitlines()[0], "specular_models.png", backend=None, default_size="300x300"
+        TITLE, "specular_models.png", backend=None, default_size="300x300"
     )
     parser.add_argument("--alpha", type=float, default=20.0, help="shininess alpha (default 20)")
     args = teach.parse_args(parser, argv)
@@ -156,6 +170,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #!/usr/bin/env python
-"""The spotlight's cone and exponent: f_spot = cos(theta)^e inside theta <= theta_c.
-=================================================================================
+"""The spotlight's cone and exponent
+=================================
+
+The spotlight's cone and exponent: f_spot = cos(theta)^e inside theta <= theta_c.
 
 A spotlight 3 units above a plane points straight down. The top row changes
 the cut-off angle ``theta_c`` with exponent 0 (a hard-edged disc); the bottom
@@ -23,6 +25,10 @@ import pyvista as pv
 import vislight as vl
 from vislight import teach
 
+# %%
+# A spotlight 3 units above a plane, pointing down; each case is one cutoff and one
+# exponent of ``f_spot = cos(theta)^e`` inside the cone.
+
 HEIGHT = 3.0
 #: (cutoff in degrees, exponent, colour of the curve)
 CASES = [
@@ -33,6 +39,9 @@ CASES = [
     (40.0, 30.0, "#ff7f0e"),
     (40.0, 120.0, "#d62728"),
 ]
+
+
+TITLE = "The spotlight's cone and exponent: f_spot = cos(theta)^e inside theta <= theta_c."
 
 
 def cone_outline(cutoff: float):
@@ -59,8 +68,13 @@ def cone_outline(cutoff: float):
     return setup
 
 
+# %%
+# Top row: the cutoff changes; bottom row: the exponent. The drawn circle is the cone's
+# edge on the plane.
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = teach.example_parser(__doc__.splitlines()[0], "spotlight.png", default_size="300x240")
+    parser = teach.example_parser(TITLE, "spotlight.png", default_size="300x240")
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
     plane = pv.Plane(
@@ -124,6 +138,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     teach.finish(fig, args)
     return 0
+
+
+# %%
+# Run as a script, the example writes its PNG into the current folder; in this gallery the
+# figure above is that PNG.
 
 
 if __name__ == "__main__":
