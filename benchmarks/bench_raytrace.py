@@ -157,7 +157,7 @@ def bench_million(repeats: int, size=SIZE, resolution: int = 708) -> dict:
     """The 1M-triangle figure: the whole ``vl.raytrace`` call (1 and 2 threads) and the
     raw Embree replay of its rays, interleaved; the BVH build through the one-copy
     mesh path against embreex's ``TriangleMesh``, interleaved too."""
-    import vislight.renderers.raytrace as rt
+    import vislight.renderers.raytrace.embree as rt
 
     pl = million_plotter(size, resolution)
     lighting = vl.Lighting(MILLION_LIGHTS)

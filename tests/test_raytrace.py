@@ -737,7 +737,7 @@ def test_reflections_spectral_bands_agree_with_exact_products():
 
 def test_fast_embree_mesh_is_bit_identical_to_embreex_triangle_mesh(monkeypatch):
     """The one-copy mesh path hits exactly what embreex's TriangleMesh does."""
-    import vislight.renderers.raytrace as rt
+    import vislight.renderers.raytrace.embree as rt
 
     pl = plotter((32, 24))
     pl.add_mesh(pv.Sphere(theta_resolution=40, phi_resolution=30))
@@ -790,7 +790,7 @@ def test_local_shading_equals_reference_terms_for_every_light_kind(model):
         kw = dict(model=model, two_sided=True)
         view = {"view_direction": cam.direction} if parallel else {}
         eye = None if parallel else cam.position
-        counts = vl.renderers.raytrace._Counts.new(False)
+        counts = vl.renderers.raytrace.tracer._Counts.new(False)
         for c in (None, colors):
             got = tracer._local(p, n.copy(), n, d, tracer.lights, mat, c, True, counts)
             ref = vl.shade(p, n, eye, lights, mat, colors=c, **view, **kw)
@@ -831,7 +831,7 @@ def test_shadow_boundary_on_a_smooth_sphere_follows_the_shading_terminator(
     n.l <= 0, which the shading already leaves unlit, so shadows on and off agree. From
     the flat triangle (no correction) the rays of the points with n.l > 0 > n_g.l run
     into the sphere: a staircase of dark triangles along the terminator."""
-    import vislight.renderers.raytrace as rt
+    import vislight.renderers.raytrace.tracer as rt
 
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
     pl = _coarse_sphere_scene(resolution)
@@ -846,7 +846,7 @@ def test_shadow_boundary_on_a_smooth_sphere_follows_the_shading_terminator(
 def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeypatch):
     """A small sphere still shadows a big smooth one; flat-shaded meshes and planes with
     one normal are traced from the hit point exactly as before."""
-    import vislight.renderers.raytrace as rt
+    import vislight.renderers.raytrace.tracer as rt
 
     light = vl.DistantLight((-1.0, 1.0, 0.0))  # from +x, -y
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
@@ -910,7 +910,7 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
     on and off differ only within 2 px of the silhouette, where an interpolated normal
     facing away from the viewer is flipped (lit from behind the sphere, and shadowed by
     it); without it, along the terminator too."""
-    import vislight.renderers.raytrace as rt
+    import vislight.renderers.raytrace.tracer as rt
 
     pl = plotter()
     vl.set_material(pl.add_mesh(pv.Sphere()), vl.Material.preset("gold"))

@@ -249,7 +249,7 @@ def test_shade_exact_equals_full_spectral_and_renderer_inputs():
 
 def test_metameric_pair():
     """Two reflectances equal under D65 and different under A (a metameric black)."""
-    t = spectral._tables()
+    t = spectral.spectra._tables()
     rho1 = vl.reflectance("neutral 5 (.70 D)").values
     c = (t.cmf * t.d65[:, None]).T  # (3, K): rho -> XYZ under D65
     f = np.sin(2 * np.pi * (t.wavelengths - 360) / 90.0)
@@ -390,7 +390,7 @@ def test_bands_share_lights_and_check_counts():
     b = vl.spectral_bands(lights, vl.Material(color=vl.reflectance("blue")), 8)
     assert all(la == lb for (la, _), (lb, _) in zip(a.scenes, b.scenes, strict=True))
     assert a.scenes[3][1] != b.scenes[3][1]
-    np.testing.assert_allclose(a.weights.sum(0), spectral._tables().cmf.sum(0))
+    np.testing.assert_allclose(a.weights.sum(0), spectral.spectra._tables().cmf.sum(0))
     assert a.edges[0, 0] == 360 and a.edges[-1, 1] == 830
     with pytest.raises(ValueError, match="8 entries"):
         a.to_rgb([np.zeros(3)] * 7)

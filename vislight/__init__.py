@@ -22,20 +22,21 @@ if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
 
 from .actors import clear_material, get_interpolation, get_material, set_material
 from .diagnostics import ApproximationWarning
+from .effects import Effects, effects
 from .geometry import face_normals, normal_matrix, transform_normals
 from .lighting import INTERPOLATIONS, Lighting
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
 from .materials import PRESETS, Material
 from .model import MODELS, Terms, shade, shade_terms
-from .render import Effects, RenderResult, effects, render
-from .renderers.raytrace import RaytraceResult, raytrace
+from .render import render
+from .renderers.raytrace import raytrace, raytrace_spectral
+from .result import RaytraceResult, RenderResult
 from .scene import Scene
 from .spectral import (
     SpectralColor,
     blackbody,
     exact_lights,
     illuminant,
-    raytrace_spectral,
     reflectance,
     shade_exact,
     shade_spectral,

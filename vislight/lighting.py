@@ -151,7 +151,7 @@ class Lighting:
         Applying again with another backend replaces the first. Returns the
         backend's handle.
         """
-        from .renderers import get_backend
+        from .backends import get_backend
 
         module = get_backend(backend)
         if not hasattr(plotter, "renderers"):
@@ -183,7 +183,8 @@ class Lighting:
         """The GLSL the ``"shader"`` backend generates for this set-up (for reading).
 
         Keyword arguments go to :func:`vislight.renderers.glsl.glsl`
-        (``material=``, ``general=``).
+        (``material=``, ``general=``), found through the backend registry
+        (:func:`vislight.backends.source`).
 
         Examples
         --------
@@ -191,9 +192,9 @@ class Lighting:
         >>> "f_spot" in vl.Lighting([vl.PointLight()]).glsl()
         False
         """
-        from .renderers.glsl import glsl
+        from .backends import source
 
-        return glsl(self, **kwargs)
+        return source(self, "shader", **kwargs)
 
     def effects(self, plotter: Any) -> Any:
         """The light kinds and global effects ``plotter``'s scene calls for under this lighting.
@@ -209,7 +210,7 @@ class Lighting:
         >>> vl.Lighting([vl.PointLight((0, 0, 5))]).effects(pl).global_effects
         ('shadows',)
         """
-        from .render import effects
+        from .effects import effects
 
         return effects(plotter, self)
 

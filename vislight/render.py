@@ -19,86 +19,18 @@ from typing import Any
 
 import numpy as np
 
-from .actors import get_material
+from .effects import GLOBAL_EFFECTS, Effects, effects
 from .lighting import Lighting
-from .lights import AmbientLight, Light
-from .renderers.raytrace import RaytraceResult, raytrace
+from .lights import Light
+from .renderers.raytrace import raytrace
+from .result import RenderResult
 
-__all__ = ["BACKENDS", "Effects", "RenderResult", "effects", "render"]
+__all__ = ["BACKENDS", "GLOBAL_EFFECTS", "Effects", "RenderResult", "effects", "render"]
 
 #: What :func:`render` accepts as ``backend``.
 BACKENDS = ("auto", "raytrace", "shader", "vtk")
 
-#: The global effects (MODEL.md, "Global terms"), in the order they are named.
-GLOBAL_EFFECTS = ("shadows", "reflection", "refraction")
-
 _log = logging.getLogger("vislight")
-
-
-@dataclasses.dataclass(frozen=True)
-class Effects:
-    """What a scene calls for.
-
-    Attributes
-    ----------
-    light_kinds : dict
-        Light kind (``"ambient"``, ``"point"``, ``"spot"``, ``"distant"``) to count.
-    shadow_lights : tuple of int
-        Indices into ``lighting.lights`` of the lights that cast shadows
-        (``shadows=True`` and a non-zero diffuse or specular row), when any lit
-        surface is shown.
-    reflection, refraction : tuple of str
-        Names of the shown actors whose material has ``reflectivity`` /
-        ``transmission`` above 0.
-    translucent : tuple of str
-        Actors with opacity below 1 (blended by every backend; not a global effect).
-    """
-
-    light_kinds: dict[str, int]
-    shadow_lights: tuple[int, ...]
-    reflection: tuple[str, ...]
-    refraction: tuple[str, ...]
-    translucent: tuple[str, ...] = ()
-
-    @property
-    def shadows(self) -> bool:
-        """Whether any light casts shadows onto a lit surface."""
-        return bool(self.shadow_lights)
-
-    @property
-    def global_effects(self) -> tuple[str, ...]:
-        """The global effects called for (``"shadows"``, ``"reflection"``, ``"refraction"``)."""
-        present = {
-            "shadows": self.shadows,
-            "reflection": bool(self.reflection),
-            "refraction": bool(self.refraction),
-        }
-        return tuple(name for name in GLOBAL_EFFECTS if present[name])
-
-    @property
-    def needs_raytracing(self) -> bool:
-        """True when a global effect is called for."""
-        return bool(self.global_effects)
-
-    def without_shadows(self) -> Effects:
-        """The same effects with shadows turned off (``render(..., shadows=False)``)."""
-        return dataclasses.replace(self, shadow_lights=())
-
-    def describe(self) -> str:
-        """One line naming the lights and the global effects."""
-        kinds = ", ".join(f"{n} {k}" for k, n in self.light_kinds.items()) or "no lights"
-        parts = []
-        if self.shadow_lights:
-            parts.append(f"shadows from light(s) {list(self.shadow_lights)}")
-        if self.reflection:
-            parts.append(f"reflection on {', '.join(self.reflection)}")
-        if self.refraction:
-            parts.append(f"refraction through {', '.join(self.refraction)}")
-        glob = "; ".join(parts) if parts else "no global effect"
-        return f"{kinds}; {glob}"
-
-    def __str__(self) -> str:
-        return self.describe()
 
 
 def _as_lighting(lighting: Lighting | Light | Sequence[Light]) -> Lighting:
@@ -109,87 +41,6 @@ def _as_lighting(lighting: Lighting | Light | Sequence[Light]) -> Lighting:
     ):
         return Lighting(lighting)
     raise TypeError(f"lighting must be a Lighting or lights, got {lighting!r}")
-
-
-def _shown_actors(plotter: Any):
-    if not hasattr(plotter, "renderer"):
-        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
-    for actor in plotter.renderer.GetActors():
-        prop = actor.GetProperty()
-        if not actor.GetVisibility() or actor.GetMapper() is None or prop is None:
-            continue
-        if prop.GetOpacity() <= 0:
-            continue
-        yield actor
-
-
-def _name(actor: Any) -> str:
-    name = getattr(actor, "name", None)
-    return name if isinstance(name, str) and name else f"actor@{id(actor):x}"
-
-
-def effects(plotter: Any, lighting: Lighting | Light | Sequence[Light]) -> Effects:
-    """Name the light kinds and global effects a plotter's scene calls for.
-
-    Lights cast shadows unless made with ``shadows=False`` (``Light.shadows``),
-    so a lit scene calls for shadows by default; reflection and refraction come
-    from actor materials (``Material(reflectivity=..., transmission=...)``).
-
-    Examples
-    --------
-    >>> import pyvista as pv
-    >>> import vislight as vl
-    >>> pl = pv.Plotter(off_screen=True)
-    >>> _ = pl.add_mesh(pv.Sphere())
-    >>> e = vl.effects(pl, vl.Lighting([vl.PointLight((0, 0, 5), shadows=False)]))
-    >>> e.light_kinds, e.global_effects
-    ({'point': 1}, ())
-    """
-    lighting = _as_lighting(lighting)
-    kinds: dict[str, int] = {}
-    for light in lighting.lights:
-        kinds[light.kind] = kinds.get(light.kind, 0) + 1
-    refl, refr, translucent = [], [], []
-    any_lit = False
-    for actor in _shown_actors(plotter):
-        prop = actor.GetProperty()
-        if prop.GetRepresentation() != 2:  # points/wireframe: not traced
-            continue
-        any_lit |= bool(prop.GetLighting())
-        material = get_material(actor)
-        if material.reflectivity > 0:
-            refl.append(_name(actor))
-        if material.transmission > 0:
-            refr.append(_name(actor))
-        if prop.GetOpacity() < 1:
-            translucent.append(_name(actor))
-    shadow_lights = tuple(
-        i
-        for i, light in enumerate(lighting.lights)
-        if any_lit
-        and light.shadows
-        and not isinstance(light, AmbientLight)
-        and bool(np.any(light.matrix[1:] > 0))
-    )
-    return Effects(kinds, shadow_lights, tuple(refl), tuple(refr), tuple(translucent))
-
-
-@dataclasses.dataclass
-class RenderResult(RaytraceResult):
-    """An image from :func:`render`, with the backend chosen and why.
-
-    Attributes
-    ----------
-    backend : str
-        ``"raytrace"``, ``"shader"`` or ``"vtk"``.
-    reason : str
-        Why that backend (the effects called for, a fallback).
-    effects : Effects
-    """
-
-    backend: str = ""
-    reason: str = ""
-    effects: Effects | None = None
 
 
 def _shader_available() -> tuple[bool, str]:
@@ -280,15 +131,7 @@ def render(
 
     if chosen == "raytrace":
         res = raytrace(plotter, lighting, shadows=shadows is not False, **kw)
-        return RenderResult(
-            res.linear,
-            res.stats,
-            res.encoding,
-            res.rays,
-            backend=chosen,
-            reason=reason,
-            effects=eff,
-        )
+        return dataclasses.replace(res, backend=chosen, reason=reason, effects=eff)
     t0 = time.perf_counter()
     was_applied = lighting.applied_to(plotter) is not None
     try:

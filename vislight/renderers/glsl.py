@@ -145,7 +145,7 @@ def effective(
         raise TypeError(f"lighting must be a vislight Lighting, got {type(lighting).__name__}")
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
-    from ..spectral import effective_lights
+    from ..spectral.products import effective_lights
 
     lights, material, spectral = effective_lights(
         tuple(lighting.lights), material, scalar_colors=scalar_colors

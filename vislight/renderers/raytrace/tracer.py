@@ -26,305 +26,37 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import os
 import sys
 import threading
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..color import ENCODINGS, encode, to_uint8
-from ..lighting import Lighting
-from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
-from ..materials import Material
-from ..scene import Scene, SceneMesh
-from ..spectral import effective_lights
+from ...color import ENCODINGS
+from ...lighting import Lighting
+from ...lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ...materials import Material
+from ...result import RenderResult
+from ...scene import Scene, SceneMesh
+from ...spectral.products import effective_lights
+from .embree import Geometry
+from .optics import _norm, _unit, offset_origins, schlick
+from .threads import default_threads, sample_offsets
 
-__all__ = ["RaytraceResult", "Tracer", "raytrace", "KINDS"]
+__all__ = ["KINDS", "Tracer", "raytrace", "specular_per_view"]
 
-#: Ray kinds counted in :attr:`RaytraceResult.stats`.
+#: Ray kinds counted in :attr:`RenderResult.stats`.
 KINDS = ("primary", "shadow", "reflection", "refraction", "transparency")
 
-#: Offsets off a surface, relative to the scene's bounding-box diagonal (MODEL.md,
-#: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
-#: the extent; 1e-5 keeps two orders of magnitude above that.
-_EPS_REL = 1e-5
-
 #: Start shadow rays of smoothly shaded meshes from Hanika's terminator-corrected point
-#: (:meth:`_Geometry.shadow_origins`); False: from the hit point on the flat triangle.
+#: (:meth:`Geometry.shadow_origins`); False: from the hit point on the flat triangle.
 _TERMINATOR = True
 
 #: Layers a ray may pass through straight (opacity < 1) on one path.
 _MAX_LAYERS = 32
-
-
-@dataclasses.dataclass
-class RaytraceResult:
-    """A ray-traced image and what it cost.
-
-    Attributes
-    ----------
-    linear : ndarray, shape (H, W, 3) or (H, W, 4)
-        Linear RGB, unclamped (MODEL.md values); the 4th channel is coverage.
-    encoding : {"linear", "srgb"}
-        How :attr:`image` is encoded.
-    stats : dict
-        ``rays``: counts by kind (``primary``, ``shadow``, ``reflection``,
-        ``refraction``, ``transparency``) and ``shadow_skipped`` (points facing
-        away from a shadow-casting light, for which no ray was cast);
-        ``seconds``: wall time by phase (``scene``, ``build``, ``trace``,
-        ``total``) and worker time by kind of work (``intersect``, ``shadow``,
-        ``shade``); ``max_weight``: the largest path weight at each depth;
-        ``samples``, ``max_depth``, ``threads``, ``triangles``, ``size``.
-    """
-
-    linear: NDArray[np.float64]
-    stats: dict[str, Any]
-    encoding: str = "linear"
-    rays: list | None = None
-
-    @property
-    def image(self) -> NDArray[np.float64]:
-        """The image in :attr:`encoding`: clamped to [0, 1], sRGB-encoded if asked.
-
-        ``"linear"`` returns the linear values clamped to [0, 1] (MODEL.md: display
-        clamps); the alpha channel, if any, is kept as is.
-        """
-        return self.encoded(self.encoding)
-
-    def encoded(self, encoding: str = "linear") -> NDArray[np.float64]:
-        """The image clamped and encoded (``"linear"`` or ``"srgb"``)."""
-        if encoding not in ENCODINGS:
-            raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
-        rgb = encode(self.linear[..., :3], encoding)
-        if self.linear.shape[-1] == 4:
-            return np.concatenate([rgb, np.clip(self.linear[..., 3:], 0, 1)], axis=-1)
-        return rgb
-
-    def save(self, path: str | Path, encoding: str | None = None) -> Path:
-        """Write the image as an 8-bit PNG or JPEG (by suffix), atomically.
-
-        ``encoding`` defaults to :attr:`encoding`. A path without a suffix gets
-        ``.png``; another suffix raises :class:`vislight.output.UnsupportedOutputError`,
-        a failed write :class:`vislight.output.OutputError` (no partial file is left).
-        Returns the path written.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from vislight.renderers.raytrace import RaytraceResult
-        >>> import tempfile, os
-        >>> res = RaytraceResult(np.full((2, 2, 3), 0.5), {})
-        >>> p = res.save(os.path.join(tempfile.mkdtemp(), "x.png"))
-        >>> p.suffix
-        '.png'
-        """
-        from ..output import write_image
-
-        enc = self.encoding if encoding is None else encoding
-        rgb = to_uint8(self.linear[..., :3], enc)
-        if self.linear.shape[-1] == 4:
-            a = np.floor(np.clip(self.linear[..., 3:], 0, 1) * 255 + 0.5).astype(np.uint8)
-            rgb = np.concatenate([rgb, a], axis=-1)
-        return write_image(path, rgb)
-
-
-class _Geometry:
-    """All meshes merged into one Embree geometry, plus per-triangle attributes."""
-
-    def __init__(self, meshes: Sequence[SceneMesh]) -> None:
-        from embreex import mesh_construction, rtcore_scene
-
-        self.meshes = list(meshes)
-        offsets = np.cumsum([0] + [m.points.shape[0] for m in meshes])
-        tri_offsets = np.cumsum([0] + [m.n_triangles for m in meshes])
-        self.tri_offsets = tri_offsets
-        self.point_offsets = offsets
-        self.points = np.concatenate([m.points for m in meshes])
-        self.tris = np.concatenate(
-            [m.triangles + o for m, o in zip(meshes, offsets, strict=False)]
-        )
-        self.vnormals = np.concatenate([m.normals for m in meshes])
-        self.fnormals = np.concatenate([m.face_normals for m in meshes])
-        self.mesh_of_tri = np.repeat(np.arange(len(meshes)), [m.n_triangles for m in meshes])
-        lo, hi = self.points.min(0), self.points.max(0)
-        self.center = (lo + hi) / 2.0
-        self.diagonal = max(float(np.linalg.norm(hi - lo)), 1e-12)
-        self.eps = _EPS_REL * self.diagonal
-        #: Per mesh: can the terminator correction move a point? Not on a plane whose
-        #: vertex normals all equal its normal (a floor): ``(P - X).n_X = 0`` there.
-        self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes]
-        self.scene = rtcore_scene.EmbreeScene()
-        verts = np.ascontiguousarray(self.points - self.center)
-        # embreex's TriangleMesh copies element by element (about 1.2 us per triangle, 1.1-1.6
-        # s for 1M); _embree_mesh fills the same Embree buffers with one memcpy each.
-        self.fast_mesh = _FAST_MESH and _embree_mesh(self.scene, verts, self.tris)
-        if not self.fast_mesh:
-            mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
-        # The BVH is built (committed) on the first run(): do it now, on this thread.
-        self.scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32))
-
-    def _cast(self, o: NDArray, d: NDArray) -> tuple[NDArray, NDArray]:
-        return (
-            np.ascontiguousarray(o - self.center, dtype=np.float32),
-            np.ascontiguousarray(d, dtype=np.float32),
-        )
-
-    def intersect(self, o: NDArray, d: NDArray) -> dict[str, NDArray]:
-        """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``."""
-        o32, d32 = self._cast(o, d)
-        return self.scene.run(o32, d32, output=1)
-
-    def hit_data(self, prim: NDArray, u: NDArray, v: NDArray, smooth: bool):
-        """Hit points, interpolated normals (``None`` unless ``smooth``) and face normals.
-
-        ``p = p0 + u (p1 - p0) + v (p2 - p0)`` with Embree's barycentrics, from the
-        float64 vertices (exact on the triangle, not ``o + t d``); the vertex normals
-        likewise (MODEL.md "Phong"). Gathered per hit (one ``np.take`` of the three
-        corners): as fast per hit as a precomputed per-triangle table, and nothing to
-        build (a 1M-triangle table took 0.3-0.5 s).
-        """
-        corners = np.take(self.tris, prim, axis=0).ravel()
-        g = np.take(self.points, corners, axis=0).reshape(-1, 3, 3)
-        p0 = g[:, 0]
-        p = p0 + u * (g[:, 1] - p0) + v * (g[:, 2] - p0)
-        n = None
-        if smooth:
-            g = np.take(self.vnormals, corners, axis=0).reshape(-1, 3, 3)
-            n0 = g[:, 0]
-            n = n0 + u * (g[:, 1] - n0) + v * (g[:, 2] - n0)
-        return p, n, np.take(self.fnormals, prim, axis=0)
-
-    def shadow_origins(
-        self, p: NDArray, prim: NDArray, u: NDArray, v: NDArray, flip: NDArray | None = None
-    ) -> NDArray:
-        """Shadow-ray origins of smoothly shaded hits, corrected for the shadow terminator.
-
-        Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II, ch. 4 (2021): the
-        hit ``P`` on the flat triangle is lifted to ``P' = P + sum_X w_X t_X`` with
-        ``t_X = (P - X) - min(0, (P - X).n_X) n_X`` for the corners ``X`` (vertex
-        normals ``n_X``, barycentric weights ``w = (1 - u - v, u, v)``): ``P`` projected
-        onto each corner's tangent plane where it lies below it, blended. Since
-        ``sum_X w_X (P - X) = 0`` this is ``P - sum_X w_X min(0, (P - X).n_X) n_X``,
-        computed so. ``flip`` marks hits whose shading normal was turned to face the
-        viewer (two-sided lighting): their corner normals are turned likewise. ``u``,
-        ``v`` are ``(N,)`` or ``(N, 1)``; returns ``(N, 3)`` float64 points.
-        """
-        u = np.reshape(u, -1)
-        v = np.reshape(v, -1)
-        corners = np.take(self.tris, prim, axis=0).T  # (3, N): one contiguous row per corner
-        out = p.copy()
-        for k, w in enumerate((1.0 - u - v, u, v)):
-            nk = np.take(self.vnormals, corners[k], axis=0)
-            h = np.einsum("ij,ij->i", p - np.take(self.points, corners[k], axis=0), nk)
-            if flip is None:
-                np.minimum(h, 0.0, out=h)  # min(0, (P - X).n_X)
-            else:  # n_X -> -n_X where flipped: min(0, -h) (-n_X) = max(0, h) n_X
-                h = np.where(flip, np.maximum(h, 0.0), np.minimum(h, 0.0))
-            h *= w
-            out -= h[:, None] * nk
-        return out
-
-
-def _planar(mesh: SceneMesh, tol: float) -> bool:
-    """One vertex normal for all points, and all points on one plane normal to it."""
-    n = mesh.normals
-    if n.shape[0] == 0:
-        return True
-    if np.ptp(n, axis=0).max() > 1e-9:
-        return False
-    return bool(np.ptp(mesh.points @ n[0]) <= tol)
-
-
-#: Build Embree meshes through :func:`_embree_mesh` (False: embreex's TriangleMesh).
-_FAST_MESH = True
-_EMBREE: Any = None
-
-
-def _embree_lib() -> Any:
-    """ctypes handle of the libembree4 that embreex loaded (the same instance), or None."""
-    global _EMBREE
-    if _EMBREE is None:
-        import ctypes
-        import glob
-
-        import embreex
-
-        libs = os.path.join(os.path.dirname(embreex.__file__), os.pardir, "embreex.libs")
-        found = sorted(glob.glob(os.path.join(libs, "libembree4*.so*")))
-        if not found:
-            _EMBREE = False
-            return None
-        lib = ctypes.CDLL(found[0])
-        vp, c_int, c_uint, c_size = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint, ctypes.c_size_t
-        lib.rtcNewGeometry.restype = vp
-        lib.rtcNewGeometry.argtypes = [vp, c_int]
-        lib.rtcSetNewGeometryBuffer.restype = vp
-        lib.rtcSetNewGeometryBuffer.argtypes = [vp, c_int, c_uint, c_int, c_size, c_size]
-        lib.rtcCommitGeometry.argtypes = [vp]
-        lib.rtcAttachGeometry.argtypes = [vp, vp]
-        lib.rtcAttachGeometry.restype = c_uint
-        lib.rtcReleaseGeometry.argtypes = [vp]
-        _EMBREE = lib
-    return _EMBREE or None
-
-
-def _embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
-    """Attach a triangle mesh to an uncommitted embreex scene with one copy per buffer.
-
-    Embree 4's C API (``rtcNewGeometry``, ``rtcSetNewGeometryBuffer``,
-    ``rtcAttachGeometry``) through ctypes, on the ``RTCScene`` and ``RTCDevice`` of
-    embreex's objects (their Cython layout, ``rtcore_scene.pxd``: ``scene_i``,
-    ``is_committed``, ``device``, checked here before use). The buffers hold the same
-    float32 vertices and uint32 indices as ``TriangleMesh`` writes: hits are
-    bit-identical (``tests/test_raytrace.py``). Returns False, having done nothing,
-    where the layout or the library is not as expected (the caller falls back).
-    """
-    import ctypes
-    import gc
-
-    from embreex import rtcore
-
-    lib = _embree_lib()
-    if lib is None or type(scene).__basicsize__ < 40 or scene.is_committed != 0:
-        return False
-    base = id(scene)
-    committed = ctypes.c_int.from_address(base + 24)
-    scene.is_committed = 12345  # the public int must be where the layout says
-    moved = committed.value == 12345
-    scene.is_committed = 0
-    dev_obj = ctypes.c_void_p.from_address(base + 32).value
-    # The device field must be the EmbreeDevice the scene holds (found through the
-    # garbage collector's view of its references: no raw pointer is followed unchecked).
-    devices = [r for r in gc.get_referents(scene) if isinstance(r, rtcore.EmbreeDevice)]
-    if not moved or len(devices) != 1 or dev_obj != id(devices[0]):
-        return False
-    rtc_scene = ctypes.c_void_p.from_address(base + 16).value
-    device = ctypes.c_void_p.from_address(dev_obj + 16).value
-    if not rtc_scene or not device:
-        return False
-    nv, nt = verts.shape[0], tris.shape[0]
-    geom = lib.rtcNewGeometry(device, 0)  # RTC_GEOMETRY_TYPE_TRIANGLE
-    if not geom:
-        return False
-    # RTC_BUFFER_TYPE_VERTEX = 1 with RTC_FORMAT_FLOAT3 = 0x9003, INDEX = 0 with UINT3 = 0x5003.
-    vbuf = lib.rtcSetNewGeometryBuffer(geom, 1, 0, 0x9003, 12, nv)
-    ibuf = lib.rtcSetNewGeometryBuffer(geom, 0, 0, 0x5003, 12, nt)
-    if not vbuf or not ibuf:
-        lib.rtcReleaseGeometry(geom)
-        return False
-    v_out = np.ctypeslib.as_array((ctypes.c_float * (3 * nv)).from_address(vbuf))
-    i_out = np.ctypeslib.as_array((ctypes.c_uint32 * (3 * nt)).from_address(ibuf))
-    v_out.reshape(nv, 3)[:] = verts  # float64 -> float32, round to nearest (as embreex)
-    i_out.reshape(nt, 3)[:] = tris
-    lib.rtcCommitGeometry(geom)
-    lib.rtcAttachGeometry(rtc_scene, geom)
-    lib.rtcReleaseGeometry(geom)  # the scene holds it
-    return True
 
 
 @dataclasses.dataclass
@@ -443,7 +175,7 @@ class Tracer:
             self.shading.append(cache[key])
         self.shadow_set = frozenset(self.shadow_lights)
         t0 = time.perf_counter()
-        self.geometry = _Geometry(meshes)
+        self.geometry = Geometry(meshes)
         self.build_seconds = time.perf_counter() - t0
         self._lut_lock = threading.Lock()
 
@@ -459,7 +191,7 @@ class Tracer:
         chunk: int = 65536,
         record_rays: bool = False,
         size: tuple[int, int] | None = None,
-    ) -> RaytraceResult:
+    ) -> RenderResult:
         """Trace the image; see :func:`raytrace` for the parameters."""
         samples = _check_int(samples, "samples", 1)
         chunk = _check_int(chunk, "chunk", 1)
@@ -528,7 +260,7 @@ class Tracer:
             "triangles": int(self.geometry.tris.shape[0]),
             "size": (w, h),
         }
-        return RaytraceResult(img, stats, rays=total.record)
+        return RenderResult(img, stats, rays=total.record, backend="raytrace")
 
     def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
         """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
@@ -665,7 +397,7 @@ class Tracer:
         geometry (``l``, ``n.l``, the reach) computed once and shared by the shadow
         test and the shading; the constant ambient rows summed once per material.
         ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
-        correction of :meth:`_Geometry.shadow_origins` (``None``: flat shading).
+        correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
         """
         lighting = self.lighting
         npts = p.shape[0]
@@ -780,7 +512,7 @@ class Tracer:
         Only points that face a shadow-casting light (``n.l > 0``) and that it reaches
         get a ray; the rays of all lights go to Embree in one ``OCCLUDED`` call. With
         ``bary`` (smooth shading) the rays start from the terminator-corrected points
-        of :meth:`_Geometry.shadow_origins`, computed once for the points any light
+        of :meth:`Geometry.shadow_origins`, computed once for the points any light
         needs, then ``eps`` off the face as before (MODEL.md, "Self-intersection").
         """
         out: list[NDArray | None] = [None] * len(geom)
@@ -830,7 +562,7 @@ class Tracer:
             for _, idx, li, ngi, dist in batches:
                 sl = slice(start, start + idx.size)
                 cos = np.einsum("ij,ij->i", ngi, li)
-                orig[sl], skip = _offset(pc[idx], li, ngi, cos, geo.eps)
+                orig[sl], skip = offset_origins(pc[idx], li, ngi, cos, geo.eps)
                 dirs[sl] = li
                 if dist is None:
                     tfar[sl] = 1e30
@@ -869,7 +601,7 @@ class Tracer:
             keep = (wt > thr) & (layers < _MAX_LAYERS)
             if np.any(keep):
                 dk, ngk = d[keep], ng[keep]
-                orig, _ = _offset(p[keep], dk, ngk, np.einsum("ij,ij->i", dk, ngk), eps)
+                orig, _ = offset_origins(p[keep], dk, ngk, np.einsum("ij,ij->i", dk, ngk), eps)
                 out.append((orig, dk, pix[keep], wt[keep], layers[keep] + 1, "transparency"))
         if not mat.is_global or depth >= self.max_depth:
             return out
@@ -900,7 +632,7 @@ class Tracer:
                 ngk = ng[keep]
                 cos = np.einsum("ij,ij->i", td, ngk)
                 cos[cos == 0] = -1e-12  # grazing: go through
-                orig, _ = _offset(p[keep], td, ngk, cos, eps)
+                orig, _ = offset_origins(p[keep], td, ngk, cos, eps)
                 out.append((orig, td, pix[keep], wt[keep], layers[keep], "refraction"))
         keep = refl_w > thr
         if np.any(keep):
@@ -915,30 +647,9 @@ class Tracer:
             r /= _norm(r)[:, None]
             cos = np.einsum("ij,ij->i", r, ngk)
             cos = np.where(cos == 0, 1e-12 * np.where(incoming_side == 0, 1.0, incoming_side), cos)
-            orig, _ = _offset(p[keep], r, ngk, cos, eps)
+            orig, _ = offset_origins(p[keep], r, ngk, cos, eps)
             out.append((orig, r, pix[keep], refl_w[keep], layers[keep], "reflection"))
         return out
-
-
-def _offset(
-    p: NDArray, dirs: NDArray, ng: NDArray, cos: NDArray, eps: float
-) -> tuple[NDArray, NDArray]:
-    """Ray origins ``eps`` off the surface, on the side ``dirs`` leaves to (MODEL.md,
-    "Self-intersection"), reached mostly *along* the ray: ``p + t d`` with
-    ``t = eps / max(|d.n_g|, 0.05)``, plus the rest of ``eps`` along the face normal for
-    grazing rays. Moving along the ray keeps it on its exact line (an offset along the
-    normal would shift a reflected ray sideways by ``eps``). ``cos`` is ``d.n_g`` (its
-    sign picks the side). Returns the origins and ``t``.
-    """
-    ac = np.abs(cos)
-    t = eps / np.maximum(ac, 0.05)
-    out = p + t[:, None] * dirs
-    rest = eps - t * ac
-    grazing = rest > 0  # elsewhere the normal term is 0: skip it (same values)
-    if grazing.any():
-        extra = rest[grazing] * np.where(cos[grazing] < 0, -1.0, 1.0)
-        out[grazing] += extra[:, None] * ng[grazing]
-    return out, t
 
 
 def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:
@@ -949,38 +660,6 @@ def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) ->
     n = out.shape[0]
     for c in range(out.shape[1]):
         out[:, c] += np.bincount(pix, weights=values[:, c], minlength=n)
-
-
-def _norm(v: NDArray) -> NDArray:
-    """Row lengths of an ``(N, 3)`` array (faster than ``np.linalg.norm``)."""
-    return np.sqrt(np.einsum("ij,ij->i", v, v))
-
-
-def _unit(v: NDArray) -> NDArray:
-    """Rows normalised; zero rows stay zero."""
-    n = _norm(v)[:, None]
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
-
-
-def schlick(cos_i: NDArray, cos_t: NDArray, n1: NDArray | float, n2: NDArray | float) -> NDArray:
-    """Schlick's approximation of the Fresnel reflectance (MODEL.md, "Reflection").
-
-    ``F = R0 + (1 - R0) (1 - cos)^5`` with ``R0 = ((n1 - n2) / (n1 + n2))^2``;
-    ``cos`` is the cosine on the side of the lower index (the incident angle
-    entering a denser medium, the transmitted angle leaving it).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from vislight.renderers.raytrace import schlick
-    >>> round(float(schlick(np.array([1.0]), np.array([1.0]), 1.0, 1.5)[0]), 6)
-    0.04
-    """
-    n1 = np.asarray(n1, dtype=np.float64)
-    n2 = np.asarray(n2, dtype=np.float64)
-    r0 = ((n1 - n2) / (n1 + n2)) ** 2
-    c = np.where(n1 <= n2, cos_i, cos_t)
-    return r0 + (1.0 - r0) * (1.0 - np.clip(c, 0.0, 1.0)) ** 5
 
 
 def _to_light(light: Light, p: NDArray) -> tuple[NDArray, NDArray | None, NDArray]:
@@ -1084,51 +763,6 @@ def specular_per_view(
     return out
 
 
-def sample_offsets(samples: int, sample: int, n: int, seed: int, block: int) -> NDArray:
-    """Sub-pixel positions ``(n, 2)`` of sample ``sample`` for ``n`` pixels of one block.
-
-    One sample: the pixel centre ``(0.5, 0.5)``, as VTK rasterises. More:
-    stratified jitter, ``samples = gx * gy`` strata (``gx`` the largest divisor
-    ``<= sqrt(samples)``), one uniform point per stratum and pixel, drawn from
-    numpy's PCG64 seeded with ``(seed, sample, block)``: deterministic, and
-    generated block by block (memory grows with the block, not the image).
-
-    Examples
-    --------
-    >>> from vislight.renderers.raytrace import sample_offsets
-    >>> sample_offsets(1, 0, 2, 0, 0).tolist()
-    [[0.5, 0.5], [0.5, 0.5]]
-    >>> bool(((sample_offsets(4, 3, 100, 0, 0) >= 0.5)).all())  # stratum (1, 1)
-    True
-    """
-    if samples == 1:
-        return np.full((n, 2), 0.5)
-    gx = max(d for d in range(1, int(np.sqrt(samples)) + 1) if samples % d == 0)
-    gy = samples // gx
-    sx, sy = sample % gx, sample // gx
-    jit = np.random.default_rng([seed, sample, block]).random((n, 2))
-    return np.stack([(sx + jit[:, 0]) / gx, (sy + jit[:, 1]) / gy], axis=-1)
-
-
-def default_threads() -> int:
-    """Worker threads when none are asked for: 2 when a second core is free, else 1.
-
-    Embree releases the GIL and so do numpy's large operations, so two threads
-    overlap. The load average counts this process too: at 1.3-2.2 (this render
-    plus about one other process) two threads measured 1.0-1.6x faster than one
-    (``docs/raytrace.md``); above ``cpus`` (every core already busy) one thread
-    is used. The image does not depend on the number of threads.
-    """
-    cpus = os.cpu_count() or 1
-    if cpus < 2:
-        return 1
-    try:
-        load = os.getloadavg()[0]
-    except (AttributeError, OSError):  # not on every platform
-        return 2
-    return 2 if load < cpus else 1
-
-
 def _check_int(value: Any, field: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         raise TypeError(f"{field} must be an integer, got {value!r}")
@@ -1164,7 +798,7 @@ def raytrace(
     size: tuple[int, int] | None = None,
     record_rays: bool = False,
     spectral: bool = True,
-) -> RaytraceResult:
+) -> RenderResult:
     """Ray-trace a PyVista plotter's scene: MODEL.md's local model plus global terms.
 
     Parameters
@@ -1187,7 +821,7 @@ def raytrace(
     alpha : bool
         Add a 4th channel: the fraction of samples that hit a surface.
     encoding : {"linear", "srgb"}
-        Encoding of :attr:`RaytraceResult.image` and the default of ``save``.
+        Encoding of :attr:`RenderResult.image` and the default of ``save``.
     threads : int, optional
         Worker threads over blocks of pixels; by default 2 when a second core is free,
         else 1 (:func:`default_threads`). The image is the same either way.
@@ -1205,7 +839,7 @@ def raytrace(
 
     Returns
     -------
-    RaytraceResult
+    RenderResult
         ``.image``, ``.linear``, ``.stats`` (ray counts by kind, seconds by phase)
         and ``.save(path)``.
 
