@@ -7,7 +7,7 @@ and a weak ambient light of the same spectrum, for each named light. The
 light's intensity puts its brightest linear-sRGB channel at 1, so images stay
 displayable. Modes:
 
-- ``rgb``: :func:`vislight.shade`, MODEL.md's componentwise ``R * L``;
+- ``rgb``: :func:`vislight.shade`, docs/model.md's componentwise ``R * L``;
 - ``exact``: :func:`vislight.shade_exact` (products integrated against the
   CMFs, gamut=None): the reference, equal to ``shade_spectral(bands=471)``
   (tests/test_spectral.py);

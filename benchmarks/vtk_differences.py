@@ -1,4 +1,4 @@
-"""Measure where VTK's built-in pipeline departs from MODEL.md (docs/vtk-differences.md).
+"""Measure where VTK's built-in pipeline departs from docs/model.md (docs/vtk-differences.md).
 
 Each case renders a small scene with VTK (as vislight configures it, or raw where the
 point is VTK's own default), evaluates the reference ``vislight.shade`` at the exact

@@ -1,5 +1,5 @@
 """The VTK built-in backend: configuration, undo, and its agreement with the reference
-where VTK can express the scene (MODEL.md), with its departures pinned where it cannot."""
+where VTK can express the scene (docs/model.md), with its departures pinned where it cannot."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The reference model against values worked out by hand, rule by rule (MODEL.md)."""
+"""The reference model against values worked out by hand, rule by rule (docs/model.md)."""
 
 from __future__ import annotations
 
@@ -199,7 +199,7 @@ def test_terms_sum_to_total():
     assert len(t.lights) == 3
 
 
-# --- MODEL.md hard cases -------------------------------------------------------------------
+# --- docs/model.md, "Hard cases" -----------------------------------------------------------------
 
 
 def test_zero_normal_gives_only_ambient():

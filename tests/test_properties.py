@@ -1,5 +1,5 @@
 """Property-based tests (hypothesis): random finite scenes never give NaN or Inf,
-and each term stays within its bound (MODEL.md)."""
+and each term stays within its bound (docs/model.md, "The colour of a point")."""
 
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ def test_finite_and_bounded(pts, nrm, eye, ls, m, model, k, two_sided):
     for light, a, d, s in zip(t.lights, t.ambient, t.diffuse, t.specular, strict=True):
         L = light.matrix
         assert np.allclose(a, m.ambient * L[0])  # ambient row: never attenuated
-        # f_att at each point, as an independent bound (MODEL.md distance attenuation).
+        # f_att at each point, as an independent bound (docs/model.md, "The colour of a point").
         if light.kind == "distant":
             f = np.ones(len(pts))
         else:
@@ -92,7 +92,10 @@ def test_finite_and_bounded(pts, nrm, eye, ls, m, model, k, two_sided):
 @settings(max_examples=100, deadline=None)
 @given(pts=points(5), nrm=normals(5), eye=vec3, light=lights(), m=materials())
 def test_back_of_surface_gets_no_direct_light(pts, nrm, eye, light, m):
-    """Where n.l <= 0 for every point, only ambient terms remain (MODEL.md: S = 0 there)."""
+    """Where n.l <= 0 for every point, only ambient terms remain.
+
+    docs/model.md, "The colour of a point": S = 0 there.
+    """
     if light.kind != "distant":
         return
     l_dir = -light.direction

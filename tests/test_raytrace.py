@@ -2,7 +2,7 @@
 
 Every scene here has a known answer: the outline of a sphere's shadow, the
 mirror image of an object, the lateral shift of a line seen through a glass
-slab (Snell's law), and MODEL.md's local model at exact hit points.
+slab (Snell's law), and docs/model.md's local model at exact hit points.
 """
 
 from __future__ import annotations
@@ -711,7 +711,7 @@ def test_spectral_products_computed_once_per_material_and_rgb_for_scalars():
 
 
 def test_reflections_spectral_bands_agree_with_exact_products():
-    """One reflective material (MODEL.md's k_r is a scalar): the fully spectral tracer
+    """One reflective material (docs/model.md's k_r is a scalar): the fully spectral tracer
     on the full grid equals the exact-products tracer through shadows and two bounces;
     with 16 bands it stays within a small CIEDE2000."""
     mat = vl.Material(0.1, 0.7, 0.3, 20.0, reflectivity=0.4, color=vl.reflectance("purple"))

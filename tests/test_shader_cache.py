@@ -116,7 +116,7 @@ def _pinned(stats: dict, key: str) -> None:
 
 
 def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
-    """Scenes where the built-in pipeline departs from MODEL.md (docs/shader.md)."""
+    """Scenes where the built-in pipeline departs from docs/model.md (docs/shader.md)."""
     point = vl.PointLight((1.5, -2.0, 2.0), attenuation=(0.6, 0.1, 0.05))
     return {
         "blinn": (

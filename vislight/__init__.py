@@ -1,6 +1,6 @@
 """vislight: explicit, exact lighting for scientific visualisation on VTK and PyVista.
 
-The lighting model is ``MODEL.md``'s classic local model; :func:`shade` is its
+The lighting model is ``docs/model.md``'s classic local model; :func:`shade` is its
 reference implementation, and every renderer is tested against it.
 
 Examples

@@ -30,7 +30,8 @@ __all__ = [
 _ATTR = "_vislight_material"
 _INTERP_ATTR = "_vislight_interpolation"
 
-#: VTK's vtkProperty interpolation codes -> MODEL.md's names (PBR is drawn as Phong).
+#: VTK's vtkProperty interpolation codes -> the names of docs/model.md, "Interpolation"
+#: (PBR is drawn as Phong).
 VTK_INTERPOLATION = {0: "flat", 1: "gouraud", 2: "phong", 3: "phong"}
 _VTK_PBR = 3
 
@@ -182,7 +183,7 @@ def actor_departures(
         if renderer is not None and renderer.GetUseImageBasedLighting():
             lost.append("the environment (image-based lighting)")
         out.append(
-            f"{label}: physically based rendering (pbr=True) is drawn with MODEL.md's Phong "
+            f"{label}: physically based rendering (pbr=True) is drawn with docs/model.md's Phong "
             f"model by backend {backend!r}: {', '.join(lost)} are lost "
             f"(the colour, ambient/diffuse/specular coefficients are kept)"
         )

@@ -81,7 +81,9 @@ def encode(
     tonemap: str | None = None,
     exposure: float = 1.0,
 ) -> NDArray[np.float64]:
-    """Clamp linear RGB to [0, 1] (MODEL.md: display clamps) and optionally sRGB-encode.
+    """Clamp linear RGB to [0, 1] and optionally sRGB-encode.
+
+    Display clamps each channel (docs/model.md, "The colour of a point").
 
     With ``tonemap`` (``"reinhard"`` or ``"aces"``, see :func:`tonemap`), HDR
     values are tone mapped first; by default they are only clamped.

@@ -179,7 +179,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--backend",
         default="shader",
         choices=BACKENDS,
-        help="shader (MODEL.md exactly; default), vtk (VTK's own pipeline), raytrace "
+        help="shader (docs/model.md exactly; default), vtk (VTK's own pipeline), raytrace "
         "(shadows and a reflective floor), auto (the cheapest that gives the effects)",
     )
     parser.add_argument(

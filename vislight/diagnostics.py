@@ -1,4 +1,4 @@
-"""Warnings vislight gives when a backend cannot follow MODEL.md exactly, and their wording."""
+"""Warnings vislight gives when a backend cannot follow docs/model.md exactly; their wording."""
 
 from __future__ import annotations
 

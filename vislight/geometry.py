@@ -1,4 +1,4 @@
-"""Geometry helpers of MODEL.md: face normals and the normal matrix."""
+"""Geometry helpers of docs/model.md: face normals and the normal matrix."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ __all__ = ["face_normals", "normal_matrix", "transform_normals"]
 
 
 def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
-    """The normal matrix of a model-view matrix, robust as MODEL.md says.
+    """The normal matrix of a model-view matrix, computed robustly.
 
     ``N = (M^-1)^T`` of M's upper-left 3x3, computed as ``sign(det M) *
-    cofactor(M)`` (MODEL.md, "Normals under a model-view matrix"): the same
+    cofactor(M)`` (docs/model.md, "Normals under a model-view matrix"): the same
     directions after normalisation, and defined where M is singular (there
     ``sign`` is taken as +1, so a flattening M maps every normal onto the
     flattened axis instead of to zero).
@@ -66,7 +66,7 @@ def transform_normals(M: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
 
 
 def face_normals(points: ArrayLike, triangles: ArrayLike) -> NDArray[np.float64]:
-    """Unit face normals ``normalize((p2 - p1) x (p3 - p1))`` (MODEL.md, flat).
+    """Unit face normals ``normalize((p2 - p1) x (p3 - p1))`` (docs/model.md, "Interpolation").
 
     Counter-clockwise triangles face the viewer. Degenerate triangles (zero
     area to float64 precision, relative to their edge lengths) get a zero normal,

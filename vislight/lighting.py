@@ -12,7 +12,7 @@ from .model import check_lights, check_model
 
 __all__ = ["INTERPOLATIONS", "Lighting"]
 
-#: Interpolation modes of MODEL.md.
+#: Interpolation modes (docs/model.md, "Interpolation").
 INTERPOLATIONS = ("flat", "gouraud", "phong")
 
 
@@ -34,7 +34,8 @@ class Lighting:
         :class:`~vislight.AmbientLight` entries are the global ambient term.
     model : {"phong", "blinn-phong"}
     blinn_scale : float
-        ``k`` of Blinn-Phong's ``max(n.h, 0)^(k alpha)`` (MODEL.md; 4 by default).
+        ``k`` of Blinn-Phong's ``max(n.h, 0)^(k alpha)`` (docs/model.md, "The colour of a point";
+        4 by default).
     interpolation : {None, "flat", "gouraud", "phong"}
         ``None`` (the default): every actor keeps its own interpolation (its VTK
         property's, PyVista's flat default or ``smooth_shading=True``'s Phong, or
@@ -147,7 +148,7 @@ class Lighting:
         """Light every actor of ``plotter`` with this set-up.
 
         ``backend="vtk"`` configures VTK's built-in pipeline (see
-        ``docs/vtk-differences.md`` for where it departs from MODEL.md).
+        ``docs/vtk-differences.md`` for where it departs from docs/model.md).
         Applying again with another backend replaces the first. Returns the
         backend's handle.
         """

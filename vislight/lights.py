@@ -1,6 +1,6 @@
 """Light types: immutable, validated, each exposing the course's 3x3 matrix.
 
-A light is a 3x3 matrix ``L`` (MODEL.md, "Light and material matrices"):
+A light is a 3x3 matrix ``L`` (docs/model.md, "Light and material matrices"):
 rows ambient, diffuse, specular; columns R, G, B; entries >= 0, possibly above
 1; ``intensity`` scales all of them.
 """
@@ -258,7 +258,7 @@ class Light:
 
     @property
     def is_attenuated(self) -> bool:
-        """True when ``f_att`` is not identically 1 (MODEL.md, distance attenuation)."""
+        """True when ``f_att`` is not identically 1 (docs/model.md, "The colour of a point")."""
         return self.attenuation != (1.0, 0.0, 0.0)
 
     def shadow_factor(self, visibility: ArrayLike) -> NDArray[np.float64]:
@@ -366,7 +366,8 @@ class PointLight(Light):
 
     ``color`` sets the diffuse and specular rows (default white); the ambient
     row defaults to black; explicit ``ambient``/``diffuse``/``specular`` win.
-    ``attenuation = (a, b, c)`` gives ``f_att = 1/(a + b d + c d^2)`` (MODEL.md);
+    ``attenuation = (a, b, c)`` gives ``f_att = 1/(a + b d + c d^2)``
+    (docs/model.md, "The colour of a point");
     ``(0, 0, 1)`` is the inverse-square law, the default ``(1, 0, 0)`` is none.
     ``shadow_strength`` (in [0, 1]) is how dark its shadows are (docs/model.md,
     "Shadows"); ``frame="camera"`` gives ``position`` in the camera's frame, where
@@ -425,7 +426,7 @@ class SpotLight(PointLight):
     """A spotlight: a point light limited to a cone around ``direction``.
 
     ``cutoff`` is the half-angle ``theta_c`` in degrees, ``0 < cutoff <= 90``;
-    inside the cone ``f_spot = cos(theta) ** exponent`` (MODEL.md, spotlight).
+    inside the cone ``f_spot = cos(theta) ** exponent`` (docs/model.md, "The colour of a point").
 
     Examples
     --------
@@ -491,7 +492,7 @@ class SpotLight(PointLight):
 class DistantLight(Light):
     """A distant (directional) light; ``direction`` is the way the light travels.
 
-    ``l = -normalize(direction)`` at every point and ``f_att = 1`` (MODEL.md).
+    ``l = -normalize(direction)`` at every point and ``f_att = 1`` (docs/model.md, "Notation").
     ``frame="camera"`` gives the direction in the camera's frame, ``(0, 0, -1)``
     pointing from the camera to the focal point: a headlight.
 

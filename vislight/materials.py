@@ -1,9 +1,9 @@
 """Materials: a 3x3 reflectance matrix ``R`` plus shininess ``alpha``.
 
 ``R`` has rows ambient, diffuse, specular and columns R, G, B, entries in
-[0, 1] (MODEL.md, "Light and material matrices"). The global terms of the ray
+[0, 1] (docs/model.md, "Light and material matrices"). The global terms of the ray
 tracer add ``reflectivity`` ``k_r``, ``transmission`` ``k_t`` and ``ior``
-(MODEL.md, "Global terms"), with ``k_r + k_t <= 1``.
+(docs/model.md, "Global terms"), with ``k_r + k_t <= 1``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The reference lighting model: MODEL.md as vectorised float64 numpy.
+"""The reference lighting model: docs/model.md as vectorised float64 numpy.
 
 Every renderer of vislight is tested against :func:`shade`. The arrays are
 kept as structures of arrays, ``(3, N)``, internally (faster than ``(N, 3)``
@@ -19,10 +19,10 @@ from .materials import Material
 
 __all__ = ["MODELS", "Terms", "shade", "shade_terms", "check_model", "check_lights"]
 
-#: The specular models of MODEL.md.
+#: The specular models (docs/model.md, "The colour of a point").
 MODELS = ("phong", "blinn-phong")
 
-#: Below this length a vector counts as zero (MODEL.md hard cases: zero normal,
+#: Below this length a vector counts as zero (docs/model.md, "Hard cases": zero normal,
 #: light at the point, ``v + l = 0``). Lengths are relative to 1 for unit
 #: vectors and relative to the coordinates for distances.
 _TINY = 1e-12
@@ -68,7 +68,9 @@ def _dot(a: NDArray, b: NDArray) -> NDArray:
 
 @dataclasses.dataclass(frozen=True)
 class Terms:
-    """The terms of MODEL.md's sum at each point, kept apart (each ``(N, 3)``).
+    """The terms of the sum at each point, kept apart (each ``(N, 3)``).
+
+    The sum is docs/model.md, "The colour of a point".
 
     Attributes
     ----------
@@ -110,7 +112,9 @@ def shade_terms(
     visibility: Sequence[ArrayLike | None] | None = None,
     front_facing: ArrayLike | None = None,
 ) -> Terms:
-    """Evaluate MODEL.md at each point and return the terms one by one.
+    """Evaluate the local model at each point and return the terms one by one.
+
+    The model is docs/model.md, "The colour of a point".
 
     Same arguments as :func:`shade`.
 
@@ -138,7 +142,7 @@ def shade_terms(
     npts = p.shape[0]
     P = p.T  # (3, N)
 
-    # v: towards the viewer (MODEL.md notation); constant for parallel projection.
+    # v: towards the viewer (docs/model.md, "Notation"); constant for parallel projection.
     if view_direction is not None:
         vd = as_vec3(view_direction, "view_direction")
         if not np.linalg.norm(vd) > 0:
@@ -154,7 +158,7 @@ def shade_terms(
     # n: unit normal; a zero normal stays zero, so only ambient terms survive.
     N, n_ok = _normalize(n_raw.T)
     if two_sided:
-        # Back face: flip n towards the viewer (MODEL.md hard cases). A face's side is its
+        # Back face: flip n towards the viewer (docs/model.md, "Hard cases"). A face's side is its
         # geometric orientation when known (front_facing, as gl_FrontFacing); without faces
         # the pointwise rule n.v < 0 stands in for it. They differ only at silhouettes.
         if front_facing is not None:
@@ -277,7 +281,9 @@ def shade(
     visibility: Sequence[ArrayLike | None] | None = None,
     front_facing: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
-    """The colour of each point under MODEL.md's local model (linear, unclamped).
+    """The colour of each point under the local model (linear, unclamped).
+
+    The model is docs/model.md, "The colour of a point".
 
     Parameters
     ----------
@@ -302,7 +308,7 @@ def shade(
         Scalar-mapped colours replacing the material colour of the ambient and
         diffuse rows (coefficients kept), as VTK does.
     visibility : sequence, optional
-        Per-light visibility ``V`` in [0, 1] (docs/model.md "Shadows"): one ``(N,)``
+        Per-light visibility ``V`` in [0, 1] (docs/model.md, "Shadows"): one ``(N,)``
         array or ``None`` per light; the light's diffuse and specular terms are
         multiplied by ``1 - s (1 - V)``, ``s`` its ``shadow_strength``.
     front_facing : array_like of bool, shape (N,), optional

@@ -31,7 +31,7 @@ class RenderResult:
     Attributes
     ----------
     linear : ndarray, shape (H, W, 3) or (H, W, 4)
-        Linear RGB, unclamped (MODEL.md values); the 4th channel is coverage.
+        Linear RGB, unclamped (docs/model.md values); the 4th channel is coverage.
     encoding : {"linear", "srgb"}
         How :attr:`image` is encoded.
     stats : dict
@@ -64,8 +64,8 @@ class RenderResult:
     def image(self) -> NDArray[np.float64]:
         """The image in :attr:`encoding`: clamped to [0, 1], sRGB-encoded if asked.
 
-        ``"linear"`` returns the linear values clamped to [0, 1] (MODEL.md: display
-        clamps); the alpha channel, if any, is kept as is.
+        ``"linear"`` returns the linear values clamped to [0, 1] (display clamps:
+        docs/model.md, "The colour of a point"); the alpha channel, if any, is kept as is.
         """
         return self.encoded(self.encoding)
 

@@ -39,7 +39,8 @@ class SceneMesh:
     triangles : ndarray, shape (T, 3)
         Vertex indices, counter-clockwise.
     normals : ndarray, shape (V, 3)
-        Unit world-space point normals (the normal matrix of MODEL.md applied).
+        Unit world-space point normals (the normal matrix of
+        docs/model.md, "Normals under a model-view matrix").
     face_normals : ndarray, shape (T, 3)
         Unit world-space face normals (zero for degenerate triangles).
     material : Material
@@ -221,7 +222,7 @@ class Scene:
 
         Visible actors with a surface are taken (points and wireframe
         representations are not traced); ``interpolation="flat"`` replaces the
-        point normals by face normals (MODEL.md, "Interpolation").
+        point normals by face normals (docs/model.md, "Interpolation").
 
         Raises
         ------
@@ -381,7 +382,8 @@ def _extract_actor(actor: Any, *, interpolation: str) -> SceneMesh | None:
     e1 = corners[:, 1] - corners[:, 0]
     e2 = corners[:, 2] - corners[:, 0]
     del corners
-    fn = np.empty_like(e1)  # MODEL.md "Flat": (p2 - p1) x (p3 - p1), faster than np.cross
+    # docs/model.md, "Interpolation": (p2 - p1) x (p3 - p1), faster than np.cross
+    fn = np.empty_like(e1)
     fn[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
     fn[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
     fn[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
@@ -393,7 +395,8 @@ def _extract_actor(actor: Any, *, interpolation: str) -> SceneMesh | None:
         flat = True
     else:
         n_obj = np.asarray(surf.point_data.active_normals, dtype=np.float64)
-        # MODEL.md: normals by N = (M^-1)^T (nothing to do for the identity)
+        # docs/model.md, "Normals under a model-view matrix": N = (M^-1)^T
+        # (nothing to do for the identity)
         normals = n_obj if identity else transform_normals(M[:3, :3], n_obj)
         nl = np.linalg.norm(normals, axis=1, keepdims=True)
         normals = np.divide(normals, nl, out=np.zeros_like(normals), where=nl > 0)

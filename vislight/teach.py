@@ -10,14 +10,14 @@ Jupyter shows inline) and in scripts (``fig.savefig("out.png")``).
   image; :func:`compare` renders several variants with one camera and lays
   them side by side with titles and formulas.
 - :func:`point_vectors` gives ``n, l, v, r, h`` and every dot product of
-  MODEL.md at one surface point; :func:`term_bars` draws each term of the sum
+  docs/model.md at one surface point; :func:`term_bars` draws each term of the sum
   (ambient, diffuse, specular, per light) as a stacked bar, computed with
   :func:`vislight.shade_terms`.
 - :func:`add_vectors` draws vectors as arrows in a PyVista plotter and
   :func:`add_formula` puts a formula on it.
 
 Backends of :func:`render`: ``"vtk"`` (VTK's built-in pipeline), ``"shader"``
-(vislight's GLSL, MODEL.md per pixel), ``"raytrace"`` (vislight's ray
+(vislight's GLSL, docs/model.md per pixel), ``"raytrace"`` (vislight's ray
 tracer) and ``"reference"``: :func:`vislight.shade` evaluated at the vertices
 (``"gouraud"``: the colours interpolated across each face, which *is* exact
 Gouraud shading of the reference) or at the face centres (``"flat"``), drawn
@@ -305,7 +305,7 @@ def _vertex_normals(mesh: Any) -> NDArray[np.float64]:
 def _reference_mesh(
     mesh: Any, material: Material, lighting: Lighting, eye: NDArray, view_dir: NDArray | None
 ) -> tuple[Any, str]:
-    """The mesh carrying MODEL.md colours (``shade``) as RGB scalars; returns (mesh, name)."""
+    """The mesh carrying docs/model.md colours (``shade``) as RGB scalars; returns (mesh, name)."""
     import pyvista as pv
 
     from .geometry import face_normals
@@ -320,14 +320,14 @@ def _reference_mesh(
     )
     if lighting.interpolation == "phong":
         raise ValueError(
-            "backend 'reference' draws interpolation 'flat' (MODEL.md evaluated at each face "
+            "backend 'reference' draws interpolation 'flat' (docs/model.md evaluated at each face "
             "centre) or 'gouraud' (at each vertex, colours interpolated); per-pixel 'phong' "
             "needs backend 'shader' or 'raytrace', got interpolation 'phong'"
         )
     out = surf.copy()
     if lighting.interpolation == "gouraud" and lighting.two_sided:
         # Two-sided Gouraud: a back *face* uses its vertices' flipped normals, a front
-        # face the normals as they are (MODEL.md's rule is per face; flipping per vertex
+        # face the normals as they are (docs/model.md's rule is per face; flipping per vertex
         # by n.v would light silhouette vertices of front faces from behind). So each
         # triangle gets its own three vertices, coloured for its own orientation.
         tris = surf.regular_faces
@@ -396,7 +396,7 @@ def render(
     view_angle : float
         Vertical view angle in degrees.
     parallel : bool
-        Parallel projection (``v`` is then constant; MODEL.md notation).
+        Parallel projection (``v`` is then constant; docs/model.md, "Notation").
     background : colour
         Float RGB.
     multi_samples : int
@@ -793,14 +793,14 @@ def _figure_png(fig: Any) -> bytes:
 # --------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class PointVectors:
-    """MODEL.md's vectors and factors at one surface point for one light.
+    """The vectors and factors of docs/model.md at one surface point for one light.
 
     Attributes
     ----------
     point, n, l, v, r, h : ndarray, shape (3,)
         ``n`` the unit normal, ``l`` towards the light, ``v`` towards the
         viewer, ``r = 2 (n.l) n - l``, ``h = normalize(v + l)``. A vector
-        MODEL.md leaves undefined (zero normal, light at the point, ``v + l = 0``)
+        docs/model.md leaves undefined (zero normal, light at the point, ``v + l = 0``)
         is zero.
     n_dot_l, r_dot_v, n_dot_h, u_dot_minus_l : float
         The dot products (``u_dot_minus_l`` is ``cos(theta)`` of a spotlight, else NaN).
@@ -813,7 +813,7 @@ class PointVectors:
 
     point: NDArray[np.float64]
     n: NDArray[np.float64]
-    l: NDArray[np.float64]  # noqa: E741 - MODEL.md's name
+    l: NDArray[np.float64]  # noqa: E741 - the name in docs/model.md, "Notation"
     v: NDArray[np.float64]
     r: NDArray[np.float64]
     h: NDArray[np.float64]
@@ -829,7 +829,9 @@ class PointVectors:
     def specular_factor(
         self, shininess: float, model: str = "phong", blinn_scale: float = 4.0
     ) -> float:
-        """``S`` of MODEL.md: ``max(r.v, 0)^alpha`` or ``max(n.h, 0)^(k alpha)``.
+        """``S``: ``max(r.v, 0)^alpha`` or ``max(n.h, 0)^(k alpha)``.
+
+        docs/model.md, "The colour of a point".
 
         0 where ``n.l <= 0`` and where ``v + l = 0`` (Blinn-Phong); 1 for a zero exponent.
         """
@@ -878,7 +880,7 @@ def point_vectors(
     *,
     two_sided: bool = False,
 ) -> PointVectors:
-    """``n, l, v, r, h`` and every dot product of MODEL.md at one point, for one light.
+    """``n, l, v, r, h`` and every dot product of docs/model.md at one point, for one light.
 
     Parameters
     ----------
@@ -886,7 +888,7 @@ def point_vectors(
         ``p``, the surface normal (normalised here) and the centre of projection.
     light : PointLight, SpotLight or DistantLight
     two_sided : bool
-        Flip ``n`` towards the viewer on a back face (MODEL.md hard cases).
+        Flip ``n`` towards the viewer on a back face (docs/model.md, "Hard cases").
 
     Examples
     --------
@@ -915,7 +917,7 @@ def point_vectors(
         d = float(np.linalg.norm(to_light))
         l_vec = _unit(to_light)
         if d <= 1e-12:
-            f_att = 0.0  # light at the point: only its ambient term (MODEL.md)
+            f_att = 0.0  # light at the point: only its ambient term (docs/model.md, "Hard cases")
         elif light.is_attenuated:
             a, b, c = light.attenuation
             f_att = 1.0 / (a + b * d + c * d * d)  # f_att = 1/(a + b d + c d^2)
@@ -961,7 +963,9 @@ def term_bars(
     channel: str = "luminance",
     ax: Any = None,
 ) -> Any:
-    """Each term of MODEL.md's sum at one point as a stacked bar per light.
+    """Each term of the sum at one point as a stacked bar per light.
+
+    The sum is docs/model.md, "The colour of a point".
 
     The terms come from :func:`vislight.shade_terms`: for each light
     ``R_a L_a`` (ambient), ``f_att f_spot R_d L_d max(n.l, 0)`` (diffuse) and
@@ -1307,7 +1311,7 @@ def backend_label(backend: str) -> str:
     """
     return {
         "vtk": "VTK built-in pipeline",
-        "shader": "vislight shader backend (MODEL.md per pixel)",
+        "shader": "vislight shader backend (docs/model.md per pixel)",
         "raytrace": "vislight ray tracer",
         "reference": "reference: vislight.shade at vertices/faces, drawn unlit",
     }[resolve_backend(backend)]

@@ -6,7 +6,7 @@ Ray-tracing depth 0, 1, 2 and 3 side by side, with shadows on (top) and off (bot
 
 Three spheres on a floor: a mirror (reflectivity 0.85), a glass ball
 (transmission 0.9, ior 1.5) and a matte red one; the floor reflects a little.
-MODEL.md's global terms: ``I = I_local + k_r I(reflected) + k_t (F I(reflected)
+docs/model.md, "Global terms": ``I = I_local + k_r I(reflected) + k_t (F I(reflected)
 + (1 - F) I(refracted))``, with Schlick's ``F``. Depth 0 is the local model
 alone; each extra level lets one more bounce through (the mirror shows the
 others at depth 1, the others' reflections in it at depth 2...). With shadows

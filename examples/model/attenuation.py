@@ -7,8 +7,8 @@ Distance attenuation: the curve f_att = 1/(a + b d + c d^2) and a plane lit by i
 A point light hangs at height 1 over a large plane; each panel uses one
 ``(a, b, c)``. Under the panels, the curves themselves: the brightness of the
 plane at distance ``d`` from the light is ``f_att(d)`` times
-``R_d L_d max(n.l, 0)`` (MODEL.md), and ``n.l = 1/d`` here, since the light is
-at height 1.
+``R_d L_d max(n.l, 0)`` (docs/model.md, "The colour of a point"), and ``n.l = 1/d``
+here, since the light is at height 1.
 
 Run ``python examples/model/attenuation.py`` (writes ``attenuation.png`` here);
 ``--output``, ``--size WxH`` (per panel), ``--backend``, ``--show``.

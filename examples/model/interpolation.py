@@ -5,7 +5,7 @@
 Flat, Gouraud and Phong interpolation on a low-poly sphere under the same light.
 
 Same mesh (a 12 x 8 UV sphere), same point light, same material; only where
-MODEL.md is evaluated changes:
+docs/model.md is evaluated changes:
 
 - flat: once per face, with the face normal ``normalize((p2 - p1) x (p3 - p1))``;
 - Gouraud: at the vertices, the colours interpolated across each face (the

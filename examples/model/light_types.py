@@ -2,7 +2,7 @@
 """Light types
 ===========
 
-The four light types of MODEL.md, each alone and then all together.
+The four light types of docs/model.md, each alone and then all together.
 
 A sphere on a floor under an ambient, a distant, a point and a spot light:
 one panel per light (only that light's terms), then their sum. The colour of

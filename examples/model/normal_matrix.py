@@ -6,7 +6,8 @@ Normals under a non-uniform scale: M n (wrong) against (M^-1)^T n (right).
 
 A unit sphere is stretched by ``M = diag(2, 0.6, 1)`` into an ellipsoid. Its
 points transform by ``M``; its normals must transform by the normal matrix
-``N = (M^-1)^T`` (MODEL.md, computed robustly by :func:`vislight.normal_matrix`).
+``N = (M^-1)^T`` (docs/model.md, "Normals under a model-view matrix", computed
+robustly by :func:`vislight.normal_matrix`).
 Transforming them by ``M`` itself tilts them towards the stretched axis, so
 they are no longer perpendicular to the surface and the shading lies about
 the shape. Both ellipsoids carry their normals as point data and are lit the

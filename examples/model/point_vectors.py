@@ -7,7 +7,7 @@ The vectors of one point: n, l, v, r, h drawn as arrows, every dot product, ever
 At a chosen point ``p`` of a sphere (``--theta``/``--phi``, degrees), for the
 point light: the unit normal ``n``, ``l`` towards the light, ``v`` towards the
 eye, the reflection ``r = 2 (n.l) n - l`` and the halfway vector
-``h = normalize(v + l)`` (MODEL.md notation). The dot products of each light
+``h = normalize(v + l)`` (docs/model.md, "Notation"). The dot products of each light
 are written on the figure and printed; the bar chart shows each term of the
 sum, per light, computed with :func:`vislight.shade_terms`.
 

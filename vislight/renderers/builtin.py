@@ -1,7 +1,7 @@
 """VTK's built-in Phong pipeline, configured from vislight's lights and materials.
 
 This backend computes what VTK's OpenGL2 shaders compute, which departs from
-MODEL.md in the ways listed in ``docs/vtk-differences.md`` (only the diffuse
+docs/model.md in the ways listed in ``docs/vtk-differences.md`` (only the diffuse
 colour times intensity of a light reaches the shader; no Blinn-Phong; no
 per-vertex stage; the light's own ambient row is ignored).
 What it can express, it expresses:
@@ -42,7 +42,7 @@ __all__ = [
     "total_ambient",
 ]
 
-#: VTK treats a cone angle of 90 or more as "not a spot"; MODEL.md's cutoff may
+#: VTK treats a cone angle of 90 or more as "not a spot"; docs/model.md's cutoff may
 #: be exactly 90 (a hemisphere), which this angle reproduces to 2e-6 in cos.
 _MAX_VTK_CONE = 89.9999
 
@@ -126,7 +126,10 @@ def install_lights(renderer: Any, lighting: Any) -> None:
 
 
 def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
-    """``A = I_a + sum_i L_i,a``: all the ambient light a point receives (MODEL.md)."""
+    """``A = I_a + sum_i L_i,a``: all the ambient light a point receives.
+
+    Ambient rows are never attenuated (docs/model.md, "The colour of a point").
+    """
     total = np.zeros(3)
     for light in lights:
         total += light.matrix[0]
@@ -268,7 +271,7 @@ def departures(lighting: Any) -> list[str]:
     if len(lit) == 1 and is_headlight(lit[0][1]):
         out.append(
             f"lights[{lit[0][0]}]: VTK draws a lone headlight with diffuse max(n.z, 0) and "
-            "specular pow(n.z, alpha) in view coordinates, not MODEL.md's (r.v)^alpha "
+            "specular pow(n.z, alpha) in view coordinates, not docs/model.md's (r.v)^alpha "
             "(docs/vtk-differences.md); use backend='shader' for the model"
         )
     return out

@@ -1,4 +1,4 @@
-"""GLSL for MODEL.md, generated from small snippets for exactly what a scene needs.
+"""GLSL for docs/model.md, generated from small snippets for exactly what a scene needs.
 
 :func:`spec_for` reduces a :class:`~vislight.Lighting` and a material to a
 :class:`ShaderSpec`: the light kinds in order, which lights are attenuated,
@@ -14,7 +14,7 @@ readable text.  The generated code
 - has no spot code without spotlights, no attenuation arithmetic for lights
   whose attenuation is ``(1, 0, 0)``, and no specular code for a light whose
   specular row is zero or a material without a specular row;
-- guards every hard case of MODEL.md: ``normalize(0)`` (zero normal: only the
+- guards every hard case of docs/model.md, "Hard cases": ``normalize(0)`` (zero normal: only the
   ambient terms), ``d = 0`` (the light at the point: only its ambient row),
   ``v + l = 0`` (``S = 0``) and ``pow(0, 0)`` (``alpha = 0``: ``S = 1`` where
   ``n.l > 0``; huge ``alpha`` underflows to 0);
@@ -53,11 +53,11 @@ __all__ = [
 ]
 
 #: Below this length (relative to 1) an interpolated normal counts as zero
-#: (MODEL.md hard case "zero-length normal"), as in the numpy reference.
+#: (docs/model.md, "Hard cases": zero-length normal), as in the numpy reference.
 ZERO_NORMAL = 1e-12
 #: ``d`` below this fraction of ``max(1, |p|)`` counts as ``d = 0`` (float32 resolution).
 ZERO_DISTANCE = 1e-6
-#: ``|v + l|`` below this counts as zero (``S = 0``, MODEL.md).
+#: ``|v + l|`` below this counts as zero (``S = 0``, docs/model.md, "Hard cases").
 ZERO_HALFWAY = 1e-6
 
 
@@ -124,7 +124,7 @@ def effective(
     Where a light row or the material carries a spectrum (``.spectra``) and the
     actor is not coloured by scalars, the lights are those of
     :func:`vislight.exact_lights` (same geometry, rows = the spectral products
-    ``P_i,row`` of MODEL.md's ``R_row * L_i,row``, desaturated into gamut) and
+    ``P_i,row`` of docs/model.md's ``R_row * L_i,row``, desaturated into gamut) and
     the material is white (rows of ones, same shininess): the componentwise
     products the GLSL computes are then the spectral ones, at no cost per
     pixel. Otherwise (no spectrum, or scalar-mapped colours, which are RGB
@@ -223,7 +223,8 @@ def uniform_types(spec: ShaderSpec) -> dict[str, str]:
     ['vl_A', 'vl_Ld0', 'vl_Ls0', 'vl_P0']
     """
     out = {
-        "vl_A": "vec3",  # I_a + sum_i L_i,a (MODEL.md: ambient rows never attenuated)
+        # I_a + sum_i L_i,a (docs/model.md, "The colour of a point": ambient rows never attenuated)
+        "vl_A": "vec3",
         "vl_matA": "vec3",  # R_a
         "vl_matD": "vec3",  # R_d
         "vl_ka": "float",  # k_a: scalar colouring keeps the coefficients
@@ -255,14 +256,14 @@ def uniform_types(spec: ShaderSpec) -> dict[str, str]:
 # --- snippets ---------------------------------------------------------------
 
 _HELPERS = f"""\
-// vislight: x^e for x >= 0 without pow(0, 0) (MODEL.md: alpha = 0 gives 1)
+// vislight: x^e for x >= 0 without pow(0, 0) (docs/model.md, "Hard cases": alpha = 0 gives 1)
 // and without NaN for huge e (underflows to 0).
 float vl_pow(float x, float e)
 {{
   if (e == 0.0) return 1.0;
   return (x > 0.0) ? pow(min(x, 1.0), e) : 0.0;
 }}
-// normalize() that keeps a zero vector zero (MODEL.md: zero normal)
+// normalize() that keeps a zero vector zero (docs/model.md, "Hard cases": zero normal)
 vec3 vl_unit(vec3 a, float eps)
 {{
   float len = length(a);
@@ -273,7 +274,10 @@ const float VL_ZERO_NORMAL = {ZERO_NORMAL:g};
 
 
 def _terms(i: int, light: LightSpec, model: str, factor: str, normal: str, suffix: str) -> str:
-    """Diffuse and specular of light ``i`` for the normal ``normal`` (MODEL.md sum)."""
+    """Diffuse and specular of light ``i`` for the normal ``normal``.
+
+    The terms of docs/model.md, "The colour of a point".
+    """
     lines = [
         f"    float vl_ndl{suffix} = dot({normal}, vl_l);",
         f"    if (vl_ndl{suffix} > 0.0) {{  // S = 0 and no diffuse where n.l <= 0",
@@ -298,7 +302,9 @@ def _terms(i: int, light: LightSpec, model: str, factor: str, normal: str, suffi
 
 
 def _light_block(i: int, light: LightSpec, model: str, both_sides: bool = False) -> str:
-    """The terms of light ``i`` added to ``vl_dif`` and ``vl_spe`` (MODEL.md sum).
+    """The terms of light ``i`` added to ``vl_dif`` and ``vl_spe``.
+
+    The terms of docs/model.md, "The colour of a point".
 
     ``both_sides`` also adds the terms for the flipped normal to ``vl_difB`` and
     ``vl_speB`` (the vertex stage of two-sided Gouraud, which cannot know the
@@ -373,7 +379,7 @@ def _model_body(spec: ShaderSpec, pos: str, raw_normal: str, stage: str = "fragm
 
 _FACE_NORMAL = """\
   // face normal from screen-space derivatives of the view-space position:
-  // (p2 - p1) x (p3 - p1) of a counter-clockwise triangle (MODEL.md, flat)
+  // (p2 - p1) x (p3 - p1) of a counter-clockwise triangle (docs/model.md, "Interpolation")
   vec3 vl_nraw = cross(vl_fdx, vl_fdy);
   if (gl_FrontFacing == false) { vl_nraw = -vl_nraw; }
 """
@@ -460,7 +466,7 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     else:
         fs_light = _model_body(spec, "vertexVC.xyz", "vl_nraw")
     out[("fragment", "//VTK::Light::Impl", True)] = (
-        "  // vislight: MODEL.md, view coordinates\n"
+        "  // vislight: docs/model.md, view coordinates\n"
         + fs_light
         + _COLORS
         + f"  gl_FragData[0] = vec4({fs_total}, opacity);\n"
@@ -484,7 +490,7 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
             "#else\n"
             "  vec3 vl_nraw = vec3(0.0);  // the fragment stage uses face normals\n"
             "#endif\n"
-            "  // vislight Gouraud: MODEL.md at the vertex, view coordinates\n"
+            "  // vislight Gouraud: docs/model.md at the vertex, view coordinates\n"
             + _model_body(spec, "vertexVCVSOutput.xyz", "vl_nraw", stage="vertex")
             + "".join(f"  {name}VSOut = {name};\n" for name in varyings)
         )

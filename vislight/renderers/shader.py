@@ -1,4 +1,4 @@
-"""Backend ``"shader"``: MODEL.md in vislight's own GLSL through VTK shader replacements.
+"""Backend ``"shader"``: docs/model.md in vislight's own GLSL through VTK shader replacements.
 
 ``lighting.apply(plotter, backend="shader")`` gives every lit surface actor of
 every renderer of ``plotter`` the source of :mod:`vislight.renderers.glsl`,
@@ -101,7 +101,8 @@ def view_geometry(lighting: Any, spec: glsl.ShaderSpec, camera: Any) -> dict[str
     """The view-dependent uniforms: light geometry in view coordinates of ``camera``.
 
     Positions map by the camera's view transform ``M``; directions by its
-    rotation (MODEL.md: shade in eye coordinates). Distant lights give
+    rotation (docs/model.md, "Normals under a model-view matrix": shade in eye
+    coordinates). Distant lights give
     ``l = -normalize(w)``.
 
     Examples
@@ -162,7 +163,8 @@ def material_values(lighting: Any, material: Material, spec: glsl.ShaderSpec) ->
     if spec.has_specular:
         out["vl_matS"] = material.specular
         k = lighting.blinn_scale if lighting.model == "blinn-phong" else 1.0
-        out["vl_shin"] = k * material.shininess  # alpha, or k alpha (MODEL.md Blinn-Phong)
+        # alpha, or k alpha (docs/model.md, "The colour of a point")
+        out["vl_shin"] = k * material.shininess
     return out
 
 

@@ -36,7 +36,7 @@ __all__ = [
 # --------------------------------------------------------------------------- bands
 @dataclasses.dataclass(frozen=True)
 class Bands:
-    """A scene split into ``N`` wavelength bands, each a grey MODEL.md scene.
+    """A scene split into ``N`` wavelength bands, each a grey scene of docs/model.md.
 
     Attributes
     ----------
@@ -46,7 +46,7 @@ class Bands:
         ``sum over the band of cmf(l) dl``: band radiance to XYZ.
     scenes : list of (tuple of Light, Material)
         Per band: lights and material with grey rows (the band means of the
-        spectra). Render each (any MODEL.md renderer) and combine with
+        spectra). Render each (any renderer) and combine with
         :meth:`to_rgb`.
     """
 

@@ -65,7 +65,7 @@ def _material_row_values(material: Material, row: str, upsample: bool) -> NDArra
 def spectral_products(
     light: Light, material: Material, *, gamut: str | None = None, upsample: bool = False
 ) -> NDArray[np.float64]:
-    """The 3x3 products that replace MODEL.md's componentwise ``R * L``.
+    """The 3x3 products that replace the componentwise ``R * L`` of docs/model.md.
 
     Row ``j`` (ambient, diffuse, specular) is ``M' XYZ(S_j(l) rho_j(l))``:
     light times reflectance integrated against the CIE 1931 2-degree CMFs,
@@ -144,7 +144,7 @@ def exact_lights(
     Each light keeps its geometry and gets the rows of
     :func:`spectral_products` (intensity 1); the material is white (rows of
     ones) with the original shininess and global terms. Any renderer that
-    implements MODEL.md then computes the spectrally exact direct light, at
+    implements docs/model.md then computes the spectrally exact direct light, at
     RGB cost: ``shade(p, n, eye, *exact_lights(lights, m))``. Light rows must
     be >= 0, so ``gamut`` is ``"desaturate"`` or ``"clip"``.
 
@@ -183,9 +183,9 @@ def effective_lights(
     Where a light row or the material carries a spectrum (``.spectra``) and
     the surface is not coloured by scalars, these are :func:`exact_lights`
     (same geometry, rows = the spectral products ``P_i,row`` that replace
-    MODEL.md's componentwise ``R_row * L_i,row``, desaturated into gamut) and
+    docs/model.md's componentwise ``R_row * L_i,row``, desaturated into gamut) and
     a white material (rows of ones, same shininess and global terms): the
-    componentwise products any MODEL.md renderer computes are then the
+    componentwise products any renderer of docs/model.md computes are then the
     spectral ones, at no cost per pixel. Otherwise (no spectrum, no material,
     or scalar-mapped colours, which are RGB without a spectrum) the lights
     and the material are returned unchanged. The shader backend
@@ -252,10 +252,12 @@ def shade_exact(
     upsample: bool = False,
     **kwargs: Any,
 ) -> NDArray[np.float64]:
-    """MODEL.md's local model with spectrally exact products, at RGB cost.
+    """The local model with spectrally exact products, at RGB cost.
+
+    The local model is docs/model.md, "The colour of a point".
 
     ``I = sum_i sum_rows w_i,row(p) P_i,row`` where ``w`` are the geometric
-    factors of MODEL.md (1 for ambient, ``f_att f_spot V max(n.l, 0)`` for
+    factors of docs/model.md (1 for ambient, ``f_att f_spot V max(n.l, 0)`` for
     diffuse, ``f_att f_spot V S`` for specular), from one
     :func:`vislight.shade_terms` call on white lights and material, and ``P``
     the rows of :func:`spectral_products`. Equals :func:`shade_spectral` on

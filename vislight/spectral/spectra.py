@@ -5,7 +5,7 @@ approximate it. This module turns spectra into the linear-sRGB colours that
 every ``color=``/``ambient=``/``diffuse=``/``specular=`` argument accepts, and
 keeps each spectrum, so that the product of a light and a reflectance can be
 computed exactly (integrated against the CIE 1931 2-degree colour-matching
-functions) instead of componentwise (MODEL.md, "Light and material matrices":
+functions) instead of componentwise (docs/model.md, "Light and material matrices":
 ``R * L`` is the element-wise product of matching rows).
 
 Conventions (see ``docs/colour.md``):

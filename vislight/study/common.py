@@ -67,7 +67,8 @@ COLUMNS = (
 )
 
 #: Two-sided lighting in the study's scenes. Off: they are closed surfaces (a
-#: sphere) or seen from the front (the plane). MODEL.md's two-sided rule flips a
+#: sphere) or seen from the front (the plane). docs/model.md's two-sided rule
+#: ("Hard cases") flips a
 #: normal wherever ``n.v < 0``; on a coarse mesh interpolated normals near the
 #: silhouette do face away, and flipping them lights the rim from behind (the
 #: interpolation study measures this as the ``phong-two-sided`` variant).

@@ -6,10 +6,10 @@ inverse of the camera's composite projection matrix (``vtkCamera``'s
 maps the pixel centre at the near and far planes back to world space. The
 ray meets the analytic surface (ray-sphere, ray-plane intersection in
 float64), and :func:`vislight.shade` is evaluated at the exact hit point with
-the exact normal. That is the answer MODEL.md defines for the pixel, free of
+the exact normal. That is the answer docs/model.md defines for the pixel, free of
 tessellation and interpolation; every renderer of the study is held against it.
 
-Shadows (MODEL.md "Shadows") are exact too: a shadow ray from each hit point
+Shadows (docs/model.md, "Shadows") are exact too: a shadow ray from each hit point
 towards each light is intersected with the other analytic objects.
 """
 
@@ -246,7 +246,7 @@ def trace(
 def _visibility(
     scene: Scene, points: NDArray, normals: NDArray, own: int, lights: Sequence[Light]
 ) -> list[NDArray | None]:
-    """MODEL.md "Shadows": 1 where the way to each light meets no other object."""
+    """docs/model.md, "Shadows": 1 where the way to each light meets no other object."""
     vis: list[NDArray | None] = []
     size = max(1.0, float(np.abs(points).max()) if points.size else 1.0)
     origins = points + normals * (1e-7 * size)
@@ -284,7 +284,7 @@ def exact_image(
     blinn_scale: float = 4.0,
     lights: Sequence[Light] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
-    """The exact image of an analytic scene (MODEL.md at every pixel's hit point).
+    """The exact image of an analytic scene (docs/model.md at every pixel's hit point).
 
     Returns the linear RGB image ``(H, W, 3)`` (background black), the index
     of the object seen at each pixel (``-1`` for none), and the hit points

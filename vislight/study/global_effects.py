@@ -2,7 +2,7 @@
 
 ``shadows``: a sphere above a plane under a distant light
 (:func:`vislight.study.exact.shadow_scene`). The exact reference casts an
-analytic shadow ray from each pixel's hit point (MODEL.md "Shadows"). Held
+analytic shadow ray from each pixel's hit point (docs/model.md, "Shadows"). Held
 against it: VTK without shadows, VTK's shadow map
 (``Plotter.enable_shadows()``, a ``vtkShadowMapPass``) and, where
 :func:`vislight.raytrace` exists, the ray tracer with shadows off and on.

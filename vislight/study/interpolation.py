@@ -1,16 +1,16 @@
 """Interpolation: flat, Gouraud and Phong at several mesh resolutions.
 
 On the analytic sphere and the analytic plane (:mod:`vislight.study.exact`),
-each interpolation of MODEL.md is rendered from meshes of growing resolution
+each interpolation of docs/model.md, "Interpolation", is rendered from meshes of growing resolution
 and held against the exact per-pixel answer. Three renderers:
 
-- ``numpy+embree``: MODEL.md's interpolation rules taken literally. Embree
+- ``numpy+embree``: docs/model.md's interpolation rules taken literally. Embree
   finds the triangle and barycentric coordinates ``(w0, w1, w2)`` of each
   pixel's ray; flat shades with the face normal
   ``normalize((p2 - p1) x (p3 - p1))`` at the hit point, Gouraud
   interpolates the colours :func:`vislight.shade` gives at the vertices,
   Phong interpolates positions and normals and shades per pixel
-  (MODEL.md "Interpolation").
+  (docs/model.md, "Interpolation").
 - ``vtk-builtin``: VTK's own pipeline (``Lighting.apply(backend="vtk")``).
   VTK's OpenGL2 mapper lights every fragment, so its "Gouraud" is in fact
   per-fragment lighting of interpolated normals (measured, not assumed).
@@ -86,7 +86,7 @@ def mesh_image(
     lighting: Lighting,
     material: Any,
 ) -> NDArray[np.float64]:
-    """A mesh shaded per MODEL.md "Interpolation" at each hit pixel (linear RGB).
+    """A mesh shaded per docs/model.md, "Interpolation" at each hit pixel (linear RGB).
 
     Examples
     --------
@@ -176,7 +176,8 @@ def _run_scene(scene: Scene, resolutions: Any, config: Config, log: Any) -> list
         lost = int((exact_mask != hits.hit).sum())
         notes[res] = f"resolution={res}; silhouette pixels excluded={lost}"
         images = {k: mesh_image(hits, rays, lightings[k], material) for k in INTERPOLATIONS}
-        # MODEL.md's two-sided rule on a mesh: interpolated normals facing away get flipped
+        # docs/model.md, "Hard cases", two-sided rule on a mesh: interpolated normals
+        # facing away get flipped
         images["phong-two-sided"] = mesh_image(hits, rays, two, material)
         for k, img in images.items():
             results[("numpy+embree", res, k)] = compare(img, reference, masks[res])

@@ -6,15 +6,15 @@ In exact arithmetic nothing changes; the reference is float64 shading of the
 exact hit points relative to the camera (eye space). The variants:
 
 - ``float64-world``: :func:`vislight.shade` on world coordinates.
-- ``float32-world``: the world coordinates stored in float32 and MODEL.md's
+- ``float32-world``: the world coordinates stored in float32 and docs/model.md's
   Phong evaluated in float32 (what a shader does with world-space inputs).
 - ``float32-eye``: positions made camera-relative in float64 first, then
-  stored and shaded in float32 (MODEL.md "Normals under a model-view
+  stored and shaded in float32 (docs/model.md, "Normals under a model-view
   matrix": shade in eye coordinates so that far geometry keeps precision).
 - ``vtk-builtin``: VTK's GPU pipeline (float32 on the GPU, with VTK's own
   coordinate shift) rendering a fine mesh of the moved sphere.
 
-:func:`local_phong` is the float32-capable evaluation: MODEL.md for ambient
+:func:`local_phong` is the float32-capable evaluation: docs/model.md for ambient
 and point lights with Phong specular, written for any float dtype; in
 float64 it equals :func:`vislight.shade` (tested).
 """
@@ -50,7 +50,9 @@ def local_phong(
     material: Material,
     dtype: Any = np.float32,
 ) -> NDArray:
-    """MODEL.md's local Phong model computed entirely in ``dtype``.
+    """The local Phong model computed entirely in ``dtype``.
+
+    The model is docs/model.md, "The colour of a point".
 
     Supports :class:`~vislight.AmbientLight` and :class:`~vislight.PointLight`
     (with attenuation) and the Phong specular ``S = max(r.v, 0)^alpha``

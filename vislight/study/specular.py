@@ -1,6 +1,6 @@
 """Specular model: Phong, Blinn-Phong at 4 alpha and at alpha, and VTK's, against exact Phong.
 
-MODEL.md: Phong ``S = max(r.v, 0)^alpha``; Blinn-Phong
+docs/model.md, "The colour of a point": Phong ``S = max(r.v, 0)^alpha``; Blinn-Phong
 ``S = max(n.h, 0)^(k alpha)``, ``k = 4`` by default (the 4-alpha rule),
 ``k = 1`` plain. The rule comes from ``r.v = cos(2 theta_h)`` when ``n``,
 ``l`` and ``v`` lie in one plane and ``theta_h`` (the angle between ``n`` and

@@ -20,7 +20,7 @@ from ...scene import SceneMesh
 
 __all__ = ["EPS_REL", "Geometry", "embree_mesh"]
 
-#: Offsets off a surface, relative to the scene's bounding-box diagonal (MODEL.md,
+#: Offsets off a surface, relative to the scene's bounding-box diagonal (docs/model.md,
 #: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
 #: the extent; 1e-5 keeps two orders of magnitude above that.
 EPS_REL = 1e-5
@@ -77,7 +77,7 @@ class Geometry:
 
         ``p = p0 + u (p1 - p0) + v (p2 - p0)`` with Embree's barycentrics, from the
         float64 vertices (exact on the triangle, not ``o + t d``); the vertex normals
-        likewise (MODEL.md "Phong"). Gathered per hit (one ``np.take`` of the three
+        likewise (docs/model.md, "Interpolation"). Gathered per hit (one ``np.take`` of the three
         corners): as fast per hit as a precomputed per-triangle table, and nothing to
         build (a 1M-triangle table took 0.3-0.5 s).
         """

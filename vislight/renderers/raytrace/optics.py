@@ -16,7 +16,7 @@ __all__ = ["offset_origins", "schlick"]
 def offset_origins(
     p: NDArray, dirs: NDArray, ng: NDArray, cos: NDArray, eps: float
 ) -> tuple[NDArray, NDArray]:
-    """Ray origins ``eps`` off the surface, on the side ``dirs`` leaves to (MODEL.md,
+    """Ray origins ``eps`` off the surface, on the side ``dirs`` leaves to (docs/model.md,
     "Self-intersection"), reached mostly *along* the ray: ``p + t d`` with
     ``t = eps / max(|d.n_g|, 0.05)``, plus the rest of ``eps`` along the face normal for
     grazing rays. Moving along the ray keeps it on its exact line (an offset along the
@@ -46,7 +46,9 @@ def _unit(v: NDArray) -> NDArray:
 
 
 def schlick(cos_i: NDArray, cos_t: NDArray, n1: NDArray | float, n2: NDArray | float) -> NDArray:
-    """Schlick's approximation of the Fresnel reflectance (MODEL.md, "Reflection").
+    """Schlick's approximation of the Fresnel reflectance.
+
+    docs/model.md, "Reflection and transmission".
 
     ``F = R0 + (1 - R0) (1 - cos)^5`` with ``R0 = ((n1 - n2) / (n1 + n2))^2``;
     ``cos`` is the cosine on the side of the lower index (the incident angle

@@ -45,7 +45,7 @@ def raytrace_spectral(
     as a D65-shaped emission of its colour. The band images are integrated
     against the CMFs (:meth:`vislight.spectral.Bands.to_rgb`). Costs ``bands`` traces (and BVH
     builds). With ``bands=471`` and one material it equals
-    :func:`vislight.raytrace` on :func:`vislight.exact_lights` (MODEL.md's ``k_r``,
+    :func:`vislight.raytrace` on :func:`vislight.exact_lights` (docs/model.md's ``k_r``,
     ``k_t`` are scalars, so exact products are exact through every bounce).
 
     Parameters

@@ -1,10 +1,11 @@
 """Whitted-style ray tracing of a PyVista plotter's scene, with Embree.
 
-The local colour at every hit point is MODEL.md's local model, the formulas of
+The local colour at every hit point is the local model of docs/model.md, "The colour of a point",
+the formulas of
 :func:`vislight.shade_terms` (the reference, which the tests hold the tracer to)
 evaluated in the hits' own layout, with the per-light geometry shared by the
 shadow test and the shading; the tracer adds the global terms
-of MODEL.md ("Global terms") and nothing the scene does not call for:
+of docs/model.md, "Global terms" and nothing the scene does not call for:
 
 - one shadow ray per light and point, only for lights with ``shadows=True``
   and only for points that face the light (``n.l > 0``, inside a spot's cone);
@@ -292,7 +293,7 @@ class Tracer:
             miss = prim < 0
             if primary:
                 coverage[pix[~miss]] = 1.0
-            # A ray that meets nothing returns the background colour (MODEL.md, "Depth").
+            # A ray that meets nothing returns the background colour (docs/model.md, "Depth").
             pm = pix[miss]
             _accumulate(out, pm, weight[miss, None] * bg[pm], unique=primary)
             m = ~miss
@@ -390,7 +391,9 @@ class Tracer:
         return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
 
     def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
-        """MODEL.md's local colour at hit points, with shadow visibility ``V``.
+        """The local colour at hit points, with shadow visibility ``V``.
+
+        The local model is docs/model.md, "The colour of a point".
 
         The same formulas as :func:`vislight.shade_terms` (the reference; the tests hold
         this to it), evaluated in the ``(N, 3)`` layout of the hits with the per-light
@@ -415,7 +418,7 @@ class Tracer:
             view = _unit(cam.position - p)
         flip = None
         if lighting.two_sided:
-            # MODEL.md hard cases: a back face is lit with n flipped towards the viewer.
+            # docs/model.md, "Hard cases": a back face is lit with n flipped towards the viewer.
             flip = np.einsum("ij,ij->i", n, view) < 0
             n[flip] *= -1.0
         if colors is not None:
@@ -507,13 +510,13 @@ class Tracer:
         return out
 
     def _visibility(self, p, ng, geom, counts, bary=None, flip=None) -> list:
-        """Shadow factor ``V`` (MODEL.md, "Shadows") per entry of ``geom``; ``None``: 1.
+        """Shadow factor ``V`` (docs/model.md, "Shadows") per entry of ``geom``; ``None``: 1.
 
         Only points that face a shadow-casting light (``n.l > 0``) and that it reaches
         get a ray; the rays of all lights go to Embree in one ``OCCLUDED`` call. With
         ``bary`` (smooth shading) the rays start from the terminator-corrected points
         of :meth:`Geometry.shadow_origins`, computed once for the points any light
-        needs, then ``eps`` off the face as before (MODEL.md, "Self-intersection").
+        needs, then ``eps`` off the face as before (docs/model.md, "Self-intersection").
         """
         out: list[NDArray | None] = [None] * len(geom)
         if not self.shadow_lights:
@@ -589,7 +592,10 @@ class Tracer:
         return out
 
     def _spawn(self, mesh, p, d, n, ng, pix, w, layers, depth) -> list[tuple]:
-        """Reflected, refracted and pass-through rays (MODEL.md, "Reflection and transmission")."""
+        """Reflected, refracted and pass-through rays.
+
+        docs/model.md, "Reflection and transmission".
+        """
         mat = mesh.material
         a = mesh.opacity
         out: list[tuple] = []
@@ -674,7 +680,8 @@ def _to_light(light: Light, p: NDArray) -> tuple[NDArray, NDArray | None, NDArra
     with np.errstate(divide="ignore", invalid="ignore"):
         l_vec = to / dist[:, None]
     if not reach.all():
-        l_vec[~reach] = 0.0  # the light at the point: only its ambient row (MODEL.md)
+        # the light at the point: only its ambient row (docs/model.md, "Hard cases")
+        l_vec[~reach] = 0.0
     if isinstance(light, SpotLight):
         reach &= (l_vec @ -light.direction) >= light.cos_cutoff
     return l_vec, dist, reach
@@ -691,7 +698,9 @@ def specular_per_view(
     blinn_scale: float = 4.0,
     visibility: Sequence[NDArray | None] | None = None,
 ) -> NDArray[np.float64]:
-    """MODEL.md's specular terms summed over lights, with one view vector per point.
+    """The specular terms summed over lights, with one view vector per point.
+
+    The terms of docs/model.md, "The colour of a point".
 
     :func:`vislight.shade` takes one eye; a secondary ray's viewer is its own
     origin (``v = -d``). This evaluates the same formulas (``S`` for Phong or
@@ -799,7 +808,7 @@ def raytrace(
     record_rays: bool = False,
     spectral: bool = True,
 ) -> RenderResult:
-    """Ray-trace a PyVista plotter's scene: MODEL.md's local model plus global terms.
+    """Ray-trace a PyVista plotter's scene: docs/model.md's local model plus global terms.
 
     Parameters
     ----------
