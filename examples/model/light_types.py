@@ -27,7 +27,7 @@ from vislight import teach
 # The scene: a sphere on a floor, and one light of each kind. Each light is a 3x3
 # matrix (rows ambient, diffuse, specular; columns RGB), and ``light.matrix`` shows it.
 
-TITLE = "The four light types of MODEL.md, each alone and then all together."
+TITLE = "The four light types, each alone and then all together."
 
 
 def scene() -> list:
@@ -85,7 +85,7 @@ FORMULAS = {
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = teach.example_parser(
-        "The four light types of MODEL.md, each alone and then all together.", "light_types.png"
+        "The four light types, each alone and then all together.", "light_types.png"
     )
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
