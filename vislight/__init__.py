@@ -20,7 +20,9 @@ import os as _os
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
     _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
+from . import batch
 from .actors import clear_material, get_interpolation, get_material, set_material
+from .batch import render_many
 from .diagnostics import ApproximationWarning
 from .effects import Effects, effects
 from .geometry import face_normals, normal_matrix, transform_normals
@@ -32,6 +34,7 @@ from .render import render
 from .renderers.raytrace import raytrace, raytrace_spectral
 from .result import RaytraceResult, RenderResult
 from .scene import Scene
+from .scenefile import SceneFileError, load_scene, save_scene
 from .spectral import (
     SpectralColor,
     blackbody,
@@ -62,9 +65,11 @@ __all__ = [
     "RaytraceResult",
     "RenderResult",
     "Scene",
+    "SceneFileError",
     "SpectralColor",
     "SpotLight",
     "Terms",
+    "batch",
     "blackbody",
     "clear_material",
     "effects",
@@ -73,12 +78,15 @@ __all__ = [
     "get_interpolation",
     "get_material",
     "illuminant",
+    "load_scene",
     "normal_matrix",
     "raytrace",
     "raytrace_spectral",
     "reflectance",
     "render",
+    "render_many",
     "resolve_lights",
+    "save_scene",
     "set_material",
     "shade",
     "shade_exact",

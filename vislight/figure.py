@@ -147,7 +147,10 @@ def render_file(
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vislight render``."""
-    parser.add_argument("path", help="a mesh file pyvista.read understands")
+    parser.add_argument(
+        "path", nargs="+", metavar="INPUT",
+        help="mesh files pyvista.read understands, scene files (.toml), .pvd series, globs",
+    )  # fmt: skip
     parser.add_argument(
         "-o", "--output", default=None,
         help="PNG or JPEG to write (default: PATH.png; no suffix: .png added)",
@@ -162,10 +165,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Entry point of ``vislight render``."""
-    output = args.output or str(Path(args.path).with_suffix(".png"))
+    """Entry point of ``vislight render`` for one mesh file (``vislight.batch`` for more)."""
+    path = args.path[0] if isinstance(args.path, list) else args.path
+    output = args.output or str(Path(path).with_suffix(".png"))
     info = render_file(
-        args.path, output, scalars=args.scalars, cmap=args.cmap, size=parse_size(args.size),
+        path, output, scalars=args.scalars, cmap=args.cmap, size=parse_size(args.size),
         backend=args.backend, samples=args.samples, material=args.material,
         shadows=not args.no_shadows,
     )  # fmt: skip

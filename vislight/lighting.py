@@ -136,6 +136,46 @@ class Lighting:
         lights[index] = light
         self.lights = lights
 
+    def to_dict(self) -> dict[str, Any]:
+        """The set-up as plain data: model choices and ``lights`` (each :meth:`Light.to_dict`).
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> d = vl.Lighting([vl.AmbientLight(0.2)], model="blinn-phong").to_dict()
+        >>> d["model"], d["lights"][0]["kind"]
+        ('blinn-phong', 'ambient')
+        >>> vl.Lighting.from_dict(d).model
+        'blinn-phong'
+        """
+        return {
+            "model": self._model,
+            "blinn_scale": float(self._blinn_scale),
+            "interpolation": self._interpolation,
+            "two_sided": self._two_sided,
+            "lights": [light.to_dict() for light in self._lights],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any) -> Lighting:
+        """Build a :class:`Lighting` from :meth:`to_dict`'s form (missing keys: defaults).
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> lighting = vl.Lighting.from_dict({"lights": [{"kind": "point"}]})
+        >>> lighting.lights[0].position.tolist()
+        [0.0, 0.0, 1.0]
+        """
+        from .lights import check_keys
+
+        allowed = ("model", "blinn_scale", "interpolation", "two_sided", "lights")
+        kw = check_keys(data, allowed, "Lighting")
+        lights = kw.pop("lights", [])
+        if not isinstance(lights, list | tuple):
+            raise TypeError(f"Lighting.lights must be a list of light dicts, got {lights!r}")
+        return cls([Light.from_dict(d) for d in lights], **kw)
+
     def __repr__(self) -> str:
         return (
             f"Lighting({list(self._lights)!r}, model={self._model!r}, "

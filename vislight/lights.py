@@ -159,6 +159,49 @@ def _spectral(value: Any) -> Any:
     return value if getattr(type(value), "is_spectral", False) is True else None
 
 
+def plain(value: Any) -> Any:
+    """A constructor argument as plain data (lists, floats, dicts) for ``to_dict``.
+
+    Spectral colours become their own dict (``SpectralColor.to_dict``).
+    """
+    if _spectral(value) is not None:
+        return value.to_dict()
+    if isinstance(value, np.ndarray | tuple | list):
+        return [plain(v) for v in value]
+    if isinstance(value, np.bool_ | bool):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    return value
+
+
+def decode_colour(value: Any, field: str) -> Any:
+    """A colour from its plain form: a dict is a spectral colour, anything else as is."""
+    if isinstance(value, Mapping):
+        from .spectral.spectra import SpectralColor
+
+        try:
+            return SpectralColor.from_dict(dict(value), field=field)
+        except (ValueError, TypeError) as exc:
+            msg = str(exc)
+            raise type(exc)(msg if msg.startswith(field) else f"{field}: {msg}") from None
+    return value
+
+
+def check_keys(data: Any, allowed: Any, who: str) -> dict[str, Any]:
+    """``data`` as a dict whose keys are all in ``allowed``; else a ValueError naming the key."""
+    if not isinstance(data, Mapping):
+        raise TypeError(f"{who}.from_dict needs a dict, got {type(data).__name__}")
+    for key in data:
+        if key not in allowed:
+            raise ValueError(
+                f"{who}.{key}: unknown key {key!r}; valid: {', '.join(sorted(allowed))}"
+            )
+    return dict(data)
+
+
 def _attenuation(kind: str, value: ArrayLike) -> tuple[float, float, float]:
     att = as_vec3(value, f"{kind}.attenuation")
     if np.any(att < 0):
@@ -315,6 +358,67 @@ class Light:
             shadow_strength=self.shadow_strength,
             frame=self.frame,
         )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The light as plain data (``kind`` plus its constructor arguments).
+
+        Rows made from a spectrum are written as the spectrum's dict (by name, or
+        its samples), so that :meth:`from_dict` rebuilds an equal light, spectra
+        included.
+
+        Examples
+        --------
+        >>> from vislight import Light, PointLight
+        >>> d = PointLight((0, 0, 5), intensity=0.5).to_dict()
+        >>> d["kind"], d["position"], Light.from_dict(d) == PointLight((0, 0, 5), intensity=0.5)
+        ('point', [0.0, 0.0, 5.0], True)
+        """
+        kwargs = self._kwargs()
+        for row in ("ambient", "diffuse", "specular"):
+            key = "color" if isinstance(self, AmbientLight) else row
+            if key in kwargs and self.spectra.get(row) is not None:
+                kwargs[key] = self.spectra[row]
+        return {"kind": self.kind, **{k: plain(v) for k, v in kwargs.items()}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Light:
+        """Build a light from :meth:`to_dict`'s form (``kind`` names the type).
+
+        Colours may be RGB (a list, a name, a grey level) or a spectral colour's dict
+        (``{"illuminant": "A"}``, ``{"blackbody": 2700}``, ``{"samples": [...]}``);
+        ``color`` sets the diffuse and specular rows as in the constructors.
+
+        Examples
+        --------
+        >>> from vislight import Light
+        >>> Light.from_dict({"kind": "spot", "position": [0, 0, 5], "cutoff": 20}).cutoff
+        20.0
+        """
+        import inspect
+
+        if not isinstance(data, Mapping):
+            raise TypeError(f"Light.from_dict needs a dict, got {type(data).__name__}")
+        kinds = {k._KIND: k for k in (AmbientLight, PointLight, SpotLight, DistantLight)}
+        kind = data.get("kind")
+        if kind not in kinds:
+            raise ValueError(f"Light.kind: must be one of {tuple(kinds)}, got {kind!r}")
+        klass = kinds[kind]
+        if cls is not Light and not issubclass(klass, cls):
+            raise ValueError(f"{cls.__name__}.from_dict: kind {kind!r} is not a {cls.__name__}")
+        params = set(inspect.signature(klass.__init__).parameters) - {"self", "kwargs"}
+        if klass is SpotLight:
+            params |= set(inspect.signature(PointLight.__init__).parameters) - {"self"}
+        kwargs = check_keys(data, params | {"kind"}, klass.__name__)
+        kwargs.pop("kind")
+        for key in ("color", "ambient", "diffuse", "specular"):
+            if key in kwargs:
+                kwargs[key] = decode_colour(kwargs[key], f"{klass.__name__}.{key}")
+        light = klass(**kwargs)
+        if "direction" in kwargs:  # a unit direction (as to_dict writes) is kept bit for bit:
+            given = np.asarray(kwargs["direction"], dtype=np.float64)  # v/|v| is not idempotent
+            if abs(float(np.linalg.norm(given)) - 1.0) <= 4e-16:
+                object.__setattr__(light, "direction", frozen(given.copy()))
+        return light
 
     def __eq__(self, other: object) -> bool:
         if type(other) is not type(self):

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_color, as_finite, as_scalar, frozen
-from .lights import SpectraMap
+from .lights import SpectraMap, check_keys, decode_colour, plain
 
 __all__ = ["Material", "PRESETS"]
 
@@ -308,6 +308,72 @@ class Material:
         out = Material(**kw)
         if not {"ambient", "diffuse", "color"} & changes.keys():
             out._with_coefficients(self.ambient_coefficient, self.diffuse_coefficient)
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The material as plain data: its rows, shininess and global terms.
+
+        A row made from a spectrum is written as the spectrum's dict. The
+        ambient and diffuse coefficients (what scalar colouring keeps, see
+        :meth:`with_colors`) are written when they are not the row's maximum.
+
+        Examples
+        --------
+        >>> from vislight import Material
+        >>> d = Material.preset("gold").to_dict()
+        >>> d["shininess"], d["name"], Material.from_dict(d) == Material.preset("gold")
+        (51.2, 'gold', True)
+        """
+        out: dict[str, Any] = {}
+        for row in ("ambient", "diffuse", "specular"):
+            spectral = self.spectra[row]
+            out[row] = plain(spectral if spectral is not None else getattr(self, row))
+        for key in ("shininess", "opacity", "reflectivity", "transmission", "ior"):
+            out[key] = float(getattr(self, key))
+        if self.name is not None:
+            out["name"] = self.name
+        for row, key in (("ambient", "ambient_coefficient"), ("diffuse", "diffuse_coefficient")):
+            if getattr(self, key) != float(getattr(self, row).max()):
+                out[key] = float(getattr(self, key))
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Any) -> Material:
+        """Build a material from :meth:`to_dict`'s form, or from constructor arguments.
+
+        Also accepts ``preset`` (a name of :data:`PRESETS`, other keys then override
+        it) and a bare preset name.
+
+        Examples
+        --------
+        >>> from vislight import Material
+        >>> Material.from_dict({"preset": "gold", "shininess": 10}).shininess
+        10.0
+        >>> Material.from_dict("chrome").name
+        'chrome'
+        """
+        if isinstance(data, str):
+            return cls.preset(data)
+        allowed = ("ambient", "diffuse", "specular", "shininess", "color", "opacity",
+                   "reflectivity", "transmission", "ior", "name", "preset",
+                   "ambient_coefficient", "diffuse_coefficient")  # fmt: skip
+        kw = check_keys(data, allowed, "Material")
+        coefficients = (kw.pop("ambient_coefficient", None), kw.pop("diffuse_coefficient", None))
+        for key in ("ambient", "diffuse", "specular", "color"):
+            if key in kw:
+                kw[key] = decode_colour(kw[key], f"Material.{key}")
+        preset = kw.pop("preset", None)
+        if preset is not None:
+            out = cls.preset(preset)
+            out = out.replace(**kw) if kw else out
+        else:
+            out = cls(**kw)
+        if coefficients != (None, None):
+            ka = out.ambient_coefficient if coefficients[0] is None else coefficients[0]
+            kd = out.diffuse_coefficient if coefficients[1] is None else coefficients[1]
+            ka = as_scalar(ka, "Material.ambient_coefficient", minimum=0.0, maximum=1.0)
+            kd = as_scalar(kd, "Material.diffuse_coefficient", minimum=0.0, maximum=1.0)
+            out._with_coefficients(ka, kd)
         return out
 
     def __eq__(self, other: object) -> bool:

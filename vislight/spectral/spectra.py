@@ -337,6 +337,126 @@ class SpectralColor:
         return _make(self._values * k, self._kind, f"{k:g} x {self._name}", self._gamut,
                      self._rgb * k, self._rgb_exact * k)  # fmt: skip
 
+    def to_dict(self) -> dict[str, Any]:
+        """The colour as plain data, by its spectrum's name where that rebuilds it exactly.
+
+        ``{"illuminant": "A", "intensity": Y}``, ``{"blackbody": 2700, "intensity": Y}``
+        or ``{"reflectance": "dark skin", "chart": ..., "scale": k}``; otherwise the
+        samples on the 1 nm grid (``{"samples": [...471 values], "kind": ...}``) with
+        the rgb they gave. :meth:`from_dict` returns an equal colour either way.
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> vl.illuminant("A").to_dict()
+        {'illuminant': 'A', 'intensity': 1.0}
+        >>> c = vl.blackbody(2700, intensity=0.5)
+        >>> vl.SpectralColor.from_dict(c.to_dict()) == c
+        True
+        """
+        extra = {} if self._gamut == "desaturate" else {"gamut": self._gamut}
+        for candidate in self._named_forms():
+            try:
+                rebuilt = SpectralColor.from_dict({**candidate, **extra})
+            except (ValueError, TypeError, KeyError):
+                continue
+            if rebuilt == self and np.array_equal(rebuilt.rgb, self._rgb):
+                return {**candidate, **extra}
+        return {
+            "samples": [float(x) for x in self._values],
+            "kind": self._kind,
+            "name": self._name,
+            "rgb": [float(x) for x in self._rgb],
+            "rgb_exact": [float(x) for x in self._rgb_exact],
+            **extra,
+        }
+
+    def _named_forms(self) -> list[dict[str, Any]]:
+        """Candidate name-based dicts (checked by :meth:`to_dict` before use)."""
+        import re
+
+        lum = self.luminance
+        intensities = list(dict.fromkeys([float(f"{lum:.12g}"), float(f"{lum:.6g}"), lum]))
+        name = self._name
+        if self._kind == "light":
+            if name in illuminant_names():
+                return [{"illuminant": name, "intensity": y} for y in intensities]
+            m = re.fullmatch(r"blackbody (\S+) K", name)
+            if m:
+                return [{"blackbody": float(m.group(1)), "intensity": y} for y in intensities]
+            return []
+        m = re.fullmatch(r"(?:(\S+) x )?(.+?): (.+)", name)
+        if not m:
+            return []
+        scale = {} if m.group(1) is None else {"scale": float(m.group(1))}
+        return [{"reflectance": m.group(3), "chart": m.group(2), **scale}]
+
+    @classmethod
+    def from_dict(cls, data: Any, *, field: str = "colour") -> SpectralColor:
+        """A spectral colour from :meth:`to_dict`'s forms, or a spectrum given by samples.
+
+        ``{"wavelengths": [...], "values": [...], "kind": "light"}`` is
+        :func:`spectrum`'s input (any wavelengths, normalised as it does);
+        ``{"samples": [...]}`` are the 471 values of the 1 nm grid, taken as they are.
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> vl.SpectralColor.from_dict({"reflectance": "dark skin"}).kind
+        'reflectance'
+        >>> vl.SpectralColor.from_dict({"wavelengths": [400, 700], "values": [1, 1]}).kind
+        'light'
+        """
+        forms = ("illuminant", "blackbody", "reflectance", "samples", "wavelengths")
+        allowed = (*forms, "values", "intensity", "kind", "name", "gamut", "chart", "scale",
+                   "rgb", "rgb_exact")  # fmt: skip
+        if not isinstance(data, dict):
+            raise TypeError(f"{field}: a spectral colour is a table, got {type(data).__name__}")
+        kw = dict(data)
+        for key in kw:
+            if key not in allowed:
+                raise ValueError(f"{field}.{key}: unknown key {key!r}; valid: {', '.join(allowed)}")
+        given = [f for f in forms if f in kw]
+        if len(given) != 1:
+            raise ValueError(
+                f"{field}: a spectral colour needs exactly one of {', '.join(forms)}, "
+                f"got {sorted(kw)}"
+            )
+        form = given[0]
+        gamut = kw.get("gamut", "desaturate")
+        intensity = kw.get("intensity", 1.0)
+        if form == "illuminant":
+            out = illuminant(kw["illuminant"], intensity=intensity, gamut=gamut)
+        elif form == "blackbody":
+            out = blackbody(kw["blackbody"], intensity=intensity, gamut=gamut)
+        elif form == "reflectance":
+            chart = kw.get("chart")
+            out = (reflectance(kw["reflectance"], gamut=gamut) if chart is None
+                   else reflectance(chart, kw["reflectance"], gamut=gamut))  # fmt: skip
+        elif form == "wavelengths":
+            if "values" not in kw:
+                raise ValueError(f"{field}: 'wavelengths' needs 'values' beside it")
+            sd = (kw["wavelengths"], kw["values"])
+            out = spectrum(sd, intensity=intensity, kind=kw.get("kind", "light"),
+                           name=kw.get("name"), gamut=gamut)  # fmt: skip
+        else:
+            kind = kw.get("kind", "light")
+            values = as_finite(kw["samples"], f"{field}.samples",
+                               shape=(len(_tables().wavelengths),))  # fmt: skip
+            out = SpectralColor(values, kind, kw.get("name", "spectrum"), gamut=gamut)
+            if "rgb" in kw or "rgb_exact" in kw:  # the rgb these samples gave when written
+                rgb = as_finite(kw.get("rgb", out.rgb), f"{field}.rgb", shape=(3,))
+                exact = as_finite(kw.get("rgb_exact", out.rgb_exact), f"{field}.rgb_exact",
+                                  shape=(3,))  # fmt: skip
+                if not (np.allclose(rgb, out.rgb, atol=1e-9)
+                        and np.allclose(exact, out.rgb_exact, atol=1e-9)):  # fmt: skip
+                    raise ValueError(f"{field}: rgb {rgb.tolist()} does not match the samples "
+                                     f"(they give {out.rgb.tolist()})")  # fmt: skip
+                out = _make(out.values, kind, out.name, gamut, rgb, exact)
+        if "scale" in kw:
+            out = out.scaled(kw["scale"])
+        return out
+
     def __reduce__(self):
         state = (self._values, self._kind, self._name, self._gamut, self._rgb, self._rgb_exact)
         return (_make, tuple(np.array(x) if isinstance(x, np.ndarray) else x for x in state))
