@@ -20,7 +20,7 @@ import os as _os
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
     _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-from . import batch
+from . import batch as batch
 from .actors import clear_material, get_interpolation, get_material, set_material
 from .batch import render_many
 from .diagnostics import ApproximationWarning
@@ -69,7 +69,6 @@ __all__ = [
     "SpectralColor",
     "SpotLight",
     "Terms",
-    "batch",
     "blackbody",
     "clear_material",
     "effects",

@@ -159,7 +159,7 @@ def _spectral(value: Any) -> Any:
     return value if getattr(type(value), "is_spectral", False) is True else None
 
 
-def plain(value: Any) -> Any:
+def plain_data(value: Any) -> Any:
     """A constructor argument as plain data (lists, floats, dicts) for ``to_dict``.
 
     Spectral colours become their own dict (``SpectralColor.to_dict``).
@@ -167,7 +167,7 @@ def plain(value: Any) -> Any:
     if _spectral(value) is not None:
         return value.to_dict()
     if isinstance(value, np.ndarray | tuple | list):
-        return [plain(v) for v in value]
+        return [plain_data(v) for v in value]
     if isinstance(value, np.bool_ | bool):
         return bool(value)
     if isinstance(value, np.integer):
@@ -378,7 +378,7 @@ class Light:
             key = "color" if isinstance(self, AmbientLight) else row
             if key in kwargs and self.spectra.get(row) is not None:
                 kwargs[key] = self.spectra[row]
-        return {"kind": self.kind, **{k: plain(v) for k, v in kwargs.items()}}
+        return {"kind": self.kind, **{k: plain_data(v) for k, v in kwargs.items()}}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Light:

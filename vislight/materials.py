@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_color, as_finite, as_scalar, frozen
-from .lights import SpectraMap, check_keys, decode_colour, plain
+from .lights import SpectraMap, check_keys, decode_colour, plain_data
 
 __all__ = ["Material", "PRESETS"]
 
@@ -327,7 +327,7 @@ class Material:
         out: dict[str, Any] = {}
         for row in ("ambient", "diffuse", "specular"):
             spectral = self.spectra[row]
-            out[row] = plain(spectral if spectral is not None else getattr(self, row))
+            out[row] = plain_data(spectral if spectral is not None else getattr(self, row))
         for key in ("shininess", "opacity", "reflectivity", "transmission", "ior"):
             out[key] = float(getattr(self, key))
         if self.name is not None:

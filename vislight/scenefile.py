@@ -798,7 +798,7 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
             kw["cmap"] = m["cmap"]
             if "clim" in m:
                 kw["clim"] = m["clim"]
-        interp = m.get("interpolation", settings["lighting"]["interpolation"])
+        interp = m.get("interpolation") or settings["lighting"]["interpolation"] or "phong"
         actor = pl.add_mesh(mesh, smooth_shading=interp != "flat", opacity=m["opacity"],
                             name=f"mesh{n}", **kw)  # fmt: skip
         actor.prop.interpolation = {"flat": "flat", "gouraud": "gouraud",
@@ -911,8 +911,8 @@ def render_scene(path: str | Path, output: str | Path | None = None) -> dict[str
 def dumps_toml(data: Mapping[str, Any]) -> str:
     """TOML text of plain data (tables, arrays of tables, inline values).
 
-    Short lists and small dicts inside lists are written inline; floats with
-    ``repr`` (exact round trip through :mod:`tomllib`).
+    Lists and dicts inside lists are written inline; floats with ``repr`` (exact
+    round trip through :mod:`tomllib`); ``None`` values are left out.
 
     Examples
     --------
@@ -936,6 +936,7 @@ def _is_table_array(v: Any) -> bool:
 
 
 def _table(lines: list[str], path: tuple, data: Mapping[str, Any]) -> None:
+    data = {k: v for k, v in data.items() if v is not None}  # TOML has no null: key left out
     for key, value in data.items():
         if not (_is_table(value) or _is_table_array(value)):
             lines.append(f"{_key(key)} = {_value(value)}")

@@ -415,7 +415,9 @@ class SpectralColor:
         kw = dict(data)
         for key in kw:
             if key not in allowed:
-                raise ValueError(f"{field}.{key}: unknown key {key!r}; valid: {', '.join(allowed)}")
+                raise ValueError(
+                    f"{field}.{key}: unknown key {key!r}; valid: {', '.join(allowed)}"
+                )
         given = [f for f in forms if f in kw]
         if len(given) != 1:
             raise ValueError(
@@ -444,14 +446,14 @@ class SpectralColor:
             values = as_finite(kw["samples"], f"{field}.samples",
                                shape=(len(_tables().wavelengths),))  # fmt: skip
             out = SpectralColor(values, kind, kw.get("name", "spectrum"), gamut=gamut)
-            if "rgb" in kw or "rgb_exact" in kw:  # the rgb these samples gave when written
+            # The rgb the colour had when written (a scaled colour keeps k * rgb, which
+            # need not be the gamut-mapped rgb of its scaled samples): kept exactly.
+            if "rgb" in kw or "rgb_exact" in kw:
                 rgb = as_finite(kw.get("rgb", out.rgb), f"{field}.rgb", shape=(3,))
                 exact = as_finite(kw.get("rgb_exact", out.rgb_exact), f"{field}.rgb_exact",
                                   shape=(3,))  # fmt: skip
-                if not (np.allclose(rgb, out.rgb, atol=1e-9)
-                        and np.allclose(exact, out.rgb_exact, atol=1e-9)):  # fmt: skip
-                    raise ValueError(f"{field}: rgb {rgb.tolist()} does not match the samples "
-                                     f"(they give {out.rgb.tolist()})")  # fmt: skip
+                if np.any(rgb < 0):
+                    raise ValueError(f"{field}.rgb must be >= 0, got {rgb.tolist()}")
                 out = _make(out.values, kind, out.name, gamut, rgb, exact)
         if "scale" in kw:
             out = out.scaled(kw["scale"])
