@@ -29,9 +29,10 @@ import numpy as np
 import pyvista as pv
 
 from ..actors import actor_departures, get_interpolation, get_material, has_material
-from ..diagnostics import WarnOnce, actor_label, plain
+from ..diagnostics import actor_label, plain
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from ..materials import Material
+from .handle import PlotterHandle
 
 __all__ = [
     "BuiltinHandle",
@@ -145,32 +146,11 @@ class _ActorState:
     written: int | None = None  # the code this backend wrote, if any
 
 
-@dataclasses.dataclass
-class _RendererState:
-    renderer: Any
-    lights: list
-    two_sided: bool
-    auto_light: bool
-
-
-class BuiltinHandle:
+class BuiltinHandle(PlotterHandle):
     """What :func:`apply` did to a plotter, so it can be updated and undone."""
 
     def __init__(self, plotter: Any, lighting: Any) -> None:
-        self.plotter = plotter
-        self.lighting = lighting
-        self._renderers: list[_RendererState] = []
-        self._actors: dict[int, _ActorState] = {}
-        self._warn = WarnOnce()  # each departure once per apply
-        for ren in plotter.renderers:
-            self._renderers.append(
-                _RendererState(
-                    ren,
-                    list(ren.GetLights()),
-                    bool(ren.GetTwoSidedLighting()),
-                    bool(ren.GetAutomaticLightCreation()),
-                )
-            )
+        super().__init__(plotter, lighting)
         self.update()
 
     def _lit_actors(self, ren: Any):
@@ -237,18 +217,8 @@ class BuiltinHandle:
                     st.written = codes[name]
         self.plotter.render() if _has_window(self.plotter) else None
 
-    def remove(self) -> None:
-        """Restore the lights, properties and settings VTK had before."""
-        for state in self._renderers:
-            ren = state.renderer
-            ren.RemoveAllLights()
-            for light in state.lights:
-                ren.AddLight(light)
-            ren.SetTwoSidedLighting(state.two_sided)
-            ren.SetAutomaticLightCreation(state.auto_light)
-        for state in self._actors.values():
-            state.actor.GetProperty().DeepCopy(state.prop)
-        self._actors.clear()
+    def _restore_actor(self, state: _ActorState) -> None:
+        state.actor.GetProperty().DeepCopy(state.prop)
 
 
 def departures(lighting: Any) -> list[str]:

@@ -46,11 +46,11 @@ import numpy as np
 import vtk
 
 from ..actors import actor_departures, get_interpolation, get_material
-from ..diagnostics import WarnOnce
 from ..lights import AmbientLight, DistantLight, SpotLight, resolve_lights
 from ..materials import Material
 from . import glsl
 from .builtin import install_lights, total_ambient
+from .handle import PlotterHandle
 
 __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geometry"]
 
@@ -221,16 +221,7 @@ class _ActorState:
     keys: list = dataclasses.field(default_factory=list)
 
 
-@dataclasses.dataclass
-class _RendererState:
-    renderer: Any
-    lights: list
-    two_sided: bool
-    auto_light: bool
-    observer: int = -1
-
-
-class ShaderHandle:
+class ShaderHandle(PlotterHandle):
     """What :func:`apply` did to a plotter, so it can be updated and undone.
 
     Parameters
@@ -246,22 +237,9 @@ class ShaderHandle:
     def __init__(self, plotter: Any, lighting: Any, *, specialize: bool = True) -> None:
         if not isinstance(specialize, bool):
             raise TypeError(f"specialize must be True or False, got {specialize!r}")
-        self.plotter = plotter
-        self.lighting = lighting
         self.specialize = specialize
-        self._renderers: list[_RendererState] = []
-        self._actors: dict[int, _ActorState] = {}
         self._removed = False
-        self._warn = WarnOnce()
-        for ren in plotter.renderers:
-            state = _RendererState(
-                ren,
-                list(ren.GetLights()),
-                bool(ren.GetTwoSidedLighting()),
-                bool(ren.GetAutomaticLightCreation()),
-            )
-            state.observer = ren.AddObserver("StartEvent", self._on_start)
-            self._renderers.append(state)
+        super().__init__(plotter, lighting, on_start=self._on_start)
         try:
             self.update()
         except Exception:
@@ -459,17 +437,10 @@ class ShaderHandle:
         if self._removed:
             return
         self._removed = True
-        for state in self._actors.values():
-            self._teardown(state)
-        self._actors.clear()
-        for rstate in self._renderers:
-            ren = rstate.renderer
-            ren.RemoveObserver(rstate.observer)
-            ren.RemoveAllLights()
-            for light in rstate.lights:
-                ren.AddLight(light)
-            ren.SetTwoSidedLighting(rstate.two_sided)
-            ren.SetAutomaticLightCreation(rstate.auto_light)
+        super().remove()
+
+    def _restore_actor(self, state: _ActorState) -> None:
+        self._teardown(state)
 
 
 def apply(plotter: Any, lighting: Any, *, specialize: bool = True) -> ShaderHandle:
