@@ -1,8 +1,11 @@
-"""The reference lighting model: docs/model.md as vectorised float64 numpy.
+"""The reference lighting model: docs/model.md's local model at given points.
 
-Every renderer of vislight is tested against :func:`shade`. The arrays are
-kept as structures of arrays, ``(3, N)``, internally (faster than ``(N, 3)``
-row sums; see ``MEASURED.md``) and exchanged as ``(N, 3)``.
+Every renderer of vislight is tested against :func:`shade`. The per-light geometry
+(``l``, ``d``, ``f_att``, ``f_spot``, ``n.l``, ``S``) is the light kernel's
+(:mod:`vislight.light_kernel`: a numpy specification and its compiled form, held
+equal); this module validates the inputs and assembles the terms. :func:`shade` runs
+in one compiled pass over the points (no temporaries per light: 10M points take the
+memory of their inputs and output); :func:`shade_terms` keeps the terms apart.
 """
 
 from __future__ import annotations
@@ -14,18 +17,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_finite, as_scalar, as_vec3
-from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from .light_kernel import light_weights, shade_sum
+from .lights import AmbientLight, Light
 from .materials import Material
 
 __all__ = ["MODELS", "Terms", "shade", "shade_terms", "check_model", "check_lights"]
 
 #: The specular models (docs/model.md, "The colour of a point").
 MODELS = ("phong", "blinn-phong")
-
-#: Below this length a vector counts as zero (docs/model.md, "Hard cases": zero normal,
-#: light at the point, ``v + l = 0``). Lengths are relative to 1 for unit
-#: vectors and relative to the coordinates for distances.
-_TINY = 1e-12
 
 
 def check_model(model: str) -> str:
@@ -46,24 +45,6 @@ def check_lights(lights: Light | Iterable[Light]) -> tuple[Light, ...]:
         if not isinstance(light, Light):
             raise TypeError(f"lights[{i}] must be a vislight Light, got {light!r}")
     return out
-
-
-def _normalize(v: NDArray, eps: float = _TINY) -> tuple[NDArray, NDArray]:
-    """Normalise columns of a ``(3, N)`` array; zero (below ``eps``) stays zero.
-
-    Returns the unit vectors and the boolean mask of the non-zero ones.
-    """
-    norm = np.sqrt(np.einsum("ij,ij->j", v, v))
-    ok = norm > eps
-    out = np.zeros_like(v)
-    np.divide(v, norm, out=out, where=ok)
-    return out, ok
-
-
-def _dot(a: NDArray, b: NDArray) -> NDArray:
-    if a.ndim == 1:
-        return np.einsum("i,ij->j", a, b)
-    return np.einsum("ij,ij->j", a, b)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,6 +107,30 @@ def shade_terms(
     >>> np.round(t.diffuse[0], 3).tolist()
     [[0.7, 0.7, 0.7]]
     """
+    model, lights, k, p, n_raw = _check(points, normals, lights, material, model, blinn_scale)
+    g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
+    kept = tuple(x for x in lights if not isinstance(x, AmbientLight))
+    wd, ws = light_weights(
+        p, n_raw, kept, eye=g.eye, views=g.views, shininess=material.shininess, model=model,
+        blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
+        visibility=g.visibility,
+    )  # fmt: skip
+    ra, rd, rs = g.ra, g.rd, material.specular
+    npts = p.shape[0]
+    g_amb = np.zeros((npts, 3))
+    for light in lights:
+        if isinstance(light, AmbientLight):
+            g_amb += ra * light.matrix[0]  # global ambient: R_a * I_a
+    amb, dif, spe = [], [], []
+    for j, light in enumerate(kept):
+        L = light.matrix
+        amb.append(np.broadcast_to(ra * L[0], (npts, 3)).copy())  # never attenuated
+        dif.append(wd[:, j, None] * (rd * L[1]))  # f_att f_spot V R_d L_d max(n.l, 0)
+        spe.append(ws[:, j, None] * (rs * L[2]))  # f_att f_spot V R_s L_s S
+    return Terms(g_amb, amb, dif, spe, kept)
+
+
+def _check(points, normals, lights, material, model, blinn_scale):
     model = check_model(model)
     lights = check_lights(lights)
     if not isinstance(material, Material):
@@ -139,131 +144,75 @@ def shade_terms(
         raise ValueError(
             f"normals must have the shape of points {p.shape}, got shape {n_raw.shape}"
         )
-    npts = p.shape[0]
-    P = p.T  # (3, N)
+    return model, lights, k, p, n_raw
 
-    # v: towards the viewer (docs/model.md, "Notation"); constant for parallel projection.
+
+@dataclasses.dataclass
+class _Inputs:
+    """Validated inputs of :func:`shade_terms` and :func:`shade`, as the kernel takes them."""
+
+    eye: NDArray | None
+    views: NDArray | None
+    front_facing: NDArray | None
+    visibility: list | None
+    ra: NDArray
+    rd: NDArray
+    tint: NDArray | None
+    amb_row: NDArray
+    dif_row: NDArray
+
+
+def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights):
+    npts = p.shape[0]
+    # v: towards the viewer (docs/model.md notation); constant for parallel projection.
+    e = views = None
     if view_direction is not None:
         vd = as_vec3(view_direction, "view_direction")
         if not np.linalg.norm(vd) > 0:
             raise ValueError(f"view_direction must be non-zero, got {tuple(vd)}")
-        V = np.repeat((-vd / np.linalg.norm(vd))[:, None], npts, axis=1)
+        views = -vd / np.linalg.norm(vd)
     else:
         if eye is None:
             raise ValueError("eye must be given (or view_direction for a parallel projection)")
         e = as_vec3(eye, "eye")
-        scale = max(1.0, float(np.abs(e).max()))
-        V, _ = _normalize(e[:, None] - P, _TINY * scale)
-
-    # n: unit normal; a zero normal stays zero, so only ambient terms survive.
-    N, n_ok = _normalize(n_raw.T)
-    if two_sided:
-        # Back face: flip n towards the viewer (docs/model.md, "Hard cases"). A face's side is its
-        # geometric orientation when known (front_facing, as gl_FrontFacing); without faces
-        # the pointwise rule n.v < 0 stands in for it. They differ only at silhouettes.
-        if front_facing is not None:
-            ff = np.asarray(front_facing)
-            if ff.shape != (npts,) or ff.dtype != np.bool_:
-                raise ValueError(
-                    f"front_facing must be a boolean array of shape ({npts},), "
-                    f"got {ff.dtype} of shape {ff.shape}"
-                )
-            flip = ~ff
-        else:
-            flip = _dot(N, V) < 0
-        N[:, flip] *= -1.0
-
+    ff = None
+    if front_facing is not None:
+        # A face's side is its geometric orientation when known (as gl_FrontFacing);
+        # without faces the pointwise rule n.v < 0 stands in for it (docs/model.md,
+        # "Hard cases"). They differ only at silhouettes.
+        ff = np.asarray(front_facing)
+        if ff.shape != (npts,) or ff.dtype != np.bool_:
+            raise ValueError(
+                f"front_facing must be a boolean array of shape ({npts},), "
+                f"got {ff.dtype} of shape {ff.shape}"
+            )
+    tint = None
     if colors is not None:
         ra_pts, rd_pts = material.with_colors(colors)
         if ra_pts.shape != p.shape:
             raise ValueError(f"colors must have shape {p.shape}, got {ra_pts.shape}")
-        Ra, Rd = ra_pts.T, rd_pts.T
+        ra, rd = ra_pts, rd_pts
+        tint = np.asarray(colors, dtype=np.float64)
+        amb_row = np.full(3, material.ambient_coefficient)
+        dif_row = np.full(3, material.diffuse_coefficient)
     else:
-        Ra, Rd = material.ambient[:, None], material.diffuse[:, None]
-    Rs = material.specular[:, None]
-    alpha = material.shininess
-
-    if visibility is not None and len(visibility) != len(lights):
-        raise ValueError(
-            f"visibility must have one entry per light ({len(lights)}), got {len(visibility)}"
-        )
-
-    for i, light in enumerate(lights):
-        if getattr(light, "frame", "world") != "world":
+        ra, rd = material.ambient, material.diffuse
+        amb_row, dif_row = ra, rd
+    vis = None
+    if visibility is not None:
+        if len(visibility) != len(lights):
             raise ValueError(
-                f"lights[{i}] has frame={light.frame!r}: place it at a camera first with "
-                "vl.resolve_lights(lights, camera) (docs/model.md, lights in the camera's frame)"
+                f"visibility must have one entry per light ({len(lights)}), got {len(visibility)}"
             )
-
-    zeros = np.zeros((3, npts))
-    g_amb = zeros.copy()
-    amb, dif, spe, kept = [], [], [], []
-    with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
-        for i, light in enumerate(lights):
-            L = light.matrix
-            if isinstance(light, AmbientLight):
-                g_amb += Ra * L[0][:, None]  # global ambient: R_a * I_a
-                continue
-            kept.append(light)
-            amb.append((Ra * L[0][:, None] * np.ones((1, npts))).T)  # never attenuated
-
-            if isinstance(light, DistantLight):
-                l_vec = np.repeat(-light.direction[:, None], npts, axis=1)
-                lit = np.ones(npts, dtype=bool)
-                f = np.ones(npts)
-            elif isinstance(light, PointLight):
-                to_light = light.position[:, None] - P
-                d = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
-                scale = np.maximum(1.0, np.maximum(np.abs(P).max(0), np.abs(light.position).max()))
-                lit = d > _TINY * scale  # d = 0: only the ambient terms of this light
-                l_vec = np.zeros_like(P)
-                np.divide(to_light, d, out=l_vec, where=lit)
-                a, b, c = light.attenuation
-                f = np.ones(npts)
-                if light.is_attenuated:
-                    denom = a + b * d + c * d * d
-                    lit &= denom > 0
-                    np.divide(1.0, denom, out=f, where=lit)
-                if isinstance(light, SpotLight):
-                    cos_t = -_dot(light.direction, l_vec)  # u . (-l)
-                    inside = lit & (cos_t >= light.cos_cutoff)
-                    f_spot = np.zeros(npts)
-                    # cos_t >= cos(90 deg) = 0 inside; 0 ** 0 = 1 by definition.
-                    f_spot[inside] = np.power(np.maximum(cos_t[inside], 0.0), light.exponent)
-                    f = f * f_spot
-            else:  # pragma: no cover - check_lights admits only these
-                raise TypeError(f"unsupported light {light!r}")
-
-            ndotl = _dot(N, l_vec)
-            front = lit & n_ok & (ndotl > 0)
-            w = np.where(front, f, 0.0)
-            if visibility is not None and visibility[i] is not None:
-                vis = as_finite(visibility[i], f"visibility[{i}]")
-                if vis.shape != (npts,):
-                    raise ValueError(f"visibility[{i}] must have shape ({npts},), got {vis.shape}")
-                w = w * light.shadow_factor(vis)  # 1 - s (1 - V): docs/model.md "Shadows"
-            dif.append((Rd * L[1][:, None] * (w * np.maximum(ndotl, 0.0))).T)
-
-            if not (material.has_specular and np.any(L[2] > 0)):
-                spe.append(zeros.T.copy())
-                continue
-            if model == "phong":
-                R = 2.0 * ndotl * N - l_vec  # r = 2 (n.l) n - l
-                base = np.maximum(_dot(R, V), 0.0)
-                expo = alpha
-                defined = front
-            else:
-                H, h_ok = _normalize(V + l_vec)  # v + l = 0: S = 0
-                base = np.maximum(_dot(N, H), 0.0)
-                expo = k * alpha
-                defined = front & h_ok
-            if expo == 0.0:
-                S = np.where(defined, 1.0, 0.0)  # alpha = 0: S = 1 where n.l > 0
-            else:
-                S = np.where(defined, np.power(base, expo), 0.0)  # underflows to 0
-            spe.append((Rs * L[2][:, None] * (w * S)).T)
-
-    return Terms(g_amb.T, amb, dif, spe, tuple(kept))
+        vis = []
+        for i, (light, x) in enumerate(zip(lights, visibility, strict=True)):
+            if x is not None:
+                x = as_finite(x, f"visibility[{i}]")
+                if x.shape != (npts,):
+                    raise ValueError(f"visibility[{i}] must have shape ({npts},), got {x.shape}")
+            if not isinstance(light, AmbientLight):
+                vis.append(x)
+    return _Inputs(e, views, ff, vis, ra, rd, tint, amb_row, dif_row)
 
 
 def shade(
@@ -326,8 +275,11 @@ def shade(
     >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).tolist()
     [[1.0, 1.0, 1.0]]
     """
-    return shade_terms(
-        points, normals, eye, lights, material, model=model, blinn_scale=blinn_scale,
-        two_sided=two_sided, view_direction=view_direction, colors=colors,
-        visibility=visibility, front_facing=front_facing,
-    ).total()  # fmt: skip
+    model, lights, k, p, n_raw = _check(points, normals, lights, material, model, blinn_scale)
+    g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
+    return shade_sum(
+        p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
+        shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
+        blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
+        visibility=g.visibility,
+    )  # fmt: skip
