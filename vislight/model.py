@@ -164,7 +164,13 @@ class _Inputs:
 
 def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights):
     npts = p.shape[0]
-    # v: towards the viewer (docs/model.md notation); constant for parallel projection.
+    for i, light in enumerate(lights):
+        if getattr(light, "frame", "world") != "world":
+            raise ValueError(
+                f"lights[{i}] has frame={light.frame!r}: place it at a camera first with "
+                "vl.resolve_lights(lights, camera) (docs/model.md, lights in the camera's frame)"
+            )
+    # v: towards the viewer (docs/model.md, "Notation"); constant for parallel projection.
     e = views = None
     if view_direction is not None:
         vd = as_vec3(view_direction, "view_direction")
@@ -211,7 +217,8 @@ def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, 
                 if x.shape != (npts,):
                     raise ValueError(f"visibility[{i}] must have shape ({npts},), got {x.shape}")
             if not isinstance(light, AmbientLight):
-                vis.append(x)
+                # 1 - s (1 - V): docs/model.md "Shadows"
+                vis.append(None if x is None else light.shadow_factor(x))
     return _Inputs(e, views, ff, vis, ra, rd, tint, amb_row, dif_row)
 
 
