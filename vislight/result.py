@@ -50,6 +50,10 @@ class RenderResult:
         Why :func:`vislight.render` chose that backend.
     effects : Effects, optional
         What the scene called for (:func:`vislight.effects`).
+    layers : list of vislight.overlays.Layer
+        GL layers composited over the image, in order, after it is clamped and encoded
+        (their colours are display values, as VTK drew them): the ray tracer's GL props
+        and 2D overlays. :attr:`linear` is the image without them.
     """
 
     linear: NDArray[np.float64]
@@ -59,6 +63,7 @@ class RenderResult:
     backend: str = ""
     reason: str = ""
     effects: Effects | None = None
+    layers: list = dataclasses.field(default_factory=list)
 
     @property
     def image(self) -> NDArray[np.float64]:
@@ -74,8 +79,19 @@ class RenderResult:
         if encoding not in ENCODINGS:
             raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
         rgb = encode(self.linear[..., :3], encoding)
-        if self.linear.shape[-1] == 4:
-            return np.concatenate([rgb, np.clip(self.linear[..., 3:], 0, 1)], axis=-1)
+        alpha = np.clip(self.linear[..., 3:], 0, 1) if self.linear.shape[-1] == 4 else None
+        if self.layers and alpha is None:
+            for layer in self.layers:
+                rgb = layer.over(rgb)
+        elif self.layers:  # premultiplied: I a' = C + T (I a), a' = 1 - T (1 - a)
+            pre = rgb * alpha
+            for layer in self.layers:
+                pre = layer.over(pre)
+                alpha = 1.0 - layer.transmittance.mean(-1, keepdims=True) * (1.0 - alpha)
+            rgb = np.divide(pre, alpha, out=np.zeros_like(pre), where=alpha > 0)
+        rgb = np.clip(rgb, 0.0, 1.0)
+        if alpha is not None:
+            return np.concatenate([rgb, alpha], axis=-1)
         return rgb
 
     def save(self, path: str | Path, encoding: str | None = None) -> Path:
@@ -99,6 +115,9 @@ class RenderResult:
         from .output import write_image
 
         enc = self.encoding if encoding is None else encoding
+        if self.layers:  # composited in display values, then 8 bits
+            rgb = np.floor(self.encoded(enc) * 255 + 0.5).astype(np.uint8)
+            return write_image(path, rgb)
         rgb = to_uint8(self.linear[..., :3], enc)
         if self.linear.shape[-1] == 4:
             a = np.floor(np.clip(self.linear[..., 3:], 0, 1) * 255 + 0.5).astype(np.uint8)

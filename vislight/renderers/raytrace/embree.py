@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ...scene import SceneMesh
 
-__all__ = ["EPS_REL", "Geometry", "embree_mesh"]
+__all__ = ["EPS_REL", "Geometry", "embree_mesh", "embree_primitives"]
 
 #: Offsets off a surface, relative to the scene's bounding-box diagonal (docs/model.md,
 #: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
@@ -27,39 +27,136 @@ EPS_REL = 1e-5
 
 
 class Geometry:
-    """All meshes merged into one Embree geometry, plus per-triangle attributes."""
+    """A scene's objects in one Embree scene, plus per-element attributes.
 
-    def __init__(self, meshes: Sequence[SceneMesh]) -> None:
+    Triangles of every mesh are merged into one triangle geometry; points drawn as
+    spheres are Embree's ``SPHERE_POINT`` geometry, plain points its ``ORIENTED_DISC_POINT``
+    facing the camera (``disc_normals``), tubes its ``ROUND_LINEAR_CURVE`` (cylinders
+    with round joints). Every element has one global index: triangles first, then each
+    primitive geometry in turn (:meth:`intersect` returns it as ``primID``), and
+    ``mesh_of_tri`` maps it to its object: ``meshes`` lists the triangle meshes first,
+    then the :class:`~vislight.scene.ScenePoints` and :class:`~vislight.scene.SceneTubes`
+    (``kinds`` says which).
+    """
+
+    def __init__(
+        self,
+        meshes: Sequence[SceneMesh],
+        points: Sequence[Any] = (),
+        tubes: Sequence[Any] = (),
+        disc_normals: Sequence[NDArray] | None = None,
+    ) -> None:
         from embreex import mesh_construction, rtcore_scene
 
-        self.meshes = list(meshes)
+        meshes = list(meshes)
+        self.n_meshes = len(meshes)
+        spheres = [p for p in points if p.spheres]
+        discs = [p for p in points if not p.spheres]
+        if disc_normals is None:
+            normals = [np.tile([0.0, 0.0, 1.0], (p.n_points, 1)) for p in discs]
+        else:
+            normals = [n for p, n in zip(points, disc_normals, strict=True) if not p.spheres]
+        self.meshes: list[Any] = meshes + spheres + discs + list(tubes)
+        self.kinds = (
+            ["mesh"] * len(meshes)
+            + ["sphere"] * len(spheres)
+            + ["disc"] * len(discs)
+            + ["tube"] * len(tubes)
+        )
         offsets = np.cumsum([0] + [m.points.shape[0] for m in meshes])
         tri_offsets = np.cumsum([0] + [m.n_triangles for m in meshes])
         self.tri_offsets = tri_offsets
         self.point_offsets = offsets
-        self.points = np.concatenate([m.points for m in meshes])
-        self.tris = np.concatenate(
-            [m.triangles + o for m, o in zip(meshes, offsets, strict=False)]
+        self.points = np.concatenate([m.points for m in meshes]) if meshes else np.zeros((0, 3))
+        self.tris = (
+            np.concatenate([m.triangles + o for m, o in zip(meshes, offsets, strict=False)])
+            if meshes
+            else np.zeros((0, 3), np.int64)
         )
-        self.vnormals = np.concatenate([m.normals for m in meshes])
-        self.fnormals = np.concatenate([m.face_normals for m in meshes])
-        self.mesh_of_tri = np.repeat(np.arange(len(meshes)), [m.n_triangles for m in meshes])
-        lo, hi = self.points.min(0), self.points.max(0)
+        self.vnormals = np.concatenate([m.normals for m in meshes]) if meshes else np.zeros((0, 3))
+        self.fnormals = (
+            np.concatenate([m.face_normals for m in meshes]) if meshes else np.zeros((0, 3))
+        )
+        # Primitive elements: centres (segment ends), radii, normals of discs.
+        sc = [p.centers for p in spheres + discs]
+        self.prim_center = np.concatenate(sc) if sc else np.zeros((0, 3))
+        self.prim_radius = np.concatenate(
+            [np.full(p.n_points, p.radius) for p in spheres + discs] or [np.zeros(0)]
+        )
+        n_sph = sum(p.n_points for p in spheres)
+        self.disc_normal = np.concatenate(normals) if normals else np.zeros((0, 3))
+        self.seg_a = np.concatenate(
+            [t.points[t.segments[:, 0]] for t in tubes] or [np.zeros((0, 3))]
+        )
+        self.seg_b = np.concatenate(
+            [t.points[t.segments[:, 1]] for t in tubes] or [np.zeros((0, 3))]
+        )
+        self.seg_radius = np.concatenate(
+            [np.full(t.n_segments, t.radius) for t in tubes] or [np.zeros(0)]
+        )
+        counts = (
+            [m.n_triangles for m in meshes]
+            + [p.n_points for p in spheres + discs]
+            + [t.n_segments for t in tubes]
+        )
+        self.mesh_of_tri = np.repeat(np.arange(len(self.meshes)), counts)
+        #: First global element index of each object.
+        self.first = np.cumsum([0] + counts)[:-1]
+        n_tri = int(self.tris.shape[0])
+        self.n_spheres = n_sph
+        lo, hi = _bounds(self)
         self.center = (lo + hi) / 2.0
         self.diagonal = max(float(np.linalg.norm(hi - lo)), 1e-12)
         self.eps = EPS_REL * self.diagonal
         #: Per mesh: can the terminator correction move a point? Not on a plane whose
         #: vertex normals all equal its normal (a floor): ``(P - X).n_X = 0`` there.
-        self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes]
+        self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes] + [False] * (
+            len(self.meshes) - len(meshes)
+        )
         self.scene = rtcore_scene.EmbreeScene()
-        verts = np.ascontiguousarray(self.points - self.center)
-        # embreex's TriangleMesh copies element by element (about 1.2 us per triangle, 1.1-1.6
-        # s for 1M); embree_mesh fills the same Embree buffers with one memcpy each.
-        self.fast_mesh = _FAST_MESH and embree_mesh(self.scene, verts, self.tris)
-        if not self.fast_mesh:
-            mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
+        base: list[int] = []  # global index of element 0 of each Embree geometry, by geomID
+        self.fast_mesh = False
+        if n_tri:
+            verts = np.ascontiguousarray(self.points - self.center)
+            # embreex's TriangleMesh copies element by element (about 1.2 us per triangle,
+            # 1.1-1.6 s for 1M); embree_mesh fills the same Embree buffers with one memcpy
+            # each.
+            self.fast_mesh = _FAST_MESH and embree_mesh(self.scene, verts, self.tris)
+            if not self.fast_mesh:
+                mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
+            base.append(0)
+        start = n_tri
+        n_prim = self.prim_center.shape[0]
+        for kind, lo_i, hi_i in ((SPHERE_POINT, 0, n_sph), (ORIENTED_DISC_POINT, n_sph, n_prim)):
+            if hi_i > lo_i:
+                xyzr = np.column_stack(
+                    [self.prim_center[lo_i:hi_i] - self.center, self.prim_radius[lo_i:hi_i]]
+                )
+                normal = self.disc_normal if kind == ORIENTED_DISC_POINT else None
+                self._attach(kind, xyzr, normal=normal)
+                base.append(start)
+                start += hi_i - lo_i
+        if self.seg_a.shape[0]:
+            k = self.seg_a.shape[0]
+            xyzr = np.empty((2 * k, 4))
+            xyzr[0::2, :3] = self.seg_a - self.center
+            xyzr[1::2, :3] = self.seg_b - self.center
+            xyzr[0::2, 3] = xyzr[1::2, 3] = self.seg_radius
+            self._attach(ROUND_LINEAR_CURVE, xyzr, index=np.arange(0, 2 * k, 2))
+            base.append(start)
+        self.geom_base = np.array(base + [0], dtype=np.int64)
+        self.n_primitives = n_prim + int(self.seg_a.shape[0])
         # The BVH is built (committed) on the first run(): do it now, on this thread.
         self.scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32))
+
+    def _attach(self, kind: int, xyzr: NDArray, index=None, normal=None) -> None:
+        gid = embree_primitives(self.scene, kind, xyzr, index=index, normals=normal)
+        if gid is None:
+            raise RuntimeError(
+                "the Embree adapter could not attach spheres, discs or tubes (embreex's "
+                "layout is not the one it reads): trace them as meshes instead (e.g. "
+                "pyvista's glyph filter)"
+            )
 
     def _cast(self, o: NDArray, d: NDArray) -> tuple[NDArray, NDArray]:
         return (
@@ -68,9 +165,55 @@ class Geometry:
         )
 
     def intersect(self, o: NDArray, d: NDArray) -> dict[str, NDArray]:
-        """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``."""
+        """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``.
+
+        ``primID`` is the global element index (triangles, then primitives).
+        """
         o32, d32 = self._cast(o, d)
-        return self.scene.run(o32, d32, output=1)
+        hit = self.scene.run(o32, d32, output=1)
+        if self.n_primitives:
+            prim = np.asarray(hit["primID"]).astype(np.int64)
+            geom = np.asarray(hit["geomID"]).astype(np.int64)
+            ok = prim >= 0
+            prim[ok] += self.geom_base[geom[ok]]
+            hit["primID"] = prim
+        return hit
+
+    def primitive_hits(self, mi: int, elem: NDArray, o: NDArray, d: NDArray, t: NDArray):
+        """Hit points, normals and face normals on the spheres, discs or tubes of object ``mi``.
+
+        From ``p = o + t d`` in float64, moved onto the exact surface: a sphere's
+        ``c + r (p - c) / |p - c|`` with normal ``(p - c) / |p - c|``; a disc's plane
+        (normal: the disc's, facing the camera); a tube's ``q + r (p - q) / |p - q|``
+        with ``q`` the nearest point of its axis segment (normal ``(p - q) / |p - q|``).
+        Returns ``(p, n, n, u)`` with ``u`` the position along a tube's segment
+        (``None`` otherwise).
+        """
+        p = o + t[:, None] * d
+        kind = self.kinds[mi]
+        if kind == "tube":
+            k = elem - self.n_tris_total - self.prim_center.shape[0]
+            a, b = self.seg_a[k], self.seg_b[k]
+            ab = b - a
+            ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+            s = np.einsum("ij,ij->i", p - a, ab) / ab2
+            s = np.clip(s, 0.0, 1.0)
+            q = a + s[:, None] * ab
+            n = _unit_rows(p - q, fallback=-d)
+            return q + self.seg_radius[k, None] * n, n, n, s
+        k = elem - self.n_tris_total
+        c = self.prim_center[k]
+        if kind == "sphere":
+            n = _unit_rows(p - c, fallback=-d)
+            return c + self.prim_radius[k, None] * n, n, n, None
+        n = self.disc_normal[k - self.n_spheres]
+        p = p - np.einsum("ij,ij->i", p - c, n)[:, None] * n
+        return p, n, n, None
+
+    @property
+    def n_tris_total(self) -> int:
+        """Number of triangles (the first global element index of the primitives)."""
+        return int(self.tris.shape[0])
 
     def hit_data(self, prim: NDArray, u: NDArray, v: NDArray, smooth: bool):
         """Hit points, interpolated normals (``None`` unless ``smooth``) and face normals.
@@ -123,6 +266,29 @@ class Geometry:
         return out
 
 
+def _unit_rows(v: NDArray, fallback: NDArray) -> NDArray:
+    """Rows normalised; a zero row takes the ``fallback`` row."""
+    n = np.sqrt(np.einsum("ij,ij->i", v, v))
+    out = np.where((n > 0)[:, None], v / np.where(n > 0, n, 1.0)[:, None], fallback)
+    return out
+
+
+def _bounds(geo: Geometry) -> tuple[NDArray, NDArray]:
+    """Lower and upper corner of every element of ``geo``."""
+    lo, hi = [], []
+    if geo.points.shape[0]:
+        lo.append(geo.points.min(0))
+        hi.append(geo.points.max(0))
+    if geo.prim_center.shape[0]:
+        lo.append((geo.prim_center - geo.prim_radius[:, None]).min(0))
+        hi.append((geo.prim_center + geo.prim_radius[:, None]).max(0))
+    for e in (geo.seg_a, geo.seg_b):
+        if e.shape[0]:
+            lo.append((e - geo.seg_radius[:, None]).min(0))
+            hi.append((e + geo.seg_radius[:, None]).max(0))
+    return np.min(lo, axis=0), np.max(hi, axis=0)
+
+
 def _planar(mesh: SceneMesh, tol: float) -> bool:
     """One vertex normal for all points, and all points on one plane normal to it."""
     n = mesh.normals
@@ -166,6 +332,39 @@ def _embree_lib() -> Any:
     return _EMBREE or None
 
 
+def _scene_handles(scene: Any) -> tuple[Any, int, int] | None:
+    """``(lib, RTCScene, RTCDevice)`` of an uncommitted embreex scene, or ``None``.
+
+    Read from embreex's Cython layout (``rtcore_scene.pxd``: ``scene_i``,
+    ``is_committed``, ``device``), each field checked before use (see
+    :func:`embree_mesh`).
+    """
+    import ctypes
+    import gc
+
+    from embreex import rtcore
+
+    lib = _embree_lib()
+    if lib is None or type(scene).__basicsize__ < 40 or scene.is_committed != 0:
+        return None
+    base = id(scene)
+    committed = ctypes.c_int.from_address(base + 24)
+    scene.is_committed = 12345  # the public int must be where the layout says
+    moved = committed.value == 12345
+    scene.is_committed = 0
+    dev_obj = ctypes.c_void_p.from_address(base + 32).value
+    # The device field must be the EmbreeDevice the scene holds (found through the
+    # garbage collector's view of its references: no raw pointer is followed unchecked).
+    devices = [r for r in gc.get_referents(scene) if isinstance(r, rtcore.EmbreeDevice)]
+    if not moved or len(devices) != 1 or dev_obj != id(devices[0]):
+        return None
+    rtc_scene = ctypes.c_void_p.from_address(base + 16).value
+    device = ctypes.c_void_p.from_address(dev_obj + 16).value
+    if not rtc_scene or not device:
+        return None
+    return lib, rtc_scene, device
+
+
 def embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
     """Attach a triangle mesh to an uncommitted embreex scene with one copy per buffer.
 
@@ -178,28 +377,11 @@ def embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
     where the layout or the library is not as expected (the caller falls back).
     """
     import ctypes
-    import gc
 
-    from embreex import rtcore
-
-    lib = _embree_lib()
-    if lib is None or type(scene).__basicsize__ < 40 or scene.is_committed != 0:
+    handles = _scene_handles(scene)
+    if handles is None:
         return False
-    base = id(scene)
-    committed = ctypes.c_int.from_address(base + 24)
-    scene.is_committed = 12345  # the public int must be where the layout says
-    moved = committed.value == 12345
-    scene.is_committed = 0
-    dev_obj = ctypes.c_void_p.from_address(base + 32).value
-    # The device field must be the EmbreeDevice the scene holds (found through the
-    # garbage collector's view of its references: no raw pointer is followed unchecked).
-    devices = [r for r in gc.get_referents(scene) if isinstance(r, rtcore.EmbreeDevice)]
-    if not moved or len(devices) != 1 or dev_obj != id(devices[0]):
-        return False
-    rtc_scene = ctypes.c_void_p.from_address(base + 16).value
-    device = ctypes.c_void_p.from_address(dev_obj + 16).value
-    if not rtc_scene or not device:
-        return False
+    lib, rtc_scene, device = handles
     nv, nt = verts.shape[0], tris.shape[0]
     geom = lib.rtcNewGeometry(device, 0)  # RTC_GEOMETRY_TYPE_TRIANGLE
     if not geom:
@@ -218,3 +400,58 @@ def embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
     lib.rtcAttachGeometry(rtc_scene, geom)
     lib.rtcReleaseGeometry(geom)  # the scene holds it
     return True
+
+
+#: Embree 4 geometry types (``rtcore_geometry.h``) of the traced primitives.
+SPHERE_POINT, ORIENTED_DISC_POINT, ROUND_LINEAR_CURVE = 50, 52, 16
+
+
+def embree_primitives(
+    scene: Any,
+    kind: int,
+    xyzr: NDArray,
+    index: NDArray | None = None,
+    normals: NDArray | None = None,
+) -> int | None:
+    """Attach Embree's own spheres, ray-facing discs or round linear curves to a scene.
+
+    ``xyzr`` ``(N, 4)``: centre (or curve vertex) and radius, float32 in the scene's
+    frame; ``normals`` ``(N, 3)`` (oriented discs only); ``index`` (curves only): the
+    first vertex of each segment (a segment joins vertices ``i`` and ``i + 1``). Embree
+    intersects these analytically: a sphere is a sphere, not a tessellation, for 16
+    bytes a point. Returns the geometry ID, or
+    ``None`` where the adapter cannot reach Embree's C API (the caller says so).
+    """
+    import ctypes
+
+    handles = _scene_handles(scene)
+    if handles is None:
+        return None
+    lib, rtc_scene, device = handles
+    n = int(xyzr.shape[0])
+    geom = lib.rtcNewGeometry(device, kind)
+    if not geom:
+        return None
+    # RTC_BUFFER_TYPE_VERTEX = 1 with RTC_FORMAT_FLOAT4 = 0x9004 (x, y, z, r).
+    vbuf = lib.rtcSetNewGeometryBuffer(geom, 1, 0, 0x9004, 16, n)
+    ibuf = 1
+    if index is not None:  # RTC_BUFFER_TYPE_INDEX = 0 with RTC_FORMAT_UINT = 0x5001
+        ibuf = lib.rtcSetNewGeometryBuffer(geom, 0, 0, 0x5001, 4, int(index.shape[0]))
+    nbuf = 1
+    if normals is not None:  # RTC_BUFFER_TYPE_NORMAL = 3 with RTC_FORMAT_FLOAT3
+        nbuf = lib.rtcSetNewGeometryBuffer(geom, 3, 0, 0x9003, 12, n)
+    if not vbuf or not ibuf or not nbuf:
+        lib.rtcReleaseGeometry(geom)
+        return None
+    v_out = np.ctypeslib.as_array((ctypes.c_float * (4 * n)).from_address(vbuf))
+    v_out.reshape(n, 4)[:] = xyzr
+    if index is not None:
+        i_out = np.ctypeslib.as_array((ctypes.c_uint32 * index.shape[0]).from_address(ibuf))
+        i_out[:] = index
+    if normals is not None:
+        n_out = np.ctypeslib.as_array((ctypes.c_float * (3 * n)).from_address(nbuf))
+        n_out.reshape(n, 3)[:] = normals
+    lib.rtcCommitGeometry(geom)
+    gid = int(lib.rtcAttachGeometry(rtc_scene, geom))
+    lib.rtcReleaseGeometry(geom)  # the scene holds it
+    return gid

@@ -43,6 +43,7 @@ from ...materials import Material
 from ...result import RenderResult
 from ...scene import Scene, SceneMesh
 from ...spectral.products import effective_lights
+from ...textures import modulate
 from .embree import Geometry
 from .optics import _norm, _unit, offset_origins, schlick
 from .threads import default_threads, sample_offsets
@@ -146,7 +147,7 @@ class Tracer:
         if not isinstance(spectral, bool):
             raise TypeError(f"spectral must be True or False, got {spectral!r}")
         meshes = [m for m in scene.meshes if m.opacity > 0.0]
-        if not meshes:
+        if not meshes and not any(p.opacity > 0 for p in scene.points + scene.tubes):
             raise ValueError("scene is empty: every mesh has opacity 0")
         for m in meshes:
             _check_material(m.material, m.name)
@@ -165,8 +166,18 @@ class Tracer:
         # spectral products where a spectrum is given, computed once per material.
         self.shading: list[tuple[tuple[Light, ...], Material, bool]] = []
         cache: dict[int, tuple[tuple[Light, ...], Material, bool]] = {}
-        for m in meshes:
-            scalar = any(x is not None for x in (m.point_colors, m.cell_colors, m.point_scalars))
+        points = [p for p in scene.points if p.opacity > 0.0 and p.n_points]
+        tubes = [t for t in scene.tubes if t.opacity > 0.0 and t.n_segments]
+        for m in points + tubes:
+            _check_material(m.material, m.name)
+        spheres = [p for p in points if p.spheres]
+        discs = [p for p in points if not p.spheres]
+        objects = meshes + spheres + discs + tubes  # the order of Geometry.meshes
+        for m in objects:
+            scalar = any(
+                getattr(m, k, None) is not None
+                for k in ("point_colors", "cell_colors", "point_scalars", "colors")
+            )
             if not spectral:
                 self.shading.append((self.lights, m.material, False))
                 continue
@@ -176,7 +187,12 @@ class Tracer:
             self.shading.append(cache[key])
         self.shadow_set = frozenset(self.shadow_lights)
         t0 = time.perf_counter()
-        self.geometry = Geometry(meshes)
+        self.geometry = Geometry(
+            meshes,
+            spheres + discs,
+            tubes,
+            disc_normals=[_facing(scene.camera, p) for p in spheres + discs],
+        )
         self.build_seconds = time.perf_counter() - t0
         self._lut_lock = threading.Lock()
 
@@ -259,6 +275,9 @@ class Tracer:
             "max_depth": self.max_depth,
             "threads": threads,
             "triangles": int(self.geometry.tris.shape[0]),
+            "spheres": int(self.geometry.n_spheres),
+            "discs": int(self.geometry.prim_center.shape[0] - self.geometry.n_spheres),
+            "segments": int(self.geometry.seg_a.shape[0]),
             "size": (w, h),
         }
         return RenderResult(img, stats, rays=total.record, backend="raytrace")
@@ -302,6 +321,7 @@ class Tracer:
             children = self._shade_hits(
                 o[m],
                 d[m],
+                np.asarray(hit["tfar"], dtype=np.float64)[m],
                 prim[m],
                 np.asarray(hit["u"])[m],
                 np.asarray(hit["v"])[m],
@@ -329,7 +349,7 @@ class Tracer:
         return out, coverage
 
     def _shade_hits(
-        self, o, d, prim, u, v, pix, weight, layers, depth, primary, out, counts
+        self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts
     ) -> list[tuple]:
         """Shade the hit points of one wavefront into ``out``; return the child rays."""
         geo = self.geometry
@@ -345,12 +365,17 @@ class Tracer:
             else:
                 sel = np.flatnonzero(mesh_id == mi)
                 pr, us, vs = prim[sel], u[sel, None], v[sel, None]
-            flat = mesh.flat or flat_all
-            ps, ns, ngs = geo.hit_data(pr, us, vs, smooth=not flat)
             ds = d[sel]
-            if flat:
-                ns = ngs.copy()
-            colors = self._colors(mesh, mi, pr, us, vs)
+            if geo.kinds[mi] == "mesh":
+                flat = mesh.flat or flat_all
+                ps, ns, ngs = geo.hit_data(pr, us, vs, smooth=not flat)
+                if flat:
+                    ns = ngs.copy()
+                colors = self._colors(mesh, mi, pr, us, vs)
+            else:  # spheres, discs, tubes: exact surfaces (docs/raytrace.md, "Points")
+                flat = True
+                ps, ns, ngs, along = geo.primitive_hits(mi, pr, o[sel], ds, t[sel])
+                colors = _primitive_colors(mesh, pr - geo.first[mi], along)
             t0 = time.perf_counter()
             if mesh.lighting:
                 lights, material, _ = self.shading[mi]
@@ -364,6 +389,8 @@ class Tracer:
                     local = np.broadcast_to(mat.ambient + mat.diffuse, ps.shape)
                 else:  # VTK unlit: (k_a + k_d) c
                     local = (mat.ambient_coefficient + mat.diffuse_coefficient) * colors
+            if getattr(mesh, "texture", None) is not None:  # VTK: lit colour * texel
+                local = modulate(local, mesh.texture.sample(self._tcoords(mesh, mi, pr, us, vs)))
             # Shading time, less the shadow rays cast from inside it (counted apart).
             counts.seconds["shade"] += time.perf_counter() - t0 - counts.pending_shadow
             counts.pending_shadow = 0.0
@@ -372,6 +399,14 @@ class Tracer:
             _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
             children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
         return children
+
+    def _tcoords(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray:
+        """Texture coordinates at the hit points, interpolated as VTK's rasteriser does
+        (barycentric on the triangle; perspective-correct, which on a triangle in space is
+        the barycentric interpolation of the hit point)."""
+        t = self.geometry.tris[prim] - self.geometry.point_offsets[mesh_index]
+        tc = mesh.tcoords
+        return (1.0 - u - v) * tc[t[:, 0]] + u * tc[t[:, 1]] + v * tc[t[:, 2]]
 
     def _colors(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray | None:
         """Scalar-mapped colours at the hit points (``None`` without scalar colouring)."""
@@ -658,6 +693,28 @@ class Tracer:
         return out
 
 
+def _facing(camera: Any, points: Any) -> NDArray:
+    """Unit normals of camera-facing discs: towards the eye (the view direction reversed
+    for a parallel camera)."""
+    if camera.parallel_projection:
+        return np.tile(-camera.direction, (points.n_points, 1))
+    v = camera.position[None, :] - points.centers
+    n = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
+    return np.divide(v, n, out=np.tile(-camera.direction, (points.n_points, 1)), where=n > 0)
+
+
+def _primitive_colors(obj: Any, local: NDArray, along: NDArray | None) -> NDArray | None:
+    """Scalar colours of spheres or discs (per point) or tubes (per vertex, linear along
+    each segment), ``None`` without scalar colouring."""
+    if obj.colors is None:
+        return None
+    if along is None:
+        return obj.colors[local]
+    seg = obj.segments[local]
+    a = along[:, None]
+    return (1.0 - a) * obj.colors[seg[:, 0]] + a * obj.colors[seg[:, 1]]
+
+
 def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:
     """``out[pix] += values``, also where ``pix`` repeats (several rays of one pixel)."""
     if unique:
@@ -807,13 +864,23 @@ def raytrace(
     size: tuple[int, int] | None = None,
     record_rays: bool = False,
     spectral: bool = True,
+    scale: int = 1,
+    overlays: bool = True,
 ) -> RenderResult:
-    """Ray-trace a PyVista plotter's scene: docs/model.md's local model plus global terms.
+    """Ray-trace a PyVista plotter's whole window: the local model plus global terms.
+
+    Every renderer of the window (subplots) is traced in its viewport with its own
+    camera and background (docs/model.md, "The colour of a point", plus "Global
+    terms"); meshes with their textures, points as spheres or camera-facing discs,
+    tubes as cylinders. The GL pipeline's 2D layer (scalar bars, text, legends, the
+    axes widget) and the 3D props the tracer does not trace (volumes, plain lines,
+    edges) are composited from VTK's own rendering (:mod:`vislight.overlays`), so the
+    figure is the GL figure plus the global effects.
 
     Parameters
     ----------
     plotter : pyvista.Plotter
-        Its active renderer's visible surfaces, camera, window size and background.
+        Its renderers' visible props, cameras, viewports, window size and backgrounds.
     lighting : Lighting, Light or sequence of Light
         The lights and model choices (a bare light list uses :class:`Lighting`'s defaults).
     max_depth : int
@@ -828,7 +895,8 @@ def raytrace(
     seed : int
         Seed of the jitter (the output is the same for the same seed).
     alpha : bool
-        Add a 4th channel: the fraction of samples that hit a surface.
+        Add a 4th channel: the fraction of samples that hit a surface (and, in
+        :attr:`RenderResult.image`, the overlays' coverage).
     encoding : {"linear", "srgb"}
         Encoding of :attr:`RenderResult.image` and the default of ``save``.
     threads : int, optional
@@ -837,7 +905,7 @@ def raytrace(
     progress : bool, optional
         Show a tqdm progress bar (default: on a terminal, for 1M rays or more).
     size : (int, int), optional
-        ``(width, height)`` instead of the plotter's window size.
+        ``(width, height)``: render as if the window had this size (its 2D actors too).
     record_rays : bool
         Keep every batch of rays cast (for benchmarks replaying them through Embree).
     spectral : bool
@@ -845,12 +913,17 @@ def raytrace(
         carry a spectrum: each (light, material) pair's products are integrated once
         (:func:`vislight.spectral.effective_lights`); ``False`` uses the componentwise
         RGB products. Meshes coloured by scalars always use RGB.
+    scale : int
+        Resolution beyond the window: ``scale`` times its pixels, the same figure (the
+        overlays magnified as PyVista's ``screenshot(scale=...)`` magnifies them).
+    overlays : bool
+        Composite the GL layers (``False``: the traced image only).
 
     Returns
     -------
     RenderResult
-        ``.image``, ``.linear``, ``.stats`` (ray counts by kind, seconds by phase)
-        and ``.save(path)``.
+        ``.image`` (with the overlays), ``.linear`` (traced, without them), ``.layers``,
+        ``.stats`` (ray counts by kind, seconds by phase) and ``.save(path)``.
 
     Examples
     --------
@@ -862,6 +935,9 @@ def raytrace(
     >>> res.image.shape, res.stats["rays"]["primary"]
     ((30, 40, 3), 1200)
     """
+    from ...overlays import gl_layer, overlay_layer
+    from ...scene import Window
+
     t0 = time.perf_counter()
     if isinstance(lighting, Light) or (
         isinstance(lighting, Sequence) and not isinstance(lighting, str | bytes)
@@ -873,26 +949,104 @@ def raytrace(
         raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
     _check_int(max_depth, "max_depth", 0)
     _check_int(samples, "samples", 1)
-    scene = Scene.from_plotter(plotter, interpolation=lighting.interpolation)
-    t_scene = time.perf_counter() - t0
-    tracer = Tracer(
-        scene,
-        lighting,
-        max_depth=max_depth,
-        shadows=shadows,
-        min_weight=min_weight,
-        spectral=spectral,
+    scale = _check_int(scale, "scale", 1)
+    if not isinstance(overlays, bool):
+        raise TypeError(f"overlays must be True or False, got {overlays!r}")
+    if not hasattr(plotter, "renderer") or not hasattr(plotter, "window_size"):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    old_size = tuple(int(v) for v in plotter.window_size)
+    if size is not None:
+        size = (_check_int(size[0], "size[0]", 1), _check_int(size[1], "size[1]", 1))
+        plotter.window_size = list(size)
+    try:
+        window = Window.from_plotter(plotter, interpolation=lighting.interpolation)
+        t_scene = time.perf_counter() - t0
+        width, height = window.size
+        out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
+        parts: list[RenderResult] = []
+        for i, scene in enumerate(window.scenes):
+            x0, y0, w, h = window.pixel_box(i, scale)
+            if scene.is_empty:
+                img = scene.background_image(w, h)
+                if alpha:
+                    img = np.concatenate([img, np.zeros((h, w, 1))], axis=-1)
+            else:
+                tracer = Tracer(
+                    scene,
+                    lighting,
+                    max_depth=max_depth,
+                    shadows=shadows,
+                    min_weight=min_weight,
+                    spectral=spectral,
+                )
+                part = tracer.render(
+                    samples=samples,
+                    seed=seed,
+                    alpha=alpha,
+                    threads=threads,
+                    progress=progress,
+                    size=(w, h),
+                    record_rays=record_rays,
+                )
+                parts.append(part)
+                img = part.linear
+            hh, ww = min(h, out.shape[0] - y0), min(w, out.shape[1] - x0)
+            out[y0 : y0 + hh, x0 : x0 + ww] = img[:hh, :ww]
+        t1 = time.perf_counter()
+        layers = []
+        if overlays:
+            layers = [
+                layer
+                for layer in (
+                    gl_layer(plotter, window, lighting, scale=scale),
+                    overlay_layer(plotter, window, scale=scale),
+                )
+                if layer is not None
+            ]
+        t_overlays = time.perf_counter() - t1
+    finally:
+        if size is not None:
+            plotter.window_size = list(old_size)
+    stats = _merge_stats(parts)
+    stats["size"] = (width * scale, height * scale)
+    stats["renderers"] = len(window.scenes)
+    stats["layers"] = len(layers)
+    stats["seconds"]["scene"] = t_scene
+    stats["seconds"]["overlays"] = t_overlays
+    stats["seconds"]["total"] = time.perf_counter() - t0
+    rays = None
+    if record_rays:
+        rays = [r for p in parts for r in (p.rays or [])]
+    return RenderResult(
+        out, stats, encoding=encoding, rays=rays, backend="raytrace", layers=layers
     )
-    res = tracer.render(
-        samples=samples,
-        seed=seed,
-        alpha=alpha,
-        threads=threads,
-        progress=progress,
-        size=size,
-        record_rays=record_rays,
-    )
-    res.encoding = encoding
-    res.stats["seconds"]["scene"] = t_scene
-    res.stats["seconds"]["total"] = time.perf_counter() - t0
-    return res
+
+
+def _merge_stats(parts: Sequence[RenderResult]) -> dict[str, Any]:
+    """The stats of several renderers' traces: counts and times summed."""
+    if len(parts) == 1:
+        return dict(parts[0].stats)
+    stats: dict[str, Any] = {
+        "rays": {k: 0 for k in KINDS},
+        "shadow_skipped": 0,
+        "seconds": {},
+        "max_weight": {},
+    }
+    for key in ("triangles", "spheres", "discs", "segments"):
+        stats[key] = 0
+    for p in parts:
+        ps = p.stats
+        for k, v in ps["rays"].items():
+            stats["rays"][k] = stats["rays"].get(k, 0) + v
+        stats["shadow_skipped"] += ps["shadow_skipped"]
+        for k, v in ps["seconds"].items():
+            stats["seconds"][k] = stats["seconds"].get(k, 0.0) + v
+        for k, v in ps["max_weight"].items():
+            stats["max_weight"][k] = max(stats["max_weight"].get(k, 0.0), v)
+        for key in ("triangles", "spheres", "discs", "segments"):
+            stats[key] += ps[key]
+        for key in ("samples", "max_depth", "threads"):
+            stats[key] = ps[key]
+    if not parts:
+        stats["seconds"] = {"build": 0.0, "trace": 0.0}
+    return stats
