@@ -282,7 +282,7 @@ def test_depth0_on_a_sphere_matches_reference_at_analytic_hits():
     pl = plotter()
     sphere = pv.Sphere(radius=r, theta_resolution=256, phi_resolution=128)
     mat = vl.Material(0.1, 0.7, 0.4, 30.0)
-    vl.set_material(pl.add_mesh(sphere), mat)
+    vl.set_material(pl.add_mesh(sphere, smooth_shading=True), mat)
     pl.camera_position = [(0, -4, 1), (0, 0, 0), (0, 0, 1)]
     lights = [vl.PointLight((2, -3, 3)), vl.AmbientLight(0.1)]
     res = vl.raytrace(pl, lights, max_depth=0, shadows=False, alpha=True)
@@ -388,7 +388,7 @@ def test_scalar_colors_through_the_lookup_table():
 
 def test_actor_matrix_is_applied():
     pl = plotter()
-    actor = pl.add_mesh(pv.Cube())
+    actor = pl.add_mesh(pv.Cube(), smooth_shading=True)  # point normals kept
     actor.position = (3.0, 0.0, 0.0)
     actor.scale = (2.0, 1.0, 1.0)
     scene = vl.Scene.from_plotter(pl)
@@ -429,7 +429,9 @@ def test_energy_never_increases_along_a_path():
     for z in (0.0, 2.0):
         mirror = pl.add_mesh(pv.Plane(center=(0, 0, z), i_size=6, j_size=6))
         vl.set_material(mirror, vl.Material(0, 0, 0, 1, reflectivity=0.9))
-    glass = pl.add_mesh(pv.Sphere(radius=0.4, center=(0, 0, 1), theta_resolution=48))
+    glass = pl.add_mesh(
+        pv.Sphere(radius=0.4, center=(0, 0, 1), theta_resolution=48), smooth_shading=True
+    )
     vl.set_material(glass, vl.Material(0, 0, 0, 1, reflectivity=0.05, transmission=0.95))
     pl.camera_position = [(4, -0.5, 1.0), (0, 0, 1.0), (0, 0, 1)]
     previous = None
@@ -813,7 +815,7 @@ def _coarse_sphere_scene(resolution):
         if resolution is None
         else {"theta_resolution": resolution, "phi_resolution": resolution}
     )
-    vl.set_material(pl.add_mesh(pv.Sphere(**kw)), vl.Material.preset("gold"))
+    vl.set_material(pl.add_mesh(pv.Sphere(**kw), smooth_shading=True), vl.Material.preset("gold"))
     pl.camera_position = [(0, -3, 0), (0, 0, 0), (0, 0, 1)]
     return pl
 
@@ -852,7 +854,8 @@ def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeyp
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
     pl = _coarse_sphere_scene(24)
     vl.set_material(
-        pl.add_mesh(pv.Sphere(radius=0.15, center=(0.8, -0.8, 0.0))), vl.Material.preset("gold")
+        pl.add_mesh(pv.Sphere(radius=0.15, center=(0.8, -0.8, 0.0)), smooth_shading=True),
+        vl.Material.preset("gold"),
     )
     pl.camera_position = [(0, -4, 0), (0, 0, 0), (0, 0, 1)]
     on = vl.raytrace(pl, lighting, max_depth=0).linear
@@ -875,7 +878,7 @@ def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeyp
 def test_shadow_origins_project_onto_the_corner_tangent_planes():
     """P' = P + sum_X w_X t_X, t_X = (P - X) - min(0, (P - X).n_X) n_X (Hanika 2021)."""
     pl = plotter((8, 6))
-    pl.add_mesh(pv.Sphere(radius=1.0, theta_resolution=12, phi_resolution=12))
+    pl.add_mesh(pv.Sphere(radius=1.0, theta_resolution=12, phi_resolution=12), smooth_shading=True)
     geo = Tracer(vl.Scene.from_plotter(pl), vl.Lighting([vl.DistantLight((0, 0, -1))])).geometry
     rng = np.random.default_rng(3)
     prim = rng.integers(0, geo.tris.shape[0], 2000)
@@ -913,7 +916,7 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
     import vislight.renderers.raytrace.tracer as rt
 
     pl = plotter()
-    vl.set_material(pl.add_mesh(pv.Sphere()), vl.Material.preset("gold"))
+    vl.set_material(pl.add_mesh(pv.Sphere(), smooth_shading=True), vl.Material.preset("gold"))
     lighting = vl.Lighting(
         [vl.AmbientLight(0.2), vl.SpotLight((0, -2, 3), (0, 1, -1.5), cutoff=25)]
     )

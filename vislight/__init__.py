@@ -23,6 +23,7 @@ if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
 from . import batch as batch
 from .actors import clear_material, get_interpolation, get_material, set_material
 from .batch import render_many
+from .conversion import from_pyvista
 from .diagnostics import ApproximationWarning
 from .effects import Effects, effects
 from .geometry import face_normals, normal_matrix, transform_normals
@@ -74,6 +75,7 @@ __all__ = [
     "effects",
     "exact_lights",
     "face_normals",
+    "from_pyvista",
     "get_interpolation",
     "get_material",
     "illuminant",

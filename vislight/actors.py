@@ -141,10 +141,10 @@ def get_interpolation(
     own = getattr(actor, _INTERP_ATTR, None)
     if isinstance(own, str):
         return own
-    code = (
-        actor.GetProperty().GetInterpolation() if vtk_interpolation is None else vtk_interpolation
-    )
-    return VTK_INTERPOLATION.get(int(code), "phong")
+    if vtk_interpolation is None:
+        prop = actor.GetProperty()
+        vtk_interpolation = 2 if prop is None else prop.GetInterpolation()
+    return VTK_INTERPOLATION.get(int(vtk_interpolation), "phong")
 
 
 def actor_departures(

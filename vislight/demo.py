@@ -119,10 +119,19 @@ def demo_plotter(
     sphere = pv.Sphere(
         radius=0.85, center=(-1.3, -0.2, 0.85), theta_resolution=96, phi_resolution=64
     )
-    vl.set_material(pl.add_mesh(sphere, name="sphere"), vl.Material.preset("gold"))
+    vl.set_material(  # smooth shading: Phong on the curved meshes, as in the figures
+        pl.add_mesh(sphere, name="sphere", smooth_shading=True), vl.Material.preset("gold")
+    )
     surf = _surface()
     vl.set_material(
-        pl.add_mesh(surf, scalars="height", cmap="viridis", show_scalar_bar=False, name="surface"),
+        pl.add_mesh(
+            surf,
+            scalars="height",
+            cmap="viridis",
+            show_scalar_bar=False,
+            name="surface",
+            smooth_shading=True,
+        ),  # fmt: skip
         vl.Material(ambient=0.35, diffuse=0.8, specular=0.35, shininess=40),
     )
     pl.camera_position = [(0.7, -8.6, 5.4), (0.25, 0.3, 0.45), (0.0, 0.0, 1.0)]

@@ -7,6 +7,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from ._validate import as_scalar
+from .conversion import plotter_lights
 from .lights import Light
 from .model import check_lights, check_model
 
@@ -76,6 +77,26 @@ class Lighting:
         self._two_sided = _check_bool(two_sided, "two_sided")
         # plotter -> backend handle; weak on plotters so a closed plot is not kept alive
         self._applied: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
+
+    @classmethod
+    def from_plotter(cls, plotter: Any, *, renderer: Any = None) -> Lighting:
+        """Take over a PyVista plotter's own lights (:func:`vislight.conversion.plotter_lights`).
+
+        The light kit, ``lighting="three lights"``, a lone headlight and lights added
+        by hand become vislight lights that draw what VTK draws, plus VTK's implicit
+        white ambient light of 1; lights cast shadows only if the plot had
+        ``enable_shadows()`` on.
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> import vislight as vl
+        >>> pl = pv.Plotter(off_screen=True, lighting="three lights")
+        >>> [x.intensity for x in vl.Lighting.from_plotter(pl).lights]
+        [1.0, 1.0, 0.6, 0.5]
+        """
+        lights, two_sided = plotter_lights(plotter, renderer=renderer)
+        return cls(lights, model="phong", interpolation=None, two_sided=two_sided)
 
     # --- attributes -----------------------------------------------------
     @property

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .actors import get_material
+from .actors import get_interpolation, get_material
 from .diagnostics import ApproximationWarning
 from .geometry import transform_normals
 from .materials import Material
@@ -332,15 +332,17 @@ class Scene:
 
     @classmethod
     def from_plotter(
-        cls, plotter: Any, *, interpolation: str = "phong", renderer: Any = None
+        cls, plotter: Any, *, interpolation: str | None = None, renderer: Any = None
     ) -> Scene:
         """Extract one renderer of a PyVista plotter (default: the active one).
 
         Visible actors with a surface become :class:`SceneMesh` (textured where the
         actor has a texture and the data texture coordinates), points become
         :class:`ScenePoints`, lines drawn as tubes :class:`SceneTubes`; anything else
-        is named in :attr:`gl_props`. ``interpolation="flat"`` replaces the point
-        normals by face normals (docs/model.md, "Interpolation").
+        is named in :attr:`gl_props`. Each actor is shaded with its own interpolation
+        (:func:`vislight.get_interpolation`: PyVista's flat default, or Phong with
+        ``smooth_shading=True``) unless ``interpolation`` overrides it for all; flat
+        replaces the point normals by face normals (docs/model.md, "Interpolation").
 
         Raises
         ------
@@ -360,9 +362,12 @@ class Scene:
 
     @classmethod
     def from_renderer(
-        cls, ren: Any, window_size: tuple[int, int], *, interpolation: str = "phong"
+        cls, ren: Any, window_size: tuple[int, int], *, interpolation: str | None = None
     ) -> Scene:
-        """Extract one ``vtkRenderer`` of a window of ``window_size`` pixels (may be empty)."""
+        """Extract one ``vtkRenderer`` of a window of ``window_size`` pixels (may be empty).
+
+        ``interpolation=None``: each actor its own (:func:`vislight.get_interpolation`).
+        """
         win_w, win_h = (int(v) for v in window_size)
         vp = tuple(float(v) for v in ren.GetViewport())
         x0, y0, w, h = _viewport_pixels(vp, win_w, win_h)
@@ -401,7 +406,12 @@ class Scene:
             if not _traceable(prop):
                 scene.gl_props.append(_actor_name(prop))
                 continue
-            parts = _extract_actor(prop, interpolation=interpolation, pixel=pixel)
+            own = (
+                get_interpolation(prop, interpolation)
+                if hasattr(prop, "GetProperty") and hasattr(prop.GetProperty(), "GetInterpolation")
+                else (interpolation or "phong")
+            )
+            parts = _extract_actor(prop, interpolation=own, pixel=pixel)
             if parts is None:
                 continue
             mesh, pts, tubes, gl = parts
@@ -524,7 +534,7 @@ class Window:
     renderers: list[Any] = dataclasses.field(default_factory=list, repr=False)
 
     @classmethod
-    def from_plotter(cls, plotter: Any, *, interpolation: str = "phong") -> Window:
+    def from_plotter(cls, plotter: Any, *, interpolation: str | None = None) -> Window:
         """Extract every renderer of ``plotter`` (its subplots, in drawing order).
 
         Renderers of the render window that are not the plotter's (the axes widget,
