@@ -251,7 +251,7 @@ def test_reference_flat_panel_shows_the_exact_colour():
     light = vl.DistantLight((0.3, 0.2, -1.0), color=(1.0, 0.7, 0.4))
     m = vl.Material(ambient=0.2, diffuse=0.6, specular=0.0, color=(0.9, 0.8, 0.7))
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], interpolation="flat")
-    img = teach.render(
+    img = teach.render_panel(
         quad,
         lighting,
         backend="reference",
@@ -323,17 +323,17 @@ def test_compare_and_render_reject_bad_input():
     with pytest.raises(ValueError, match="lighting"):
         teach.compare(pv.Sphere(), [{"title": "x"}])
     with pytest.raises(ValueError, match="backend"):
-        teach.render(pv.Sphere(), lighting, backend="opengl")
+        teach.render_panel(pv.Sphere(), lighting, backend="opengl")
     with pytest.raises(ValueError, match="phong"):
-        teach.render(
+        teach.render_panel(
             pv.Sphere(), teach.with_options(lighting, interpolation="phong"), backend="reference"
         )
     with pytest.raises(ValueError, match="size"):
-        teach.render(pv.Sphere(), lighting, backend="reference", size=(4, 4))
+        teach.render_panel(pv.Sphere(), lighting, backend="reference", size=(4, 4))
     with pytest.raises(TypeError, match="mesh"):
-        teach.render("sphere", lighting, backend="reference")
+        teach.render_panel("sphere", lighting, backend="reference")
     with pytest.raises(ValueError, match="eye is for backend 'reference'"):
-        teach.render(pv.Sphere(), lighting, backend="vtk", eye=(0, 0, 5))
+        teach.render_panel(pv.Sphere(), lighting, backend="vtk", eye=(0, 0, 5))
 
 
 def test_with_options_changes_only_what_is_asked():
@@ -382,7 +382,7 @@ def test_specular_profile_lines_match_the_rendered_pixels(opts):
     cols, p, n = demo.row_points(size)
     m = demo.material_for(20.0)
     lighting = vl.Lighting([demo.LIGHT], interpolation="phong", **opts)
-    img = teach.render(
+    img = teach.render_panel(
         pv.Sphere(radius=1.0, theta_resolution=180, phi_resolution=120),
         lighting,
         backend="shader",
@@ -422,7 +422,7 @@ def test_reference_two_sided_gouraud_flips_per_face_like_the_shader():
 
     def panel(backend, two_sided):
         lighting = vl.Lighting(lights, interpolation="gouraud", two_sided=two_sided)
-        return teach.render(cap, lighting, backend=backend, material=m, size=(160, 120),
+        return teach.render_panel(cap, lighting, backend=backend, material=m, size=(160, 120),
                             camera=cam, multi_samples=0).astype(int)  # fmt: skip
 
     ref, shader = panel("reference", True), panel("shader", True)
@@ -433,7 +433,7 @@ def test_reference_two_sided_gouraud_flips_per_face_like_the_shader():
 
 def test_render_leaves_the_lighting_free_to_change():
     lighting = vl.Lighting([vl.PointLight((2, -3, 4))])
-    teach.render(pv.Sphere(), lighting, backend="vtk", size=(64, 48), multi_samples=0)
+    teach.render_panel(pv.Sphere(), lighting, backend="vtk", size=(64, 48), multi_samples=0)
     lighting.model = "blinn-phong"  # no closed plotter left to update
     assert lighting.model == "blinn-phong"
     assert not list(lighting._applied.keys())

@@ -14,12 +14,14 @@ from typing import Any
 
 import numpy as np
 
+from . import backends as registry
+
 __all__ = ["demo_lighting", "demo_plotter", "parse_size", "render_demo"]
 
-PLOTTER_BACKENDS = ("vtk", "shader")
+PLOTTER_BACKENDS = registry.PLOTTER_BACKENDS
 #: ``vislight demo --backend``: the plotter backends, the ray tracer, and "auto"
 #: (the ray tracer when a global effect is called for, see :func:`vislight.render`).
-BACKENDS = (*PLOTTER_BACKENDS, "raytrace", "auto")
+BACKENDS = (*PLOTTER_BACKENDS, *registry.names("image"), "auto")
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -11,7 +11,6 @@ not available) and with the ray tracer otherwise, and says which and why.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import logging
 import time
 from collections.abc import Sequence
@@ -19,16 +18,17 @@ from typing import Any
 
 import numpy as np
 
+from . import backends as registry
 from .effects import GLOBAL_EFFECTS, Effects, effects
 from .lighting import Lighting
 from .lights import Light
-from .renderers.raytrace import raytrace
 from .result import RenderResult
 
 __all__ = ["BACKENDS", "GLOBAL_EFFECTS", "Effects", "RenderResult", "effects", "render"]
 
-#: What :func:`render` accepts as ``backend``.
-BACKENDS = ("auto", "raytrace", "shader", "vtk")
+#: What :func:`render` accepts as ``backend``: ``"auto"`` and the registry's image and
+#: plotter backends (:mod:`vislight.backends`).
+BACKENDS = ("auto", *sorted(registry.names("image", "plotter")))
 
 _log = logging.getLogger("vislight")
 
@@ -45,9 +45,10 @@ def _as_lighting(lighting: Lighting | Light | Sequence[Light]) -> Lighting:
 
 def _shader_available() -> tuple[bool, str]:
     try:
-        importlib.import_module("vislight.renderers.shader")
-    except Exception as exc:  # any import failure means: not usable here
-        return False, f"{type(exc).__name__}: {exc}"
+        registry.load("shader")
+    except registry.BackendUnavailable as exc:  # any import failure: not usable here
+        cause = exc.__cause__
+        return False, f"{type(cause).__name__}: {cause}"
     return True, ""
 
 
@@ -130,7 +131,7 @@ def render(
         print(f"vislight.render: {chosen}: {reason}")
 
     if chosen == "raytrace":
-        res = raytrace(plotter, lighting, shadows=shadows is not False, **kw)
+        res = registry.load("raytrace")(plotter, lighting, shadows=shadows is not False, **kw)
         return dataclasses.replace(res, backend=chosen, reason=reason, effects=eff)
     t0 = time.perf_counter()
     was_applied = lighting.applied_to(plotter) is not None

@@ -111,7 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         size=args.size, camera=CAMERA, multi_samples=args.msaa, background=(1.0, 1.0, 1.0)
     )
     images = [
-        teach.render(
+        teach.render_panel(
             wrong,
             lighting,
             backend=backend,
@@ -119,7 +119,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             setup=normal_arrows(wrong, (0.85, 0.1, 0.1)),
             **common,
         ),
-        teach.render(
+        teach.render_panel(
             right,
             lighting,
             backend=backend,

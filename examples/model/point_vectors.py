@@ -108,7 +108,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     sphere = pv.Sphere(radius=1.0, theta_resolution=160, phi_resolution=120)
     lighting = vl.Lighting(LIGHTS, model="phong", interpolation="gouraud")
-    image = teach.render(
+    image = teach.render_panel(
         sphere,
         lighting,
         backend="reference",
