@@ -208,3 +208,82 @@ def test_losing_a_worker_mid_batch_still_gives_every_frame(series, cluster, tmp_
     assert m["summary"]["ok"] == 12
     assert _pngs(tmp_path / "dask") == _pngs(out)
     assert not list((tmp_path / "dask").glob(".*.part*"))
+
+
+TILED = """\
+size = [128, 96]
+backend = "raytrace"
+samples = 16
+max_depth = 2
+[[lights]]
+kind = "ambient"
+color = 0.1
+[[lights]]
+kind = "point"
+position = [1, 2, 4]
+[[meshes]]
+path = "ball.vtk"
+material = {reflectivity = 0.3}
+[[meshes]]
+path = "floor.vtk"
+"""
+
+
+@pytest.fixture(scope="module")
+def tiled(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tiles")
+    pv.Sphere(theta_resolution=16, phi_resolution=16).save(folder / "ball.vtk")
+    pv.Plane(center=(0, 0, -0.5), i_size=3, j_size=3).save(folder / "floor.vtk")
+    (folder / "poster.toml").write_text(TILED)
+    assert main(["render", str(folder / "poster.toml"), "-o", str(folder / "whole.png")]) == 0
+    return folder
+
+
+def test_tiles_stitch_bit_for_bit(tiled):
+    m = vl.render_many([str(tiled / "poster.toml")], tiled / "tiles", tiles=3)
+    (fig,) = m["figures"]
+    assert fig["status"] == "ok" and fig["tiles"] == 3 and fig["backend"] == "raytrace"
+    assert (tiled / "tiles" / "poster.png").read_bytes() == (tiled / "whole.png").read_bytes()
+    # 128 x 96 pixels at 16 samples are 3 blocks of 4096 pixels: each tile one block
+    from vislight.scenefile import build_plotter, load_scene
+
+    pl, lighting = build_plotter(load_scene(tiled / "poster.toml").settings)
+    tracer = vl.renderers.raytrace.Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=2)
+    pl.close()
+    parts = [tracer.render(samples=16, tile=(k, 3)) for k in range(3)]
+    assert [p.stats["tile"] for p in parts] == [(0, 4096), (4096, 8192), (8192, 12288)]
+    whole = tracer.render(samples=16)
+    assert np.array_equal(np.concatenate([p.linear for p in parts]).reshape(96, 128, 3),
+                          whole.linear)  # fmt: skip
+
+
+def test_tiles_on_two_workers(tiled, cluster):
+    from distributed import Client
+
+    with Client(cluster) as client:
+        m = vl.render_many([str(tiled / "poster.toml")], tiled / "dask-tiles", client=client,
+                           tiles=3)  # fmt: skip
+    assert m["figures"][0]["status"] == "ok"
+    assert (tiled / "dask-tiles" / "poster.png").read_bytes() == (
+        tiled / "whole.png").read_bytes()  # fmt: skip
+
+
+def test_a_sweep_builds_its_bvh_once_per_process(tiled):
+    from vislight.renderers.raytrace import embree
+
+    scene = TILED + "[sweep]\ncamera.azimuth = [0, 20, 40]\n"
+    (tiled / "turn.toml").write_text(scene.replace("samples = 16", "samples = 1"))
+    built = []
+    real = embree.Geometry.__init__
+
+    def counting(self, meshes):
+        built.append(len(meshes))
+        real(self, meshes)
+
+    embree.Geometry.__init__ = counting
+    try:
+        m = vl.render_many([str(tiled / "turn.toml")], tiled / "turn")
+    finally:
+        embree.Geometry.__init__ = real
+    assert m["summary"]["ok"] == 3 and built == [2]
+    assert embree.GEOMETRY_CACHE is None  # the caller's process is left as it was

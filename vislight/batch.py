@@ -409,9 +409,10 @@ class _Cache:
         pl, lighting = build_plotter(s, self.meshes_of(s))
         try:
             eff = effects(pl, lighting)
+            if not s["shadows"]:
+                eff = eff.without_shadows()
             traced = s["backend"] == "raytrace" or (
-                s["backend"] == "auto"
-                and (eff.needs_raytracing and s["shadows"] or eff.reflection or eff.refraction)
+                s["backend"] == "auto" and eff.needs_raytracing
             )
             if not traced:
                 return self._put(self.tracers, job.hash, None, self.limits[1])
@@ -423,6 +424,26 @@ class _Cache:
 
 
 _CACHE = _Cache()
+
+
+def keep_geometries(on: bool = True) -> None:
+    """Keep the tracer's BVHs between figures in this process (a worker's cache), or not.
+
+    Sets :data:`vislight.renderers.raytrace.embree.GEOMETRY_CACHE`: figures with the
+    same triangles (a sweep over lights, materials or the camera) then build one BVH.
+    """
+    from .renderers.raytrace import embree
+
+    if on and embree.GEOMETRY_CACHE is None:
+        embree.GEOMETRY_CACHE = collections.OrderedDict()
+    elif not on:
+        embree.GEOMETRY_CACHE = None
+
+
+def _geometry_cache_on() -> bool:
+    from .renderers.raytrace import embree
+
+    return embree.GEOMETRY_CACHE is not None
 
 
 def _where() -> str:
@@ -441,6 +462,7 @@ def render_job(job: FigureJob, outdir: str) -> dict[str, Any]:
     from .scenefile import render_settings
 
     t0 = time.perf_counter()
+    keep_geometries()
     first = _CACHE.tasks == 0
     _CACHE.tasks += 1
     img, info = render_settings(job.settings, _CACHE.meshes_of(job.settings))
@@ -460,6 +482,7 @@ def render_tile(job: FigureJob, tile: int, tiles: int) -> dict[str, Any]:
     from .color import to_uint8
 
     t0 = time.perf_counter()
+    keep_geometries()
     first = _CACHE.tasks == 0
     _CACHE.tasks += 1
     tracer = _CACHE.tracer(job)
@@ -638,6 +661,8 @@ class VislightWorker:
         import vislight.batch  # noqa: F401
         import vislight.renderers.raytrace  # noqa: F401
 
+        keep_geometries()
+
     def teardown(self, worker: Any = None) -> None:
         pass
 
@@ -769,7 +794,11 @@ def render_many(
         with tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="fig",
                   desc="vislight render", disable=not progress) as bar:  # fmt: skip
             if client is None:
-                _run_serial(todo, outdir, tiles, retries, manifest, bar)
+                kept = _geometry_cache_on()
+                try:
+                    _run_serial(todo, outdir, tiles, retries, manifest, bar)
+                finally:
+                    keep_geometries(kept)  # this process as it was
             else:
                 _run_dask(client, todo, outdir, tiles, retries, manifest, bar)
         return manifest.write()

@@ -114,15 +114,26 @@ class RenderResult:
         """
         from .output import write_image
 
+        return write_image(path, self.to_uint8(encoding))
+
+    def to_uint8(self, encoding: str | None = None) -> NDArray[np.uint8]:
+        """The 8-bit image :meth:`save` writes (``encoding`` defaults to :attr:`encoding`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.result import RenderResult
+        >>> RenderResult(np.full((1, 1, 3), 0.5), {}).to_uint8().tolist()
+        [[[128, 128, 128]]]
+        """
         enc = self.encoding if encoding is None else encoding
         if self.layers:  # composited in display values, then 8 bits
-            rgb = np.floor(self.encoded(enc) * 255 + 0.5).astype(np.uint8)
-            return write_image(path, rgb)
+            return np.floor(self.encoded(enc) * 255 + 0.5).astype(np.uint8)
         rgb = to_uint8(self.linear[..., :3], enc)
         if self.linear.shape[-1] == 4:
             a = np.floor(np.clip(self.linear[..., 3:], 0, 1) * 255 + 0.5).astype(np.uint8)
             rgb = np.concatenate([rgb, a], axis=-1)
-        return write_image(path, rgb)
+        return rgb
 
 
 #: The same class: the name :func:`vislight.raytrace`'s result had before every renderer

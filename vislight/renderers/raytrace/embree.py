@@ -9,6 +9,9 @@ per-triangle attributes, intersects rays, and gathers hit points and normals;
 
 from __future__ import annotations
 
+import collections
+import copy
+import hashlib
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -18,7 +21,7 @@ from numpy.typing import NDArray
 
 from ...scene import SceneMesh
 
-__all__ = ["EPS_REL", "Geometry", "embree_mesh", "embree_primitives"]
+__all__ = ["EPS_REL", "Geometry", "embree_mesh", "embree_primitives", "shared_geometry"]
 
 #: Offsets off a surface, relative to the scene's bounding-box diagonal (docs/model.md,
 #: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
@@ -287,6 +290,50 @@ def _bounds(geo: Geometry) -> tuple[NDArray, NDArray]:
             lo.append((e - geo.seg_radius[:, None]).min(0))
             hi.append((e + geo.seg_radius[:, None]).max(0))
     return np.min(lo, axis=0), np.max(hi, axis=0)
+
+
+#: Geometries kept by :func:`shared_geometry` (``None``: off, every tracer builds its own).
+#: :mod:`vislight.batch` turns it on in its workers, so that the figures of a sweep over
+#: lights, materials or the camera (the same triangles) build their BVH once per worker.
+GEOMETRY_CACHE: collections.OrderedDict | None = None
+#: How many geometries :data:`GEOMETRY_CACHE` keeps (least recently used dropped).
+GEOMETRY_CACHE_SIZE = 2
+
+
+def shared_geometry(
+    meshes: Sequence[SceneMesh],
+    points: Sequence[Any] = (),
+    tubes: Sequence[Any] = (),
+    disc_normals: Sequence[NDArray] | None = None,
+) -> Geometry:
+    """:class:`Geometry` of a scene, reused from :data:`GEOMETRY_CACHE` when it is on.
+
+    Only triangle meshes are kept (points and tubes are built each time: camera-facing
+    discs depend on the camera). The key is a digest of what the geometry is built
+    from (points, triangles, vertex and face normals, flat shading of every mesh); a
+    reused geometry is a shallow copy holding the new ``meshes`` (their materials and
+    colours). Hashing costs about a tenth of a build.
+    """
+    if GEOMETRY_CACHE is None or points or tubes:
+        return Geometry(meshes, points, tubes, disc_normals=disc_normals)
+    h = hashlib.blake2b(digest_size=20)
+    for m in meshes:
+        for a in (m.points, m.triangles, m.normals, m.face_normals):
+            arr = np.ascontiguousarray(a)
+            h.update(f"{arr.dtype.str}{arr.shape}".encode())
+            h.update(arr.tobytes())
+        h.update(b"flat" if m.flat else b"smooth")
+    key = h.hexdigest()
+    geo = GEOMETRY_CACHE.get(key)
+    if geo is None:
+        geo = GEOMETRY_CACHE[key] = Geometry(meshes)
+        while len(GEOMETRY_CACHE) > GEOMETRY_CACHE_SIZE:
+            GEOMETRY_CACHE.popitem(last=False)
+        return geo
+    GEOMETRY_CACHE.move_to_end(key)
+    out = copy.copy(geo)
+    out.meshes = list(meshes)  # a mesh-only geometry: its meshes are all it holds
+    return out
 
 
 def _planar(mesh: SceneMesh, tol: float) -> bool:

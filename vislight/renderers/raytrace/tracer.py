@@ -44,7 +44,7 @@ from ...result import RenderResult
 from ...scene import Scene, SceneMesh
 from ...spectral.products import effective_lights
 from ...textures import modulate
-from .embree import Geometry
+from .embree import shared_geometry
 from .optics import _norm, _unit, offset_origins, schlick
 from .threads import default_threads, sample_offsets
 
@@ -187,7 +187,7 @@ class Tracer:
             self.shading.append(cache[key])
         self.shadow_set = frozenset(self.shadow_lights)
         t0 = time.perf_counter()
-        self.geometry = Geometry(
+        self.geometry = shared_geometry(  # a batch worker's cache, else built
             meshes,
             spheres + discs,
             tubes,
@@ -208,8 +208,16 @@ class Tracer:
         chunk: int = 65536,
         record_rays: bool = False,
         size: tuple[int, int] | None = None,
+        tile: tuple[int, int] | None = None,
     ) -> RenderResult:
-        """Trace the image; see :func:`raytrace` for the parameters."""
+        """Trace the image; see :func:`raytrace` for the parameters.
+
+        ``tile=(k, n)`` traces only the ``k``-th of ``n`` contiguous shares of the
+        image's blocks of pixels (row-major; a block is ``max(256, chunk // samples)``
+        pixels, the unit the jitter is seeded by): ``.linear`` is then ``(m, 3|4)``, the
+        pixels ``stats["tile"] = (start, stop)`` of the flattened image, bit for bit
+        those of the whole render (the same blocks, computed the same way).
+        """
         samples = _check_int(samples, "samples", 1)
         chunk = _check_int(chunk, "chunk", 1)
         if threads is None:
@@ -223,7 +231,14 @@ class Tracer:
         # image does not depend on how the threads interleave (deterministic).
         block = max(256, chunk // samples)
         jobs = list(range(0, n_pix, block))
-        acc = np.zeros((n_pix, 4))
+        first, last = 0, n_pix
+        if tile is not None:
+            k, n = (_check_int(x, "tile", 0) for x in tile)
+            if not 0 <= k < n:
+                raise ValueError(f"tile must be (k, n) with 0 <= k < n, got {tile!r}")
+            jobs = jobs[k * len(jobs) // n : (k + 1) * len(jobs) // n]
+            first, last = (jobs[0], min(jobs[-1] + block, n_pix)) if jobs else (0, 0)
+        acc = np.zeros((last - first, 4))
         total = _Counts.new(record_rays)
         lock = threading.Lock()
 
@@ -234,8 +249,8 @@ class Tracer:
                 off = sample_offsets(samples, s, stop - start, seed, start)
                 o, d = self._primary(w, h, off, start, stop)
                 rgb, cov = self._trace(o, d, bg[start:stop], counts)
-                acc[start:stop, :3] += rgb
-                acc[start:stop, 3] += cov
+                acc[start - first : stop - first, :3] += rgb
+                acc[start - first : stop - first, 3] += cov
             with lock:
                 total.merge(counts)
             return (stop - start) * samples
@@ -245,7 +260,11 @@ class Tracer:
         from tqdm.auto import tqdm
 
         bar = tqdm(
-            total=n_pix * samples, unit="px", desc="raytrace", disable=not progress, leave=False
+            total=(last - first) * samples,
+            unit="px",
+            desc="raytrace",
+            disable=not progress,
+            leave=False,
         )
         try:
             if threads == 1 or len(jobs) == 1:
@@ -258,7 +277,7 @@ class Tracer:
         finally:
             bar.close()
         acc /= samples
-        img = acc.reshape(h, w, 4)
+        img = acc.reshape(h, w, 4) if tile is None else acc
         if not alpha:
             img = img[..., :3].copy()
         t_total = time.perf_counter() - t_start
@@ -280,6 +299,8 @@ class Tracer:
             "segments": int(self.geometry.seg_a.shape[0]),
             "size": (w, h),
         }
+        if tile is not None:
+            stats["tile"] = (first, last)
         return RenderResult(img, stats, rays=total.record, backend="raytrace")
 
     def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
