@@ -402,7 +402,7 @@ class _Cache:
             return self.tracers[job.hash]
         from .render import effects
         from .renderers.raytrace import Tracer
-        from .scene import Scene
+        from .scene import Window
         from .scenefile import build_plotter
 
         s = job.settings
@@ -414,9 +414,11 @@ class _Cache:
             traced = s["backend"] == "raytrace" or (
                 s["backend"] == "auto" and eff.needs_raytracing
             )
-            if not traced:
+            window = Window.from_plotter(pl, interpolation=lighting.interpolation)
+            overlays = any(m["scalar_bar"] for m in s["meshes"])  # GL layers: drawn whole
+            if not traced or overlays or len(window.scenes) != 1:
                 return self._put(self.tracers, job.hash, None, self.limits[1])
-            scene = Scene.from_plotter(pl, interpolation=lighting.interpolation)
+            scene = window.scenes[0]
             tracer = Tracer(scene, lighting, max_depth=s["max_depth"], shadows=s["shadows"])
         finally:
             pl.close()

@@ -855,7 +855,6 @@ def render_settings(settings: Mapping[str, Any], meshes: Sequence[Any] | None = 
     ``info``: ``backend``, ``reason``, ``rays`` (total traced, 0 for the GPU
     backends), ``stats``.
     """
-    from .color import to_uint8
     from .render import render
 
     pl, lighting = build_plotter(settings, meshes)
@@ -867,11 +866,7 @@ def render_settings(settings: Mapping[str, Any], meshes: Sequence[Any] | None = 
                   "seed": settings["seed"]}  # fmt: skip
         res = render(pl, lighting, backend=backend, shadows=None if settings["shadows"]
                      else False, **kw)  # fmt: skip
-        img = (
-            to_uint8(res.linear[..., :3], settings["encoding"])
-            if res.backend == "raytrace"
-            else np.floor(np.clip(res.linear[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
-        )
+        img = res.to_uint8(settings["encoding"] if res.backend == "raytrace" else "linear")
         rays = int(sum(res.stats.get("rays", {}).values())) if res.backend == "raytrace" else 0
         return img, {"backend": res.backend, "reason": res.reason, "rays": rays}
     finally:
