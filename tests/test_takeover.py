@@ -628,3 +628,57 @@ def test_warnings_print_numbers_plainly():
         vl.PointLight(attenuation=np.zeros(3))
     assert "np." not in str(info.value) and "(0, 0, 0)" in str(info.value)
     pl.close()
+
+
+# --- the ray tracer -----------------------------------------------------------------------
+def occluder_scene():
+    """A flat box (PyVista's flat default) under a sphere, lit from above."""
+    pl = plotter("none")
+    pl.add_mesh(pv.Cube(center=(0, 0, -0.25), x_length=4, y_length=4, z_length=0.5),
+                color="white")  # fmt: skip
+    pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 1.0)), color="tan", smooth_shading=True)
+    pl.camera_position = [(0, -5, 4), (0, 0, 0), (0, 0, 1)]
+    return pl
+
+
+def traced(pl, lighting, **kw):
+    return vl.raytrace(pl, lighting, max_depth=0, **kw).linear[..., :3]
+
+
+def test_raytraced_shadow_strength_half_gives_half_shadows_on_a_flat_mesh():
+    pl = occluder_scene()
+    sun = vl.DistantLight((0, 0, -1), color=(0.8, 0.8, 0.8))
+    ambient = vl.AmbientLight(0.2)
+    none = traced(pl, [ambient, sun], shadows=False)
+    full = traced(pl, [ambient, sun])
+    half = traced(pl, [ambient, sun.replace(shadow_strength=0.5)])
+    shadow = (none - full).max(axis=-1) > 0.1
+    assert shadow.sum() > 200  # the sphere's shadow on the flat box is there
+    np.testing.assert_allclose(half[shadow], 0.5 * (none[shadow] + full[shadow]), atol=1e-9)
+    assert np.array_equal(half[~shadow], none[~shadow])
+    pl.close()
+
+
+def test_ray_tracer_places_camera_frame_lights_at_its_camera():
+    pl = occluder_scene()
+    head = vl.PointLight((0.3, 0.4, 1.0), frame="camera", attenuation=(1, 0.1, 0))
+    lights = [vl.AmbientLight(0.1), head]
+    got = traced(pl, lights)
+    cam = vl.Scene.from_plotter(pl).camera
+    np.testing.assert_array_equal(got, traced(pl, vl.resolve_lights(lights, cam)))
+    pl.camera.azimuth = 90
+    moved = traced(pl, lights)
+    cam = vl.Scene.from_plotter(pl).camera
+    np.testing.assert_array_equal(moved, traced(pl, vl.resolve_lights(lights, cam)))
+    pl.close()
+
+
+def test_ray_tracer_names_pbr_once():
+    pl = plotter()
+    pl.add_mesh(pv.Sphere(), pbr=True, metallic=1.0, roughness=0.1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0)
+    texts = [str(w.message) for w in caught if "pbr" in str(w.message).lower()]
+    assert len(texts) == 1 and "actor 0" in texts[0] and "metallic 1" in texts[0]
+    pl.close()

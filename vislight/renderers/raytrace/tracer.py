@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from ...color import ENCODINGS
 from ...lighting import Lighting
-from ...lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ...lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
 from ...materials import Material
 from ...result import RenderResult
 from ...scene import Scene, SceneMesh
@@ -153,7 +153,9 @@ class Tracer:
             _check_material(m.material, m.name)
         self.scene = scene
         self.lighting = lighting
-        self.lights = tuple(lighting.lights)
+        # camera-frame lights placed at the camera traced (docs/model.md, "Lights in the
+        # camera's frame")
+        self.lights = resolve_lights(lighting.lights, scene.camera)
         self.shadow_lights = tuple(
             i
             for i, light in enumerate(self.lights)
@@ -512,7 +514,12 @@ class Tracer:
             vis = self._visibility(p, ng, geom, counts, bary, flip)
             for (_, light, l_vec, dist, ndotl, front, spec, _), vi in zip(geom, vis, strict=True):
                 L = light.matrix
-                f = front.astype(np.float64) if vi is None else np.where(front, vi, 0.0)
+                # 1 - s (1 - V): docs/model.md, "Shadows"
+                f = (
+                    front.astype(np.float64)
+                    if vi is None
+                    else np.where(front, light.shadow_factor(vi), 0.0)
+                )
                 if isinstance(light, PointLight):
                     if light.is_attenuated:
                         a, b, c = light.attenuation
@@ -828,7 +835,7 @@ def specular_per_view(
             front = lit & n_ok & (ndotl > 0)
             wgt = np.where(front, f, 0.0)
             if visibility is not None and visibility[i] is not None:
-                wgt = wgt * visibility[i]
+                wgt = wgt * light.shadow_factor(visibility[i])  # docs/model.md, "Shadows"
             if model == "phong":
                 R = 2.0 * ndotl[:, None] * N - l_vec  # r = 2 (n.l) n - l
                 base = np.maximum(np.einsum("ij,ij->i", R, V), 0.0)
@@ -981,6 +988,7 @@ def raytrace(
         plotter.window_size = list(size)
     try:
         window = Window.from_plotter(plotter, interpolation=lighting.interpolation)
+        _warn_departures(plotter, overlays)
         t_scene = time.perf_counter() - t0
         width, height = window.size
         out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
@@ -1071,3 +1079,19 @@ def _merge_stats(parts: Sequence[RenderResult]) -> dict[str, Any]:
     if not parts:
         stats["seconds"] = {"build": 0.0, "trace": 0.0}
     return stats
+
+
+def _warn_departures(plotter: Any, overlays: bool) -> None:
+    """Name what the plotter's actors ask for that the tracer does not draw, once each."""
+    from ...actors import actor_departures
+    from ...diagnostics import WarnOnce
+
+    warn = WarnOnce()
+    for ren in plotter.renderers:
+        for index, actor in enumerate(ren.GetActors()):
+            if not actor.GetVisibility() or actor.GetProperty() is None:
+                continue
+            for problem in actor_departures(
+                actor, index, backend="raytrace", renderer=ren, edges=not overlays
+            ):
+                warn(problem, stacklevel=4)
