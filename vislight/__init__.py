@@ -24,7 +24,7 @@ from . import batch as batch
 from .actors import clear_material, get_interpolation, get_material, set_material
 from .batch import render_many
 from .conversion import from_pyvista
-from .diagnostics import ApproximationWarning
+from .diagnostics import ApproximationWarning, NonFiniteGeometryWarning
 from .effects import Effects, effects
 from .geometry import face_normals, normal_matrix, transform_normals
 from .lighting import INTERPOLATIONS, Lighting
@@ -57,6 +57,7 @@ __all__ = [
     "PRESETS",
     "AmbientLight",
     "ApproximationWarning",
+    "NonFiniteGeometryWarning",
     "DistantLight",
     "Effects",
     "Light",

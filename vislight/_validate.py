@@ -14,12 +14,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "as_bool",
     "as_color",
     "as_direction",
     "as_finite",
     "as_scalar",
+    "as_size",
     "as_vec3",
+    "check_open_plotter",
+    "check_shade_arguments",
     "frozen",
+    "unit_rows",
 ]
 
 
@@ -66,8 +71,23 @@ def as_finite(value: ArrayLike, field: str, *, shape: tuple[int | None, ...] | N
     if isinstance(value, str | bytes):
         raise TypeError(f"{field} must be numeric, got {_short(value)}")
     try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged sequences
+        raise ValueError(f"{field} must be a regular numeric array, got {_short(value)}") from exc
+    if raw.dtype.kind == "c":
+        raise TypeError(f"{field} must be real, got complex values in {_short(value)}")
+    if raw.dtype.kind not in "biuf":
+        if raw.dtype.kind == "O" and any(isinstance(x, complex) for x in raw.ravel()):
+            raise TypeError(f"{field} must be real, got complex values in {_short(value)}")
+        if (
+            raw.dtype.kind in "USO"
+            and raw.size
+            and not all(isinstance(x, numbers.Real) for x in raw.ravel())
+        ):
+            raise TypeError(f"{field} must be numeric, got {_short(value)}")
+    try:
+        arr = np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
         raise TypeError(f"{field} must be numeric, got {_short(value)}") from exc
     if shape is not None:
         ok = arr.ndim == len(shape) and all(
@@ -92,12 +112,162 @@ def as_vec3(value: ArrayLike, field: str) -> NDArray[np.float64]:
 
 
 def as_direction(value: ArrayLike, field: str) -> NDArray[np.float64]:
-    """Validate a non-zero finite 3-vector and return it normalised."""
+    """Validate a non-zero finite 3-vector and return it normalised.
+
+    Normalised without overflow or underflow (:func:`unit_rows`): a direction's
+    length does not matter, ``(1e300, 1e300, 0)`` and ``(1e-300, 0, 0)`` are valid.
+
+    Examples
+    --------
+    >>> from vislight._validate import as_direction
+    >>> as_direction((1e300, 1e300, 0), "direction").round(4).tolist()
+    [0.7071, 0.7071, 0.0]
+    """
     v = as_vec3(value, field)
-    norm = float(np.linalg.norm(v))
-    if norm == 0.0 or not np.isfinite(norm):
+    unit = unit_rows(v[None, :])[0]
+    if not np.any(unit):
         raise ValueError(f"{field} must be a non-zero direction, got {_short(value)}")
-    return v / norm
+    return unit
+
+
+def unit_rows(v: NDArray[np.float64], tiny: float = 0.0) -> NDArray[np.float64]:
+    """Normalise the rows of an ``(N, 3)`` array robustly; rows of length <= ``tiny`` -> 0.
+
+    Each row is first divided by its largest absolute component, so neither the
+    squares (overflow above ~1e154, underflow below ~1e-162) nor the sum can leave
+    float64's range: the direction of a vector never depends on its scale. The
+    length compared with ``tiny`` is the true one (``max|v| * |v / max|v||``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight._validate import unit_rows
+    >>> unit_rows(np.array([[3e200, 4e200, 0.0], [0, 0, 0], [1e-300, 0, 0]])).tolist()
+    [[0.6, 0.8, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    >>> unit_rows(np.array([[0.0, 1e-13, 0.0]]), tiny=1e-12).tolist()
+    [[0.0, 0.0, 0.0]]
+    """
+    v = np.asarray(v, dtype=np.float64)
+    big = np.max(np.abs(v), axis=-1, keepdims=True)
+    scaled = np.zeros_like(v)
+    np.divide(v, big, out=scaled, where=big > 0)
+    norm = np.sqrt(np.einsum("...i,...i->...", scaled, scaled))[..., None]  # in [1, sqrt 3]
+    out = np.zeros_like(v)
+    with np.errstate(over="ignore"):
+        keep = (big > 0) & (big * norm > tiny)
+    np.divide(scaled, norm, out=out, where=keep)
+    return out
+
+
+def as_bool(value: Any, field: str) -> bool:
+    """Validate ``True`` or ``False`` (numpy booleans too; not ``"yes"``, not ``1``)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{field} must be True or False, got {_short(value)}")
+    return bool(value)
+
+
+def as_size(value: Any, field: str = "size") -> tuple[int, int]:
+    """Validate an image size ``(width, height)``: two integers >= 1.
+
+    Memory is checked separately (:func:`vislight.limits.check_image_memory`).
+
+    Examples
+    --------
+    >>> from vislight._validate import as_size
+    >>> as_size((64, 48))
+    (64, 48)
+    >>> as_size((2.5, 3))
+    Traceback (most recent call last):
+    ...
+    TypeError: size must be two integers (width, height), got (2.5, 3)
+    """
+    if isinstance(value, str | bytes) or not isinstance(value, Iterable):
+        raise TypeError(f"{field} must be two integers (width, height), got {_short(value)}")
+    items = list(value)
+    if len(items) != 2:
+        raise ValueError(f"{field} must be (width, height), got {_short(value)}")
+    out = []
+    for item in items:
+        ok_int = isinstance(item, numbers.Integral | np.integer) and not isinstance(
+            item, bool | np.bool_
+        )
+        if not ok_int:
+            raise TypeError(f"{field} must be two integers (width, height), got {_short(value)}")
+        out.append(int(item))
+    for name, n in zip(("width", "height"), out, strict=True):
+        if n < 1:
+            raise ValueError(f"{field} {name} must be >= 1 pixel, got {n} in {_short(value)}")
+    return out[0], out[1]
+
+
+def check_open_plotter(plotter: Any, field: str = "plotter") -> Any:
+    """Validate a PyVista plotter that is not closed (``pl.close()`` frees its window).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight._validate import check_open_plotter
+    >>> pl = pv.Plotter(off_screen=True, window_size=(8, 8))
+    >>> pl.close()
+    >>> check_open_plotter(pl)
+    Traceback (most recent call last):
+    ...
+    ValueError: plotter is closed (pl.close() was called): make a new pyvista.Plotter
+    """
+    if not hasattr(plotter, "renderers"):
+        raise TypeError(f"{field} must be a pyvista.Plotter, got {type(plotter).__name__}")
+    if getattr(plotter, "_closed", False) or getattr(plotter, "render_window", 1) is None:
+        raise ValueError(f"{field} is closed (pl.close() was called): make a new pyvista.Plotter")
+    return plotter
+
+
+def check_shade_arguments(
+    points: ArrayLike,
+    normals: ArrayLike,
+    two_sided: Any,
+    visibility: Any,
+    *,
+    tiny: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], bool, tuple | None]:
+    """The checks of :func:`vislight.shade` on its array and flag arguments.
+
+    Returns ``points`` ``(N, 3)``, ``normals`` normalised robustly (:func:`unit_rows`;
+    rows of length ``<= tiny`` become zero: MODEL.md's zero normal), ``two_sided`` as a
+    bool, and ``visibility`` as a tuple of ``(N,)`` arrays in [0, 1] or ``None`` each
+    (its length against the lights is checked by the caller).
+    """
+    p = as_finite(points, "points")
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got shape {p.shape}")
+    n = as_finite(normals, "normals")
+    if n.shape != p.shape:
+        raise ValueError(f"normals must have the shape of points {p.shape}, got shape {n.shape}")
+    flag = as_bool(two_sided, "two_sided")
+    vis = None
+    if visibility is not None:
+        if isinstance(visibility, str | bytes) or not isinstance(visibility, Iterable):
+            raise TypeError(
+                "visibility must be a sequence with one (N,) array or None per light, "
+                f"got {_short(visibility)}"
+            )
+        vis_list = []
+        for i, entry in enumerate(visibility):
+            if entry is None:
+                vis_list.append(None)
+                continue
+            v = as_finite(entry, f"visibility[{i}]")
+            if v.shape != (p.shape[0],):
+                raise ValueError(
+                    f"visibility[{i}] must have shape ({p.shape[0]},), got shape {v.shape}"
+                )
+            if v.size and (v.min() < 0.0 or v.max() > 1.0):
+                bad = v[(v < 0) | (v > 1)][0]
+                raise ValueError(
+                    f"visibility[{i}] must be in [0, 1] (a shadow factor), got {float(bad)!r}"
+                )
+            vis_list.append(v)
+        vis = tuple(vis_list)
+    return p, unit_rows(n, tiny), flag, vis
 
 
 def as_color(value: Any, field: str, *, maximum: float | None = None) -> NDArray[np.float64]:

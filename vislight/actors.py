@@ -21,6 +21,7 @@ from .materials import Material
 
 __all__ = [
     "actor_departures",
+    "actor_name",
     "clear_material",
     "get_interpolation",
     "get_material",
@@ -195,3 +196,19 @@ def actor_departures(
     if edges and prop.GetEdgeVisibility() and prop.GetRepresentation() == 2:
         out.append(f"{label}: edge visibility (show_edges=True) is lost with backend {backend!r}")
     return out
+
+
+def actor_name(actor: Any) -> str:
+    """The name messages use for an actor: PyVista's ``name``, else type and id.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.actors import actor_name
+    >>> actor_name(pv.Plotter(off_screen=True).add_mesh(pv.Sphere(), name="ball"))
+    'ball'
+    """
+    name = getattr(actor, "name", None)
+    if isinstance(name, str) and name:
+        return name
+    return f"{type(actor).__name__}@{id(actor):x}"

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ApproximationWarning", "WarnOnce", "actor_label", "plain"]
+__all__ = ["ApproximationWarning", "NonFiniteGeometryWarning", "WarnOnce", "actor_label", "plain"]
 
 
 class ApproximationWarning(UserWarning):
@@ -89,3 +89,12 @@ class WarnOnce:
             return
         self._given.add(message)
         warnings.warn(message, ApproximationWarning, stacklevel=stacklevel)
+
+
+class NonFiniteGeometryWarning(UserWarning):
+    """A mesh has points with NaN or Inf: they and their cells are not drawn.
+
+    The message names the actor and the counts (:mod:`vislight.nonfinite`; the same
+    rule in every backend, docs/reliability.md). Make it an error with
+    ``warnings.simplefilter("error", NonFiniteGeometryWarning)``.
+    """

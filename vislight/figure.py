@@ -95,6 +95,7 @@ def render_file(
 
     import vislight as vl
 
+    from .meshfile import read_mesh
     from .output import check_output, image_path, write_image
     from .render import render
 
@@ -103,11 +104,7 @@ def render_file(
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     out = check_output(image_path(output))  # refused before any work
     src = Path(path)
-    if not src.is_file():
-        raise ValueError(f"path: no such file {str(src)!r}")
-    mesh = pv.read(src)
-    if isinstance(mesh, pv.MultiBlock):
-        mesh = mesh.combine()
+    mesh = read_mesh(src)  # one named error for a missing, empty, corrupt or unknown file
     mesh = mesh.extract_surface(algorithm=None) if not isinstance(mesh, pv.PolyData) else mesh
     if mesh.n_points == 0:
         raise ValueError(f"path: {str(src)!r} holds no surface to render")

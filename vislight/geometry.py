@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_finite
+from ._validate import as_finite, unit_rows
 
 __all__ = ["face_normals", "normal_matrix", "transform_normals"]
 
@@ -13,11 +13,15 @@ __all__ = ["face_normals", "normal_matrix", "transform_normals"]
 def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
     """The normal matrix of a model-view matrix, computed robustly.
 
-    ``N = (M^-1)^T`` of M's upper-left 3x3, computed as ``sign(det M) *
-    cofactor(M)`` (docs/model.md, "Normals under a model-view matrix"): the same
-    directions after normalisation, and defined where M is singular (there
-    ``sign`` is taken as +1, so a flattening M maps every normal onto the
-    flattened axis instead of to zero).
+    ``N = (M^-1)^T`` of M's upper-left 3x3 ``A``, computed as ``sign(det A) *
+    cofactor(A / s)`` with ``s = max |A_ij|`` (docs/model.md, "Normals under a
+    model-view matrix"): a positive multiple of ``(A^-1)^T``, so the same directions
+    after normalisation; defined where A is singular (there ``sign`` is taken as +1,
+    so a flattening M maps every normal onto the flattened axis instead of to zero);
+    and independent of A's overall scale. Dividing by ``s`` first keeps the products
+    of the cofactors in range for any uniform scale float64 holds (1e-300 to 1e300):
+    without it ``cofactor(1e-300 I)`` underflows to zero and ``cofactor(1e200 I)``
+    overflows.
 
     Parameters
     ----------
@@ -26,19 +30,25 @@ def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
     Returns
     -------
     ndarray, shape (3, 3)
-        Apply as ``N @ n``; normalise afterwards.
+        Apply as ``N @ n``; normalise afterwards. Entries are at most 2 in magnitude.
+        The zero matrix gives the zero matrix.
 
     Examples
     --------
     >>> import numpy as np
     >>> from vislight import normal_matrix
     >>> normal_matrix(np.diag([2.0, 1.0, 1.0, 1.0])).tolist()
-    [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]
+    [[0.25, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]]
+    >>> bool(np.all(normal_matrix(1e-300 * np.eye(3)) == np.eye(3)))
+    True
     """
     m = as_finite(M, "M")
     if m.shape not in ((3, 3), (4, 4)):
         raise ValueError(f"M must have shape (3, 3) or (4, 4), got shape {m.shape}")
     a = m[:3, :3]
+    s = float(np.max(np.abs(a)))
+    if s > 0:
+        a = a / s
     # cofactor(A)[i, j] = (-1)^(i+j) minor(i, j) = cross products of the columns' rows.
     cof = np.stack([np.cross(a[1], a[2]), np.cross(a[2], a[0]), np.cross(a[0], a[1])])
     det = float(np.dot(a[0], cof[0]))
@@ -48,7 +58,8 @@ def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
 def transform_normals(M: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
     """Transform ``(N, 3)`` normals by the normal matrix of ``M`` and renormalise.
 
-    Zero results (a degenerate normal, or one flattened away) stay zero.
+    Zero results (a degenerate normal, or one flattened away) stay zero. The result
+    does not depend on the length of the normals nor on M's overall scale.
 
     Examples
     --------
@@ -58,11 +69,10 @@ def transform_normals(M: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
     [[0.0, 0.4472, 0.8944]]
     """
     nm = normal_matrix(M)
-    n = as_finite(normals, "normals", shape=(None, 3)) @ nm.T
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    out = np.zeros_like(n)
-    np.divide(n, length, out=out, where=length > 0)
-    return out
+    # Directions only: normalised before and after (robustly, unit_rows), so neither the
+    # normals' length nor M's scale can overflow or underflow the product.
+    n = unit_rows(as_finite(normals, "normals", shape=(None, 3))) @ nm.T
+    return unit_rows(n)
 
 
 def face_normals(points: ArrayLike, triangles: ArrayLike) -> NDArray[np.float64]:

@@ -213,11 +213,15 @@ class Lighting:
         Applying again with another backend replaces the first. Returns the
         backend's handle.
         """
+        from ._validate import check_open_plotter
         from .backends import get_backend
+        from .limits import check_backend_limits
+        from .nonfinite import clean_plotter
 
         module = get_backend(backend)
-        if not hasattr(plotter, "renderers"):
-            raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+        check_open_plotter(plotter)  # a pyvista.Plotter, not closed
+        check_backend_limits(plotter, self, backend)  # light count, window size, memory
+        clean_plotter(plotter)  # NaN/Inf points are not drawn, with a warning
         self.remove(plotter)
         handle = module.apply(plotter, self)
         self._applied[plotter] = handle

@@ -269,6 +269,13 @@ class Light:
         set_(self, "diffuse", frozen(d))
         set_(self, "specular", frozen(s))
         set_(self, "intensity", as_scalar(intensity, f"{kind}.intensity", minimum=0.0))
+        with np.errstate(over="ignore"):
+            peak = self.intensity * max(float(a.max()), float(d.max()), float(s.max()))
+        if not np.isfinite(peak):
+            raise ValueError(
+                f"{kind}.intensity x colour must be finite in float64, got {self.intensity!r} "
+                f"x {max(float(a.max()), float(d.max()), float(s.max()))!r}"
+            )
         if not isinstance(shadows, bool | np.bool_):
             raise TypeError(f"{kind}.shadows must be True or False, got {shadows!r}")
         set_(self, "shadows", bool(shadows))

@@ -199,6 +199,10 @@ class Material:
         >>> Material.preset("gold").shininess
         51.2
         """
+        if not isinstance(name, str):
+            raise TypeError(
+                f"Material.preset: name must be a string, got {name!r}; known: {sorted(PRESETS)}"
+            )
         key = name.lower().replace(" ", "_").replace("-", "_")
         if key not in PRESETS:
             raise ValueError(f"Material.preset: unknown name {name!r}; known: {sorted(PRESETS)}")

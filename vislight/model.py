@@ -16,8 +16,8 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_finite, as_scalar, as_vec3
-from .light_kernel import light_weights, shade_sum
+from ._validate import as_finite, as_scalar, as_vec3, check_shade_arguments
+from .light_kernel import TINY, light_weights, shade_sum
 from .lights import AmbientLight, Light
 from .materials import Material
 
@@ -73,9 +73,12 @@ class Terms:
     def total(self) -> NDArray[np.float64]:
         """The colour ``I``: the sum of every term (linear, unclamped)."""
         out = self.global_ambient.copy()
-        for a, d, s in zip(self.ambient, self.diffuse, self.specular, strict=True):
-            out += a + d + s
-        return out
+        with np.errstate(over="ignore"):
+            for a, d, s in zip(self.ambient, self.diffuse, self.specular, strict=True):
+                out += a + d + s
+        # A sum past float64's range saturates at its largest value (docs/model.md, hard
+        # cases): finite, and white once displayed.
+        return np.minimum(out, np.finfo(np.float64).max, out=out)
 
 
 def shade_terms(
@@ -107,7 +110,9 @@ def shade_terms(
     >>> np.round(t.diffuse[0], 3).tolist()
     [[0.7, 0.7, 0.7]]
     """
-    model, lights, k, p, n_raw = _check(points, normals, lights, material, model, blinn_scale)
+    model, lights, k, p, n_raw, two_sided, visibility = _check(
+        points, normals, lights, material, model, blinn_scale, two_sided, visibility
+    )
     g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
     kept = tuple(x for x in lights if not isinstance(x, AmbientLight))
     wd, ws = light_weights(
@@ -130,21 +135,18 @@ def shade_terms(
     return Terms(g_amb, amb, dif, spe, kept)
 
 
-def _check(points, normals, lights, material, model, blinn_scale):
+def _check(points, normals, lights, material, model, blinn_scale, two_sided, visibility):
     model = check_model(model)
     lights = check_lights(lights)
     if not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
     k = as_scalar(blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True)
-    p = as_finite(points, "points")
-    n_raw = as_finite(normals, "normals")
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"points must have shape (N, 3), got shape {p.shape}")
-    if n_raw.shape != p.shape:
-        raise ValueError(
-            f"normals must have the shape of points {p.shape}, got shape {n_raw.shape}"
-        )
-    return model, lights, k, p, n_raw
+    # Shapes, finiteness, real values, two_sided a bool, visibility in [0, 1]; normals
+    # normalised without overflow (rows <= TINY long are the zero normal).
+    p, n_raw, two_sided, visibility = check_shade_arguments(
+        points, normals, two_sided, visibility, tiny=TINY
+    )
+    return model, lights, k, p, n_raw, two_sided, visibility
 
 
 @dataclasses.dataclass
@@ -282,11 +284,16 @@ def shade(
     >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).tolist()
     [[1.0, 1.0, 1.0]]
     """
-    model, lights, k, p, n_raw = _check(points, normals, lights, material, model, blinn_scale)
+    model, lights, k, p, n_raw, two_sided, visibility = _check(
+        points, normals, lights, material, model, blinn_scale, two_sided, visibility
+    )
     g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
-    return shade_sum(
+    out = shade_sum(
         p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
         shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
         blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
         visibility=g.visibility,
     )  # fmt: skip
+    # A sum past float64's range saturates at its largest value (docs/model.md,
+    # "Hard cases"): finite, and white once displayed.
+    return np.minimum(out, np.finfo(np.float64).max, out=out)

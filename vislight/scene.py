@@ -34,10 +34,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .actors import get_interpolation, get_material
+from .actors import actor_name, get_interpolation, get_material
 from .diagnostics import ApproximationWarning
 from .geometry import transform_normals
 from .materials import Material
+from .nonfinite import without_nonfinite
 from .textures import Texture
 
 __all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"]
@@ -793,16 +794,11 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
     surf = ds if isinstance(ds, pv.PolyData) else ds.extract_surface(algorithm="dataset_surface")
     if not surf.is_all_triangles:
         surf = surf.triangulate()
+    # NaN/Inf points (or normals) and their cells are dropped, with a warning naming the
+    # actor: one of them would make the scene's bounds NaN (docs/reliability.md).
+    surf = without_nonfinite(surf, _actor_name(actor))
     if surf.n_cells == 0 or surf.n_faces == 0:
         return None
-    if surf.point_data.active_normals is None and interpolation != "flat":
-        surf = surf.compute_normals(
-            cell_normals=False,
-            point_normals=True,
-            split_vertices=True,
-            auto_orient_normals=False,
-            consistent_normals=False,
-        )
     tris = surf.regular_faces.astype(np.int64)
     keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
     if not keep.all():
@@ -888,8 +884,4 @@ def _maps_through_lut(color_mode: int, data_type: int) -> bool:
     return color_mode == 1 or (color_mode == 0 and data_type != 3)
 
 
-def _actor_name(actor: Any) -> str:
-    name = getattr(actor, "name", None)
-    if isinstance(name, str) and name:
-        return name
-    return f"{type(actor).__name__}@{id(actor):x}"
+_actor_name = actor_name  # the one definition is in actors.py

@@ -31,8 +31,9 @@ import pyvista as pv
 from ..actors import actor_departures, get_interpolation, get_material, has_material
 from ..diagnostics import actor_label, plain
 from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ..limits import GL_MAX_LIGHT_VALUE, gl_light_scale
 from ..materials import Material
-from .handle import PlotterHandle
+from .handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = [
     "BuiltinHandle",
@@ -68,7 +69,7 @@ def to_vtk_light(light: Light) -> pv.Light:
     vl.SetAmbientColor(*light.ambient)
     vl.SetDiffuseColor(*light.diffuse)
     vl.SetSpecularColor(*light.specular)
-    vl.SetIntensity(light.intensity)
+    vl.SetIntensity(light.intensity * gl_light_scale(light))  # float32 in VTK's shaders
     vl.SetShadowAttenuation(light.shadow_strength)  # docs/model.md "Shadows"
     if isinstance(light, DistantLight):
         vl.SetPositional(False)
@@ -134,7 +135,7 @@ def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
     total = np.zeros(3)
     for light in lights:
         total += light.matrix[0]
-    return total
+    return np.minimum(total, GL_MAX_LIGHT_VALUE)  # float32 uniforms (vislight.limits)
 
 
 @dataclasses.dataclass
@@ -171,6 +172,8 @@ class BuiltinHandle(PlotterHandle):
             ren = state.renderer
             install_lights(ren, lighting)
             for index, actor in self._lit_actors(ren):
+                if unlit_if_lines_only(actor, self._unlit):
+                    continue  # docs/model.md, "Lines and vertices": unlit
                 key = id(actor)
                 prop = actor.GetProperty()
                 if key not in self._actors:

@@ -31,7 +31,43 @@ from typing import Any
 
 from ..diagnostics import WarnOnce
 
-__all__ = ["PlotterHandle", "RendererState"]
+__all__ = ["PlotterHandle", "RendererState", "lines_only", "relight", "unlit_if_lines_only"]
+
+
+def lines_only(mapper: Any) -> bool:
+    """Whether a mapper draws only lines or vertices (PolyData with cells, no polygons)."""
+    data = None
+    if mapper is not None and mapper.GetNumberOfInputPorts():
+        data = mapper.GetInputDataObject(0, 0)
+    if data is None or not data.IsA("vtkPolyData") or data.GetNumberOfCells() == 0:
+        return False
+    return data.GetNumberOfPolys() + data.GetNumberOfStrips() == 0
+
+
+def unlit_if_lines_only(actor: Any, unlit: dict[int, Any]) -> bool:
+    """Draw a mesh of lines or vertices only unlit (docs/model.md, "Lines and vertices").
+
+    Both GL backends follow the rule: the model needs a surface normal, a line has
+    none, so such an actor gets its lighting turned off and VTK draws ``R_a + R_d``
+    (as for any actor with lighting off). ``unlit`` remembers the actor so that the
+    handle's ``remove()`` turns its lighting back on (:func:`relight`). Returns whether
+    the actor is drawn unlit by this rule.
+    """
+    prop = actor.GetProperty() if hasattr(actor, "GetProperty") else None
+    if id(actor) in unlit:
+        return True
+    if prop is None or not prop.GetLighting() or not lines_only(actor.GetMapper()):
+        return False
+    prop.LightingOff()
+    unlit[id(actor)] = actor
+    return True
+
+
+def relight(unlit: dict[int, Any]) -> None:
+    """Undo :func:`unlit_if_lines_only` for every actor it turned off."""
+    for actor in unlit.values():
+        actor.GetProperty().LightingOn()
+    unlit.clear()
 
 
 @dataclasses.dataclass
@@ -91,6 +127,7 @@ class PlotterHandle:
         self._renderers: list[RendererState] = []
         self._actors: dict[int, Any] = {}
         self._warn = WarnOnce()  # each departure once per apply
+        self._unlit: dict[int, Any] = {}  # lines-only actors drawn unlit (unlit_if_lines_only)
         for ren in plotter.renderers:
             state = RendererState.save(ren)
             if on_start is not None:
@@ -110,5 +147,6 @@ class PlotterHandle:
         for state in self._actors.values():
             self._restore_actor(state)
         self._actors.clear()
+        relight(self._unlit)
         for rstate in self._renderers:
             rstate.restore()

@@ -47,10 +47,11 @@ import vtk
 
 from ..actors import actor_departures, get_interpolation, get_material
 from ..lights import AmbientLight, DistantLight, SpotLight, resolve_lights
+from ..limits import gl_light_scale
 from ..materials import Material
 from . import glsl
 from .builtin import install_lights, total_ambient
-from .handle import PlotterHandle
+from .handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geometry"]
 
@@ -84,7 +85,7 @@ def light_values(lighting: Any, spec: glsl.ShaderSpec) -> dict[str, Any]:
     out: dict[str, Any] = {"vl_A": total_ambient(lighting.lights)}
     lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
-        m = light.matrix
+        m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
         out[f"vl_Ld{i}"] = m[1]
         if ls.specular:
             out[f"vl_Ls{i}"] = m[2]
@@ -325,6 +326,7 @@ class ShaderHandle(PlotterHandle):
         key = id(actor)
         state = self._actors.get(key)
         if not wanted:
+            unlit_if_lines_only(actor, self._unlit)  # docs/model.md, "Lines and vertices"
             if state is not None and state.spec is not None:
                 self._teardown(state)
             return state

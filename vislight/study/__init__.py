@@ -98,7 +98,11 @@ def run_study(
     >>> sorted(result["rows"][0])[:3]
     ['alpha', 'angle_deg', 'delta_e_mean']
     """
-    names = list(EXPERIMENTS) if not only else list(only)
+    if isinstance(only, str):
+        raise TypeError(f"only must be a sequence of experiment names, got {only!r}")
+    names = list(EXPERIMENTS) if only is None else list(only)
+    if not names:
+        raise ValueError(f"only: no experiment named; choose from {list(EXPERIMENTS)}")
     for name in names:
         if name not in EXPERIMENTS:
             raise ValueError(f"only: unknown experiment {name!r}; choose from {list(EXPERIMENTS)}")
@@ -171,7 +175,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--replot", action="store_true", help="only rewrite study.md and the plots from study.csv"
     )
     parser.add_argument(
-        "--only", default="", help=f"comma-separated experiments, from {','.join(EXPERIMENTS)}"
+        "--only", default=None, help=f"comma-separated experiments, from {','.join(EXPERIMENTS)}"
     )
     # fmt: skip
 
@@ -182,7 +186,14 @@ def run(args: argparse.Namespace) -> int:
         paths = replot(args.output)
         print(f"rewrote {len(paths)} files in {args.output}")
         return 0
-    only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
+    only = None
+    if args.only is not None:
+        only = [s.strip() for s in args.only.split(",") if s.strip()]
+        if not only:
+            raise ValueError(
+                f"--only: no experiment named in {args.only!r}; "
+                f"choose from {','.join(EXPERIMENTS)}"
+            )
     result = run_study(args.output, quick=args.quick, only=only)
     print(f"wrote {len(result['rows'])} rows to {args.output} in {result['seconds']:.1f} s")
     for name, why in result["missing"].items():

@@ -36,9 +36,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..._validate import as_size, check_open_plotter
 from ...color import ENCODINGS
 from ...lighting import Lighting
 from ...lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
+from ...limits import check_image_memory
 from ...materials import Material
 from ...result import RenderResult
 from ...scene import Scene, SceneMesh
@@ -225,7 +227,8 @@ class Tracer:
         if threads is None:
             threads = default_threads()
         threads = _check_int(threads, "threads", 1)
-        w, h = self.scene.window_size if size is None else (int(size[0]), int(size[1]))
+        w, h = as_size(self.scene.window_size if size is None else size, "size")
+        check_image_memory(w, h, "raytrace")  # before any allocation
         t_start = time.perf_counter()
         bg = self.scene.background_image(w, h).reshape(-1, 3)
         n_pix = w * h
@@ -982,9 +985,13 @@ def raytrace(
         raise TypeError(f"overlays must be True or False, got {overlays!r}")
     if not hasattr(plotter, "renderer") or not hasattr(plotter, "window_size"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    check_open_plotter(plotter)
     old_size = tuple(int(v) for v in plotter.window_size)
     if size is not None:
-        size = (_check_int(size[0], "size[0]", 1), _check_int(size[1], "size[1]", 1))
+        size = as_size(size, "size")
+    w_out, h_out = old_size if size is None else size
+    check_image_memory(w_out * scale, h_out * scale, "raytrace")  # before any allocation
+    if size is not None:
         plotter.window_size = list(size)
     try:
         window = Window.from_plotter(plotter, interpolation=lighting.interpolation)
