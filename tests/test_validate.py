@@ -122,7 +122,7 @@ def test_normal_length_does_not_change_the_colour(scale):
 
 
 def test_zero_normal_rule_kept():
-    """MODEL.md: a normal shorter than 1e-12 is the zero normal (ambient only)."""
+    """docs/model.md, "Hard cases": a normal shorter than 1e-12 is the zero normal."""
     m = vl.Material(ambient=0.2, diffuse=0.7, specular=0.0)
     lights = [vl.AmbientLight(0.5), vl.PointLight((0, 0, 5))]
     got = _shade(normals=[[0.0, 0.0, 1e-13]], lights=lights, material=m)

@@ -232,9 +232,10 @@ def check_shade_arguments(
     """The checks of :func:`vislight.shade` on its array and flag arguments.
 
     Returns ``points`` ``(N, 3)``, ``normals`` normalised robustly (:func:`unit_rows`;
-    rows of length ``<= tiny`` become zero: MODEL.md's zero normal), ``two_sided`` as a
-    bool, and ``visibility`` as a tuple of ``(N,)`` arrays in [0, 1] or ``None`` each
-    (its length against the lights is checked by the caller).
+    rows of length ``<= tiny`` become zero: the zero normal of docs/model.md,
+    "Hard cases"), ``two_sided`` as a bool, and ``visibility`` as a tuple of ``(N,)``
+    arrays in [0, 1] or ``None`` each (its length against the lights is checked by the
+    caller).
     """
     p = as_finite(points, "points")
     if p.ndim != 2 or p.shape[1] != 3:

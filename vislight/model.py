@@ -76,8 +76,8 @@ class Terms:
         with np.errstate(over="ignore"):
             for a, d, s in zip(self.ambient, self.diffuse, self.specular, strict=True):
                 out += a + d + s
-        # A sum past float64's range saturates at its largest value (docs/model.md, hard
-        # cases): finite, and white once displayed.
+        # A sum past float64's range saturates at its largest value (docs/model.md,
+        # "Hard cases"): finite, and white once displayed.
         return np.minimum(out, np.finfo(np.float64).max, out=out)
 
 
