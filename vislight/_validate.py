@@ -214,9 +214,11 @@ def check_open_plotter(plotter: Any, field: str = "plotter") -> Any:
     ...
     ValueError: plotter is closed (pl.close() was called): make a new pyvista.Plotter
     """
+    if getattr(plotter, "_closed", False) is True:
+        raise ValueError(f"{field} is closed (pl.close() was called): make a new pyvista.Plotter")
     if not hasattr(plotter, "renderers"):
         raise TypeError(f"{field} must be a pyvista.Plotter, got {type(plotter).__name__}")
-    if getattr(plotter, "_closed", False) or getattr(plotter, "render_window", 1) is None:
+    if getattr(plotter, "render_window", 1) is None:
         raise ValueError(f"{field} is closed (pl.close() was called): make a new pyvista.Plotter")
     return plotter
 

@@ -288,12 +288,13 @@ def shade(
         points, normals, lights, material, model, blinn_scale, two_sided, visibility
     )
     g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
-    out = shade_sum(
-        p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
-        shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
-        blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
-        visibility=g.visibility,
-    )  # fmt: skip
+    with np.errstate(over="ignore"):  # saturated below
+        out = shade_sum(
+            p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
+            shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
+            blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
+            visibility=g.visibility,
+        )  # fmt: skip
     # A sum past float64's range saturates at its largest value (docs/model.md,
     # "Hard cases"): finite, and white once displayed.
     return np.minimum(out, np.finfo(np.float64).max, out=out)

@@ -983,9 +983,9 @@ def raytrace(
     scale = _check_int(scale, "scale", 1)
     if not isinstance(overlays, bool):
         raise TypeError(f"overlays must be True or False, got {overlays!r}")
+    check_open_plotter(plotter)
     if not hasattr(plotter, "renderer") or not hasattr(plotter, "window_size"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
-    check_open_plotter(plotter)
     old_size = tuple(int(v) for v in plotter.window_size)
     if size is not None:
         size = as_size(size, "size")
