@@ -63,3 +63,33 @@ def test_studio_lighting_faces_the_eye():
         studio_lighting((1, 0, 0, 1, 0, 1))
     with pytest.raises(ValueError, match="eye must differ"):
         studio_lighting((-1, 1, -1, 1, -1, 1), eye=(0, 0, 0))
+
+
+@pytest.mark.parametrize("backend", ["shader", "raytrace"])
+def test_report_options_scale_transparency_title_bar_edges(mesh_file, tmp_path, backend):
+    def run(name, *extra):
+        out = tmp_path / f"{name}.png"
+        args = ["render", str(mesh_file), "-o", str(out), "--size", "80x60", "--samples", "1",
+                "--backend", backend, "--scalars", "Elevation", *extra]  # fmt: skip
+        assert main(args) == 0
+        return np.asarray(Image.open(out)).astype(float)
+
+    plain = run("plain", "--no-scalar-bar")
+    assert plain.shape == (60, 80, 3)
+    assert run("scaled", "--scale", "2", "--no-scalar-bar").shape == (120, 160, 3)
+    clear = run("clear", "--transparent-background", "--no-scalar-bar")
+    assert clear.shape == (60, 80, 4)
+    assert clear[0, 0, 3] == 0 and clear[30, 40, 3] == 255  # corner clear, mesh opaque
+    titled = run("titled", "--title", "Hills", "--no-scalar-bar")
+    assert (np.abs(titled - plain).max(-1) > 100).sum() > 20  # the title's glyphs
+    barred = run("barred", "--scalar-bar")
+    assert np.abs(barred - plain).max(-1).astype(bool).sum() > 50
+    edged = run("edged", "--show-edges", "--no-scalar-bar")
+    assert np.abs(edged - plain).max(-1).astype(bool).sum() > 100
+
+
+def test_scalar_bar_needs_scalars(mesh_file, tmp_path):
+    with pytest.raises(ValueError, match="scalar_bar: a scalar bar needs scalars"):
+        render_file(mesh_file, tmp_path / "x.png", scalar_bar=True)
+    with pytest.raises(ValueError, match="scale must be an integer >= 1, got 0"):
+        render_file(mesh_file, tmp_path / "x.png", scale=0)

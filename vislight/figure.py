@@ -16,7 +16,7 @@ import numpy as np
 
 from .demo import BACKENDS, parse_size
 
-__all__ = ["render_file", "studio_lighting"]
+__all__ = ["render_file", "report_plotter", "studio_lighting"]
 
 
 def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
@@ -65,6 +65,90 @@ def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
     )  # fmt: skip
 
 
+def checker_texture(squares: int = 8, texels: int = 8) -> Any:
+    """A red and white checker ``pyvista.Texture`` (``squares`` x ``squares``).
+
+    Examples
+    --------
+    >>> from vislight.figure import checker_texture
+    >>> checker_texture(4, 2).to_array().shape
+    (8, 8, 3)
+    """
+    import pyvista as pv
+
+    k = np.indices((squares * texels, squares * texels)) // texels
+    white = (k[0] + k[1]) % 2 == 0
+    img = np.zeros(white.shape + (3,), np.uint8)
+    img[..., 0] = 220
+    img[white] = 240
+    return pv.Texture(img)
+
+
+def report_plotter(
+    window_size: tuple[int, int] = (1600, 1200), *, n_points: int = 400, seed: int = 0
+) -> tuple[Any, Any]:
+    """A report figure with every element: ``(plotter, lighting)``.
+
+    Two subplots. Left: a textured (checker) sphere, a point cloud drawn as spheres,
+    streamline-like tubes over a floor, a title. Right: a scalar-coloured surface
+    (random hills) with its scalar bar. Used by the tests, the benchmark
+    (``benchmarks/bench_figure.py``) and the docs figure (``docs/raytrace.md``).
+
+    Examples
+    --------
+    >>> from vislight.figure import report_plotter
+    >>> pl, lighting = report_plotter((160, 80), n_points=10)
+    >>> len(pl.renderers), len(lighting.lights)
+    (2, 3)
+    >>> pl.close()
+    """
+    import pyvista as pv
+
+    import vislight as vl
+
+    rng = np.random.default_rng(seed)
+    pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=list(window_size), border=False)
+    pl.ren_win.SetMultiSamples(0)
+    pl.subplot(0, 0)
+    pl.set_background((0.93, 0.94, 0.96), top=(0.75, 0.8, 0.9), all_renderers=False)
+    floor = pl.add_mesh(pv.Plane(i_size=6, j_size=6), color=(0.85, 0.85, 0.85), name="floor")
+    vl.set_material(floor, vl.Material(ambient=0.3, diffuse=0.7, specular=0.0))
+    globe = pv.Sphere(radius=0.8, center=(-1.1, 0.4, 0.8), theta_resolution=60,
+                      phi_resolution=60).texture_map_to_sphere(inplace=False)  # fmt: skip
+    a = pl.add_mesh(globe, texture=checker_texture(), color="white", name="globe")
+    vl.set_material(a, vl.Material(ambient=0.25, diffuse=0.75, specular=0.2, shininess=20.0))
+    cloud = rng.normal(size=(n_points, 3)) * (0.35, 0.35, 0.25) + (1.0, -0.4, 0.9)
+    pl.add_points(cloud, scalars=cloud[:, 2], cmap="plasma", point_size=10,
+                  render_points_as_spheres=True, show_scalar_bar=False,
+                  name="cloud")  # fmt: skip
+    t = np.linspace(0, 1, 60)
+    for k in range(3):
+        path = np.column_stack(
+            [-2.2 + 4.4 * t, -1.6 + 0.5 * k + 0.3 * np.sin(6 * t + k), 0.25 + 0.2 * t]
+        )
+        pl.add_mesh(pv.Spline(path, 60), color=(0.1, 0.45, 0.3), line_width=6,
+                    render_lines_as_tubes=True, name=f"tube{k}")  # fmt: skip
+    pl.camera_position = [(0.0, -7.5, 4.5), (0.0, 0.0, 0.6), (0, 0, 1)]
+    pl.add_title("Report figure", font_size=10)
+    pl.subplot(0, 1)
+    pl.set_background((0.96, 0.96, 0.96), all_renderers=False)
+    hills = pv.ParametricRandomHills(random_seed=1, u_res=40, v_res=40).elevation()
+    hills.points = (hills.points - hills.center) * (4.0 / max(np.ptp(hills.points[:, 0]), 1e-9))
+    pl.add_mesh(hills, scalars="Elevation", cmap="viridis", name="hills",
+                scalar_bar_args={"title": "height", "vertical": True, "position_x": 0.78,
+                                 "position_y": 0.2, "height": 0.6, "width": 0.1,
+                                 "fmt": "%.1f", "n_labels": 3})  # fmt: skip
+    pl.camera_position = [(5.0, -6.0, 5.0), (0.0, 0.0, 0.0), (0, 0, 1)]
+    lighting = vl.Lighting(
+        [
+            vl.AmbientLight(0.2),
+            vl.PointLight((2.5, -3.0, 6.0), intensity=0.9),
+            vl.DistantLight((0.4, 0.6, -1.0), intensity=0.3, shadows=False),
+        ]
+    )
+    return pl, lighting
+
+
 def render_file(
     path: str | Path,
     output: str | Path,
@@ -77,8 +161,21 @@ def render_file(
     material: str | None = None,
     shadows: bool = True,
     encoding: str = "linear",
+    scale: int = 1,
+    transparent_background: bool = False,
+    scalar_bar: bool | None = None,
+    title: str | None = None,
+    show_edges: bool = False,
 ) -> dict[str, Any]:
     """Render a mesh file to a PNG with vislight's lighting; returns what was done.
+
+    Report options: ``scale`` renders ``scale`` times the pixels of ``size`` (the same
+    figure, its text and bars magnified as PyVista's ``screenshot(scale=...)``);
+    ``transparent_background`` writes RGBA with the background transparent;
+    ``scalar_bar`` shows the bar of ``scalars`` (default: when ``scalars`` is given);
+    ``title`` adds a title; ``show_edges`` draws the mesh's edges. The ray tracer
+    composites bar, title and edges from VTK's own rendering (``docs/raytrace.md``,
+    "Whole windows").
 
     Examples
     --------
@@ -116,27 +213,50 @@ def render_file(
         raise ValueError(
             f"scalars: {scalars!r} is not an array of the mesh; has {mesh.array_names}"
         )
+    if isinstance(scale, bool) or not isinstance(scale, int) or scale < 1:
+        raise ValueError(f"scale must be an integer >= 1, got {scale!r}")
+    if scalar_bar and scalars is None:
+        raise ValueError("scalar_bar: a scalar bar needs scalars= (--scalars NAME)")
+    if title is not None and not isinstance(title, str):
+        raise TypeError(f"title must be a string, got {title!r}")
     pl = pv.Plotter(off_screen=True, window_size=list(size))
     pl.ren_win.SetMultiSamples(0 if backend in ("raytrace", "auto") else 4)
     pl.set_background((1.0, 1.0, 1.0))
-    kw = dict(scalars=scalars, cmap=cmap, show_scalar_bar=scalars is not None)
+    bar = scalars is not None if scalar_bar is None else bool(scalar_bar)
+    kw = dict(scalars=scalars, cmap=cmap, show_scalar_bar=bar, show_edges=bool(show_edges))
     if scalars is None:
         kw["color"] = (0.8, 0.8, 0.82)
     actor = pl.add_mesh(mesh, smooth_shading=True, **kw)
+    if title:
+        pl.add_title(title)
     m = vl.Material.preset(material) if material else vl.Material(0.3, 0.7, 0.3, 30.0)
     vl.set_material(actor, m)
     pl.camera_position = "iso"
     pl.reset_camera()
     lighting = studio_lighting(mesh.bounds, pl.camera.position, shadows=shadows)
-    if backend in ("vtk", "shader"):
-        lighting.apply(pl, backend=backend)
-        pl.render()
-        out = write_image(out, pl.screenshot(return_img=True))
-        chosen, reason = backend, f"backend {backend!r} asked for"
+    traced = backend == "raytrace" or (
+        backend == "auto" and vl.effects(pl, lighting).needs_raytracing
+    )
+    if not traced:
+        chosen = backend if backend != "auto" else "shader"
+        reason = (
+            f"backend {backend!r} asked for"
+            if backend != "auto"
+            else "no global effect called for: the local model on the GPU pipeline"
+        )
+        lighting.apply(pl, backend=chosen)
+        img = pl.screenshot(
+            return_img=True, scale=scale, transparent_background=transparent_background
+        )
+        out = write_image(out, np.ascontiguousarray(img))
     else:
-        res = render(pl, lighting, backend=backend, samples=samples, max_depth=2)
+        res = render(
+            pl, lighting, backend=backend, samples=samples, max_depth=2, scale=scale,
+            alpha=transparent_background,
+        )  # fmt: skip
         out = res.save(out, encoding=encoding)
         chosen, reason = res.backend, res.reason
+    size = (size[0] * scale, size[1] * scale)
     pl.close()
     return {"output": str(out), "backend": chosen, "reason": reason, "size": size,
             "seconds": time.perf_counter() - t0}  # fmt: skip
@@ -159,6 +279,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--samples", type=int, default=4, help="rays per pixel when ray tracing")
     parser.add_argument("--material", default=None, help="a preset name, e.g. gold")
     parser.add_argument("--no-shadows", action="store_true", help="no shadow from the key light")
+    parser.add_argument(
+        "--scale", type=int, default=1,
+        help="render SCALE times the pixels of --size, overlays magnified (default 1)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--transparent-background", action="store_true",
+        help="write RGBA with a transparent background",
+    )  # fmt: skip
+    parser.add_argument(
+        "--scalar-bar", action=argparse.BooleanOptionalAction, default=None,
+        help="show the scalar bar of --scalars (default: when --scalars is given)",
+    )  # fmt: skip
+    parser.add_argument("--title", default=None, help="a title over the figure")
+    parser.add_argument("--show-edges", action="store_true", help="draw the mesh's edges")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -168,7 +302,9 @@ def run(args: argparse.Namespace) -> int:
     info = render_file(
         path, output, scalars=args.scalars, cmap=args.cmap, size=parse_size(args.size),
         backend=args.backend, samples=args.samples, material=args.material,
-        shadows=not args.no_shadows,
+        shadows=not args.no_shadows, scale=args.scale,
+        transparent_background=args.transparent_background, scalar_bar=args.scalar_bar,
+        title=args.title, show_edges=args.show_edges,
     )  # fmt: skip
     w, h = info["size"]
     print(

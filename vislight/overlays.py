@@ -225,14 +225,15 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
 
 def _stand_in(actor: Any, value: float, data: Any) -> Any:
     """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey."""
-    import vtk
+    from vtkmodules.vtkCommonMath import vtkMatrix4x4
+    from vtkmodules.vtkRenderingCore import vtkActor, vtkProperty
 
     mapper = actor.GetMapper()
     m2 = mapper.NewInstance()
     m2.ShallowCopy(mapper)
     m2.SetInputDataObject(data)
     m2.ScalarVisibilityOff()
-    p2 = vtk.vtkProperty()
+    p2 = vtkProperty()
     p2.DeepCopy(actor.GetProperty())
     p2.LightingOff()
     p2.SetColor(value, value, value)
@@ -241,10 +242,10 @@ def _stand_in(actor: Any, value: float, data: Any) -> Any:
     p2.SetSpecular(0.0)
     p2.SetOpacity(1.0)
     p2.RemoveAllTextures()
-    a2 = vtk.vtkActor()
+    a2 = vtkActor()
     a2.SetMapper(m2)
     a2.SetProperty(p2)
-    mat = vtk.vtkMatrix4x4()
+    mat = vtkMatrix4x4()
     mat.DeepCopy(actor.GetMatrix())
     a2.SetUserMatrix(mat)
     return a2
@@ -281,7 +282,7 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
     renders (VTK's lights where that backend does not shade, e.g. lines), then the
     plotter is restored.
     """
-    import vtk
+    from vtkmodules.vtkRenderingCore import vtkActor
 
     ren_win = plotter.ren_win
     traced = list(window.renderers)
@@ -329,7 +330,7 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
                     stand_ins.append((ren, matte))
                     mattes.append(matte)
                     if lines is not None:
-                        copy = vtk.vtkActor()
+                        copy = vtkActor()
                         copy.ShallowCopy(actor)
                         copy.SetVisibility(True)
                         m2 = actor.GetMapper().NewInstance()

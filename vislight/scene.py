@@ -550,6 +550,11 @@ class Window:
             If no renderer holds anything to trace.
         """
         _check_plotter(plotter)
+        if getattr(plotter, "_first_time", False) and hasattr(plotter, "_on_first_render_request"):
+            # What PyVista does before its first screenshot (cameras placed, one render):
+            # the figure traced is the figure PyVista would show.
+            plotter._on_first_render_request()
+            plotter.render()
         size = tuple(int(v) for v in plotter.window_size)
         mine = {id(r): r for r in plotter.renderers}
         scenes, rens = [], []
@@ -668,13 +673,14 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
 def _map_colors(ds: Any, mapper: Any) -> Any:
     """Scalar colours as VTK maps them (``vtkMapper::MapScalars``) into ``_RGB`` arrays;
     returns the lookup table where the scalars are interpolated before mapping."""
-    import vtk
+    from vtkmodules.vtkCommonCore import reference
+    from vtkmodules.vtkRenderingCore import vtkAbstractMapper
 
     if not mapper.GetScalarVisibility():
         return None
     data = ds
-    cell_flag = vtk.reference(0)
-    scalars = vtk.vtkAbstractMapper.GetAbstractScalars(
+    cell_flag = reference(0)
+    scalars = vtkAbstractMapper.GetAbstractScalars(
         data,
         mapper.GetScalarMode(),
         mapper.GetArrayAccessMode(),
