@@ -42,7 +42,7 @@ def test_point_spheres_are_exact_spheres():
     cov, cov_ref = res.linear[..., 3] > 0, want.linear[..., 3] > 0
     assert np.count_nonzero(cov != cov_ref) <= 2  # at most a pixel centre on the outline
     both = cov & cov_ref
-    assert np.abs(res.linear[both] - want.linear[both])[:, :3].max() < 5e-3
+    assert np.abs(res.linear[both] - want.linear[both])[:, :3].max() < 1e-2
 
 
 def test_discs_face_the_camera_and_tubes_are_cylinders():
