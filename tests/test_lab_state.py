@@ -36,6 +36,7 @@ def test_every_parameter_round_trips_through_the_url():
         light_specular=(0.5, 0.5, 1), intensity=1.5, attenuation=(1, 0.25, 0.125),
         cutoff=25, exponent=8, light2="point", position2=(-1, -2, 3), intensity2=0.5,
         attenuation2=(0, 0, 1), shadows=True, compare="model", against="phong",
+        size="1024x768",
     )  # fmt: skip
     state = LabState(**changed)
     query = state.to_query()
@@ -165,6 +166,8 @@ def test_side_by_side_variant_changes_only_the_chosen_choice():
         ("two_sided=maybe", "two_sided must be 1 or 0"),
         ("preset=unobtainium", "preset must be one of none, black_plastic"),
         ("colour=red", "unknown parameter colour=red"),
+        ("size=huge", "size must be fit or WIDTHxHEIGHT"),
+        ("size=10x10", "size must be within 64..4096"),
         ("model=phong&model=blinn-phong", "model is given twice"),
         ("compare=model&against=flat", "against must be auto or one of phong, blinn-phong"),
     ],

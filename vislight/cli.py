@@ -23,6 +23,7 @@ __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "EXIT_FAILURE", "main"]
 #: Sub-command -> (module with ``add_arguments(parser)`` and ``run(args)``, help).
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("vislight.demo", "render the built-in default scene to a PNG"),
+    "lab": ("vislight.lab.app", "serve the lighting lab: every formula live in the browser"),
     "render": ("vislight.batch", "render mesh or scene files, series and sweeps to PNGs"),
     "study": ("vislight.study", "measure what accuracy costs in time"),
 }

@@ -55,6 +55,7 @@ __all__ = [
     "MAX_LIGHTS",
     "MESHES",
     "PARAMETERS",
+    "SCENES",
     "LabError",
     "LabState",
     "Param",
@@ -104,8 +105,9 @@ class Param:
 
     ``kind`` is ``"choice"``, ``"float"``, ``"int"``, ``"bool"``, ``"vec3"``
     (``x,y,z``), ``"color"`` (``r,g,b``, or one grey level) or ``"triple"``
-    (``a,b,c`` of the attenuation). ``slider`` is the range the page's slider
-    offers (the URL accepts anything within ``minimum``..``maximum``).
+    (``a,b,c`` of the attenuation) or ``"size"`` (``fit`` or ``WIDTHxHEIGHT``).
+    ``slider`` is the range the page's slider offers (the URL accepts anything
+    within ``minimum``..``maximum``).
     ``light`` is the light the parameter belongs to (0: none).
     """
 
@@ -142,6 +144,8 @@ class Param:
                 return text
             if self.kind == "bool":
                 return _as_bool(value, name)
+            if self.kind == "size":
+                return _size(value, name)
             if self.kind == "int":
                 x = _number(value, name)
                 if x != int(x):
@@ -219,6 +223,19 @@ def _as_bool(value: Any, name: str) -> bool:
     if text in ("0", "false", "no", "off"):
         return False
     raise ValueError(f"{name} must be 1 or 0 (true or false)")
+
+
+def _size(value: Any, name: str) -> str:
+    text = str(value).strip().lower()
+    if text == "fit":
+        return text
+    match = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not match:
+        raise ValueError(f"{name} must be fit or WIDTHxHEIGHT in pixels (like 1024x768)")
+    w, h = int(match.group(1)), int(match.group(2))
+    if not (64 <= w <= 4096 and 64 <= h <= 4096):
+        raise ValueError(f"{name} must be within 64..4096 pixels each way")
+    return f"{w}x{h}"
 
 
 def _number(value: Any, name: str) -> float:
@@ -338,6 +355,9 @@ PARAMETERS: tuple[Param, ...] = (
     *_light_params(2),
     Param("shadows", "bool", False,
           "shadows (where the renderer draws them; otherwise named on the page)",
+          group="scene"),
+    Param("size", "size", "fit",
+          "each view's size in pixels, WIDTHxHEIGHT (fit: share the page's width)",
           group="scene"),
     Param("compare", "choice", "none",
           "the choice the right-hand view changes (none: one view)", choices=COMPARISONS,
@@ -657,6 +677,25 @@ def _same(a: Any, b: Any) -> bool:
         # the URL keeps 6 significant digits
         return math.isclose(float(a), float(b), rel_tol=5e-6, abs_tol=1e-9)
     return a == b
+
+
+#: Named starting scenes (``vislight lab --scene NAME``): URL queries, each for one lesson.
+SCENES: dict[str, str] = {
+    # the default: a sphere under one point light; drag shininess and watch the highlight
+    "sphere": "",
+    # Gouraud misses a highlight between vertices that Phong catches
+    "gouraud": "resolution=10&shininess=60&position=1.5,-2.5,2.2&compare=interpolation",
+    # Blinn-Phong with k = 4 matches Phong head-on, not at grazing light
+    "four-alpha": "model=phong&shininess=20&compare=model&position=0.9,-2,1.5",
+    # a spotlight on a plane: cutoff, exponent and attenuation
+    "spot": "mesh=plane&resolution=64&light=spot&position=0,0,3&direction=0.2,0.3,-1"
+    "&cutoff=25&exponent=6&attenuation=1,0,0.05&shininess=40",
+    # VTK's built-in pipeline against vislight's shader
+    "backends": "preset=gold&light=spot&position=2,-3,4&cutoff=12&exponent=2"
+    "&light_specular=1,0.4,0.2&compare=backend",
+    # a torus: no exact reference, two lights
+    "torus": "mesh=torus&resolution=64&light2=distant&light_diffuse2=0.4,0.5,0.9&intensity2=0.6",
+}
 
 
 def parse_query(query: str | Mapping[str, Any]) -> tuple[LabState, list[str]]:
