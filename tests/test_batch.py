@@ -287,3 +287,26 @@ def test_a_sweep_builds_its_bvh_once_per_process(tiled):
         embree.Geometry.__init__ = real
     assert m["summary"]["ok"] == 3 and built == [2]
     assert embree.GEOMETRY_CACHE is None  # the caller's process is left as it was
+
+
+def test_study_on_a_cluster_times_alone_on_one_worker(cluster, tmp_path, monkeypatch):
+    from distributed import Client
+
+    import vislight.study as study
+    import vislight.study.report as report
+
+    names = ["err1", "err2", "err3", "time1", "time2"]
+    monkeypatch.setattr(study, "EXPERIMENTS", {n: "_study_fake" for n in names})
+    monkeypatch.setattr(study, "TIMING", ("time1", "time2"))
+    for name in ("rebuild", "write_csv", "write_meta"):  # the fake rows are not the study's
+        monkeypatch.setattr(report, name, lambda *a, **k: [])
+    lines = []
+    with Client(cluster) as client:
+        result = study.run_study(tmp_path, only=names, client=client, log=lines.append)
+    rows = result["rows"]
+    assert len(rows) == 5 and not result["missing"]
+    errors, timing = rows[:3], rows[3:]
+    assert len({r["variant"] for r in timing}) == 1  # one worker
+    assert min(r["start"] for r in timing) >= max(r["end"] for r in errors)  # nothing beside
+    assert timing[1]["start"] >= timing[0]["end"]  # one after another
+    assert any("fake ran in" in line for line in lines)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import contextlib
 import dataclasses
 import glob
 import hashlib
@@ -754,21 +755,7 @@ def render_many(
     if outdir.exists() and not outdir.is_dir():
         raise ValueError(f"output: {str(outdir)!r} is not a folder")
     outdir.mkdir(parents=True, exist_ok=True)
-    own_cluster = own_client = None
-    if client is None and scheduler is not None:
-        from distributed import Client
-
-        client = own_client = Client(scheduler)
-    elif client is None and workers > 1:
-        import logging
-
-        from distributed import Client, LocalCluster
-
-        own_cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None,
-                                   silence_logs=logging.ERROR)  # fmt: skip
-        client = own_client = Client(own_cluster)
-    try:
+    with cluster(workers, scheduler, client) as client:
         if client is not None:
             client.register_plugin(_plugin())
 
@@ -804,11 +791,41 @@ def render_many(
             else:
                 _run_dask(client, todo, outdir, tiles, retries, manifest, bar)
         return manifest.write()
-    finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()
+
+
+@contextlib.contextmanager
+def cluster(workers: int = 1, scheduler: str | None = None, client: Any = None):
+    """The Dask client to run on, or ``None`` to run in this process.
+
+    ``client`` as it is; else a client of ``scheduler``; else, for ``workers > 1``,
+    a ``distributed.LocalCluster`` of ``workers`` single-threaded worker processes on
+    loopback. What it starts, it closes.
+
+    Examples
+    --------
+    >>> from vislight.batch import cluster
+    >>> with cluster(1) as client:
+    ...     print(client)
+    None
+    """
+    if client is not None:
+        yield client
+    elif scheduler is not None:
+        from distributed import Client
+
+        with Client(scheduler) as own:
+            yield own
+    elif workers > 1:
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          host="127.0.0.1", dashboard_address=None,
+                          silence_logs=logging.ERROR) as local, Client(local) as own:  # fmt: skip
+            yield own
+    else:
+        yield None
 
 
 # --------------------------------------------------------------------------- command line

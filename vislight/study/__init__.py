@@ -20,6 +20,7 @@ True
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import sys
 import time
@@ -56,13 +57,71 @@ EXPERIMENTS: dict[str, str] = {
 }
 
 
+#: Experiments whose finding is a time (ratios of variants, growth exponents). With a
+#: cluster (``--workers``/``--scheduler``) they run last, one after another on one
+#: worker with nothing else running: their variants are timed in alternation inside one
+#: process, and other tasks on the same machine would load some repeats and not others.
+#: The other experiments' findings are errors, which do not depend on load: they run
+#: side by side on the cluster (their ``time_ms`` then carries that load; ratios within
+#: one experiment still hold, as it times its variants in alternation).
+TIMING = ("specialisation", "scaling")
+
+
 class Missing(RuntimeError):
     """Raised by an experiment whose renderer or module does not exist (yet)."""
 
 
-def _entry(name: str) -> Callable[..., list[dict]]:
-    module = importlib.import_module(EXPERIMENTS[name])
+def _entry(name: str, module_name: str | None = None) -> Callable[..., list[dict]]:
+    module = importlib.import_module(module_name or EXPERIMENTS[name])
     return getattr(module, f"run_{name}", None) or module.run
+
+
+def _run_one(
+    name: str, module_name: str, config: Config
+) -> tuple[list[dict], str | None, list[str], float]:
+    """One experiment (a cluster task): rows, why it is missing (or None), log, seconds."""
+    lines: list[str] = []
+    t1 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rows = _entry(name, module_name)(config, lines.append)
+    except Missing as exc:
+        return [], str(exc), lines, time.perf_counter() - t1
+    return rows, None, lines, time.perf_counter() - t1
+
+
+def _on_cluster(names, config, log, client) -> tuple[list[dict], dict[str, str]]:
+    """Error experiments side by side on ``client``, then the timing ones on one worker."""
+    from distributed import as_completed
+
+    errors = [n for n in names if n not in TIMING]
+    timing = [n for n in names if n in TIMING]
+    results: dict[str, tuple] = {}
+    futures = {client.submit(_run_one, n, EXPERIMENTS[n], config, pure=False,
+                             key=f"study-{n}"): n for n in errors}  # fmt: skip
+    for fut in as_completed(list(futures)):
+        results[futures[fut]] = fut.result()
+        log(f"{futures[fut]}: done on the cluster")
+    worker = sorted(client.scheduler_info()["workers"])[0]
+    for n in timing:  # alone, in order, on one worker
+        log(f"{n} ... (timing: alone on {worker})")
+        fut = client.submit(_run_one, n, EXPERIMENTS[n], config, pure=False, workers=[worker],
+                            allow_other_workers=False, key=f"study-{n}")  # fmt: skip
+        results[n] = fut.result()
+    rows: list[dict] = []
+    missing: dict[str, str] = {}
+    for n in names:  # in the registry's order, as a serial run
+        new, why, lines, seconds = results[n]
+        for line in lines:
+            log(line)
+        if why is not None:
+            missing[n] = why
+            log(f"{n}: not measured: {why}")
+            continue
+        rows += new
+        log(f"{n}: {len(new)} rows in {seconds:.1f} s")
+    return rows, missing
 
 
 def run_study(
@@ -71,6 +130,7 @@ def run_study(
     quick: bool = False,
     only: Sequence[str] | None = None,
     log: Callable[[str], Any] = print,
+    client: Any = None,
 ) -> dict[str, Any]:
     """Run the study and write ``study.csv``, ``study.md`` and the plots into ``output``.
 
@@ -84,6 +144,9 @@ def run_study(
         Names from :data:`EXPERIMENTS` to run (default all).
     log : callable
         Receives one line of progress at a time.
+    client : distributed.Client, optional
+        Run on this Dask cluster: the error experiments side by side, then the
+        :data:`TIMING` ones alone on one worker (see there).
 
     Returns
     -------
@@ -112,7 +175,13 @@ def run_study(
     t0 = time.perf_counter()
     rows: list[dict] = []
     missing: dict[str, str] = {}
-    for name in names:
+    if client is not None:  # workers write galleries into output: give them its full path
+        config = dataclasses.replace(config, output=str(out.resolve()))
+        rows, missing = _on_cluster(names, config, log, client)
+        names_run: list[str] = []
+    else:
+        names_run = names
+    for name in names_run:
         t1 = time.perf_counter()
         log(f"{name} ...")
         try:
@@ -177,6 +246,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--only", default=None, help=f"comma-separated experiments, from {','.join(EXPERIMENTS)}"
     )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="N > 1: error experiments on a local Dask cluster of N processes",
+    )
+    parser.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
     # fmt: skip
 
 
@@ -194,7 +270,12 @@ def run(args: argparse.Namespace) -> int:
                 f"--only: no experiment named in {args.only!r}; "
                 f"choose from {','.join(EXPERIMENTS)}"
             )
-    result = run_study(args.output, quick=args.quick, only=only)
+    from ..batch import cluster
+
+    if args.workers < 1:
+        raise ValueError(f"workers must be >= 1, got {args.workers}")
+    with cluster(args.workers, args.scheduler) as client:
+        result = run_study(args.output, quick=args.quick, only=only, client=client)
     print(f"wrote {len(result['rows'])} rows to {args.output} in {result['seconds']:.1f} s")
     for name, why in result["missing"].items():
         print(f"not measured: {name}: {why}")
