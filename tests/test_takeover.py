@@ -682,3 +682,19 @@ def test_ray_tracer_names_pbr_once():
     texts = [str(w.message) for w in caught if "pbr" in str(w.message).lower()]
     assert len(texts) == 1 and "actor 0" in texts[0] and "metallic 1" in texts[0]
     pl.close()
+
+
+def test_subplots_with_other_lights_are_named():
+    pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(160, 80))
+    pl.add_mesh(pv.Sphere())
+    pl.subplot(0, 1)
+    pl.renderer.remove_all_lights()
+    pl.renderer.add_light(pv.Light(position=(1, 1, 1)))
+    pl.add_mesh(pv.Sphere())
+    pl.subplot(0, 0)
+    with pytest.warns(vl.ApproximationWarning, match="renderer 1 of the plotter has other"):
+        kit = vl.Lighting.from_plotter(pl)
+    assert len(kit.lights) == 6
+    other = vl.Lighting.from_plotter(pl, renderer=pl.renderers[1])
+    assert [type(x).__name__ for x in other.lights] == ["AmbientLight", "DistantLight"]
+    pl.close()

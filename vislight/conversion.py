@@ -29,10 +29,12 @@ A material's ``ambient=`` is drawn by VTK as if a white ambient light of 1 were 
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
 
+from .diagnostics import ApproximationWarning
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 
 __all__ = ["from_pyvista", "has_shadows", "plotter_lights", "vtk_lights"]
@@ -239,6 +241,21 @@ def plotter_lights(plotter: Any, *, renderer: Any = None) -> tuple[list[Light], 
     if not hasattr(plotter, "renderers"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
     ren = plotter.renderer if renderer is None else renderer
+    lights = _renderer_lights(ren)
+    for i, other in enumerate(plotter.renderers):
+        if other is not ren and _renderer_lights(other) != lights:
+            warnings.warn(
+                f"renderer {i} of the plotter has other lights than the renderer taken "
+                "over; applied to the plotter, the lighting lights every renderer with "
+                "the same lights (pass renderer= to take over another)",
+                ApproximationWarning,
+                stacklevel=3,
+            )
+            break
+    return lights, bool(ren.GetTwoSidedLighting())
+
+
+def _renderer_lights(ren: Any) -> list[Light]:
     shadows = has_shadows(ren)
     lights: list[Light] = [AmbientLight(1.0)]
     follow = bool(ren.GetLightFollowCamera())
@@ -247,7 +264,7 @@ def plotter_lights(plotter: Any, *, renderer: Any = None) -> tuple[list[Light], 
         if converted.frame == "camera" and not follow:
             converted = converted.in_world(_camera_matrix(ren))
         lights.append(converted)
-    return lights, bool(ren.GetTwoSidedLighting())
+    return lights
 
 
 def _camera_matrix(renderer: Any) -> Any:

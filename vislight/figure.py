@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .demo import BACKENDS, parse_size
+from .diagnostics import plain
 
 __all__ = ["render_file", "report_plotter", "studio_lighting"]
 
@@ -39,13 +40,13 @@ def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
 
     b = as_finite(bounds, "bounds", shape=(6,))
     if np.any(b[1::2] < b[0::2]):
-        raise ValueError(f"bounds must be (xmin, xmax, ymin, ymax, zmin, zmax), got {tuple(b)}")
+        raise ValueError(f"bounds must be (xmin, xmax, ymin, ymax, zmin, zmax), got {plain(b)}")
     centre = (b[0::2] + b[1::2]) / 2.0
     diag = max(float(np.linalg.norm(b[1::2] - b[0::2])), 1e-12)
     eye_pt = centre + diag * np.ones(3) if eye is None else as_vec3(eye, "eye")
     f = centre - eye_pt
     if not np.linalg.norm(f) > 0:
-        raise ValueError(f"eye must differ from the centre of the bounds, got {tuple(eye_pt)}")
+        raise ValueError(f"eye must differ from the centre of the bounds, got {plain(eye_pt)}")
     f /= np.linalg.norm(f)
     up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.95 else np.array([0.0, 1.0, 0.0])
     right = np.cross(f, up)

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_finite, as_scalar, as_vec3, check_shade_arguments
+from .diagnostics import plain
 from .light_kernel import TINY, light_weights, shade_sum
 from .lights import AmbientLight, Light
 from .materials import Material
@@ -177,7 +178,7 @@ def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, 
     if view_direction is not None:
         vd = as_vec3(view_direction, "view_direction")
         if not np.linalg.norm(vd) > 0:
-            raise ValueError(f"view_direction must be non-zero, got {tuple(vd)}")
+            raise ValueError(f"view_direction must be non-zero, got {plain(vd)}")
         views = -vd / np.linalg.norm(vd)
     else:
         if eye is None:

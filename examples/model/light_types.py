@@ -2,10 +2,12 @@
 """Light types
 ===========
 
-The four light types of docs/model.md, each alone and then all together.
+The light types of docs/model.md, each alone and then all together.
 
-A sphere on a floor under an ambient, a distant, a point and a spot light:
-one panel per light (only that light's terms), then their sum. The colour of
+A sphere on a floor under an ambient, a distant, a point and a spot light, and a
+headlight: a distant light in the camera's frame (``frame="camera"``), which moves
+with the camera as VTK's headlight does (docs/model.md, "Lights in the camera's
+frame"). One panel per light (only that light's terms), then their sum. The colour of
 a point is the sum over lights, so the last panel is the sum of the others
 (before the display clamps at 1).
 
@@ -27,7 +29,7 @@ from vislight import teach
 # The scene: a sphere on a floor, and one light of each kind. Each light is a 3x3
 # matrix (rows ambient, diffuse, specular; columns RGB), and ``light.matrix`` shows it.
 
-TITLE = "The four light types, each alone and then all together."
+TITLE = "The light types, each alone and then all together."
 
 
 def scene() -> list:
@@ -51,7 +53,7 @@ def scene() -> list:
 
 
 def lights() -> dict[str, vl.Light]:
-    """The four lights, by kind."""
+    """The lights, by kind (the headlight is a distant light in the camera's frame)."""
     return {
         "ambient": vl.AmbientLight((0.3, 0.3, 0.32)),
         "distant": vl.DistantLight((0.4, 1.0, -0.9), color=(1.0, 0.97, 0.9), intensity=1.0),
@@ -66,6 +68,7 @@ def lights() -> dict[str, vl.Light]:
             color=(0.55, 0.85, 1.0),
             intensity=0.8,
         ),
+        "headlight": vl.DistantLight((0, 0, -1), frame="camera", intensity=0.35),
     }
 
 
@@ -74,6 +77,7 @@ FORMULAS = {
     "distant": "l = −w at every point, f_att = 1",
     "point": "f_att = 1 / (a + b d + c d²)",
     "spot": "f_spot = cosᵉθ for θ ≤ θ_c, else 0",
+    "headlight": "l = the view axis, in the camera's frame",
     "all": "I = R_a I_a + Σᵢ (terms of light i)",
 }
 
@@ -85,17 +89,21 @@ FORMULAS = {
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = teach.example_parser(
-        "The four light types, each alone and then all together.", "light_types.png"
+        "The light types, each alone and then all together.", "light_types.png"
     )
     args = teach.parse_args(parser, argv)
     backend = teach.resolve_backend(args.backend)
     ls = lights()
     variants = [
-        {"title": f"{kind} light alone", "formula": FORMULAS[kind], "lights": [light]}
+        {
+            "title": f"{kind} alone" if kind == "headlight" else f"{kind} light alone",
+            "formula": FORMULAS[kind],
+            "lights": [light],
+        }
         for kind, light in ls.items()
     ]
     variants.append(
-        {"title": "all four together", "formula": FORMULAS["all"], "lights": list(ls.values())}
+        {"title": "all together", "formula": FORMULAS["all"], "lights": list(ls.values())}
     )
     interpolation = "gouraud" if backend == "reference" else "phong"
     lighting = vl.Lighting(list(ls.values()), model="phong", interpolation=interpolation)
@@ -110,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         title="Light types: each alone, then combined",
         footer=f"rendered with the {teach.backend_label(backend)}; linear RGB, clamped to [0, 1]",
         background=(0.1, 0.1, 0.12),
-        ncols=5,
+        ncols=3,
     )
     teach.finish(fig, args)
     return 0

@@ -15,9 +15,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_vec3
 from ..lighting import Lighting
+from ..lights import resolve_lights
 from ..materials import Material
 from .backends import _check_backend, load, resolve_backend
-from .scenes import SceneLike, _items, default_camera
+from .scenes import SceneLike, _items, default_camera, with_options
 
 __all__ = [
     "render_panel",
@@ -137,9 +138,12 @@ def render_panel(
         view_dir = None
         if parallel:
             view_dir = np.asarray(pl.camera.focal_point) - eye
+        placed = lighting  # the reference takes world lights: camera-frame ones placed here
+        if backend == "reference" and any(x.frame == "camera" for x in lighting.lights):
+            placed = with_options(lighting, lights=resolve_lights(lighting.lights, pl.camera))
         for m, mat in items:
             if backend == "reference":
-                ref, name = draw(m, mat, lighting, eye, view_dir)
+                ref, name = draw(m, mat, placed, eye, view_dir)
                 pl.add_mesh(ref, scalars=name, rgb=True, lighting=False, show_scalar_bar=False)
             else:
                 set_material(pl.add_mesh(m, show_scalar_bar=False), mat)
