@@ -49,6 +49,7 @@ __all__ = [
     "sample_light_compiled",
     "shade_sum",
     "specular_exponent",
+    "surface_frame",
     "unit_rows",
 ]
 
@@ -420,17 +421,47 @@ def _geometry(
     return _Geometry(p, n, v, eye_mode, escale, bool(two_sided), ff.astype(np.uint8))
 
 
-def _frame_numpy(g: _Geometry) -> tuple[NDArray, NDArray]:
-    """Unit normals (flipped for two-sided lighting) and unit views, as numpy."""
+def _frame_numpy(g: _Geometry) -> tuple[NDArray, NDArray, NDArray | None]:
+    """Unit normals (flipped for two-sided lighting), unit views and the flipped mask."""
     n, _ = unit_rows(g.N)
     if g.eye_mode:
         v, _ = unit_rows(g.V[0] - g.P, TINY * g.escale)
     else:
         v, _ = unit_rows(np.broadcast_to(g.V, g.P.shape))
+    flip = None
     if g.two_sided:
         flip = (g.ff == 0) if g.ff.shape[0] else (_dot(n, v) < 0)
         n[flip] *= -1.0
-    return n, v
+    return n, v, flip
+
+
+def surface_frame(
+    points: NDArray,
+    normals: NDArray,
+    *,
+    eye: NDArray | None = None,
+    views: NDArray | None = None,
+    two_sided: bool = False,
+    front_facing: NDArray | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_] | None]:
+    """The frame the kernel shades in: unit ``n``, unit ``v`` and where ``n`` was flipped.
+
+    docs/model.md, "Notation" and "Hard cases": ``n`` normalised (a zero normal stays
+    zero); ``v = normalize(eye - p)`` (zero where the eye is at the point) or the given
+    ``views`` normalised; with ``two_sided``, ``n`` turned towards the viewer on back
+    faces (``front_facing`` False, else ``n.v < 0``). The same rules as the compiled
+    passes of :func:`light_weights` and :func:`shade_sum`; for :func:`sample_light`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight.light_kernel import surface_frame
+    >>> n, v, flip = surface_frame(np.zeros((1, 3)), np.array([[0.0, 0, -2]]),
+    ...                            eye=np.array([0.0, 0, 5]), two_sided=True)
+    >>> n.tolist(), v.tolist(), flip.tolist()
+    ([[0.0, 0.0, 1.0]], [[0.0, 0.0, 1.0]], [True])
+    """
+    return _frame_numpy(_geometry(points, normals, eye, views, two_sided, front_facing))
 
 
 def _vis_array(visibility: Sequence[NDArray | None] | None, k: int, npts: int) -> NDArray:
@@ -457,6 +488,7 @@ def light_weights(
     front_facing: NDArray | None = None,
     visibility: Sequence[NDArray | None] | None = None,
     compiled_form: bool | None = None,
+    parallel: bool | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per point and non-ambient light: ``f_att f_spot V max(n.l, 0)`` and ``f_att f_spot V S``.
 
@@ -469,6 +501,8 @@ def light_weights(
 
     ``compiled_form``: ``True`` the compiled kernel, ``False`` :func:`sample_light` (the
     specification), ``None`` the compiled kernel above :data:`NUMPY_MAX` points x lights.
+    ``parallel``: ``False`` runs the compiled kernel on the calling thread (for callers
+    with threads of their own), ``None`` in parallel from :data:`PARALLEL_MIN` on.
 
     Examples
     --------
@@ -486,7 +520,7 @@ def light_weights(
     vis = _vis_array(visibility, k, npts)
     expo = specular_exponent(model, shininess, blinn_scale)
     if not _use_compiled(compiled_form, npts * k):
-        n, v = _frame_numpy(g)
+        n, v, _ = _frame_numpy(g)
         wd = np.zeros((npts, k))
         ws = np.zeros((npts, k))
         kept = [x for x in lights if not isinstance(x, AmbientLight)]
@@ -501,7 +535,7 @@ def light_weights(
         return wd, ws
     wd = np.empty((npts, k))
     ws = np.empty((npts, k))
-    par = npts * max(k, 1) >= PARALLEL_MIN
+    par = npts * max(k, 1) >= PARALLEL_MIN if parallel is None else parallel
     fn = compiled()["weights" if par else "weights_serial"]
     fn(g.P, g.N, g.V, g.eye_mode, g.escale, g.two_sided, g.ff, lp,
        model == "blinn-phong", expo, vis, wd, ws)  # fmt: skip
@@ -527,6 +561,7 @@ def shade_sum(
     visibility: Sequence[NDArray | None] | None = None,
     out: NDArray | None = None,
     compiled_form: bool | None = None,
+    parallel: bool | None = None,
 ) -> NDArray[np.float64]:
     """The colour ``I`` (docs/model.md, "The colour of a point") in one compiled pass.
 
@@ -581,7 +616,7 @@ def shade_sum(
             out[a:b] = amb * tb * la + (dif * tb) * (wd @ ld) + ws @ (spe * ls)
         return out
     expo = specular_exponent(model, shininess, blinn_scale)
-    par = npts * max(k, 1) >= PARALLEL_MIN
+    par = npts * max(k, 1) >= PARALLEL_MIN if parallel is None else parallel
     fn = compiled()["shade" if par else "shade_serial"]
     fn(g.P, g.N, g.V, g.eye_mode, g.escale, g.two_sided, g.ff, lp,
        model == "blinn-phong", expo, vis, t, amb, dif, spe, la, ld, ls, out)  # fmt: skip

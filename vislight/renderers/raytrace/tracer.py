@@ -38,8 +38,9 @@ from numpy.typing import NDArray
 
 from ..._validate import as_size, check_open_plotter
 from ...color import ENCODINGS
+from ...light_kernel import light_weights, sample_light_compiled, shade_sum, surface_frame
 from ...lighting import Lighting
-from ...lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
+from ...lights import AmbientLight, DistantLight, Light, resolve_lights
 from ...limits import check_image_memory
 from ...materials import Material
 from ...result import RenderResult
@@ -47,7 +48,7 @@ from ...scene import Scene, SceneMesh
 from ...spectral.products import effective_lights
 from ...textures import modulate
 from .embree import shared_geometry
-from .optics import _norm, _unit, offset_origins, schlick
+from .optics import _norm, offset_origins, schlick
 from .threads import default_threads, sample_offsets
 
 __all__ = ["KINDS", "Tracer", "raytrace", "specular_per_view"]
@@ -199,6 +200,9 @@ class Tracer:
         )
         self.build_seconds = time.perf_counter() - t0
         self._lut_lock = threading.Lock()
+        #: Light kernel threads: its own (None) when the tracer runs on one thread, the
+        #: calling thread (False) when the tracer's worker threads share the cores.
+        self._parallel: bool | None = None
 
     # --- rendering ------------------------------------------------------
     def render(
@@ -227,6 +231,7 @@ class Tracer:
         if threads is None:
             threads = default_threads()
         threads = _check_int(threads, "threads", 1)
+        self._parallel = None if threads == 1 else False
         w, h = as_size(self.scene.window_size if size is None else size, "size")
         check_image_memory(w, h, "raytrace")  # before any allocation
         t_start = time.perf_counter()
@@ -454,126 +459,56 @@ class Tracer:
     def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
         """The local colour at hit points, with shadow visibility ``V``.
 
-        The local model is docs/model.md, "The colour of a point".
-
-        The same formulas as :func:`vislight.shade_terms` (the reference; the tests hold
-        this to it), evaluated in the ``(N, 3)`` layout of the hits with the per-light
-        geometry (``l``, ``n.l``, the reach) computed once and shared by the shadow
-        test and the shading; the constant ambient rows summed once per material.
+        docs/model.md, "The colour of a point", through the light kernel
+        (:func:`vislight.light_kernel.shade_sum`: one compiled pass over the hits, the
+        formulas of :func:`vislight.shade_terms`, which the tests hold this to). The
+        viewer: the eye (or the view direction) for primary rays, as in the reference;
+        the ray's own origin (``v = -d``) for secondary rays. The shadow rays need ``l``,
+        ``d`` and where each shadow-casting light reaches a front face: the kernel's
+        :func:`~vislight.light_kernel.sample_light_compiled`, in the same frame.
         ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
         correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
         """
         lighting = self.lighting
-        npts = p.shape[0]
-        n = _unit(n)
-        n_ok = np.einsum("ij,ij->i", n, n) > 0.25  # unit rows; zero normals stay zero
         cam = self.scene.camera
-        # v: towards the viewer. Primary rays: the eye (or the view direction) as in the
-        # reference; secondary rays: the ray's own origin, v = -d (d is unit).
+        eye = views = None
         if not primary:
-            view = -d
+            views = -d
         elif cam.parallel_projection:
-            vd = cam.direction / np.linalg.norm(cam.direction)
-            view = np.broadcast_to(-vd, p.shape)
+            views = -(cam.direction / np.linalg.norm(cam.direction))
         else:
-            view = _unit(cam.position - p)
-        flip = None
-        if lighting.two_sided:
-            # docs/model.md, "Hard cases": a back face is lit with n flipped towards the viewer.
-            flip = np.einsum("ij,ij->i", n, view) < 0
-            n[flip] *= -1.0
-        if colors is not None:
-            ra, rd = material.with_colors(colors)
+            eye = cam.position
+        vis = None
+        casting = [i for i, x in enumerate(lights) if i in self.shadow_set]
+        if casting:
+            nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=lighting.two_sided)
+            geom = []
+            for i in casting:
+                s = sample_light_compiled(lights[i], p, nu, vu)
+                dist = None if isinstance(lights[i], DistantLight) else s.distance
+                geom.append((i, lights[i], s.l, dist, s.n_dot_l, s.front, True, s.reach))
+            found = dict(
+                zip(casting, self._visibility(p, ng, geom, counts, bary, flip), strict=True)
+            )
+            # V per non-ambient light; a light's shadow_strength s: 1 - s (1 - V).
+            vis = [
+                None if found.get(i) is None else light.shadow_factor(found[i])
+                for i, light in enumerate(lights)
+                if not isinstance(light, AmbientLight)
+            ]
+        if colors is not None:  # scalar colours replace the colour, coefficients kept
+            tint = colors
+            amb = np.full(3, material.ambient_coefficient)
+            dif = np.full(3, material.diffuse_coefficient)
         else:
-            ra, rd = material.ambient, material.diffuse
-        rs = material.specular
-        # Ambient rows (global and per light) never depend on geometry: sum them once.
-        la = np.zeros(3)
-        for light in lights:
-            la = la + light.matrix[0]
-        out = np.empty((npts, 3))
-        out[:] = ra * la
-        # Diffuse and specular: per light a weight per point times a constant row (or the
-        # scalar colour times one); gathered as columns of W and summed by one W @ C.
-        w_cols: list[NDArray] = []
-        c_rows: list[NDArray] = []
-        nv = None
-        geom = []
-        with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
-            for i, light in enumerate(lights):
-                if isinstance(light, AmbientLight):
-                    continue
-                L = light.matrix
-                spec = material.has_specular and bool(np.any(L[2] > 0))
-                if not (np.any(L[1] > 0) or spec):
-                    continue
-                l_vec, dist, reach = _to_light(light, p)
-                if dist is None:
-                    ndotl = n @ l_vec[0]
-                else:
-                    ndotl = np.einsum("ij,ij->i", n, l_vec)
-                front = reach & n_ok & (ndotl > 0)
-                geom.append((i, light, l_vec, dist, ndotl, front, spec, reach))
-            vis = self._visibility(p, ng, geom, counts, bary, flip)
-            for (_, light, l_vec, dist, ndotl, front, spec, _), vi in zip(geom, vis, strict=True):
-                L = light.matrix
-                # 1 - s (1 - V): docs/model.md, "Shadows"
-                f = (
-                    front.astype(np.float64)
-                    if vi is None
-                    else np.where(front, light.shadow_factor(vi), 0.0)
-                )
-                if isinstance(light, PointLight):
-                    if light.is_attenuated:
-                        a, b, c = light.attenuation
-                        denom = a + b * dist + c * dist * dist
-                        ok = front & (denom > 0)
-                        np.divide(f, denom, out=f, where=ok)
-                        f[~ok] = 0.0
-                    if isinstance(light, SpotLight):
-                        cos_t = l_vec @ -light.direction  # u . (-l)
-                        f_spot = np.zeros(npts)
-                        # Inside the cone (reach); 0 ** 0 = 1 by definition.
-                        f_spot[front] = np.power(np.maximum(cos_t[front], 0.0), light.exponent)
-                        f *= f_spot
-                if np.any(L[1] > 0):
-                    wd = f * np.maximum(ndotl, 0.0)
-                    if colors is None:
-                        w_cols.append(wd)
-                        c_rows.append(rd * L[1])
-                    else:
-                        out += wd[:, None] * (rd * L[1])
-                if not spec:
-                    continue
-                if lighting.model == "phong":
-                    # r = 2 (n.l) n - l, S = max(r.v, 0)^alpha
-                    if nv is None:
-                        nv = np.einsum("ij,ij->i", n, view)
-                    if dist is None:
-                        lv = view @ l_vec[0]
-                    else:
-                        lv = np.einsum("ij,ij->i", l_vec, view)
-                    rv = 2.0 * ndotl * nv - lv
-                    base = np.maximum(rv, 0.0)
-                    expo = material.shininess
-                    defined = front
-                else:
-                    h = view + l_vec
-                    hl = np.sqrt(np.einsum("ij,ij->i", h, h))
-                    h_ok = hl > 1e-12  # v + l = 0: S = 0
-                    base = np.maximum(np.einsum("ij,ij->i", n, h), 0.0)
-                    np.divide(base, hl, out=base, where=h_ok)
-                    expo = lighting.blinn_scale * material.shininess
-                    defined = front & h_ok
-                if expo == 0.0:
-                    S = np.where(defined, 1.0, 0.0)
-                else:
-                    S = np.where(defined, np.power(base, expo), 0.0)
-                w_cols.append(f * S)
-                c_rows.append(rs * L[2])
-        if w_cols:
-            out += np.column_stack(w_cols) @ np.array(c_rows)
-        return out
+            tint, amb, dif = None, material.ambient, material.diffuse
+        return shade_sum(
+            p, n, lights, ambient=amb, diffuse=dif, specular=material.specular,
+            shininess=material.shininess, tint=tint, eye=eye, views=views,
+            model=lighting.model, blinn_scale=lighting.blinn_scale,
+            two_sided=lighting.two_sided, visibility=vis, parallel=self._parallel,
+            compiled_form=True,
+        )  # fmt: skip
 
     def _visibility(self, p, ng, geom, counts, bary=None, flip=None) -> list:
         """Shadow factor ``V`` (docs/model.md, "Shadows") per entry of ``geom``; ``None``: 1.
@@ -756,25 +691,6 @@ def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) ->
         out[:, c] += np.bincount(pix, weights=values[:, c], minlength=n)
 
 
-def _to_light(light: Light, p: NDArray) -> tuple[NDArray, NDArray | None, NDArray]:
-    """``l`` (unit, towards the light), the distance (``None`` for distant lights), and
-    where the light reaches at all (``d > 0``; inside a spot's cone)."""
-    if isinstance(light, DistantLight):
-        l_vec = np.broadcast_to(-light.direction, p.shape)
-        return l_vec, None, np.ones(p.shape[0], dtype=bool)
-    to = light.position - p
-    dist = _norm(to)
-    reach = dist > 1e-12 * max(1.0, float(np.abs(light.position).max()))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l_vec = to / dist[:, None]
-    if not reach.all():
-        # the light at the point: only its ambient row (docs/model.md, "Hard cases")
-        l_vec[~reach] = 0.0
-    if isinstance(light, SpotLight):
-        reach &= (l_vec @ -light.direction) >= light.cos_cutoff
-    return l_vec, dist, reach
-
-
 def specular_per_view(
     points: NDArray,
     normals: NDArray,
@@ -805,59 +721,20 @@ def specular_per_view(
     >>> specular_per_view(p, n, n, [PointLight((0, 0, 5))], Material()).round(3).tolist()
     [[0.3, 0.3, 0.3]]
     """
-    npts = points.shape[0]
-    out = np.zeros((npts, 3))
-    vlen = np.linalg.norm(views, axis=1, keepdims=True)
-    V = np.divide(views, vlen, out=np.zeros_like(views), where=vlen > 1e-12)
-    nlen = np.linalg.norm(normals, axis=1, keepdims=True)
-    N = np.divide(normals, nlen, out=np.zeros_like(normals), where=nlen > 1e-12)
-    n_ok = nlen[:, 0] > 1e-12
-    with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
-        for i, light in enumerate(lights):
-            if isinstance(light, AmbientLight):
-                continue
-            Ls = light.matrix[2]
-            if not np.any(Ls > 0):
-                continue
-            l_vec, dist, lit = _to_light(light, points)
-            if isinstance(light, SpotLight):
-                lit = lit.copy()
-            f = np.ones(npts)
-            if isinstance(light, PointLight):
-                if light.is_attenuated:
-                    a, b, c = light.attenuation
-                    denom = a + b * dist + c * dist * dist
-                    lit = lit & (denom > 0)
-                    np.divide(1.0, denom, out=f, where=lit)
-                if isinstance(light, SpotLight):
-                    cos_t = l_vec @ -light.direction
-                    f_spot = np.zeros(npts)
-                    f_spot[lit] = np.power(np.maximum(cos_t[lit], 0.0), light.exponent)
-                    f = f * f_spot
-            ndotl = np.einsum("ij,ij->i", N, l_vec)
-            front = lit & n_ok & (ndotl > 0)
-            wgt = np.where(front, f, 0.0)
-            if visibility is not None and visibility[i] is not None:
-                wgt = wgt * light.shadow_factor(visibility[i])  # docs/model.md, "Shadows"
-            if model == "phong":
-                R = 2.0 * ndotl[:, None] * N - l_vec  # r = 2 (n.l) n - l
-                base = np.maximum(np.einsum("ij,ij->i", R, V), 0.0)
-                expo = material.shininess
-                defined = front
-            else:
-                H = V + l_vec
-                hl = np.linalg.norm(H, axis=1, keepdims=True)
-                h_ok = hl[:, 0] > 1e-12
-                H = np.divide(H, hl, out=np.zeros_like(H), where=hl > 1e-12)
-                base = np.maximum(np.einsum("ij,ij->i", N, H), 0.0)
-                expo = blinn_scale * material.shininess
-                defined = front & h_ok
-            if expo == 0.0:
-                S = np.where(defined, 1.0, 0.0)
-            else:
-                S = np.where(defined, np.power(base, expo), 0.0)
-            out += material.specular * Ls * (wgt * S)[:, None]
-    return out
+    kept = [x for x in lights if not isinstance(x, AmbientLight)]
+    vis = None
+    if visibility is not None:
+        vis = [
+            None if v is None else light.shadow_factor(v)
+            for light, v in zip(lights, visibility, strict=True)
+            if not isinstance(light, AmbientLight)
+        ]
+    _, ws = light_weights(
+        points, normals, kept, views=views, shininess=material.shininess, model=model,
+        blinn_scale=blinn_scale, visibility=vis,
+    )  # fmt: skip
+    ls = np.array([x.matrix[2] for x in kept]).reshape(-1, 3)
+    return ws @ (material.specular * ls)
 
 
 def _check_int(value: Any, field: str, minimum: int) -> int:
