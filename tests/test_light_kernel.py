@@ -261,3 +261,21 @@ def test_cache_fallback_when_no_folder_can_be_written(monkeypatch):
         g = _light_jit._jit()(f)
     assert g(1.0) == 2.0
     assert any("cannot cache" in str(w.message) for w in caught)
+
+
+def test_teach_point_vectors_come_from_the_kernel():
+    from vislight import teach
+
+    spot = vl.SpotLight((0.3, 0.2, 2.0), (0, 0, -1), cutoff=35, exponent=4,
+                        attenuation=(0.5, 0.2, 0.1))  # fmt: skip
+    mat = vl.Material(0.0, 0.0, 1.0, 24.0)
+    for light in (spot, vl.PointLight((1, 0, 1)), vl.DistantLight((0.3, 0, -1))):
+        pv_ = teach.point_vectors((0.1, 0, 0), (0, 0.2, 1), (0, -1, 3), light)
+        for model in ("phong", "blinn-phong"):
+            t = vl.shade_terms([[0.1, 0, 0]], [[0, 0.2, 1]], (0, -1, 3), light, mat, model=model)
+            w = pv_.f_att * pv_.f_spot
+            assert t.specular[0][0, 0] == pytest.approx(w * pv_.specular_factor(24.0, model))
+            assert t.diffuse == [pytest.approx(np.zeros((1, 3)))]
+    # the light at the point: only ambient (f_att = 0)
+    at = teach.point_vectors((0, 0, 0), (0, 0, 1), (0, 0, 3), vl.PointLight((0, 0, 0)))
+    assert at.f_att == 0.0 and at.specular_factor(10.0) == 0.0

@@ -46,6 +46,7 @@ import numpy as np
 import vtk
 
 from ..actors import actor_departures, get_interpolation, get_material
+from ..light_kernel import specular_exponent
 from ..lights import AmbientLight, DistantLight, SpotLight, resolve_lights
 from ..limits import gl_light_scale
 from ..materials import Material
@@ -163,9 +164,10 @@ def material_values(lighting: Any, material: Material, spec: glsl.ShaderSpec) ->
     }
     if spec.has_specular:
         out["vl_matS"] = material.specular
-        k = lighting.blinn_scale if lighting.model == "blinn-phong" else 1.0
-        # alpha, or k alpha (docs/model.md, "The colour of a point")
-        out["vl_shin"] = k * material.shininess
+        # alpha, or k alpha (docs/model.md, "The colour of a point"): the light kernel's
+        out["vl_shin"] = specular_exponent(
+            lighting.model, material.shininess, lighting.blinn_scale
+        )
     return out
 
 

@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_finite, as_vec3
-from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from ..light_kernel import sample_light, surface_frame
+from ..lights import AmbientLight, Light, PointLight, SpotLight
 from ..materials import Material
 from ..model import check_lights, check_model, shade_terms
 
@@ -84,15 +85,9 @@ class PointVectors:
         0 where ``n.l <= 0`` and where ``v + l = 0`` (Blinn-Phong); 1 for a zero exponent.
         """
         model = check_model(model)
-        if self.n_dot_l <= 0:
-            return 0.0
-        if model == "phong":
-            base, expo = max(self.r_dot_v, 0.0), shininess
-        else:
-            if not np.any(self.h):
-                return 0.0
-            base, expo = max(self.n_dot_h, 0.0), blinn_scale * shininess
-        return 1.0 if expo == 0 else float(base**expo)
+        s = sample_light(self.light, self.point[None], self.n[None], self.v[None],
+                         shininess=shininess, model=model, blinn_scale=blinn_scale)  # fmt: skip
+        return float(s.specular[0])
 
     def dots(self) -> dict[str, float]:
         """The dot products and factors, by name (for printing)."""
@@ -152,28 +147,16 @@ def point_vectors(
             f"direction), got {light!r}"
         )
     p = as_vec3(point, "point")
-    n = _unit(as_vec3(normal, "normal"))
-    v = _unit(as_vec3(eye, "eye") - p)
-    if two_sided and float(n @ v) < 0:
-        n = -n
-    f_att, f_spot, cos_t = 1.0, 1.0, float("nan")
-    if isinstance(light, DistantLight):
-        l_vec = -np.asarray(light.direction, dtype=float)  # l = -normalize(w)
-        d = float("inf")
-    else:
-        to_light = np.asarray(light.position, dtype=float) - p
-        d = float(np.linalg.norm(to_light))
-        l_vec = _unit(to_light)
-        if d <= 1e-12:
-            f_att = 0.0  # light at the point: only its ambient term (docs/model.md, "Hard cases")
-        elif light.is_attenuated:
-            a, b, c = light.attenuation
-            f_att = 1.0 / (a + b * d + c * d * d)  # f_att = 1/(a + b d + c d^2)
-        if isinstance(light, SpotLight):
-            cos_t = float(np.dot(light.direction, -l_vec))  # cos(theta) = u.(-l)
-            inside = cos_t >= light.cos_cutoff and d > 1e-12
-            f_spot = float(max(cos_t, 0.0) ** light.exponent) if inside else 0.0
-    n_dot_l = float(n @ l_vec)
+    # The light kernel's frame and its sample of the light (docs/model.md, "Notation").
+    nn, vv, _ = surface_frame(p[None], as_vec3(normal, "normal")[None],
+                              eye=as_vec3(eye, "eye"), two_sided=two_sided)  # fmt: skip
+    n, v = nn[0], vv[0]
+    s = sample_light(light, p[None], nn, vv)
+    l_vec, d = s.l[0], float(s.distance[0])
+    f_att, f_spot = float(s.f_att[0]), float(s.f_spot[0])
+    # cos(theta) = u.(-l), shown for a spotlight (the kernel tests the cone with it).
+    cos_t = float(light.direction @ -l_vec) if isinstance(light, SpotLight) else float("nan")
+    n_dot_l = float(s.n_dot_l[0])
     r = 2.0 * n_dot_l * n - l_vec  # r = 2 (n.l) n - l
     h = _unit(v + l_vec)  # h = normalize(v + l)
     return PointVectors(
