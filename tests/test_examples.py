@@ -33,6 +33,7 @@ NAMES = [
     "raytrace_depth",
     "colour_temperatures",
     "report_figure",
+    "every_element",
 ]
 
 

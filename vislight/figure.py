@@ -135,7 +135,7 @@ def report_plotter(
     pl.set_background((0.96, 0.96, 0.96), all_renderers=False)
     hills = pv.ParametricRandomHills(random_seed=1, u_res=40, v_res=40).elevation()
     hills.points = (hills.points - hills.center) * (4.0 / max(np.ptp(hills.points[:, 0]), 1e-9))
-    pl.add_mesh(hills, scalars="Elevation", cmap="viridis", name="hills",
+    pl.add_mesh(hills, scalars="Elevation", cmap="viridis", name="hills", smooth_shading=True,
                 scalar_bar_args={"title": "height", "vertical": True, "position_x": 0.78,
                                  "position_y": 0.2, "height": 0.6, "width": 0.1,
                                  "fmt": "%.1f", "n_labels": 3})  # fmt: skip
