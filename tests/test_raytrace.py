@@ -326,9 +326,14 @@ def test_depth0_matches_gpu_backends_image():
             vl.DistantLight((0.3, 0.5, -1), intensity=0.3),
         ]
     )
-    rt = vl.raytrace(_local_scene(), lighting, max_depth=0, shadows=False, alpha=True)
-    mask = binary_erosion(rt.linear[..., 3] > 0.5, iterations=1)
+    # the shader backend draws the shadows too (docs/shader.md, "Shadows"); VTK does not
+    traced = {
+        shadows: vl.raytrace(_local_scene(), lighting, max_depth=0, shadows=shadows, alpha=True)
+        for shadows in (True, False)
+    }
     for backend in ("shader", "vtk"):
+        rt = traced[backend == "shader"]
+        mask = binary_erosion(rt.linear[..., 3] > 0.5, iterations=1)
         pl = _local_scene()
         lighting.apply(pl, backend=backend)
         pl.render()

@@ -79,7 +79,8 @@ def expressible(name: str) -> vl.Lighting:
     """What VTK's built-in pipeline can express exactly: one point light, equal
     diffuse and specular rows, zero ambient row, Phong (two-sided: VTK always is)."""
     position = {"sphere": (1.5, -2.0, 2.0), "plane": (1.0, -1.0, 1.5)}.get(name, (1.0, -1.5, 1.5))
-    light = vl.PointLight(position, attenuation=(0.6, 0.1, 0.05))
+    # VTK draws no shadows without its shadow pass: compare the local model only
+    light = vl.PointLight(position, attenuation=(0.6, 0.1, 0.05), shadows=False)
     return vl.Lighting([light], model="phong", two_sided=True)
 
 
@@ -117,7 +118,8 @@ def _pinned(stats: dict, key: str) -> None:
 
 def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
     """Scenes where the built-in pipeline departs from docs/model.md (docs/shader.md)."""
-    point = vl.PointLight((1.5, -2.0, 2.0), attenuation=(0.6, 0.1, 0.05))
+    # shadows=False: these pin the local model's differences (VTK draws no shadows)
+    point = vl.PointLight((1.5, -2.0, 2.0), attenuation=(0.6, 0.1, 0.05), shadows=False)
     return {
         "blinn": (
             "sphere",
@@ -127,7 +129,7 @@ def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
         "gouraud": (
             "plane",
             vl.Lighting(
-                [vl.PointLight((0.3, -0.3, 0.8), attenuation=(0.2, 0.0, 1.0))],
+                [vl.PointLight((0.3, -0.3, 0.8), attenuation=(0.2, 0.0, 1.0), shadows=False)],
                 interpolation="gouraud",
                 two_sided=False,
             ),
@@ -139,7 +141,10 @@ def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
                 [
                     vl.AmbientLight((0.1, 0.1, 0.2)),
                     vl.PointLight(
-                        (1.0, -1.5, 1.5), ambient=(0.3, 0.2, 0.1), specular=(0.2, 0.4, 1.0)
+                        (1.0, -1.5, 1.5),
+                        ambient=(0.3, 0.2, 0.1),
+                        specular=(0.2, 0.4, 1.0),
+                        shadows=False,
                     ),
                 ],
                 two_sided=False,
@@ -149,7 +154,10 @@ def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
         "one_sided": (
             "plane_below",
             vl.Lighting(
-                [vl.AmbientLight(0.2), vl.SpotLight((0, -1, -2), (0, 0.3, 1), cutoff=40)],
+                [
+                    vl.AmbientLight(0.2),
+                    vl.SpotLight((0, -1, -2), (0, 0.3, 1), cutoff=40, shadows=False),
+                ],
                 two_sided=False,
             ),
             MATERIAL.replace(ambient=0.5),

@@ -418,8 +418,9 @@ def test_camera_frame_lights_follow_the_camera(kind, backend):
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_hand_made_camera_light_moves_with_the_camera(backend):
     """A vislight light in the camera's frame, against VTK's camera light at each view."""
+    # shadows=False: VTK's camera light casts none here
     spot = vl.SpotLight((0.4, 0.3, 1.0), (-0.2, -0.1, -1), cutoff=25, exponent=2,
-                        frame="camera", attenuation=(1, 0.05, 0))  # fmt: skip
+                        frame="camera", attenuation=(1, 0.05, 0), shadows=False)  # fmt: skip
     pl = flat_and_smooth("none")
     vl.Lighting([vl.AmbientLight(1.0), spot]).apply(pl, backend=backend)
     vtk_pl = flat_and_smooth("none")

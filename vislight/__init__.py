@@ -36,6 +36,7 @@ from .renderers.raytrace import raytrace, raytrace_spectral
 from .result import RaytraceResult, RenderResult
 from .scene import Scene
 from .scenefile import SceneFileError, load_scene, save_scene
+from .shadows import shadow_mask, visibility
 from .spectral import (
     SpectralColor,
     blackbody,
@@ -52,6 +53,8 @@ from .spectral import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "shadow_mask",
+    "visibility",
     "INTERPOLATIONS",
     "MODELS",
     "PRESETS",

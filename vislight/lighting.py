@@ -280,6 +280,25 @@ class Lighting:
 
         return effects(plotter, self)
 
+    def visibility(self, points: Any, plotter: Any, *, samples: int | None = None) -> Any:
+        """Whether (and how much of) each light reaches each world point: ``(N, L)``.
+
+        See :func:`vislight.visibility` (casters: every visible triangle mesh of
+        ``plotter``'s active renderer; docs/model.md, "Shadows").
+
+        Examples
+        --------
+        >>> import pyvista as pv
+        >>> import vislight as vl
+        >>> pl = pv.Plotter(off_screen=True)
+        >>> _ = pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 1)))
+        >>> vl.Lighting([vl.DistantLight((0, 0, -1))]).visibility([[0, 0, 0]], pl).tolist()
+        [[0.0]]
+        """
+        from .shadows import visibility
+
+        return visibility(points, plotter, self, samples=samples)
+
     def _changed(self) -> None:
         for handle in list(self._applied.values()):
             handle.update()

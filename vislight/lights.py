@@ -202,6 +202,13 @@ def check_keys(data: Any, allowed: Any, who: str) -> dict[str, Any]:
     return dict(data)
 
 
+def _samples(kind: str, value: Any) -> int:
+    """A shadow-ray sample count: an integer >= 1."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{kind}.samples must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
 def _attenuation(kind: str, value: ArrayLike) -> tuple[float, float, float]:
     att = as_vec3(value, f"{kind}.attenuation")
     if np.any(att < 0):
@@ -483,6 +490,9 @@ class PointLight(Light):
     ``shadow_strength`` (in [0, 1]) is how dark its shadows are (docs/model.md,
     "Shadows"); ``frame="camera"`` gives ``position`` in the camera's frame, where
     ``(0, 0, 1)`` is the camera and ``(0, 0, 0)`` the focal point (VTK's camera lights).
+    ``radius > 0`` makes it a sphere of that radius (world units) that casts soft
+    shadows, sampled with ``samples`` shadow rays per point (docs/model.md, "Lights with
+    a size"); ``radius=0`` (the default) is the point light and its hard shadow.
 
     Examples
     --------
@@ -494,6 +504,8 @@ class PointLight(Light):
 
     position: NDArray[np.float64]
     _attenuation: tuple[float, float, float]
+    radius: float
+    samples: int
     _KIND = "point"
 
     def __init__(
@@ -509,6 +521,8 @@ class PointLight(Light):
         shadows: bool = True,
         shadow_strength: float = 1.0,
         frame: str = "world",
+        radius: float = 0.0,
+        samples: int = 16,
     ) -> None:
         kind = type(self).__name__
         self._init_common(
@@ -517,6 +531,8 @@ class PointLight(Light):
         )  # fmt: skip
         object.__setattr__(self, "position", frozen(as_vec3(position, f"{kind}.position")))
         object.__setattr__(self, "_attenuation", _attenuation(kind, attenuation))
+        object.__setattr__(self, "radius", as_scalar(radius, f"{kind}.radius", minimum=0.0))
+        object.__setattr__(self, "samples", _samples(kind, samples))
 
     @property
     def attenuation(self) -> tuple[float, float, float]:
@@ -529,7 +545,10 @@ class PointLight(Light):
         return self.replace(position=m[:3, :3] @ self.position + m[:3, 3], frame="world")
 
     def _kwargs(self) -> dict[str, Any]:
-        return dict(position=self.position, **super()._kwargs(), attenuation=self._attenuation)
+        kw = dict(position=self.position, **super()._kwargs(), attenuation=self._attenuation)
+        if self.radius > 0:  # a light with a size (the keywords only where they matter)
+            kw.update(radius=self.radius, samples=self.samples)
+        return kw
 
 
 @dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)
@@ -606,6 +625,9 @@ class DistantLight(Light):
     ``l = -normalize(direction)`` at every point and ``f_att = 1`` (docs/model.md, "Notation").
     ``frame="camera"`` gives the direction in the camera's frame, ``(0, 0, -1)``
     pointing from the camera to the focal point: a headlight.
+    ``angle > 0`` (degrees, below 180) makes it a sun of that angular diameter that
+    casts soft shadows, sampled with ``samples`` shadow rays per point (docs/model.md,
+    "Lights with a size"; the sun seen from the earth: about 0.53).
 
     Examples
     --------
@@ -617,6 +639,8 @@ class DistantLight(Light):
     """
 
     direction: NDArray[np.float64]
+    angle: float
+    samples: int
     _KIND = "distant"
 
     def __init__(
@@ -631,6 +655,8 @@ class DistantLight(Light):
         shadows: bool = True,
         shadow_strength: float = 1.0,
         frame: str = "world",
+        angle: float = 0.0,
+        samples: int = 16,
     ) -> None:
         self._init_common(
             color, ambient, diffuse, specular, intensity, shadows, kind="DistantLight",
@@ -639,6 +665,11 @@ class DistantLight(Light):
         object.__setattr__(
             self, "direction", frozen(as_direction(direction, "DistantLight.direction"))
         )
+        angle = as_scalar(angle, "DistantLight.angle", minimum=0.0)
+        if angle >= 180.0:
+            raise ValueError(f"DistantLight.angle must be in [0, 180) degrees, got {angle!r}")
+        object.__setattr__(self, "angle", angle)
+        object.__setattr__(self, "samples", _samples("DistantLight", samples))
 
     def in_world(self, matrix: ArrayLike) -> Light:
         if self.frame == "world":
@@ -647,4 +678,7 @@ class DistantLight(Light):
         return self.replace(direction=m[:3, :3] @ self.direction, frame="world")
 
     def _kwargs(self) -> dict[str, Any]:
-        return dict(direction=self.direction, **super()._kwargs())
+        kw = dict(direction=self.direction, **super()._kwargs())
+        if self.angle > 0:  # a sun with a size (the keywords only where they matter)
+            kw.update(angle=self.angle, samples=self.samples)
+        return kw

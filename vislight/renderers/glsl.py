@@ -36,8 +36,13 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from ..lights import AmbientLight, DistantLight, PointLight, SpotLight
+import numpy as np
+
+from ..light_kernel import specular_exponent
+from ..lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
+from ..limits import gl_light_scale
 from ..materials import Material
+from .builtin import total_ambient
 
 __all__ = [
     "ActorLighting",
@@ -46,10 +51,15 @@ __all__ = [
     "effective",
     "general_spec",
     "glsl",
+    "light_values",
+    "material_values",
     "replacements",
+    "shadow_channels",
+    "shadow_values",
     "source",
     "spec_for",
     "uniform_types",
+    "view_geometry",
 ]
 
 #: Below this length (relative to 1) an interpolated normal counts as zero
@@ -73,6 +83,11 @@ class LightSpec:
     kind: str
     attenuated: bool
     specular: bool
+    #: Shadow channel ``m >= 0``: the light's diffuse and specular terms are multiplied by
+    #: ``1 - s (1 - V)``, ``V`` read from component ``m % 4`` of block ``m // 4`` (the
+    #: viewport-sized blocks lie side by side) of the visibility texture ``vl_vis``
+    #: (docs/model.md, "Shadows"); -1: no shadow code.
+    shadow: int = -1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -88,6 +103,17 @@ class ShaderSpec:
     def has_specular(self) -> bool:
         """Whether any light emits specular code."""
         return any(light.specular for light in self.lights)
+
+    @property
+    def has_shadows(self) -> bool:
+        """Whether any light reads the visibility texture."""
+        return any(light.shadow >= 0 for light in self.lights)
+
+    @property
+    def blocks(self) -> int:
+        """How many viewport-sized blocks of the visibility texture it samples (4 lights each)."""
+        used = [light.shadow for light in self.lights if light.shadow >= 0]
+        return max(used) // 4 + 1 if used else 0
 
     @property
     def stages(self) -> tuple[str, ...]:
@@ -157,10 +183,37 @@ def effective(
     return lit, material
 
 
-def spec_for(lighting: Any, material: Material | None = None) -> ShaderSpec:
+def shadow_channels(lighting: Any) -> dict[int, int]:
+    """Index in ``lighting.lights`` -> shadow channel, for the lights whose shadows are drawn.
+
+    The lights that cast shadows (:func:`vislight.shadows.casts_shadows`), numbered in
+    order: channel ``m`` is component ``m % 4`` of block ``m // 4`` of the visibility
+    texture.
+
+    Examples
+    --------
+    >>> from vislight import AmbientLight, DistantLight, Lighting, PointLight
+    >>> shadow_channels(Lighting([AmbientLight(), PointLight(shadows=False), DistantLight()]))
+    {2: 0}
+    """
+    from ..shadows import casts_shadows
+
+    out: dict[int, int] = {}
+    for i, light in enumerate(lighting.lights):
+        if casts_shadows(light):
+            out[i] = len(out)
+    return out
+
+
+def spec_for(
+    lighting: Any, material: Material | None = None, *, shadows: Any = None
+) -> ShaderSpec:
     """The structure of the shader for ``lighting`` on a ``material``.
 
     With ``material=None`` the material is assumed to have a specular row.
+    ``shadows`` maps light indices to shadow channels; ``None`` (the default) takes
+    the lighting's own, :func:`shadow_channels` (every light with ``shadows=True``),
+    as the shader backend does; ``{}``: no shadow code.
     The structure follows the rows given; for a spectral scene give it the
     rows the shader feeds, ``spec_for(*effective(lighting, material))``, so that
     a light gets specular code exactly when its specular product is non-zero.
@@ -180,7 +233,8 @@ def spec_for(lighting: Any, material: Material | None = None) -> ShaderSpec:
         raise TypeError(f"material must be a vislight Material, got {material!r}")
     mat_spec = True if material is None else material.has_specular
     out = []
-    for light in lighting.lights:
+    channels = shadow_channels(lighting) if shadows is None else dict(shadows)
+    for index, light in enumerate(lighting.lights):
         if isinstance(light, AmbientLight):
             continue  # folded into the ambient uniform vl_A
         if isinstance(light, SpotLight):
@@ -191,11 +245,14 @@ def spec_for(lighting: Any, material: Material | None = None) -> ShaderSpec:
             kind = "distant"
         else:  # pragma: no cover - Lighting admits only these
             raise TypeError(f"unsupported light {light!r}")
+        specular = bool(mat_spec and light.matrix[2].any())
+        lit = specular or bool(light.matrix[1].any())  # no terms: nothing to shadow
         out.append(
             LightSpec(
                 kind,
                 attenuated=kind != "distant" and light.is_attenuated,
-                specular=bool(mat_spec and light.matrix[2].any()),
+                specular=specular,
+                shadow=channels.get(index, -1) if lit else -1,
             )
         )
     interpolation = lighting.interpolation or "phong"  # None: the actor's own (shader.py)
@@ -209,7 +266,7 @@ def general_spec(spec: ShaderSpec) -> ShaderSpec:
     the specular term whatever the light is (the benchmark's baseline for
     what specialisation saves).
     """
-    lights = tuple(LightSpec("general", True, True) for _ in spec.lights)
+    lights = tuple(LightSpec("general", True, True, light.shadow) for light in spec.lights)
     return dataclasses.replace(spec, lights=lights)
 
 
@@ -250,7 +307,157 @@ def uniform_types(spec: ShaderSpec) -> dict[str, str]:
             out[f"vl_U{i}"] = "vec3"  # spot axis u, view space
             out[f"vl_cos{i}"] = "float"  # cos(theta_c)
             out[f"vl_exp{i}"] = "float"  # e
+        if light.shadow >= 0:
+            out[f"vl_str{i}"] = "float"  # s: shadow strength
+    if spec.has_shadows:
+        out["vl_origin"] = "vec2"  # the viewport's lower-left pixel in the framebuffer
+        if spec.blocks > 1:
+            out["vl_block"] = "float"  # the viewport's width: the stride between blocks
     return out
+
+
+#: The visibility texture (``sampler2D``): bound by the backend, not a custom uniform
+#: (VTK's uniform lists hold no samplers).
+SAMPLER = "vl_vis"
+
+
+# --- uniform values ----------------------------------------------------------
+
+#: f_spot's cone for a general slot holding a light without one: always inside.
+_NO_CONE = -2.0
+
+
+def light_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
+    """The view-independent light uniforms of ``spec`` (name -> value).
+
+    ``lighting`` is a :class:`~vislight.Lighting` or the per-actor
+    :class:`~vislight.renderers.glsl.ActorLighting` of
+    :func:`~vislight.renderers.glsl.effective` (rows = spectral products).
+
+    Examples
+    --------
+    >>> from vislight import AmbientLight, Lighting, PointLight
+    >>> from vislight.renderers.glsl import spec_for
+    >>> lighting = Lighting([AmbientLight(0.2), PointLight(ambient=0.1)])
+    >>> light_values(lighting, spec_for(lighting))["vl_A"].round(3).tolist()
+    [0.3, 0.3, 0.3]
+    """
+    out: dict[str, Any] = {"vl_A": total_ambient(lighting.lights)}
+    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
+    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
+        m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
+        out[f"vl_Ld{i}"] = m[1]
+        if ls.specular:
+            out[f"vl_Ls{i}"] = m[2]
+        if ls.attenuated:
+            out[f"vl_att{i}"] = np.asarray(light.attenuation)
+        if ls.kind in ("spot", "general"):
+            is_spot = isinstance(light, SpotLight)
+            out[f"vl_cos{i}"] = light.cos_cutoff if is_spot else _NO_CONE
+            out[f"vl_exp{i}"] = light.exponent if is_spot else 0.0
+    return out
+
+
+def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any]:
+    """The view-dependent uniforms: light geometry in view coordinates of ``camera``.
+
+    Positions map by the camera's view transform ``M``; directions by its
+    rotation (docs/model.md, "Normals under a model-view matrix": shade in eye
+    coordinates). Distant lights give
+    ``l = -normalize(w)``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight import Lighting, PointLight
+    >>> from vislight.renderers.glsl import spec_for
+    >>> cam = pv.Camera()
+    >>> cam.position, cam.focal_point = (0, 0, 10), (0, 0, 0)
+    >>> lighting = Lighting([PointLight((0, 0, 4))])
+    >>> view_geometry(lighting, spec_for(lighting), cam)["vl_P0"].round(6).tolist()
+    [0.0, 0.0, -6.0]
+    """
+    view = _matrix(camera.GetViewTransformMatrix())
+    rot, shift = view[:3, :3], view[:3, 3]
+    out: dict[str, Any] = {"vl_parallel": 1.0 if camera.GetParallelProjection() else 0.0}
+    # camera-frame lights placed at this camera (docs/model.md), every render
+    lights = [
+        x for x in resolve_lights(lighting.lights, camera) if not isinstance(x, AmbientLight)
+    ]
+    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
+        if isinstance(light, DistantLight):
+            l_vc = _unit(rot @ -light.direction)
+            if ls.kind == "general":
+                out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
+            else:
+                out[f"vl_W{i}"] = l_vc
+        else:
+            q_vc = rot @ light.position + shift
+            if ls.kind == "general":
+                out[f"vl_Q{i}"] = np.append(q_vc, 1.0)
+            else:
+                out[f"vl_P{i}"] = q_vc
+        if ls.kind in ("spot", "general"):
+            axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
+            out[f"vl_U{i}"] = _unit(rot @ axis)
+    return out
+
+
+def material_values(lighting: Any, material: Material, spec: ShaderSpec) -> dict[str, Any]:
+    """An actor's material uniforms: ``R`` rows, coefficients and the specular exponent.
+
+    Examples
+    --------
+    >>> from vislight import Lighting, Material, PointLight
+    >>> from vislight.renderers.glsl import spec_for
+    >>> lighting = Lighting([PointLight()], model="blinn-phong", blinn_scale=4)
+    >>> m = Material(shininess=10)
+    >>> material_values(lighting, m, spec_for(lighting, m))["vl_shin"]  # k alpha
+    40.0
+    """
+    out: dict[str, Any] = {
+        "vl_matA": material.ambient,
+        "vl_matD": material.diffuse,
+        "vl_ka": material.ambient_coefficient,
+        "vl_kd": material.diffuse_coefficient,
+    }
+    if spec.has_specular:
+        out["vl_matS"] = material.specular
+        # alpha, or k alpha (docs/model.md, "The colour of a point"): the light kernel's
+        out["vl_shin"] = specular_exponent(
+            lighting.model, material.shininess, lighting.blinn_scale
+        )
+    return out
+
+
+def shadow_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
+    """The shadow strengths ``s`` of the shadowed lights (``vl_str{i}``).
+
+    ``s`` is the fraction of a light's diffuse and specular terms a full shadow
+    removes (docs/model.md, "Shadows").
+
+    Examples
+    --------
+    >>> from vislight import Lighting, PointLight
+    >>> lighting = Lighting([PointLight()])
+    >>> shadow_values(lighting, spec_for(lighting, shadows=shadow_channels(lighting)))
+    {'vl_str0': 1.0}
+    """
+    out: dict[str, Any] = {}
+    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
+    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
+        if ls.shadow >= 0:
+            out[f"vl_str{i}"] = float(light.shadow_strength)
+    return out
+
+
+def _matrix(m: Any) -> np.ndarray:
+    return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v / n if n > 0 else v
 
 
 # --- snippets ---------------------------------------------------------------
@@ -273,15 +480,19 @@ const float VL_ZERO_NORMAL = {ZERO_NORMAL:g};
 """
 
 
-def _terms(i: int, light: LightSpec, model: str, factor: str, normal: str, suffix: str) -> str:
+def _terms(
+    i: int, light: LightSpec, model: str, factor: str, normal: str, suffix: str, acc: str = ""
+) -> str:
     """Diffuse and specular of light ``i`` for the normal ``normal``.
 
     The terms of docs/model.md, "The colour of a point".
+
+    They are added to ``vl_dif{acc}{suffix}`` and ``vl_spe{acc}{suffix}``.
     """
     lines = [
         f"    float vl_ndl{suffix} = dot({normal}, vl_l);",
         f"    if (vl_ndl{suffix} > 0.0) {{  // S = 0 and no diffuse where n.l <= 0",
-        f"      vl_dif{suffix} += {factor}vl_Ld{i} * vl_ndl{suffix};",
+        f"      vl_dif{acc}{suffix} += {factor}vl_Ld{i} * vl_ndl{suffix};",
     ]
     if light.specular:
         if model == "phong":
@@ -296,12 +507,24 @@ def _terms(i: int, light: LightSpec, model: str, factor: str, normal: str, suffi
                 f"      float vl_S = (vl_hl > {ZERO_HALFWAY:g}) ? vl_pow(max(dot({normal}, vl_h)"
                 " / vl_hl, 0.0), vl_shin) : 0.0;  // (n.h)^(k alpha)",
             ]
-        lines.append(f"      vl_spe{suffix} += {factor}vl_Ls{i} * vl_S;")
+        lines.append(f"      vl_spe{acc}{suffix} += {factor}vl_Ls{i} * vl_S;")
     lines.append("    }")
     return "\n".join(lines) + "\n"
 
 
-def _light_block(i: int, light: LightSpec, model: str, both_sides: bool = False) -> str:
+def _shadow_factor(i: int, light: LightSpec) -> str:
+    """``1 - s (1 - V)`` of light ``i``, ``V`` from its channel of the visibility texture.
+
+    :meth:`vislight.Light.shadow_factor` in GLSL (docs/model.md, "Shadows").
+    """
+    m = light.shadow
+    px = "vl_px" if m < 4 else f"vl_px + ivec2({m // 4} * int(vl_block), 0)"
+    return f"(1.0 - vl_str{i} * (1.0 - texelFetch({SAMPLER}, {px}, 0).{'rgba'[m % 4]}))"
+
+
+def _light_block(
+    i: int, light: LightSpec, model: str, both_sides: bool = False, stage: str = "fragment"
+) -> str:
     """The terms of light ``i`` added to ``vl_dif`` and ``vl_spe``.
 
     The terms of docs/model.md, "The colour of a point".
@@ -309,6 +532,10 @@ def _light_block(i: int, light: LightSpec, model: str, both_sides: bool = False)
     ``both_sides`` also adds the terms for the flipped normal to ``vl_difB`` and
     ``vl_speB`` (the vertex stage of two-sided Gouraud, which cannot know the
     face's orientation; the fragment stage picks one by ``gl_FrontFacing``).
+    A shadowed light (``light.shadow >= 0``) multiplies its terms by
+    ``1 - s (1 - V)`` (docs/model.md, "Shadows") in the fragment stage; in the
+    vertex stage its terms go to their own sums ``vl_difL{i}``, ``vl_speL{i}``,
+    which the fragment stage multiplies by the factor of its pixel.
     """
     lines = [f"  {{ // light {i}: {light.kind}"]
     guard = False
@@ -341,12 +568,37 @@ def _light_block(i: int, light: LightSpec, model: str, both_sides: bool = False)
             f"    vl_f *= (vl_ct >= vl_cos{i}) ? vl_pow(vl_ct, vl_exp{i}) : 0.0;  // f_spot",
         ]
         factor = "vl_f * "
-    text = "\n".join(lines) + "\n" + _terms(i, light, model, factor, "vl_N", "")
+    acc = ""
+    if light.shadow >= 0:
+        if stage == "fragment":
+            lines.append(
+                f"    float vl_sh = {_shadow_factor(i, light)};  // 1 - s (1 - V): shadow"
+            )
+            factor += "vl_sh * "
+        else:
+            acc = f"L{i}"  # own sums: the fragment stage applies its pixel's factor
+    text = "\n".join(lines) + "\n" + _terms(i, light, model, factor, "vl_N", "", acc)
     if both_sides:
-        text += _terms(i, light, model, factor, "-vl_N", "B")
+        text += _terms(i, light, model, factor, "-vl_N", "B", acc)
     if guard:
         text += "    }\n"
     return text + "  }\n"
+
+
+def _sums(spec: ShaderSpec, stage: str) -> list[str]:
+    """Names of the light sums the stage accumulates (and Gouraud passes on)."""
+    both = stage == "vertex" and spec.two_sided
+    accs = [""]
+    if stage == "vertex":
+        accs += [f"L{i}" for i, light in enumerate(spec.lights) if light.shadow >= 0]
+    names = []
+    for acc in accs:
+        names.append(f"vl_dif{acc}")
+        if spec.has_specular:
+            names.append(f"vl_spe{acc}")
+    if both:
+        names += [name + "B" for name in names]
+    return names
 
 
 def _model_body(spec: ShaderSpec, pos: str, raw_normal: str, stage: str = "fragment") -> str:
@@ -362,19 +614,19 @@ def _model_body(spec: ShaderSpec, pos: str, raw_normal: str, stage: str = "fragm
             "  if (gl_FrontFacing == false) { vl_N = -vl_N; }  // two-sided: a back face's n"
             " towards the viewer"
         )
-    out.append("  vec3 vl_dif = vec3(0.0);")
-    if both:
-        out.append("  vec3 vl_difB = vec3(0.0);")
-    if spec.has_specular:
-        out.append("  vec3 vl_spe = vec3(0.0);")
-        if both:
-            out.append("  vec3 vl_speB = vec3(0.0);")
+    if spec.has_shadows and stage == "fragment":
+        out.append(_PIXEL)
+    out += [f"  vec3 {name} = vec3(0.0);" for name in _sums(spec, stage)]
     if any(light.kind != "distant" for light in spec.lights):
         out.append(f"  float vl_deps = {ZERO_DISTANCE:g} * max(1.0, length(vl_pos));")
     text = "\n".join(out) + "\n"
     for i, light in enumerate(spec.lights):
-        text += _light_block(i, light, spec.model, both)
+        text += _light_block(i, light, spec.model, both, stage)
     return text
+
+
+#: The pixel of this fragment in the viewport's visibility texture.
+_PIXEL = "  ivec2 vl_px = ivec2(gl_FragCoord.xy - vl_origin);  // this pixel's visibility texel"
 
 
 _FACE_NORMAL = """\
@@ -420,12 +672,13 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     )
     out[("fragment", "float emix = clamp(", False)] = "\n#define VL_EDGES 1\nfloat emix = clamp("
     # Gouraud: the light sums travel from the vertex stage as varyings
-    # (both orientations when two-sided: the vertex stage cannot see the face)
-    varyings = ["vl_dif"] + (["vl_spe"] if spec.has_specular else [])
-    if spec.two_sided:
-        varyings += [name + "B" for name in varyings]
+    # (both orientations when two-sided: the vertex stage cannot see the face;
+    # a shadowed light's own sums, to be multiplied by its pixel's factor)
+    varyings = _sums(spec, "vertex")
     gouraud = spec.interpolation == "gouraud"
     fs_dec = "//VTK::Light::Dec\n" + _HELPERS
+    if spec.has_shadows:
+        fs_dec += f"uniform sampler2D {SAMPLER};  // visibility V per pixel and light\n"
     if gouraud:
         fs_dec += "".join(f"in vec3 {name}VSOut;\n" for name in varyings)
     out[("fragment", "//VTK::Light::Dec", True)] = fs_dec
@@ -445,15 +698,21 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
         "#else\n" + _FACE_NORMAL + "#endif\n"
     )
     if gouraud:
-        picked = ""
-        for name in varyings[: 2 if spec.has_specular else 1]:
-            if spec.two_sided:
-                picked += (
-                    f"  vec3 {name} = gl_FrontFacing ? {name}VSOut : {name}BVSOut;"
-                    "  // two-sided: the back face's terms\n"
-                )
-            else:
-                picked += f"  vec3 {name} = {name}VSOut;\n"
+        picked = _PIXEL + "\n" if spec.has_shadows else ""
+        for name in ["vl_dif"] + (["vl_spe"] if spec.has_specular else []):
+            terms = [(name, "")] + [
+                (f"{name}L{i}", f"{_shadow_factor(i, light)} * ")
+                for i, light in enumerate(spec.lights)
+                if light.shadow >= 0
+            ]
+            parts = []
+            for var, factor in terms:
+                if spec.two_sided:
+                    parts.append(f"{factor}(gl_FrontFacing ? {var}VSOut : {var}BVSOut)")
+                else:
+                    parts.append(f"{factor}{var}VSOut")
+            note = "  // two-sided: the back face's terms" if spec.two_sided else ""
+            picked += f"  vec3 {name} = " + "\n    + ".join(parts) + f";{note}\n"
         fs_light = (
             "#ifdef VL_POINT_NORMALS\n"
             "  // Gouraud: the light terms were evaluated per vertex and interpolated\n"

@@ -46,12 +46,11 @@ import numpy as np
 import vtk
 
 from ..actors import actor_departures, get_interpolation, get_material
-from ..light_kernel import specular_exponent
-from ..lights import AmbientLight, DistantLight, SpotLight, resolve_lights
-from ..limits import gl_light_scale
+from ..lights import resolve_lights
 from ..materials import Material
 from . import glsl
-from .builtin import install_lights, total_ambient
+from .builtin import install_lights
+from .glsl import light_values, material_values, view_geometry
 from .handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geometry"]
@@ -64,111 +63,6 @@ _STAGES = {
 }
 _SURFACE = 2  # VTK_SURFACE
 _VTK_FLAT, _VTK_PHONG = 0, 2
-#: f_spot's cone for a general slot holding a light without one: always inside.
-_NO_CONE = -2.0
-
-
-def light_values(lighting: Any, spec: glsl.ShaderSpec) -> dict[str, Any]:
-    """The view-independent light uniforms of ``spec`` (name -> value).
-
-    ``lighting`` is a :class:`~vislight.Lighting` or the per-actor
-    :class:`~vislight.renderers.glsl.ActorLighting` of
-    :func:`~vislight.renderers.glsl.effective` (rows = spectral products).
-
-    Examples
-    --------
-    >>> from vislight import AmbientLight, Lighting, PointLight
-    >>> from vislight.renderers.glsl import spec_for
-    >>> lighting = Lighting([AmbientLight(0.2), PointLight(ambient=0.1)])
-    >>> light_values(lighting, spec_for(lighting))["vl_A"].round(3).tolist()
-    [0.3, 0.3, 0.3]
-    """
-    out: dict[str, Any] = {"vl_A": total_ambient(lighting.lights)}
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
-        m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
-        out[f"vl_Ld{i}"] = m[1]
-        if ls.specular:
-            out[f"vl_Ls{i}"] = m[2]
-        if ls.attenuated:
-            out[f"vl_att{i}"] = np.asarray(light.attenuation)
-        if ls.kind in ("spot", "general"):
-            is_spot = isinstance(light, SpotLight)
-            out[f"vl_cos{i}"] = light.cos_cutoff if is_spot else _NO_CONE
-            out[f"vl_exp{i}"] = light.exponent if is_spot else 0.0
-    return out
-
-
-def view_geometry(lighting: Any, spec: glsl.ShaderSpec, camera: Any) -> dict[str, Any]:
-    """The view-dependent uniforms: light geometry in view coordinates of ``camera``.
-
-    Positions map by the camera's view transform ``M``; directions by its
-    rotation (docs/model.md, "Normals under a model-view matrix": shade in eye
-    coordinates). Distant lights give
-    ``l = -normalize(w)``.
-
-    Examples
-    --------
-    >>> import pyvista as pv
-    >>> from vislight import Lighting, PointLight
-    >>> from vislight.renderers.glsl import spec_for
-    >>> cam = pv.Camera()
-    >>> cam.position, cam.focal_point = (0, 0, 10), (0, 0, 0)
-    >>> lighting = Lighting([PointLight((0, 0, 4))])
-    >>> view_geometry(lighting, spec_for(lighting), cam)["vl_P0"].round(6).tolist()
-    [0.0, 0.0, -6.0]
-    """
-    view = _matrix(camera.GetViewTransformMatrix())
-    rot, shift = view[:3, :3], view[:3, 3]
-    out: dict[str, Any] = {"vl_parallel": 1.0 if camera.GetParallelProjection() else 0.0}
-    # camera-frame lights placed at this camera (docs/model.md), every render
-    lights = [
-        x for x in resolve_lights(lighting.lights, camera) if not isinstance(x, AmbientLight)
-    ]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
-        if isinstance(light, DistantLight):
-            l_vc = _unit(rot @ -light.direction)
-            if ls.kind == "general":
-                out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
-            else:
-                out[f"vl_W{i}"] = l_vc
-        else:
-            q_vc = rot @ light.position + shift
-            if ls.kind == "general":
-                out[f"vl_Q{i}"] = np.append(q_vc, 1.0)
-            else:
-                out[f"vl_P{i}"] = q_vc
-        if ls.kind in ("spot", "general"):
-            axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
-            out[f"vl_U{i}"] = _unit(rot @ axis)
-    return out
-
-
-def material_values(lighting: Any, material: Material, spec: glsl.ShaderSpec) -> dict[str, Any]:
-    """An actor's material uniforms: ``R`` rows, coefficients and the specular exponent.
-
-    Examples
-    --------
-    >>> from vislight import Lighting, Material, PointLight
-    >>> from vislight.renderers.glsl import spec_for
-    >>> lighting = Lighting([PointLight()], model="blinn-phong", blinn_scale=4)
-    >>> m = Material(shininess=10)
-    >>> material_values(lighting, m, spec_for(lighting, m))["vl_shin"]  # k alpha
-    40.0
-    """
-    out: dict[str, Any] = {
-        "vl_matA": material.ambient,
-        "vl_matD": material.diffuse,
-        "vl_ka": material.ambient_coefficient,
-        "vl_kd": material.diffuse_coefficient,
-    }
-    if spec.has_specular:
-        out["vl_matS"] = material.specular
-        # alpha, or k alpha (docs/model.md, "The colour of a point"): the light kernel's
-        out["vl_shin"] = specular_exponent(
-            lighting.model, material.shininess, lighting.blinn_scale
-        )
-    return out
 
 
 def _has_surfaces(mapper: Any) -> bool:
@@ -181,13 +75,11 @@ def _has_surfaces(mapper: Any) -> bool:
     return data.GetNumberOfPolys() + data.GetNumberOfStrips() > 0
 
 
-def _matrix(m: Any) -> np.ndarray:
-    return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 0 else v
+def _tiled_viewport(ren: Any) -> tuple[int, int, int, int]:
+    """``(width, height, x0, y0)`` of the renderer's viewport as this render draws it."""
+    w, h, x0, y0 = [0], [0], [0], [0]
+    ren.GetTiledSizeAndOrigin(w, h, x0, y0)
+    return max(1, int(w[0])), max(1, int(h[0])), int(x0[0]), int(y0[0])
 
 
 def _scalar_colored(mapper: Any) -> bool:
@@ -222,6 +114,31 @@ class _ActorState:
     lighting: glsl.ActorLighting | None = None  # the rows its uniforms carry
     token: tuple = ()
     keys: list = dataclasses.field(default_factory=list)
+    shader_observer: int = -1  # UpdateShaderEvent: points the sampler at the texture
+    shader_target: Any = None  # the mapper that observer is on (the one that draws)
+
+
+class _ViewShadows:
+    """One renderer's shadows: its occluders (rebuilt when the geometry changes) and the
+    per-pixel visibility textures of its current view (docs/shader.md, "Shadows")."""
+
+    def __init__(self) -> None:
+        self.geometry_token: tuple | None = None
+        self.occluders: Any = None
+        self.view_token: tuple | None = None
+        self.texture: Any = None
+        self.origin = (0.0, 0.0)
+        self.size = (0, 0)
+        #: Wall time of the stages of the last update: ``scene`` (extraction and BVH, only
+        #: when the geometry changed), ``primary``, ``shadow``, ``upload`` (seconds).
+        self.seconds: dict[str, float] = {}
+        self.visibility: Any = None  # the last PixelShadows
+
+    def release(self) -> None:
+        if self.texture is not None:
+            self.texture.Deactivate()
+            self.texture.ReleaseGraphicsResources(self.texture.GetContext())
+        self.texture = None
 
 
 class ShaderHandle(PlotterHandle):
@@ -235,14 +152,35 @@ class ShaderHandle(PlotterHandle):
         ``True`` (the default) generates code for exactly the scene's light
         kinds and terms; ``False`` gives every light a general slot (the
         everything-enabled shader, for comparison).
+    shadows : bool
+        ``True`` (the default) draws the shadows of every light with
+        ``shadows=True`` (docs/shader.md, "Shadows"); ``False`` draws none.
     """
 
-    def __init__(self, plotter: Any, lighting: Any, *, specialize: bool = True) -> None:
+    def __init__(
+        self, plotter: Any, lighting: Any, *, specialize: bool = True, shadows: bool = True
+    ) -> None:
         if not isinstance(specialize, bool):
             raise TypeError(f"specialize must be True or False, got {specialize!r}")
+        if not isinstance(shadows, bool):
+            raise TypeError(f"shadows must be True or False, got {shadows!r}")
         self.specialize = specialize
+        self.shadows = shadows
         self._removed = False
+        self._channels: dict[int, int] = {}
+        self._current: _ViewShadows | None = None  # the renderer being rendered
+        self._views: dict[int, _ViewShadows] = {}  # id(renderer) -> its shadows
+        self._end_observers: list[tuple[Any, int]] = []
+
+        @vtk.calldata_type(vtk.VTK_OBJECT)
+        def shader_callback(_mapper: Any, _event: str, program: Any) -> None:
+            self._bind_texture(program)
+
+        self._shader_callback = shader_callback
         super().__init__(plotter, lighting, on_start=self._on_start)
+        for rstate in self._renderers:
+            ren = rstate.renderer
+            self._end_observers.append((ren, ren.AddObserver("EndEvent", self._on_end)))
         try:
             self.update()
         except Exception:
@@ -258,7 +196,8 @@ class ShaderHandle(PlotterHandle):
         It follows the rows the actor's uniforms carry (:meth:`effective`): with
         spectra, a light has specular code where its specular product is non-zero.
         """
-        spec = glsl.spec_for(*glsl.effective(self.lighting, material, scalar_colors=scalar_colors))
+        lit, mat = glsl.effective(self.lighting, material, scalar_colors=scalar_colors)
+        spec = glsl.spec_for(lit, mat, shadows=self._channels)
         return spec if self.specialize else glsl.general_spec(spec)
 
     def effective(self, actor: Any) -> tuple[glsl.ActorLighting, Material] | None:
@@ -288,6 +227,9 @@ class ShaderHandle(PlotterHandle):
         if self._removed:
             return
         lighting = self.lighting
+        self._channels = glsl.shadow_channels(lighting) if self.shadows else {}
+        for view in self._views.values():
+            view.view_token = None  # the lights may have moved
         for state in self._renderers:
             install_lights(state.renderer, lighting)
         for state in list(self._actors.values()):
@@ -299,14 +241,34 @@ class ShaderHandle(PlotterHandle):
 
     def _on_start(self, renderer: Any, _event: str) -> None:
         if not self._removed:
-            self._sync(renderer)
+            self._current = self._views.get(id(renderer))
+            self._sync(renderer, rendering=True)
 
-    def _sync(self, ren: Any) -> None:
-        """Bring the actors of ``ren`` up to date and feed this frame's view geometry."""
+    def _on_end(self, renderer: Any, _event: str) -> None:
+        view = self._current
+        if view is not None and view.texture is not None:
+            view.texture.Deactivate()  # free the unit for the next renderer
+        self._current = None
+
+    def shadow_stats(self, renderer: Any = None) -> dict[str, float]:
+        """Seconds of each shadow stage in the last render of ``renderer`` (the plotter's
+        active one by default): ``scene`` (casters and BVH, when they changed),
+        ``primary``, ``shadow``, ``upload``; empty without shadows."""
+        ren = self.plotter.renderer if renderer is None else renderer
+        view = self._views.get(id(ren))
+        return {} if view is None else dict(view.seconds)
+
+    def _sync(self, ren: Any, rendering: bool = False) -> None:
+        """Bring the actors of ``ren`` up to date and feed this frame's view geometry.
+
+        ``rendering``: called at the start of the renderer's render (the GL context is
+        current and the viewport known): the shadows are brought up to date too.
+        """
         cam = ren.GetActiveCamera()
         geometry: dict[glsl.ShaderSpec, dict[str, Any]] = {}
         actors = ren.GetActors()
         actors.InitTraversal()
+        shaded = []
         for index in range(actors.GetNumberOfItems()):
             actor = actors.GetNextActor()
             state = self._sync_actor(actor, index, ren)
@@ -316,6 +278,123 @@ class ShaderHandle(PlotterHandle):
             if spec not in geometry:
                 geometry[spec] = view_geometry(self.lighting, spec, cam)
             self._set(state, geometry[spec])
+            shaded.append(state)
+        if rendering and any(s.spec is not None and s.spec.has_shadows for s in shaded):
+            view = self._views.get(id(ren))
+            if view is None:
+                view = self._views[id(ren)] = _ViewShadows()
+            self._current = view
+            origin = self._update_shadows(ren, view)
+            block = {"vl_origin": origin, "vl_block": float(view.size[0])}
+            for state in shaded:
+                self._set(state, block)
+                self._observe_shader(state)
+
+    def _observe_shader(self, state: _ActorState) -> None:
+        """Observe UpdateShaderEvent on the mapper that draws the actor (a
+        ``vtkDataSetMapper`` draws through an internal ``vtkPolyDataMapper``, made on
+        its first render)."""
+        mapper = state.actor.GetMapper()
+        if mapper is not None and mapper.IsA("vtkDataSetMapper"):
+            mapper = mapper.GetPolyDataMapper()
+        if mapper is None or mapper is state.shader_target:
+            return
+        if state.shader_observer >= 0 and state.shader_target is not None:
+            state.shader_target.RemoveObserver(state.shader_observer)
+        state.shader_observer = mapper.AddObserver(
+            vtk.vtkCommand.UpdateShaderEvent, self._shader_callback
+        )
+        state.shader_target = mapper
+
+    def _update_shadows(self, ren: Any, view: _ViewShadows) -> tuple[float, float]:
+        """Bring the renderer's visibility textures up to date with this frame's view.
+
+        The occluders are rebuilt when the visible geometry changed; the visibility is
+        recomputed when the geometry, the camera, the lights or the viewport did.
+        Returns the viewport's lower-left pixel (``vl_origin``).
+        """
+        import time
+
+        from ..shadows import Occluders, casters, pixel_visibility
+
+        seconds = {"scene": 0.0, "primary": 0.0, "shadow": 0.0, "upload": 0.0}
+        t0 = time.perf_counter()
+        token, _ = casters(ren)
+        if token != view.geometry_token:
+            view.occluders = Occluders.from_renderer(ren)
+            view.geometry_token = token
+            view.view_token = None
+        seconds["scene"] = time.perf_counter() - t0
+        w, h, x0, y0 = _tiled_viewport(ren)
+        cam = ren.GetActiveCamera()
+        aspect = ren.GetTiledAspectRatio()
+        mat = cam.GetCompositeProjectionTransformMatrix(aspect, -1, 1)
+        cam_token = tuple(mat.GetElement(i, j) for i in range(4) for j in range(4))
+        cam_token += tuple(cam.GetPosition()) + (cam.GetParallelProjection(),)
+        vtoken = (cam_token, w, h, id(self.lighting.lights), self.lighting.two_sided)
+        lights = self.lighting.lights
+        blocks = max(1, -(-len(self._channels) // 4))
+        if vtoken != view.view_token or view.texture is None:
+            index = sorted(self._channels, key=self._channels.get)
+            chosen = [lights[i] for i in index]
+            if view.occluders is None or not chosen:
+                vis = np.ones((h, w, len(chosen)), np.float32)
+            else:
+                gouraud = self.lighting.interpolation == "gouraud"
+                res = pixel_visibility(
+                    view.occluders,
+                    ren,
+                    resolve_lights(chosen, cam),
+                    two_sided=bool(self.lighting.two_sided),
+                    size=(w, h),
+                    need_facing=not gouraud,
+                )
+                vis = res.visibility
+                view.visibility = res
+                seconds["primary"] = res.seconds["primary"]
+                seconds["shadow"] = res.seconds["shadow"]
+            t1 = time.perf_counter()
+            self._upload(ren, view, vis, blocks)
+            seconds["upload"] = time.perf_counter() - t1
+            view.view_token = vtoken
+            view.seconds = seconds
+        view.origin = (float(x0), float(y0))
+        # Hold a texture unit for the whole render (released at EndEvent): the sampler's
+        # default value is unit 0, which the texture gets when it is activated first;
+        # UpdateShaderEvent sets the unit where the mapper reports its programs.
+        view.texture.Activate()
+        return view.origin
+
+    @staticmethod
+    def _upload(ren: Any, view: _ViewShadows, vis: Any, blocks: int) -> None:
+        """Visibility ``(H, W, L)`` in [0, 1] to one RGBA8 texture: ``blocks`` blocks of
+        ``W x H`` side by side, 4 lights each (channel ``m``: block ``m // 4``, component
+        ``m % 4``)."""
+        h, w = vis.shape[:2]
+        if view.texture is None:
+            view.texture = vtk.vtkTextureObject()
+            view.texture.SetContext(ren.GetRenderWindow())
+        texels = np.full((h, blocks, w, 4), 255, np.uint8)
+        if vis.shape[2]:
+            q = np.rint(vis * 255.0).astype(np.uint8)  # (h, w, L)
+            for m in range(vis.shape[2]):
+                texels[:, m // 4, :, m % 4] = q[..., m]
+        tex = view.texture
+        tex.Create2DFromRaw(w * blocks, h, 4, vtk.VTK_UNSIGNED_CHAR, texels.reshape(h, -1, 4))
+        tex.SetMinificationFilter(vtk.vtkTextureObject.Nearest)
+        tex.SetMagnificationFilter(vtk.vtkTextureObject.Nearest)
+        tex.SetWrapS(vtk.vtkTextureObject.ClampToEdge)
+        tex.SetWrapT(vtk.vtkTextureObject.ClampToEdge)
+        view.size = (w, h)
+
+    def _bind_texture(self, program: Any) -> None:
+        """UpdateShaderEvent: point the program's sampler at the visibility texture's unit."""
+        view = self._current
+        if program is None or view is None:
+            return
+        tex = view.texture
+        if tex is not None and program.IsUniformUsed(glsl.SAMPLER):
+            program.SetUniformi(glsl.SAMPLER, tex.GetTextureUnit())
 
     def _sync_actor(self, actor: Any, index: int = 0, ren: Any = None) -> _ActorState | None:
         prop = actor.GetProperty()
@@ -353,7 +432,7 @@ class ShaderHandle(PlotterHandle):
             actor, self.lighting.interpolation, vtk_interpolation=state.interpolation
         )
         lit = dataclasses.replace(lit, interpolation=name)  # this actor's interpolation
-        spec = glsl.spec_for(lit, material)
+        spec = glsl.spec_for(lit, material, shadows=self._channels)
         if not self.specialize:
             spec = glsl.general_spec(spec)
         if spec != state.spec:
@@ -364,6 +443,7 @@ class ShaderHandle(PlotterHandle):
             prop.SetInterpolation(interp)  # flat: VTK uploads no point normals
             state.written = interp
         self._set(state, light_values(lit, spec))
+        self._set(state, glsl.shadow_values(lit, spec))
         self._set(state, material_values(lit, material, spec))
         state.token = (token[0], prop.GetMTime(), colored)
         return state
@@ -390,7 +470,12 @@ class ShaderHandle(PlotterHandle):
             state.keys.append((stage, original, first))
         state.spec = spec
         state.types = glsl.uniform_types(spec)
-        zero = {"vec3": (0.0, 0.0, 0.0), "vec4": (0.0, 0.0, 0.0, 0.0), "float": 0.0}
+        zero = {
+            "vec2": (0.0, 0.0),
+            "vec3": (0.0, 0.0, 0.0),
+            "vec4": (0.0, 0.0, 0.0, 0.0),
+            "float": 0.0,
+        }
         self._set(state, {name: zero[t] for name, t in state.types.items()})
 
     def _set(self, state: _ActorState, values: dict[str, Any]) -> None:
@@ -407,6 +492,8 @@ class ShaderHandle(PlotterHandle):
             for uniforms in lists:
                 if t == "float":
                     uniforms.SetUniformf(name, float(value))
+                elif t == "vec2":
+                    uniforms.SetUniform2f(name, [float(x) for x in value])
                 elif t == "vec3":
                     uniforms.SetUniform3f(name, [float(x) for x in value])
                 else:
@@ -423,6 +510,9 @@ class ShaderHandle(PlotterHandle):
                 for stage, original, first in state.keys:
                     sp.ClearShaderReplacement(_STAGES[stage], original, first)
         state.keys = []
+        if state.shader_observer >= 0 and state.shader_target is not None:
+            state.shader_target.RemoveObserver(state.shader_observer)
+        state.shader_observer, state.shader_target = -1, None
         for name in state.types:
             sp.GetFragmentCustomUniforms().RemoveUniform(name)
             sp.GetVertexCustomUniforms().RemoveUniform(name)
@@ -441,13 +531,21 @@ class ShaderHandle(PlotterHandle):
         if self._removed:
             return
         self._removed = True
+        for ren, tag in self._end_observers:
+            ren.RemoveObserver(tag)
+        self._end_observers = []
+        for view in self._views.values():
+            view.release()
+        self._views.clear()
         super().remove()
 
     def _restore_actor(self, state: _ActorState) -> None:
         self._teardown(state)
 
 
-def apply(plotter: Any, lighting: Any, *, specialize: bool = True) -> ShaderHandle:
+def apply(
+    plotter: Any, lighting: Any, *, specialize: bool = True, shadows: bool = True
+) -> ShaderHandle:
     """Light every surface actor of ``plotter`` with vislight's generated GLSL.
 
     Examples
@@ -461,4 +559,4 @@ def apply(plotter: Any, lighting: Any, *, specialize: bool = True) -> ShaderHand
     True
     >>> pl.close()
     """
-    return ShaderHandle(plotter, lighting, specialize=specialize)
+    return ShaderHandle(plotter, lighting, specialize=specialize, shadows=shadows)

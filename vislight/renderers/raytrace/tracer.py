@@ -45,6 +45,7 @@ from ...limits import check_image_memory
 from ...materials import Material
 from ...result import RenderResult
 from ...scene import Scene, SceneMesh
+from ...shadows import light_samples
 from ...spectral.products import effective_lights
 from ...textures import modulate
 from .embree import shared_geometry
@@ -527,7 +528,7 @@ class Tracer:
         pc = p - geo.center  # Embree's frame (float32 relative to the scene's centre)
         batches = []
         total = 0
-        for k, (i, _, l_vec, dist, _, front, _, reach) in enumerate(geom):
+        for k, (i, light, l_vec, dist, _, front, _, reach) in enumerate(geom):
             if i not in self.shadow_set:
                 continue
             idx = np.flatnonzero(front)
@@ -537,7 +538,7 @@ class Tracer:
             # Start eps off the face, towards the light (self-intersection).
             li = np.broadcast_to(l_vec[0], (idx.size, 3)) if dist is None else l_vec[idx]
             ngi = ng[idx]
-            batches.append((k, idx, li, ngi, dist))
+            batches.append((k, idx, li, ngi, dist, light))
             total += idx.size
         lift = None  # P' - P (terminator correction) at the points that need a ray
         if batches and bary is not None and _TERMINATOR:
@@ -557,13 +558,26 @@ class Tracer:
             if any(b[4] is not None for b in batches):  # point lights: nearer / farther
                 lift = np.zeros_like(p)
                 lift[sel] = moved - ps
+        # Lights with a size: the sampled fraction of the light, the shader's very rays
+        # (docs/model.md, "Lights with a size"; vislight.shadows, one definition).
+        soft = [b for b in batches if light_samples(b[5]) > 1]
+        if soft:
+            from ...shadows import sampled_visibility
+
+            starts = pc + geo.center
+            for k, idx, _, _, _, light in soft:
+                out[k] = np.ones(p.shape[0])
+                out[k][idx] = sampled_visibility(geo, p, starts, ng, idx, light)
+                counts.rays["shadow"] += int(idx.size) * light_samples(light)
+            batches = [b for b in batches if light_samples(b[5]) == 1]
+            total = sum(b[1].size for b in batches)
         if batches:
             # All lights' rays in one float32 batch, written in place (no concatenation).
             orig = np.empty((total, 3), np.float32)
             dirs = np.empty((total, 3), np.float32)
             tfar = np.empty(total, np.float32)
             start = 0
-            for _, idx, li, ngi, dist in batches:
+            for _, idx, li, ngi, dist, _ in batches:
                 sl = slice(start, start + idx.size)
                 cos = np.einsum("ij,ij->i", ngi, li)
                 orig[sl], skip = offset_origins(pc[idx], li, ngi, cos, geo.eps)

@@ -1,0 +1,375 @@
+"""Shadows: vislight.shadows (visibility, shadow_mask, light sampling) and the shader's shadows.
+
+Small windows (160x120, MSAA off). The analytic references: a sphere of radius ``R``
+at ``C`` hides a light from a floor point ``p`` exactly when the ray (distant light) or
+segment (point light) from ``p`` towards the light passes within ``R`` of ``C``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+import vislight as vl
+from vislight.readback import rendered_rgb, world_points
+from vislight.renderers import glsl
+from vislight.renderers import shader as shader_backend
+from vislight.shadows import cone_directions
+
+SIZE = (160, 120)
+CENTER = np.array([0.0, 0.0, 0.8])
+RADIUS = 0.5
+CAMERAS = {
+    "oblique": [(4.0, -5.0, 4.0), (0.0, 0.0, 0.3), (0, 0, 1)],
+    "above": [(0.3, -0.5, 7.0), (0.0, 0.0, 0.0), (0, 1, 0)],
+    "low": [(-5.5, -2.0, 1.6), (0.0, 0.0, 0.4), (0, 0, 1)],
+}
+
+
+def plotter(size=SIZE) -> pv.Plotter:
+    pl = pv.Plotter(off_screen=True, window_size=size)
+    pl.ren_win.SetMultiSamples(0)
+    return pl
+
+
+def sphere_scene(camera="oblique") -> pv.Plotter:
+    pl = plotter()
+    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=4, j_resolution=4), color="white")
+    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=96, phi_resolution=96)
+    pl.add_mesh(ball, color="tan", smooth_shading=True)
+    pl.camera_position = CAMERAS[camera]
+    return pl
+
+
+def analytic_hidden(p: np.ndarray, light: vl.Light) -> np.ndarray:
+    """Whether the exact sphere hides ``light`` from points ``p``."""
+    if isinstance(light, vl.DistantLight):
+        d = np.broadcast_to(-light.direction, p.shape)
+        t_max = np.full(p.shape[0], np.inf)
+    else:
+        to = light.position - p
+        t_max = np.linalg.norm(to, axis=1)
+        d = to / t_max[:, None]
+    t = np.clip(np.einsum("ij,ij->i", CENTER - p, d), 0.0, t_max)
+    closest = p + t[:, None] * d
+    return np.linalg.norm(closest - CENTER, axis=1) < RADIUS
+
+
+def near_outline(truth: np.ndarray, wrong: np.ndarray) -> bool:
+    """Every wrong pixel has a pixel of the other class within one pixel (3x3)."""
+    pad = np.pad(truth, 1, mode="edge")
+    h, w = truth.shape
+    any_in = np.zeros_like(truth)
+    any_out = np.zeros_like(truth)
+    for di in range(3):
+        for dj in range(3):
+            win = pad[di : di + h, dj : dj + w]
+            any_in |= win
+            any_out |= ~win
+    return bool((any_in & any_out)[wrong].all())
+
+
+def floor_shadow(pl, lighting) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rendered shadow (darker than the same frame without shadows) and the analytic one,
+    on the floor pixels; returns (rendered, analytic, floor)."""
+    handle = shader_backend.apply(pl, lighting, shadows=False)
+    plain = rendered_rgb(pl)
+    handle.remove()
+    lighting.apply(pl, backend="shader")
+    shadowed = rendered_rgb(pl)
+    pts, covered = world_points(pl)
+    floor = covered & (np.abs(np.nan_to_num(pts[..., 2], nan=9.0)) < 1e-3)
+    rendered = floor & ((plain - shadowed).max(-1) > 0.05)
+    truth = np.zeros(floor.shape, dtype=bool)
+    light = lighting.lights[1]
+    truth[floor] = analytic_hidden(pts[floor], light)
+    return rendered, truth, floor
+
+
+@pytest.mark.parametrize("camera", sorted(CAMERAS))
+def test_sphere_shadow_matches_the_analytic_outline(camera):
+    light = vl.PointLight((1.0, 1.2, 4.0), intensity=0.7)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), light])
+    pl = sphere_scene(camera)
+    rendered, truth, floor = floor_shadow(pl, lighting)
+    assert truth.sum() > 50, "the shadow must be in view"
+    wrong = rendered != truth
+    assert near_outline(truth, wrong), int(wrong.sum())
+    # after a camera move and after a light move (same plotter, next render)
+    pl.camera.azimuth += 25.0
+    rendered, truth, floor = floor_shadow(pl, lighting)
+    assert near_outline(truth, rendered != truth)
+    lighting.set_light(1, light.replace(position=(-1.5, 0.5, 3.0)))
+    rendered, truth, floor = floor_shadow(pl, lighting)
+    assert truth.sum() > 50
+    assert near_outline(truth, rendered != truth)
+    pl.close()
+
+
+def test_distant_light_shadow_and_mask_match_the_outline():
+    sun = vl.DistantLight((0.4, -0.3, -1.0), intensity=0.8)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), sun])
+    pl = sphere_scene("oblique")
+    rendered, truth, floor = floor_shadow(pl, lighting)
+    assert truth.sum() > 50
+    assert near_outline(truth, rendered != truth)
+    mask = vl.shadow_mask(pl, lighting)
+    assert mask.shape == (SIZE[1], SIZE[0], 2)
+    assert (mask[..., 0] == 1).all()  # the ambient light: never shadowed
+    hidden = floor & (mask[..., 1] < 1)
+    assert near_outline(truth, hidden != truth)
+    pl.close()
+
+
+def test_visibility_of_world_points():
+    pl = sphere_scene()
+    lighting = vl.Lighting([vl.AmbientLight(0.1), vl.PointLight((0, 0, 4)), vl.DistantLight()])
+    pts = np.array([[0.0, 0.0, 0.0], [3.0, 3.0, 0.0], [0.0, 0.0, 2.0]])
+    vis = lighting.visibility(pts, pl)
+    assert vis.tolist() == [[1.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0]]
+    assert np.array_equal(vl.visibility(pts, pl, lighting), vis)
+    with pytest.raises(ValueError, match="points"):
+        vl.visibility([[0.0, 0.0]], pl, lighting)
+    with pytest.raises(ValueError, match="finite"):
+        vl.visibility([[0.0, np.nan, 0.0]], pl, lighting)
+    pl.close()
+
+
+def test_no_acne_on_a_coarse_smooth_sphere():
+    """A lone smooth sphere casts no shadow on itself: the terminator correction (Hanika)
+    keeps the faceted mesh from shadowing its own lit side."""
+    pl = plotter()
+    pl.add_mesh(
+        pv.Sphere(theta_resolution=10, phi_resolution=10), color="white", smooth_shading=True
+    )
+    pl.camera_position = [(2.0, -2.5, 1.5), (0, 0, 0), (0, 0, 1)]
+    for light in (vl.PointLight((1.5, 1.0, 1.2)), vl.DistantLight((-1.0, 0.3, -0.2))):
+        lighting = vl.Lighting([vl.AmbientLight(0.1), light])
+        handle = shader_backend.apply(pl, lighting, shadows=False)
+        plain = rendered_rgb(pl)
+        handle.remove()
+        lighting.apply(pl, backend="shader")
+        assert np.abs(rendered_rgb(pl) - plain).max() <= 1.5 / 255
+        lighting.remove(pl)
+    pl.close()
+
+
+def test_no_leak_where_a_thin_caster_touches_the_receiver():
+    pl = plotter()
+    pl.add_mesh(pv.Plane(i_size=4, j_size=4))
+    pl.add_mesh(pv.Box((-0.01, 0.01, -1.0, 1.0, 0.0, 1.0)))  # a 2 cm wall standing on it
+    lighting = vl.Lighting([vl.DistantLight((1.0, 0.0, -0.6))])  # low sun from -x
+    gaps = np.array([1e-4, 1e-3, 1e-2, 0.5])
+    behind = np.stack([0.01 + gaps, np.zeros(4), np.zeros(4)], axis=-1)
+    front = np.stack([-0.01 - gaps, np.zeros(4), np.zeros(4)], axis=-1)
+    assert (lighting.visibility(behind, pl) == 0).all()  # no light under the wall's foot
+    assert (lighting.visibility(front, pl) == 1).all()
+    pl.close()
+
+
+def test_half_strength_gives_half_shadows():
+    light = vl.PointLight((1.0, 1.2, 4.0), intensity=0.7)
+    pl = sphere_scene()
+    images = {}
+    for s in (0.0, 0.5, 1.0):
+        vl.Lighting([vl.AmbientLight(0.2), light.replace(shadow_strength=s)]).apply(
+            pl, backend="shader"
+        )
+        images[s] = rendered_rgb(pl)
+    shadow = (images[0.0] - images[1.0]).max(-1) > 0.1
+    assert shadow.sum() > 50
+    half = (images[0.0] + images[1.0]) / 2
+    assert np.abs(images[0.5] - half)[shadow].max() <= 1.5 / 255
+    assert np.array_equal(images[0.5][~shadow], images[1.0][~shadow])
+    pl.close()
+
+
+def test_spotlight_shadow_lies_inside_its_cone():
+    spot = vl.SpotLight((0.4, 0.0, 3.0), (0.0, 0.0, -1.0), cutoff=25, intensity=0.8)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), spot])
+    pl = sphere_scene("above")
+    rendered, truth, floor = floor_shadow(pl, lighting)
+    pts, _ = world_points(pl)
+    to = pts - spot.position
+    cos = -to[..., 2] / np.linalg.norm(to, axis=-1)
+    inside = np.nan_to_num(cos) >= spot.cos_cutoff
+    assert rendered.sum() > 30
+    assert (inside | ~rendered).all()  # every shadowed pixel is lit by the cone
+    assert near_outline(truth & inside, rendered != (truth & inside))
+    pl.close()
+
+
+def test_camera_frame_light_shadow_follows_the_camera():
+    light = vl.PointLight((0.6, 0.8, 1.0), frame="camera", intensity=0.8)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), light])
+    pl = sphere_scene()
+    lighting.apply(pl, backend="shader")
+    first = rendered_rgb(pl)
+    pl.camera.azimuth += 60.0
+    moved = rendered_rgb(pl)
+    (world,) = vl.resolve_lights([light], pl.camera)
+    fixed = vl.Lighting([vl.AmbientLight(0.2), world])
+    fixed.apply(pl, backend="shader")
+    expected = rendered_rgb(pl)
+    assert np.abs(moved - expected).max() <= 1.5 / 255
+    mask_cam = vl.shadow_mask(pl, lighting)[..., 1]
+    assert np.array_equal(mask_cam, vl.shadow_mask(pl, fixed)[..., 1])
+    assert (mask_cam < 1).sum() > 30 and np.abs(first - moved).max() > 0.1
+    pl.close()
+
+
+def test_remove_removes_the_shadows():
+    pl = sphere_scene()
+    before = rendered_rgb(pl)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((1.0, 1.2, 4.0))])
+    handle = lighting.apply(pl, backend="shader")
+    shaded = handle.shaded_actors()
+    assert all("vl_vis" in handle.source(a) for a in shaded)
+    lighting.remove(pl)
+    assert np.array_equal(rendered_rgb(pl), before)
+    for actor in shaded:
+        assert actor.GetShaderProperty().GetFragmentCustomUniforms().GetNumberOfUniforms() == 0
+    pl.close()
+
+
+def test_a_scene_without_shadows_has_no_shadow_code():
+    lit = vl.Lighting([vl.PointLight(shadows=False), vl.DistantLight(shadows=False)])
+    assert "vl_vis" not in lit.glsl() and "vl_str" not in lit.glsl()
+    assert "vl_vis" in vl.Lighting([vl.PointLight()]).glsl()
+    strength0 = vl.Lighting([vl.PointLight(shadow_strength=0.0)])
+    assert "vl_vis" not in strength0.glsl()  # nothing to darken
+    spec = glsl.spec_for(vl.Lighting([vl.PointLight()] * 5))
+    assert spec.blocks == 2  # 4 lights per block of the visibility texture
+
+
+def test_shader_shadows_equal_the_ray_tracer():
+    """The shader's shadowed image against the ray tracer's max_depth=0 image (the same
+    local model and the same shadow rays): p99 of the error within 2/255 and under 0.5%
+    of the pixels beyond 3/255 (triangle edges and silhouettes, where the rasteriser and
+    Embree may pick different sides of an edge)."""
+    pl = sphere_scene()
+    lighting = vl.Lighting(
+        [
+            vl.AmbientLight(0.15),
+            vl.PointLight((1.0, 1.2, 4.0), intensity=0.5),
+            vl.SpotLight((-1.5, 1.0, 3.5), (0.4, -0.3, -1.0), cutoff=35, intensity=0.4),
+            vl.DistantLight((-0.6, 0.4, -1.0), intensity=0.3, shadow_strength=0.7),
+        ]
+    )
+    lighting.apply(pl, backend="shader")
+    img = rendered_rgb(pl)
+    ref = vl.raytrace(pl, lighting, max_depth=0).image[..., :3]
+    err = np.abs(img - ref).max(-1)
+    assert np.percentile(err, 99) <= 2.0 / 255, np.percentile(err, 99) * 255
+    assert (err > 3.0 / 255).mean() < 0.005, int((err > 3.0 / 255).sum())
+    pl.close()
+
+
+def test_gouraud_and_scalar_coloured_receivers_are_shadowed():
+    pl = plotter()
+    floor = pv.Plane(i_size=8, j_size=8, i_resolution=40, j_resolution=40)
+    floor["h"] = floor.points[:, 0]
+    pl.add_mesh(floor, scalars="h", cmap="viridis", show_scalar_bar=False)
+    pl.add_mesh(pv.Sphere(radius=RADIUS, center=CENTER), smooth_shading=True)
+    pl.camera_position = CAMERAS["oblique"]
+    light = vl.PointLight((1.0, 1.2, 4.0), intensity=0.7)
+    for interp in ("phong", "gouraud"):
+        lighting = vl.Lighting([vl.AmbientLight(0.2), light], interpolation=interp)
+        rendered, truth, _ = floor_shadow(pl, lighting)
+        wrong = rendered != truth
+        # Gouraud interpolates the terms of the vertices; V is per pixel: same outline
+        assert truth.sum() > 50 and near_outline(truth, wrong), int(wrong.sum())
+    pl.close()
+
+
+# --- lights with a size ------------------------------------------------------
+
+
+def edge_scene() -> tuple[pv.Plotter, float, float]:
+    """A large square occluder at height h with an edge along y at x = 0 (covering x < 0)."""
+    pl = plotter()
+    h = 1.0
+    pl.add_mesh(pv.Plane(center=(-3.0, 0, h), i_size=6, j_size=6))
+    pl.add_mesh(pv.Plane(i_size=0.1, j_size=0.1, center=(9.0, 9.0, 0.0)))  # a floor marker
+    return pl, h, 4.0
+
+
+def test_penumbra_width_matches_the_geometry():
+    pl, h, height = edge_scene()
+    r = 0.3
+    light = vl.PointLight((0.0, 0.0, height), radius=r, samples=256)
+    lighting = vl.Lighting([light])
+    # a sphere of radius r at height H seen over an edge at height h: the penumbra on
+    # the floor spans x = +-w/2 with w/2 = H' tan(asin(r / D)) ... to first order r h / (H - h)
+    half = r * h / (height - h)
+    x = np.linspace(-3 * half, 3 * half, 241)
+    pts = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=-1)
+    vis = lighting.visibility(pts, pl)[:, 0]
+    assert (vis[x < -1.08 * half] == 0).all()
+    assert (vis[x > 1.08 * half] == 1).all()
+    inner = np.abs(x) < 0.9 * half
+    assert ((vis[inner] > 0) & (vis[inner] < 1)).all()
+    assert abs(np.interp(0.0, x, vis) - 0.5) < 0.02  # the edge halves the light
+    assert (np.diff(vis) >= -1e-12).all()  # monotone across the penumbra
+    pl.close()
+
+
+def test_soft_shadow_converges_with_samples():
+    pl, h, height = edge_scene()
+    x = np.linspace(-0.15, 0.15, 61)
+    pts = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=-1)
+
+    def vis(light, n):
+        return vl.Lighting([light]).visibility(pts, pl, samples=n)[:, 0]
+
+    for light in (
+        vl.PointLight((0.0, 0.0, height), radius=0.3),
+        vl.DistantLight((0.0, 0.0, -1.0), angle=10.0),
+    ):
+        ref = vis(light, 4096)
+        errors = [np.abs(vis(light, n) - ref).mean() for n in (4, 16, 64, 256)]
+        assert errors[-1] < 0.01 and errors[-1] < errors[0] / 4, errors
+    # radius 0 and angle 0 are exactly the hard shadow
+    hard = vl.Lighting([vl.PointLight((0.0, 0.0, height))]).visibility(pts, pl)
+    zero = vl.Lighting([vl.PointLight((0.0, 0.0, height), radius=0.0)]).visibility(pts, pl)
+    assert np.array_equal(hard, zero) and set(np.unique(hard)) == {0.0, 1.0}
+    pl.close()
+
+
+def test_soft_shadows_in_the_shader_have_a_penumbra():
+    pl = sphere_scene("above")
+    soft = vl.PointLight((1.0, 1.2, 4.0), radius=0.4, samples=32, intensity=0.7)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), soft])
+    lighting.apply(pl, backend="shader")
+    mask = vl.shadow_mask(pl, lighting)[..., 1]
+    partial = (mask > 0) & (mask < 1)
+    assert partial.sum() > 30  # a penumbra
+    img = rendered_rgb(pl)
+    ref = vl.raytrace(pl, lighting, max_depth=0).image[..., :3]
+    err = np.abs(img - ref).max(-1)
+    assert np.percentile(err, 99) <= 2.0 / 255  # the tracer samples the same light
+    pl.close()
+
+
+def test_cone_directions_are_stratified_and_inside_the_cone():
+    axis = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    d = cone_directions(axis, np.cos(np.radians(20.0)), 64)
+    cos = np.einsum("nsk,nk->ns", d, axis)
+    assert np.allclose(np.linalg.norm(d, axis=-1), 1.0)
+    assert (cos >= np.cos(np.radians(20.0)) - 1e-12).all()
+    # equal solid angle per sample: cos(theta) evenly spread over [cos_max, 1]
+    assert np.allclose(np.sort(cos[0]), np.sort(cos[1]))
+    assert np.allclose(np.diff(np.sort(cos[0])), (1 - np.cos(np.radians(20.0))) / 64)
+    assert np.array_equal(cone_directions(axis, 0.5, 1)[:, 0], axis)
+
+
+def test_light_size_keywords_are_validated():
+    with pytest.raises(ValueError, match="PointLight.radius"):
+        vl.PointLight(radius=-1.0)
+    with pytest.raises(ValueError, match="DistantLight.angle"):
+        vl.DistantLight(angle=180.0)
+    with pytest.raises(ValueError, match="SpotLight.samples"):
+        vl.SpotLight(radius=0.1, samples=0)
+    light = vl.SpotLight(radius=0.2, samples=9)
+    assert light.replace(intensity=2.0).samples == 9 and "radius=0.2" in repr(light)

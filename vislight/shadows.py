@@ -1,0 +1,656 @@
+"""Shadows as data: which lights reach which points (docs/model.md, "Shadows").
+
+The visibility ``V`` of a light at a point is the fraction of the light the point
+sees: 1 or 0 for a point light, a spotlight or a distant light, and for a light
+with a size (``PointLight(radius=r)``, ``SpotLight(radius=r)``, a sun
+``DistantLight(angle=deg)``) the fraction of the solid angle the light subtends
+that no surface hides (docs/model.md, "Lights with a size"). It is computed with
+Embree shadow rays against every triangle of the scene (:class:`Occluders`):
+
+- :func:`visibility`: ``V`` per world point and light of a plotter's scene;
+- :func:`shadow_mask`: ``V`` per pixel and light of the plotter's current view
+  (the exact world point under each pixel centre by a primary ray, the
+  terminator-corrected origin of docs/model.md "Self-intersection");
+- :func:`cone_directions`: the stratified, deterministic light samples that the
+  shader backend and the ray tracer share (one definition).
+
+A shadowed point keeps its ambient terms and receives ``1 - s (1 - V)`` of the
+light's diffuse and specular terms, ``s`` the light's ``shadow_strength``.
+
+Examples
+--------
+>>> import numpy as np
+>>> import pyvista as pv
+>>> import vislight as vl
+>>> pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+>>> _ = pl.add_mesh(pv.Plane(i_size=4, j_size=4))
+>>> _ = pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 1)))
+>>> lighting = vl.Lighting([vl.PointLight((0, 0, 5))])
+>>> vl.visibility([[0, 0, 0], [1.5, 1.5, 0]], pl, lighting)[:, 0].tolist()
+[0.0, 1.0]
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .lights import AmbientLight, DistantLight, Light, SpotLight
+
+__all__ = [
+    "Occluders",
+    "PixelShadows",
+    "casters",
+    "casts_shadows",
+    "cone_directions",
+    "light_samples",
+    "pixel_visibility",
+    "sampled_visibility",
+    "shadow_mask",
+    "visibility",
+]
+
+#: The golden angle: successive samples of the Vogel spiral turn by it.
+_GOLDEN = np.pi * (3.0 - np.sqrt(5.0))
+#: Rays per Embree call and thread (keeps the float32 batches in cache-sized pieces).
+_CHUNK = 1 << 18
+
+
+def casts_shadows(light: Light) -> bool:
+    """Whether a light's shadows change a picture: ``shadows=True``, a strength above 0 and a
+    non-zero diffuse or specular row.
+
+    Examples
+    --------
+    >>> import vislight as vl
+    >>> casts_shadows(vl.PointLight()), casts_shadows(vl.PointLight(shadows=False))
+    (True, False)
+    """
+    if isinstance(light, AmbientLight) or not light.shadows:
+        return False
+    return light.shadow_strength > 0.0 and bool(light.matrix[1:].any())
+
+
+def light_samples(light: Light, samples: int | None = None) -> int:
+    """How many shadow rays per point a light gets: 1 for a light without a size.
+
+    ``samples`` overrides the light's own ``samples`` (the keyword of a light with
+    ``radius`` or ``angle``).
+
+    Examples
+    --------
+    >>> import vislight as vl
+    >>> light_samples(vl.PointLight()), light_samples(vl.PointLight(radius=0.1, samples=9))
+    (1, 9)
+    """
+    if _half_angle(light) is None and not getattr(light, "radius", 0.0):
+        return 1
+    n = getattr(light, "samples", 16) if samples is None else samples
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"samples must be an integer >= 1, got {n!r}")
+    return int(n)
+
+
+def _half_angle(light: Light) -> float | None:
+    """Half the angular diameter of a sun in radians (``None``: no size)."""
+    angle = float(getattr(light, "angle", 0.0) or 0.0)
+    return np.radians(angle) / 2.0 if isinstance(light, DistantLight) and angle > 0 else None
+
+
+def cone_directions(axis: NDArray, cos_max: NDArray | float, samples: int) -> NDArray:
+    """Stratified directions filling cones: ``(N, samples, 3)`` unit vectors.
+
+    The cone of point ``k`` has unit ``axis[k]`` and half-angle ``acos(cos_max[k])``;
+    its solid angle is cut into ``samples`` cells of equal solid angle along a Vogel
+    (golden-angle) spiral, and sample ``i`` is the centre of cell ``i``:
+    ``cos(theta_i) = 1 - (i + 1/2) (1 - cos_max) / samples``, ``phi_i = i * golden``.
+    Deterministic, the same pattern at every point; ``samples = 1`` gives the axis.
+    The light sampling of docs/model.md ("Lights with a size"), shared by the shader
+    backend and the ray tracer.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> d = cone_directions(np.array([[0.0, 0, 1]]), 0.5, 8)
+    >>> d.shape, bool((d[0, :, 2] >= 0.5).all())
+    ((1, 8, 3), True)
+    """
+    axis = np.asarray(axis, dtype=np.float64)
+    n = axis.shape[0]
+    if samples == 1:
+        return axis[:, None, :].copy()
+    cos_max = np.broadcast_to(np.asarray(cos_max, dtype=np.float64), (n,))
+    i = np.arange(samples, dtype=np.float64)
+    t = (i + 0.5) / samples  # (S,)
+    cos_t = 1.0 - t[None, :] * (1.0 - cos_max[:, None])  # (N, S)
+    sin_t = np.sqrt(np.maximum(0.0, 1.0 - cos_t * cos_t))
+    phi = i * _GOLDEN
+    e1, e2 = _basis(axis)
+    cx = sin_t * np.cos(phi)[None, :]
+    cy = sin_t * np.sin(phi)[None, :]
+    return (
+        cx[..., None] * e1[:, None, :]
+        + cy[..., None] * e2[:, None, :]
+        + cos_t[..., None] * axis[:, None, :]
+    )
+
+
+def _basis(n: NDArray) -> tuple[NDArray, NDArray]:
+    """Two unit vectors completing each unit row of ``n`` to an orthonormal frame.
+
+    Duff et al., "Building an Orthonormal Basis, Revisited" (JCGT 2017): no branch,
+    no normalisation, continuous except across ``z = 0``'s sign.
+    """
+    sign = np.where(n[:, 2] >= 0.0, 1.0, -1.0)
+    a = -1.0 / (sign + n[:, 2])
+    b = n[:, 0] * n[:, 1] * a
+    e1 = np.stack([1.0 + sign * n[:, 0] ** 2 * a, sign * b, -sign * n[:, 0]], axis=-1)
+    e2 = np.stack([b, sign + n[:, 1] ** 2 * a, -n[:, 1]], axis=-1)
+    return e1, e2
+
+
+class Occluders:
+    """The triangles that cast shadows, in one Embree BVH built once.
+
+    Parameters
+    ----------
+    meshes : sequence of SceneMesh
+        World-space triangle meshes (:class:`vislight.scene.SceneMesh`).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> Occluders(vl.Scene.from_plotter(pl).meshes).n_triangles
+    1680
+    """
+
+    def __init__(self, meshes: Sequence[Any]) -> None:
+        from .renderers.raytrace.embree import Geometry  # the project's Embree adapter
+
+        if not meshes:
+            raise ValueError("Occluders need at least one triangle mesh, got none")
+        self.geometry = Geometry(list(meshes))
+
+    @classmethod
+    def from_plotter(cls, plotter: Any) -> Occluders:
+        """Every visible triangle mesh of the plotter's active renderer."""
+        occ = cls.from_renderer(plotter.renderer)
+        if occ is None:
+            raise ValueError("no shadow casters: the plotter shows no triangle mesh")
+        return occ
+
+    @classmethod
+    def from_renderer(cls, renderer: Any) -> Occluders | None:
+        """Every visible triangle mesh of ``renderer`` (``None`` if it shows none).
+
+        Each mesh keeps the normals the GL pipeline shades it with: its point normals,
+        or its face normals when it has none or is drawn flat.
+        """
+        meshes = [m for m in (_caster_mesh(a) for a in casters(renderer)[1]) if m is not None]
+        return cls(meshes) if meshes else None
+
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles."""
+        return int(self.geometry.tris.shape[0])
+
+    # --- Embree, through one small interface ------------------------------------
+    def occluded(self, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[np.bool_]:
+        """Whether each segment ``o + t d``, ``0 <= t <= tfar``, meets a triangle.
+
+        ``o`` in world coordinates (float64); split over two threads (Embree
+        releases the GIL).
+        """
+        geo = self.geometry
+
+        def run(sl: slice) -> NDArray:
+            oc = np.ascontiguousarray(o[sl] - geo.center, dtype=np.float32)
+            dc = np.ascontiguousarray(d[sl], dtype=np.float32)
+            tc = np.ascontiguousarray(tfar[sl], dtype=np.float32)
+            return np.asarray(geo.scene.run(oc, dc, dists=tc, query="OCCLUDED")) == 0
+
+        return _parallel(run, o.shape[0])
+
+    def nearest(self, o: NDArray, d: NDArray, tfar: NDArray) -> dict[str, NDArray]:
+        """Nearest hits along rays: ``primID`` (-1: none), barycentric ``u``, ``v``."""
+        geo = self.geometry
+
+        def run(sl: slice) -> dict:
+            oc = np.ascontiguousarray(o[sl] - geo.center, dtype=np.float32)
+            dc = np.ascontiguousarray(d[sl], dtype=np.float32)
+            tc = np.ascontiguousarray(tfar[sl], dtype=np.float32)
+            return geo.scene.run(oc, dc, dists=tc, output=1)
+
+        n = o.shape[0]
+        parts = _parallel_parts(run, n)
+        return {k: np.concatenate([p[k] for p in parts]) for k in ("primID", "u", "v")}
+
+    # --- visibility -----------------------------------------------------------
+    def visibility(
+        self,
+        points: NDArray,
+        lights: Sequence[Light],
+        *,
+        face_normals: NDArray | None = None,
+        origins: NDArray | None = None,
+        active: Sequence[NDArray | None] | None = None,
+        samples: int | None = None,
+    ) -> NDArray[np.float64]:
+        """``V`` ``(N, len(lights))`` of each light at world ``points`` ``(N, 3)``.
+
+        ``face_normals`` (unit, ``(N, 3)``) of the surfaces the points lie on set the
+        side the rays leave from (docs/model.md, "Self-intersection": ``eps`` off the
+        face, on the side of the light); without them the rays start ``eps`` along
+        themselves. ``origins`` are terminator-corrected starts (points lifted off
+        smooth meshes); ``active[j]`` a mask of the points that need light ``j``'s
+        rays (elsewhere ``V = 1``: a point facing away from a light needs none).
+        Lights with ``shadows=False`` (and ambient lights) give 1.
+        """
+        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+        n = p.shape[0]
+        out = np.ones((n, len(lights)))
+        starts = p if origins is None else np.ascontiguousarray(origins, dtype=np.float64)
+        for j, light in enumerate(lights):
+            if not casts_shadows(light):
+                continue
+            mask = None if active is None else active[j]
+            idx = np.arange(n) if mask is None else np.flatnonzero(mask)
+            if not idx.size:
+                continue
+            if face_normals is None:
+                g = _towards(light, p)  # no surface: the rays leave along themselves
+            else:
+                g = np.ascontiguousarray(face_normals, dtype=np.float64)
+            out[idx, j] = self.light_visibility(
+                p, starts, g, idx, light, light_samples(light, samples)
+            )
+        return out
+
+    def light_visibility(
+        self,
+        p: NDArray,
+        origins: NDArray,
+        face_normals: NDArray,
+        idx: NDArray,
+        light: Light,
+        samples: int,
+    ) -> NDArray[np.float64]:
+        """``V`` of one light at the points ``p[idx]`` (rays from ``origins[idx]``)."""
+        return sampled_visibility(self.geometry, p, origins, face_normals, idx, light, samples)
+
+    def _nearest32(self, o32: NDArray, d32: NDArray, t32: NDArray) -> dict[str, NDArray]:
+        scene = self.geometry.scene
+
+        def run(sl: slice) -> dict:
+            return scene.run(o32[sl], d32[sl], dists=t32[sl], output=1)
+
+        parts = _parallel_parts(run, o32.shape[0])
+        return {k: np.concatenate([p[k] for p in parts]) for k in ("primID", "u", "v")}
+
+    def _occluded32(self, o32: NDArray, d32: NDArray, t32: NDArray) -> NDArray[np.bool_]:
+        scene = self.geometry.scene
+
+        def run(sl: slice) -> NDArray:
+            return np.asarray(scene.run(o32[sl], d32[sl], dists=t32[sl], query="OCCLUDED")) == 0
+
+        return _parallel(run, o32.shape[0])
+
+
+def casters(renderer: Any) -> tuple[tuple, list]:
+    """The renderer's shadow-casting actors, and what their geometry depends on.
+
+    Visible actors drawn as surfaces; the token holds per actor its identity and its,
+    its mapper's and its input's modification times (the actor's covers its matrix
+    and property), so that a changed token means the occluders must be rebuilt.
+    """
+    token = []
+    actors = []
+    coll = renderer.GetActors()
+    coll.InitTraversal()
+    for _ in range(coll.GetNumberOfItems()):
+        actor = coll.GetNextActor()
+        prop = actor.GetProperty()
+        mapper = actor.GetMapper()
+        if not actor.GetVisibility() or mapper is None or prop is None:
+            continue
+        if prop.GetRepresentation() != 2:  # VTK_SURFACE
+            continue
+        data = mapper.GetInputDataObject(0, 0) if mapper.GetNumberOfInputPorts() else None
+        mtime = None if data is None else data.GetMTime()
+        token.append((id(actor), actor.GetMTime(), mapper.GetMTime(), mtime))
+        actors.append(actor)
+    return tuple(token), actors
+
+
+def _caster_mesh(actor: Any) -> Any:
+    """An actor's world-space triangles, with the normals the GL pipeline shades with."""
+    from .scene import _extract_actor
+
+    prop = actor.GetProperty()
+    mapper = actor.GetMapper()
+    data = mapper.GetInputDataObject(0, 0) if mapper.GetNumberOfInputPorts() else None
+    no_normals = (
+        data is not None and data.IsA("vtkPolyData") and data.GetPointData().GetNormals() is None
+    )
+    flat = prop.GetInterpolation() == 0 or no_normals  # VTK_FLAT
+    parts = _extract_actor(actor, interpolation="flat" if flat else "phong")
+    return None if parts is None else parts[0]  # the triangles (points and tubes: not yet)
+
+
+def sampled_visibility(
+    geometry: Any,
+    p: NDArray,
+    origins: NDArray,
+    face_normals: NDArray,
+    idx: NDArray,
+    light: Light,
+    samples: int | None = None,
+) -> NDArray[np.float64]:
+    """``V`` of one light at points ``p[idx]``: the fraction of its samples no triangle hides.
+
+    ``geometry`` is the Embree adapter (:class:`vislight.renderers.raytrace.embree.Geometry`);
+    rays start from ``origins`` (terminator-corrected points) ``eps`` off the faces
+    ``face_normals`` on the light's side. ``samples`` (default: the light's own, 1 for a
+    light without a size) directions of :func:`cone_directions` (docs/model.md, "Lights
+    with a size"); a sample behind the receiver's own plane is hidden. The shader
+    backend's shadows and the ray tracer's both call this.
+    """
+    from . import _shadow_kernels as kern
+
+    n_s = light_samples(light, samples)
+    distant = isinstance(light, DistantLight)
+    half = _half_angle(light)
+    radius = 0.0 if distant else float(getattr(light, "radius", 0.0) or 0.0)
+    fr, phi = _spiral(n_s)
+    pos = np.zeros(3) if distant else np.asarray(light.position, dtype=np.float64)
+    ldir = -light.direction if distant else np.zeros(3)
+    o, d, t, below = kern.light_rays(
+        np.asarray(idx, dtype=np.int64), np.ascontiguousarray(p, dtype=np.float64),
+        np.ascontiguousarray(face_normals, dtype=np.float64),
+        np.ascontiguousarray(origins, dtype=np.float64), distant, pos,
+        np.ascontiguousarray(ldir, dtype=np.float64), radius,
+        float(np.cos(half)) if half is not None else 1.0, fr, phi,
+        np.asarray(geometry.center, dtype=np.float64), float(geometry.eps),
+    )  # fmt: skip
+    scene = geometry.scene
+
+    def run(sl: slice) -> NDArray:
+        return np.asarray(scene.run(o[sl], d[sl], dists=t[sl], query="OCCLUDED")) == 0
+
+    blocked = _parallel(run, o.shape[0])
+    blocked |= below
+    seen = ~blocked.reshape(-1, n_s)
+    if n_s == 1:
+        return seen[:, 0].astype(np.float64)
+    return seen.sum(axis=1) / n_s
+
+
+def _spiral(samples: int) -> tuple[NDArray, NDArray]:
+    """The fractions ``(i + 1/2) / S`` and azimuths ``i * golden`` of :func:`cone_directions`."""
+    i = np.arange(samples, dtype=np.float64)
+    return (i + 0.5) / samples, i * _GOLDEN
+
+
+def _towards(light: Light, p: NDArray) -> NDArray:
+    """Unit vectors from the points towards the light (its centre)."""
+    if isinstance(light, DistantLight):
+        return np.ascontiguousarray(np.broadcast_to(-light.direction, p.shape), dtype=np.float64)
+    to = light.position - p
+    d = np.sqrt(np.einsum("ij,ij->i", to, to))[:, None]
+    return np.divide(to, d, out=np.tile([0.0, 0.0, 1.0], (p.shape[0], 1)), where=d > 0)
+
+
+def _split(n: int) -> list[slice]:
+    from .renderers.raytrace.threads import default_threads
+
+    threads = default_threads() if n >= 4096 else 1
+    step = max(1, -(-n // threads))
+    return [slice(s, min(n, s + step)) for s in range(0, n, step)] or [slice(0, 0)]
+
+
+def _parallel_parts(fn: Any, n: int) -> list:
+    parts = _split(n)
+    if len(parts) == 1:
+        return [fn(parts[0])]
+    with concurrent.futures.ThreadPoolExecutor(len(parts)) as pool:
+        return list(pool.map(fn, parts))
+
+
+def _parallel(fn: Any, n: int) -> NDArray:
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    return np.concatenate(_parallel_parts(fn, n))
+
+
+def _light_code(light: Light) -> tuple[int, NDArray, NDArray, float]:
+    """``(kind, position, axis, cos_cutoff)`` of a light for the kernels."""
+    if isinstance(light, DistantLight):
+        return 0, np.zeros(3), np.ascontiguousarray(-light.direction, dtype=np.float64), -2.0
+    pos = np.asarray(light.position, dtype=np.float64)
+    if isinstance(light, SpotLight):
+        axis = np.asarray(light.direction, dtype=np.float64)
+        return 2, pos, axis, float(light.cos_cutoff)
+    return 1, pos, np.zeros(3), -2.0
+
+
+class PixelShadows:
+    """Visibility of each light at the surface point under every pixel of a view.
+
+    Attributes
+    ----------
+    visibility : ndarray, shape (H, W, L), float32
+        ``V`` per pixel and light, row 0 at the *bottom* (OpenGL's order); 1 where
+        no surface is hit.
+    covered : ndarray, shape (H, W), bool
+        Pixels whose centre ray hits a triangle.
+    reached : ndarray, shape (H, W, L), bool
+        Points the light reaches on their shaded side: ``d > 0``, inside a spot's cone
+        and, unless every point was asked for, facing it (``n.l > 0``).
+    seconds : dict
+        Wall time of the stages: ``primary`` (rays for the points under the
+        pixels), ``prepare`` (normals, terminator, offsets), ``shadow`` (the
+        shadow rays, preparation included).
+    """
+
+    def __init__(
+        self, visibility: NDArray, covered: NDArray, reached: NDArray, seconds: dict
+    ) -> None:
+        self.visibility = visibility
+        self.covered = covered
+        self.reached = reached
+        self.seconds = seconds
+
+
+def pixel_visibility(
+    occluders: Occluders,
+    renderer: Any,
+    lights: Sequence[Light],
+    *,
+    two_sided: bool = True,
+    size: tuple[int, int] | None = None,
+    samples: int | None = None,
+    need_facing: bool = True,
+) -> PixelShadows:
+    """``V`` per pixel of ``renderer``'s current view and per light of ``lights``.
+
+    The point under pixel ``(column j, row i from the bottom)`` of the
+    renderer's (tiled) viewport is where the ray through its centre, unprojected
+    through the inverse of the camera's composite projection matrix (as the
+    rasteriser projects), first meets a triangle of ``occluders``: the point the
+    rasteriser shades there. Its shading normal (interpolated point normal or
+    face normal, flipped on back faces when ``two_sided``) decides which lights
+    it faces (``n.l > 0``; elsewhere no ray is needed: the diffuse and specular
+    terms are 0); smooth meshes start their shadow rays from Hanika's
+    terminator-corrected point (docs/model.md, "Self-intersection").
+    ``need_facing=False`` casts rays for every covered pixel (Gouraud, whose
+    interpolated terms need ``V`` where the pixel's own ``n.l <= 0``).
+    """
+    import time
+
+    t0 = time.perf_counter()
+    if size is None:
+        w, h = (int(v) for v in renderer.GetSize())
+    else:
+        w, h = size
+    cam = renderer.GetActiveCamera()
+    aspect = renderer.GetTiledAspectRatio()
+    mat = cam.GetCompositeProjectionTransformMatrix(aspect, -1, 1)
+    inv = np.linalg.inv(np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)]))
+    from . import _shadow_kernels as kern
+
+    geo = occluders.geometry
+    o32, d32, t32 = kern.pixel_rays(inv, int(w), int(h), np.asarray(geo.center, dtype=np.float64))
+    hits = occluders._nearest32(o32, d32, t32)
+    prim = hits["primID"].astype(np.int64)
+    hit = np.flatnonzero(prim >= 0)
+    t1 = time.perf_counter()
+    n_l = len(lights)
+    vis = np.ones((h * w, n_l), np.float32)
+    reached = np.zeros((h * w, n_l), dtype=bool)
+    seconds = {"primary": t1 - t0, "prepare": 0.0, "shadow": 0.0}
+    if hit.size and any(casts_shadows(x) for x in lights):
+        smooth_mesh = np.array([not getattr(m, "flat", True) for m in geo.meshes], dtype=bool)
+        curved = np.array(geo.curved, dtype=bool) & smooth_mesh
+        parallel = bool(cam.GetParallelProjection())
+        p, n, ng, origins = kern.surface(
+            prim[hit].astype(np.int64), hits["u"][hit], hits["v"][hit], geo.tris, geo.points,
+            geo.vnormals, geo.fnormals, geo.mesh_of_tri, smooth_mesh, curved,
+            np.asarray(cam.GetPosition(), dtype=np.float64), parallel,
+            d32[0].astype(np.float64), bool(two_sided),
+        )  # fmt: skip
+        t2 = time.perf_counter()
+        seconds["prepare"] = t2 - t1
+        for j, light in enumerate(lights):
+            if not casts_shadows(light):
+                continue
+            kind, pos, axis, cos_cut = _light_code(light)
+            mask = kern.facing(p, n, kind, pos, axis, cos_cut, bool(need_facing))
+            reached[hit, j] = mask
+            idx = np.flatnonzero(mask)
+            if idx.size:
+                col = vis[:, j]
+                col[hit[idx]] = occluders.light_visibility(
+                    p, origins, ng, idx, light, light_samples(light, samples)
+                )
+        seconds["shadow"] = time.perf_counter() - t1
+    covered = np.zeros(h * w, dtype=bool)
+    covered[hit] = True
+    return PixelShadows(
+        vis.reshape(h, w, n_l), covered.reshape(h, w), reached.reshape(h, w, n_l), seconds
+    )
+
+
+def _lighting_of(lighting: Any) -> Any:
+    """``lighting`` itself (anything with ``lights``, like a Lighting) or a light list."""
+    import types
+
+    from .model import check_lights
+
+    if hasattr(lighting, "lights"):
+        return lighting
+    if lighting is None:
+        raise TypeError("lighting is required: a vislight Lighting or a list of lights")
+    return types.SimpleNamespace(
+        lights=check_lights(lighting), two_sided=True, interpolation="phong"
+    )
+
+
+def visibility(
+    points: ArrayLike,
+    plotter: Any,
+    lighting: Any,
+    *,
+    samples: int | None = None,
+) -> NDArray[np.float64]:
+    """Whether (and how much of) each light reaches each world point: ``V`` ``(N, L)``.
+
+    Casters are every visible triangle mesh of ``plotter``'s active renderer.
+    Column ``j`` belongs to ``lighting.lights[j]`` (ambient lights and lights with
+    ``shadows=False``: 1). Rays start ``eps`` (1e-5 of the scene's diagonal) along
+    themselves, so a point on a surface is not shadowed by that surface itself;
+    points on a surface facing away from the light are *not* tested against it (see
+    :func:`shadow_mask` for the view's surface points). ``samples`` overrides the
+    sample count of lights with a size.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> _ = pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 1)))
+    >>> lighting = vl.Lighting([vl.DistantLight((0, 0, -1))])
+    >>> vl.visibility([[0, 0, 0], [0, 0, 2]], pl, lighting).ravel().tolist()
+    [0.0, 1.0]
+    """
+    lighting = _lighting_of(lighting)
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim == 1:
+        pts = pts.reshape(1, -1)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {np.shape(points)}")
+    if not np.isfinite(pts).all():
+        raise ValueError("points must be finite (NaN or Inf found)")
+    from .lights import resolve_lights
+
+    occ = Occluders.from_renderer(plotter.renderer)
+    lights = resolve_lights(lighting.lights, plotter.camera)
+    if occ is None:
+        return np.ones((pts.shape[0], len(lights)))
+    return occ.visibility(pts, lights, samples=samples)
+
+
+def shadow_mask(plotter: Any, lighting: Any, *, samples: int | None = None) -> NDArray[np.float64]:
+    """``V`` per pixel and light of ``plotter``'s current view: ``(H, W, L)``, row 0 at the top.
+
+    The surface point under each pixel centre (see :func:`pixel_visibility`) and
+    each light of ``lighting.lights`` that casts shadows: ``V`` where the light
+    reaches the point's shaded side, 0 where it does not (the point faces away from
+    it, or lies outside a spot's cone). 1 where the pixel shows the background, for
+    ambient lights and for lights with ``shadows=False``. ``V < 1`` is the shadowed
+    area; for lights with a size it is fractional in the penumbra. This is what the
+    shader backend draws with (there ``V`` only matters where the light reaches).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    >>> _ = pl.add_mesh(pv.Plane(i_size=4, j_size=4))
+    >>> _ = pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 1)))
+    >>> mask = vl.shadow_mask(pl, vl.Lighting([vl.PointLight((0, 0, 5))]))
+    >>> mask.shape, bool((mask < 1).any())
+    ((48, 64, 1), True)
+    """
+    from .lights import resolve_lights
+
+    lighting = _lighting_of(lighting)
+    cam = plotter.camera  # PyVista places a camera that was never set on first access
+    ren = plotter.renderer
+    occ = Occluders.from_renderer(ren)
+    w, h = (int(v) for v in plotter.window_size)
+    vp = ren.GetViewport()
+    size = (max(1, round((vp[2] - vp[0]) * w)), max(1, round((vp[3] - vp[1]) * h)))
+    n_l = len(lighting.lights)
+    if occ is None:
+        return np.ones((size[1], size[0], n_l))
+    res = pixel_visibility(
+        occ,
+        ren,
+        resolve_lights(lighting.lights, cam),
+        two_sided=bool(getattr(lighting, "two_sided", True)),
+        size=size,
+        samples=samples,
+    )
+    vis = res.visibility.astype(np.float64)
+    shadowed = res.covered[..., None] & ~res.reached
+    for j, light in enumerate(lighting.lights):
+        if casts_shadows(light):  # the light does not reach the shaded side: 0
+            vis[..., j][shadowed[..., j]] = 0.0
+    return vis[::-1]
