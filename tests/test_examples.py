@@ -327,7 +327,7 @@ def test_compare_and_render_reject_bad_input():
         teach.render_panel(pv.Sphere(), lighting, backend="opengl")
     with pytest.raises(ValueError, match="phong"):
         teach.render_panel(
-            pv.Sphere(), teach.with_options(lighting, interpolation="phong"), backend="reference"
+            pv.Sphere(), lighting.replace(interpolation="phong"), backend="reference"
         )
     with pytest.raises(ValueError, match="size"):
         teach.render_panel(pv.Sphere(), lighting, backend="reference", size=(4, 4))
@@ -335,13 +335,6 @@ def test_compare_and_render_reject_bad_input():
         teach.render_panel("sphere", lighting, backend="reference")
     with pytest.raises(ValueError, match="eye is for backend 'reference'"):
         teach.render_panel(pv.Sphere(), lighting, backend="vtk", eye=(0, 0, 5))
-
-
-def test_with_options_changes_only_what_is_asked():
-    base = vl.Lighting([vl.PointLight((0, 0, 5))], model="phong", interpolation="flat")
-    new = teach.with_options(base, model="blinn-phong", blinn_scale=1.0)
-    assert (new.model, new.blinn_scale, new.interpolation) == ("blinn-phong", 1.0, "flat")
-    assert new.lights == base.lights and base.model == "phong"
 
 
 def test_add_vectors_draws_each_nonzero_vector_with_a_label():

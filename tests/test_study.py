@@ -12,7 +12,7 @@ import vislight as vl
 from vislight.cli import main
 from vislight.study import COLUMNS, REQUIRED, run_study
 from vislight.study import colour as colour_study
-from vislight.study.common import compare
+from vislight.study.common import image_error
 from vislight.study.exact import camera_rays, exact_image, sphere_scene
 from vislight.study.precision import local_phong
 
@@ -124,7 +124,7 @@ def test_exact_camera_model_matches_vtk_pixel_for_pixel():
     ref, ids, _ = exact_image(scene, camera_rays(pl))
     pl.close()
     assert (covered != (ids == 0)).sum() <= 4  # the same pixels are the sphere's
-    stats = compare(img, ref, covered & (ids == 0))
+    stats = image_error(img, ref, covered & (ids == 0))
     assert stats["delta_e_mean"] < 0.1
     assert stats["max_abs_255"] <= 2
 

@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_finite, unit_rows
 
-__all__ = ["face_normals", "normal_matrix", "transform_normals"]
+__all__ = ["face_normals", "normal_matrix", "transform_normals", "unit_vectors"]
 
 
 def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
@@ -112,3 +112,22 @@ def face_normals(points: ArrayLike, triangles: ArrayLike) -> NDArray[np.float64]
     out = np.zeros_like(c)
     np.divide(c, area2[:, None], out=out, where=ok[:, None])
     return out
+
+
+def unit_vectors(v: ArrayLike, eps: float = 1e-12) -> NDArray[np.float64]:
+    """Vectors scaled to unit length along the last axis; those shorter than ``eps`` are zero.
+
+    One vector ``(3,)`` or rows ``(N, 3)``. A zero (or degenerate) vector stays zero
+    instead of becoming NaN (docs/model.md, "Hard cases").
+
+    Examples
+    --------
+    >>> from vislight.geometry import unit_vectors
+    >>> unit_vectors([3.0, 0.0, 4.0]).tolist()
+    [0.6, 0.0, 0.8]
+    >>> unit_vectors([[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]).tolist()
+    [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
+    """
+    v = np.asarray(v, dtype=np.float64)
+    n = np.sqrt(np.einsum("...i,...i->...", v, v))[..., None]
+    return np.divide(v, n, out=np.zeros_like(v), where=n > eps)

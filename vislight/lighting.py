@@ -149,6 +149,39 @@ class Lighting:
         self._two_sided = _check_bool(value, "two_sided")
         self._changed()
 
+    #: The fields of a lighting set-up, as :meth:`replace` and :meth:`__init__` take them.
+    FIELDS = ("lights", "model", "blinn_scale", "interpolation", "two_sided")
+
+    def replace(self, **changes: Any) -> Lighting:
+        """A new :class:`Lighting` like this one with the given fields replaced.
+
+        The fields are :attr:`FIELDS`; each new value is validated as by the
+        constructor. ``interpolation=None`` is a value (every actor keeps its own), not
+        "unchanged": leave a field out to keep it. The new lighting is applied to no
+        plotter; this one is unchanged.
+
+        Raises
+        ------
+        TypeError
+            A name that is not a field (the message names it and lists the fields).
+
+        Examples
+        --------
+        >>> import vislight as vl
+        >>> base = vl.Lighting([vl.PointLight((0, 0, 5))], interpolation="flat")
+        >>> new = base.replace(model="blinn-phong", blinn_scale=1.0)
+        >>> new.model, new.blinn_scale, new.interpolation, base.model
+        ('blinn-phong', 1.0, 'flat', 'phong')
+        """
+        unknown = sorted(set(changes) - set(self.FIELDS))
+        if unknown:
+            raise TypeError(
+                f"Lighting.replace: {unknown[0]!r} is not a field; the fields are {self.FIELDS}"
+            )
+        values = {name: getattr(self, name) for name in self.FIELDS}
+        values.update(changes)
+        return Lighting(values.pop("lights"), **values)
+
     def set_light(self, index: int, light: Light) -> None:
         """Replace one light (for example a moved copy, ``light.replace(position=...)``)."""
         lights = list(self._lights)

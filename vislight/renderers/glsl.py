@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..geometry import unit_vectors
 from ..light_kernel import specular_exponent
 from ..lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
 from ..limits import gl_light_scale
@@ -386,7 +387,7 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
     ]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         if isinstance(light, DistantLight):
-            l_vc = _unit(rot @ -light.direction)
+            l_vc = unit_vectors(rot @ -light.direction)
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
             else:
@@ -399,7 +400,7 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
                 out[f"vl_P{i}"] = q_vc
         if ls.kind in ("spot", "general"):
             axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
-            out[f"vl_U{i}"] = _unit(rot @ axis)
+            out[f"vl_U{i}"] = unit_vectors(rot @ axis)
     return out
 
 
@@ -453,11 +454,6 @@ def shadow_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
 
 def _matrix(m: Any) -> np.ndarray:
     return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 0 else v
 
 
 # --- snippets ---------------------------------------------------------------

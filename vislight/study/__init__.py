@@ -6,7 +6,8 @@ effects, colour, specialisation) is rendered, timed and held against the
 exact answer. The results go to ``study.csv``, ``study.md`` and PNG plots in
 the output folder (``docs/study/`` by default); ``docs/accuracy.md`` reads them.
 
-Each experiment is a module with ``run(config, log) -> list of rows``. An
+Each experiment is a module with ``run(config, log) -> list of rows`` and its own
+plots, ``plot_<name>(rows, out, plt)``; :data:`EXPERIMENTS` is the registry. An
 experiment whose renderer is not installed raises :class:`Missing`; the study
 then lists it under "not measured" instead of inventing figures.
 
@@ -39,6 +40,7 @@ __all__ = [
     "Missing",
     "add_arguments",
     "main",
+    "plotters",
     "replot",
     "run",
     "run_study",
@@ -122,6 +124,24 @@ def _on_cluster(names, config, log, client) -> tuple[list[dict], dict[str, str]]
         rows += new
         log(f"{n}: {len(new)} rows in {seconds:.1f} s")
     return rows, missing
+
+
+def plotters(names: Sequence[str] | None = None) -> dict[str, Callable[..., list]]:
+    """Experiment -> its own plot function (``plot_<name>(rows, out, plt)`` in its module).
+
+    Examples
+    --------
+    >>> from vislight.study import plotters
+    >>> plotters(["specular"])["specular"].__name__
+    'plot_specular'
+    """
+    out = {}
+    for name in EXPERIMENTS if names is None else names:
+        module = importlib.import_module(EXPERIMENTS[name])
+        plot = getattr(module, f"plot_{name}", None) or getattr(module, "plot", None)
+        if plot is not None:
+            out[name] = plot
+    return out
 
 
 def run_study(
@@ -218,7 +238,7 @@ def run_study(
         meta["partial"] = sorted(set(old.get("partial", [])) | set(names))
     report.write_csv(rows, out / "study.csv")
     report.write_meta(meta, out)
-    paths = [out / "study.csv", out / "study.json"] + report.rebuild(out, rows, meta)
+    paths = [out / "study.csv", out / "study.json"] + report.rebuild(out, rows, meta, plotters())
     return {"rows": rows, "missing": meta["missing"], "paths": paths, "seconds": seconds}
 
 
@@ -229,7 +249,8 @@ def replot(output: str | Path = "docs/study") -> list[Path]:
     out = Path(output)
     if not (out / "study.csv").exists():
         raise ValueError(f"output: no study.csv in {str(out)!r} to replot")
-    return report.rebuild(out, report.read_csv(out / "study.csv"), report.read_meta(out))
+    rows = report.read_csv(out / "study.csv")
+    return report.rebuild(out, rows, report.read_meta(out), plotters())
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

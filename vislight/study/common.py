@@ -32,7 +32,7 @@ __all__ = [
     "REQUIRED",
     "TWO_SIDED",
     "Config",
-    "compare",
+    "image_error",
     "frame_timer",
     "save_gallery",
     "gl_renderer",
@@ -174,7 +174,7 @@ def make_row(experiment: str, variant: str, renderer: str, config: Config, **val
     return row
 
 
-def compare(
+def image_error(
     image: ArrayLike, reference: ArrayLike, mask: ArrayLike | None = None
 ) -> dict[str, float]:
     """Error of a rendered image against the exact reference, on the 8-bit display.
@@ -188,8 +188,8 @@ def compare(
     Examples
     --------
     >>> import numpy as np
-    >>> from vislight.study.common import compare
-    >>> compare(np.full((2, 2, 3), 0.5), np.full((2, 2, 3), 0.5))["delta_e_mean"]
+    >>> from vislight.study.common import image_error
+    >>> image_error(np.full((2, 2, 3), 0.5), np.full((2, 2, 3), 0.5))["delta_e_mean"]
     0.0
     """
     img = np.asarray(image)

@@ -31,7 +31,7 @@ __all__ = [
     "AnalyticPlane",
     "AnalyticSphere",
     "Rays",
-    "Scene",
+    "AnalyticScene",
     "camera_rays",
     "exact_image",
     "trace",
@@ -182,7 +182,7 @@ class AnalyticPlane:
 
 
 @dataclasses.dataclass(frozen=True)
-class Scene:
+class AnalyticScene:
     """Analytic objects with their materials, lights and a camera.
 
     ``camera`` is PyVista's ``[position, focal_point, view_up]``;
@@ -196,7 +196,7 @@ class Scene:
     camera: tuple[tuple[float, float, float], ...]
     view_angle: float = 30.0
 
-    def replace(self, **changes: Any) -> Scene:
+    def replace(self, **changes: Any) -> AnalyticScene:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
 
@@ -244,7 +244,7 @@ def trace(
 
 
 def _visibility(
-    scene: Scene, points: NDArray, normals: NDArray, own: int, lights: Sequence[Light]
+    scene: AnalyticScene, points: NDArray, normals: NDArray, own: int, lights: Sequence[Light]
 ) -> list[NDArray | None]:
     """docs/model.md, "Shadows": 1 where the way to each light meets no other object."""
     vis: list[NDArray | None] = []
@@ -276,7 +276,7 @@ def _visibility(
 
 
 def exact_image(
-    scene: Scene,
+    scene: AnalyticScene,
     rays: Rays,
     *,
     shadows: bool = False,
@@ -294,9 +294,9 @@ def exact_image(
     --------
     >>> import numpy as np, pyvista as pv
     >>> import vislight as vl
-    >>> from vislight.study.exact import AnalyticSphere, Scene, camera_rays, exact_image
-    >>> scene = Scene("s", (AnalyticSphere(),), (vl.Material(),), (vl.PointLight((0, 0, 5)),),
-    ...               ((0, 0, 5), (0, 0, 0), (0, 1, 0)))
+    >>> from vislight.study.exact import AnalyticScene, AnalyticSphere, camera_rays, exact_image
+    >>> scene = AnalyticScene("s", (AnalyticSphere(),), (vl.Material(),),
+    ...                       (vl.PointLight((0, 0, 5)),), ((0, 0, 5), (0, 0, 0), (0, 1, 0)))
     >>> pl = scene.plotter((40, 30), 8)
     >>> img, ids, _ = exact_image(scene, camera_rays(pl))
     >>> bool(ids[15, 20] == 0), bool(ids[0, 0] == -1)
@@ -321,7 +321,7 @@ def exact_image(
     return image, ids, points
 
 
-def sphere_scene(light_angle: float = 40.0, **material: Any) -> Scene:
+def sphere_scene(light_angle: float = 40.0, **material: Any) -> AnalyticScene:
     """The analytic sphere of the study: radius 1 at the origin, one point light.
 
     ``light_angle`` (degrees) is the angle at the sphere's centre between the
@@ -338,7 +338,7 @@ def sphere_scene(light_angle: float = 40.0, **material: Any) -> Scene:
             "color": (0.9, 0.55, 0.3), **material,
         }
     )  # fmt: skip
-    return Scene(
+    return AnalyticScene(
         "sphere",
         (AnalyticSphere(),),
         (mat,),
@@ -348,7 +348,7 @@ def sphere_scene(light_angle: float = 40.0, **material: Any) -> Scene:
     )
 
 
-def plane_scene(**material: Any) -> Scene:
+def plane_scene(**material: Any) -> AnalyticScene:
     """The analytic plane of the study: a 4 x 4 square seen obliquely, a point light close by.
 
     The light is 0.6 above the plane, so that diffuse and specular terms vary
@@ -360,7 +360,7 @@ def plane_scene(**material: Any) -> Scene:
             "color": (0.4, 0.6, 0.9), **material,
         }
     )  # fmt: skip
-    return Scene(
+    return AnalyticScene(
         "plane",
         (AnalyticPlane(i_size=4.0, j_size=4.0),),
         (mat,),
@@ -373,11 +373,11 @@ def plane_scene(**material: Any) -> Scene:
     )
 
 
-def shadow_scene() -> Scene:
+def shadow_scene() -> AnalyticScene:
     """A sphere above a plane, lit by a distant light: the study's shadow scene."""
     from ..lights import DistantLight as Sun
 
-    return Scene(
+    return AnalyticScene(
         "sphere-on-plane",
         (AnalyticSphere(center=(0.0, 0.0, 1.0), radius=0.8), AnalyticPlane(i_size=6, j_size=6)),
         (

@@ -15,16 +15,20 @@ makes), and shadows on against off. Needs :func:`vislight.raytrace`.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..lighting import Lighting
+from ..output import save_figure
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
+from .common import TWO_SIDED, Config, image_error, make_row
 from .exact import camera_rays, exact_image, shadow_scene
 from .interpolation import cast_mesh
+from .plotting import column, time_vs_change
 
 __all__ = ["raytracer", "run_global", "run_shadows"]
 
@@ -86,9 +90,9 @@ def run_shadows(config: Config, log: Any = print) -> list[dict]:
     t_exact = common.time_median(lambda: exact_image(scene, rays, shadows=True), reps)
     t_plain = common.time_median(lambda: exact_image(scene, rays, shadows=False), reps)
     results[("no-shadows", "numpy-analytic")] = {
-        "time_ms": t_plain, **compare(unshadowed, ref, ids >= 0)}  # fmt: skip
+        "time_ms": t_plain, **image_error(unshadowed, ref, ids >= 0)}  # fmt: skip
     results[("exact-shadows", "numpy-analytic")] = {
-        "time_ms": t_exact, **compare(ref, ref, ids >= 0)}  # fmt: skip
+        "time_ms": t_exact, **image_error(ref, ref, ids >= 0)}  # fmt: skip
 
     lighting = Lighting(scene.lights, two_sided=TWO_SIDED)
     lighting.apply(pl, backend="vtk")
@@ -96,7 +100,8 @@ def run_shadows(config: Config, log: Any = print) -> list[dict]:
     img = common.screenshot(pl)
     m = mask & common.depth_mask(pl)
     results[("no-shadows", "vtk-builtin")] = {
-        "time_ms": common.time_median(frame, config.repeats), **compare(img, ref, m)}  # fmt: skip
+        "time_ms": common.time_median(frame, config.repeats),
+        **image_error(img, ref, m)}  # fmt: skip
     pl2 = scene.plotter(config.size, res)
     lighting2 = Lighting(scene.lights, two_sided=TWO_SIDED)
     lighting2.apply(pl2, backend="vtk")
@@ -107,7 +112,8 @@ def run_shadows(config: Config, log: Any = print) -> list[dict]:
     times = common.time_alternating({"plain": frame, "map": frame2}, config.repeats)
     results[("no-shadows", "vtk-builtin")]["time_ms"] = times["plain"]
     results[("shadow-map", "vtk-builtin")] = {
-        "time_ms": times["map"], **compare(img2, ref, mask & common.depth_mask(pl2))}  # fmt: skip
+        "time_ms": times["map"],
+        **image_error(img2, ref, mask & common.depth_mask(pl2))}  # fmt: skip
     panels = {"exact shadows": ref, "VTK, no shadows": img, "VTK shadow map": img2}
     try:
         rt = raytracer()
@@ -115,7 +121,7 @@ def run_shadows(config: Config, log: Any = print) -> list[dict]:
             result, ms = _time_raytrace(lambda s=shadows: rt(pl, lighting, max_depth=0,
                                                              shadows=s), reps)  # fmt: skip
             results[("ray-traced-shadows" if shadows else "no-shadows", "raytrace")] = {
-                "time_ms": ms, **compare(_rt_image(result), ref, mask)}  # fmt: skip
+                "time_ms": ms, **image_error(_rt_image(result), ref, mask)}  # fmt: skip
             if shadows:
                 panels["ray-traced shadows"] = _rt_image(result)
     except Exception as exc:
@@ -206,7 +212,7 @@ def run_global(config: Config, log: Any = print) -> list[dict]:
     mask = ids >= 0
     rows = []
     for (depth, shadows), img in images.items():
-        v = compare(img, deepest, mask)
+        v = image_error(img, deepest, mask)
         rows.append(
             make_row(
                 "global",
@@ -231,3 +237,36 @@ def run_global(config: Config, log: Any = print) -> list[dict]:
 
 
 run = run_shadows
+
+
+def plot_global(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plots of ``rows`` into the folder ``out``; returns their paths."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.0))
+    for shadows, colour in (("on", "tab:blue"), ("off", "tab:orange")):
+        s = sorted((r for r in rows if str(r["variant"]).endswith(f"shadows={shadows}")),
+                   key=lambda r: float(r["depth"]))  # fmt: skip
+        depth = column(s, "depth")
+        ax1.plot(depth, column(s, "time_ms"), "-o", color=colour, label=f"shadows {shadows}")
+        ax2.plot(depth, column(s, "delta_e_mean"), "-o", color=colour, label=f"shadows {shadows}")
+        ax2.plot(
+            depth, column(s, "delta_e_p95"), ":", color=colour, label=f"p95, shadows {shadows}"
+        )
+    ax1.set_xlabel("max ray depth")
+    ax1.set_ylabel("time, ms (median)")
+    ax1.set_title("ray tracer: cost of depth and shadows")
+    ax2.set_xlabel("max ray depth")
+    ax2.set_ylabel("CIEDE2000 vs the deepest image with shadows")
+    ax2.set_title("change an extra bounce makes")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "global.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+def plot_shadows(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """The shadows experiment's plot: time against how much each variant changes."""
+    return time_vs_change(rows, out, plt, "shadows")

@@ -24,7 +24,9 @@ error), so that the figures measure shading, not outline.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,9 +35,11 @@ from numpy.typing import NDArray
 from ..geometry import face_normals
 from ..lighting import Lighting
 from ..model import shade
+from ..output import save_figure
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
-from .exact import Rays, Scene, camera_rays, exact_image, plane_scene, sphere_scene
+from .common import TWO_SIDED, Config, image_error, make_row
+from .exact import AnalyticScene, Rays, camera_rays, exact_image, plane_scene, sphere_scene
+from .plotting import INTERP_COLOURS, MARKERS, column, matplotlib_null, pareto
 
 __all__ = ["MeshHits", "cast_mesh", "mesh_image", "run"]
 
@@ -154,7 +158,7 @@ def run(config: Config, log: Any = print) -> list[dict]:
     return rows
 
 
-def _run_scene(scene: Scene, resolutions: Any, config: Config, log: Any) -> list[dict]:
+def _run_scene(scene: AnalyticScene, resolutions: Any, config: Config, log: Any) -> list[dict]:
     """All resolutions and interpolations of one scene; each renderer's variants are
     timed in one alternating loop, so that every point of a curve sees the same load."""
     obj, material = scene.objects[0], scene.materials[0]
@@ -180,7 +184,7 @@ def _run_scene(scene: Scene, resolutions: Any, config: Config, log: Any) -> list
         # facing away get flipped
         images["phong-two-sided"] = mesh_image(hits, rays, two, material)
         for k, img in images.items():
-            results[("numpy+embree", res, k)] = compare(img, reference, masks[res])
+            results[("numpy+embree", res, k)] = image_error(img, reference, masks[res])
         if res == resolutions[min(1, len(resolutions) - 1)]:
             panels = {f"numpy+embree {k}": images[k] for k in INTERPOLATIONS}
             panels["exact"] = reference
@@ -231,7 +235,12 @@ def _run_scene(scene: Scene, resolutions: Any, config: Config, log: Any) -> list
 
 
 def _gpu(
-    scene: Scene, backend: str, meshes: dict, masks: dict, reference: NDArray, config: Config
+    scene: AnalyticScene,
+    backend: str,
+    meshes: dict,
+    masks: dict,
+    reference: NDArray,
+    config: Config,
 ) -> dict[tuple[str, int, str], dict[str, Any]]:
     """One plotter holding every resolution's mesh (only one visible at a time)."""
     from ..actors import set_material
@@ -261,7 +270,7 @@ def _gpu(
             show(res, interp)
             img = common.screenshot(pl)
             m = masks[res] & common.depth_mask(pl)
-            out[(name, res, interp)] = compare(img, reference, m)
+            out[(name, res, interp)] = image_error(img, reference, m)
     keys = [(res, k) for k in INTERPOLATIONS for res in meshes]
     times = common.time_alternating(
         {key: frame for key in keys},
@@ -273,3 +282,73 @@ def _gpu(
     lighting.remove(pl)
     pl.close()
     return out
+
+
+def plot_interpolation(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plots of ``rows`` into the folder ``out``; returns their paths."""
+    scenes = [s for s in ("sphere", "plane") if any(r["scene"] == s for r in rows)]
+    renderers = list(dict.fromkeys(r["renderer"] for r in rows))
+    paths = []
+    fig, axes = plt.subplots(len(scenes), len(renderers), figsize=(4.6 * len(renderers),
+                             3.9 * len(scenes)), squeeze=False)  # fmt: skip
+    for i, scene in enumerate(scenes):
+        for ax, renderer in zip(axes[i], renderers, strict=True):
+            sub = [r for r in rows if r["scene"] == scene and r["renderer"] == renderer
+                   and r["variant"] in INTERP_COLOURS]  # fmt: skip
+            for interp in ("flat", "gouraud", "phong"):
+                s = sorted((r for r in sub if r["variant"] == interp),
+                           key=lambda r: float(r["triangles"]))  # fmt: skip
+                if not s:
+                    continue
+                x, y = column(s, "time_ms"), column(s, "delta_e_mean")
+                ax.plot(x, y, "-o", color=INTERP_COLOURS[interp], ms=4, lw=1, label=interp)
+                for r, xi, yi in list(zip(s, x, y, strict=True))[:: max(1, len(s) // 4)]:
+                    ax.annotate(f"{int(float(r['triangles']))}", (xi, yi), fontsize=6,
+                                color=INTERP_COLOURS[interp], xytext=(3, 2),
+                                textcoords="offset points")  # fmt: skip
+            if sub:
+                x, y = column(sub, "time_ms"), column(sub, "delta_e_mean")
+                front = pareto(x, y)
+                ax.plot(x[front], y[front], "k--", lw=0.8, alpha=0.7, label="Pareto front")
+            ax.set_xscale("log")
+            ax.set_yscale("symlog", linthresh=0.1)
+            top = np.nanmax(column(sub, "delta_e_mean")) if sub else 1.0
+            ax.set_ylim(0, max(1.0, 1.4 * top))
+            ax.xaxis.set_minor_formatter(matplotlib_null())
+            ax.set_xlabel("frame time, ms (median)", fontsize=8)
+            ax.set_ylabel("mean CIEDE2000 vs exact", fontsize=8)
+            ax.set_title(f"{renderer} on the analytic {scene}", fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle("interpolation: error against frame time (labels: triangles)", fontsize=10)
+    fig.tight_layout()
+    paths.append(out / "interpolation_pareto.png")
+    save_figure(fig, paths[-1], dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, len(scenes), figsize=(6.2 * len(scenes), 4.6), squeeze=False)
+    for ax, scene in zip(axes[0], scenes, strict=True):
+        sub = [r for r in rows if r["scene"] == scene]
+        for renderer in dict.fromkeys(r["renderer"] for r in sub):
+            for interp in ("flat", "gouraud", "phong"):
+                s = [r for r in sub if r["renderer"] == renderer and r["variant"] == interp]
+                if s:
+                    ax.plot(column(s, "triangles"), column(s, "delta_e_mean"),
+                            marker=MARKERS.get(renderer, "o"), color=INTERP_COLOURS[interp],
+                            ls={"numpy+embree": "-", "vtk-builtin": ":"}.get(renderer, "--"),
+                            mfc="none" if renderer == "vtk-builtin" else None,
+                            label=f"{renderer} {interp}")  # fmt: skip
+        ax.set_xscale("log")
+        ax.set_yscale("symlog", linthresh=0.1)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("triangles")
+        ax.set_ylabel("mean CIEDE2000 vs exact")
+        ax.set_title(f"error against mesh size: {scene} (VTK's gouraud lies on phong)",
+                     fontsize=9)  # fmt: skip
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    paths.append(out / "interpolation_error.png")
+    save_figure(fig, paths[-1], dpi=110)
+    plt.close(fig)
+    return paths

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,9 +34,11 @@ from ..lighting import Lighting
 from ..lights import AmbientLight, Light, PointLight
 from ..materials import Material
 from ..model import shade
+from ..output import save_figure
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
+from .common import TWO_SIDED, Config, image_error, make_row
 from .exact import AnalyticSphere, camera_rays, exact_image, sphere_scene
+from .plotting import column
 
 __all__ = ["local_phong", "run"]
 
@@ -153,7 +156,7 @@ def run(config: Config, log: Any = print) -> list[dict]:
         for name, fn in variants.items():
             img = np.zeros_like(ref)
             img[mask] = np.asarray(fn(), dtype=np.float64)
-            results[(name, "numpy")] = {"time_ms": times[name], **compare(img, ref, mask)}
+            results[(name, "numpy")] = {"time_ms": times[name], **image_error(img, ref, mask)}
             panels[f"{name}, {s:g}"] = img
         # VTK: the mesh, camera and light moved
         moved_scene = scene.replace(
@@ -177,7 +180,7 @@ def run(config: Config, log: Any = print) -> list[dict]:
                 covered = common.depth_mask(p)
                 results[(f"gpu, {data} mesh", renderer)] = {
                     "time_ms": common.time_median(common.frame_timer(p), reps),
-                    **compare(img, ref, mask & covered),
+                    **image_error(img, ref, mask & covered),
                     "note": f"mesh resolution {res}, points {data}; coverage "
                     f"{int((mask & covered).sum())}/{int(mask.sum())} px",
                 }
@@ -223,3 +226,27 @@ def run(config: Config, log: Any = print) -> list[dict]:
         lighting.remove(p)
         p.close()
     return rows
+
+
+def plot_precision(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plots of ``rows`` into the folder ``out``; returns their paths."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for variant in dict.fromkeys(r["variant"] for r in rows):
+        s = sorted((r for r in rows if r["variant"] == variant), key=lambda r: float(r["offset"]))
+        if len(s) < 2:
+            continue  # a single-offset row (the 8-bit output's own error) is in the table
+        x = np.maximum(column(s, "offset"), 1.0)
+        ax.plot(x, column(s, "delta_e_mean"), marker="o", label=variant)
+    ax.set_xscale("log")
+    ax.set_yscale("symlog", linthresh=0.1)
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("distance of the scene from the origin (1 = at the origin)")
+    ax.set_ylabel("mean CIEDE2000 vs float64 exact")
+    ax.set_title("precision far from the origin (sphere radius 1)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "precision.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return [path]

@@ -7,22 +7,27 @@ depth 0 without shadows, and numpy+embree Phong); the variants at one work
 point are timed in alternation. The growth exponent ``b`` of
 ``time ~ work^b`` is the least-squares log-log slope over the upper half of
 the range (where the work, not fixed overhead, dominates); see
-:func:`vislight.study.report.scaling_fits`. Every row also carries its error
+:func:`scaling_fits`. Every row also carries its error
 against the exact image, so a renderer that got faster by being wrong shows.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..lighting import Lighting
 from ..lights import AmbientLight, PointLight
+from ..output import save_figure
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
+from .common import TWO_SIDED, Config, fit_exponent, image_error, make_row
 from .exact import camera_rays, exact_image, sphere_scene
 from .interpolation import MeshHits, mesh_image
+from .plotting import MARKERS, column, matplotlib_null
 
 __all__ = ["run"]
 
@@ -118,7 +123,7 @@ def _measure(points: list[tuple[float, Any, tuple[int, int], int]], config: Conf
                     lights=len(scene.lights) - 1,
                     time_ms=times[(i, name)],
                     note=f"{label}={work:g}; window {size[0]}x{size[1]}",
-                    **compare(img, ref, m),
+                    **image_error(img, ref, m),
                 )  # fmt: skip
             )
         log(f"  scaling {label}={work:g}: "
@@ -146,3 +151,53 @@ def run(config: Config, log: Any = print) -> list[dict]:
                      config, log, "lights")  # fmt: skip
     rows += _measure([(s[0] * s[1], base, s, 64) for s in sizes], config, log, "pixels")
     return rows
+
+
+def scaling_fits(rows: Sequence[dict]) -> list[dict]:
+    """Growth exponent per renderer and kind of work, from the scaling rows."""
+    fits = []
+    for variant in dict.fromkeys(r["variant"] for r in rows):
+        key = {"triangles": "triangles", "lights": "lights", "pixels": "pixels"}[variant]
+        for renderer in dict.fromkeys(r["renderer"] for r in rows if r["variant"] == variant):
+            s = [r for r in rows if r["variant"] == variant and r["renderer"] == renderer]
+            x, t = column(s, key), column(s, "time_ms")
+            ok = np.isfinite(x) & np.isfinite(t) & (x > 0) & (t > 0)
+            if ok.sum() < 2:
+                continue
+            x, t = x[ok], t[ok]
+            # the upper half of the range: where the work, not fixed cost, dominates
+            upper = x >= np.sort(x)[len(x) // 2 - (1 if len(x) > 2 else 0)]
+            fits.append({"renderer": renderer, "work": variant,
+                         "b": fit_exponent(x[upper], t[upper]),
+                         "range": f"{x[upper].min():g}..{x[upper].max():g}"})  # fmt: skip
+    return fits
+
+
+def plot_scaling(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plots of ``rows`` into the folder ``out``; returns their paths."""
+    kinds = [k for k in ("triangles", "lights", "pixels") if any(r["variant"] == k for r in rows)]
+    fits = {(f["renderer"], f["work"]): f["b"] for f in scaling_fits(rows)}
+    fig, axes = plt.subplots(1, len(kinds), figsize=(4.6 * len(kinds), 4.0), squeeze=False)
+    for ax, kind in zip(axes[0], kinds, strict=True):
+        sub = [r for r in rows if r["variant"] == kind]
+        for renderer in dict.fromkeys(r["renderer"] for r in sub):
+            s = sorted((r for r in sub if r["renderer"] == renderer), key=lambda r: float(r[kind]))
+            b = fits.get((renderer, kind), math.nan)
+            ax.plot(column(s, kind), column(s, "time_ms"), marker=MARKERS.get(renderer, "o"),
+                    label=f"{renderer} (b = {b:.2f})")  # fmt: skip
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib_null())
+        if kind == "lights":
+            counts = sorted({int(float(r["lights"])) for r in sub})
+            ax.set_xticks(counts, [str(c) for c in counts])
+        ax.set_xlabel(kind)
+        ax.set_ylabel("time, ms (median)")
+        ax.set_title(f"cost against {kind}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "scaling.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return [path]

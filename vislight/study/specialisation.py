@@ -15,14 +15,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from ..lighting import Lighting
 from ..lights import AmbientLight, DistantLight, PointLight, SpotLight
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
+from .common import TWO_SIDED, Config, image_error, make_row
 from .exact import camera_rays, exact_image, sphere_scene
 from .interpolation import cast_mesh
+from .plotting import bars
 
 __all__ = ["run"]
 
@@ -65,7 +68,7 @@ def run(config: Config, log: Any = print) -> list[dict]:
     results = {}
     for name, pl in plotters.items():
         m = mask & common.depth_mask(pl)
-        results[(name, "shader")] = {"time_ms": times[name], **compare(images[name], ref, m)}
+        results[(name, "shader")] = {"time_ms": times[name], **image_error(images[name], ref, m)}
     try:
         from .global_effects import _rt_image, raytracer
 
@@ -83,7 +86,7 @@ def run(config: Config, log: Any = print) -> list[dict]:
         for k in variants:
             rays_cast = out[k].stats.get("rays", {})
             results[(k, "raytrace")] = {
-                "time_ms": rtimes[k], **compare(_rt_image(out[k]), ref, mask),
+                "time_ms": rtimes[k], **image_error(_rt_image(out[k]), ref, mask),
                 "note": f"rays {dict(rays_cast)}",
             }  # fmt: skip
     except Exception as exc:
@@ -119,3 +122,8 @@ def run(config: Config, log: Any = print) -> list[dict]:
         h.remove()
         plotters[name].close()
     return rows
+
+
+def plot_specialisation(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plot: time and error of each variant, as bars."""
+    return bars(rows, out, plt, "specialisation")

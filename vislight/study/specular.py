@@ -24,7 +24,9 @@ includes a little tessellation), vislight's shader renders Blinn-Phong 4a.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,9 +36,11 @@ from ..lighting import Lighting
 from ..lights import AmbientLight, DistantLight
 from ..materials import Material
 from ..model import shade
+from ..output import save_figure
 from . import common
-from .common import TWO_SIDED, Config, compare, make_row
-from .exact import AnalyticPlane, Scene, camera_rays, exact_image, sphere_scene
+from .common import TWO_SIDED, Config, image_error, make_row
+from .exact import AnalyticPlane, AnalyticScene, camera_rays, exact_image, sphere_scene
+from .plotting import column
 
 __all__ = ["plane_light_scene", "run"]
 
@@ -47,11 +51,11 @@ MODELS = {
 }
 
 
-def plane_light_scene(elevation: float = 30.0, shininess: float = 32.0) -> Scene:
+def plane_light_scene(elevation: float = 30.0, shininess: float = 32.0) -> AnalyticScene:
     """A 6 x 6 plane seen from 31 degrees, a distant light at ``elevation`` facing the camera."""
     e = np.radians(elevation)
     to_light = np.array([0.15, np.cos(e), np.sin(e)])
-    return Scene(
+    return AnalyticScene(
         "plane",
         (AnalyticPlane(i_size=6.0, j_size=6.0),),
         (
@@ -81,7 +85,7 @@ def _settings(config: Config) -> dict[str, Any]:
     }
 
 
-def _scene(kind: str, angle: float, alpha: float) -> Scene:
+def _scene(kind: str, angle: float, alpha: float) -> AnalyticScene:
     if kind == "sphere":
         return sphere_scene(light_angle=float(angle), specular=0.6, shininess=alpha)
     return plane_light_scene(float(angle), alpha)
@@ -136,7 +140,7 @@ def _sweep(kind: str, angles: Any, alphas: Any, res: int, config: Config, log: A
                 images[name][mask] = fns[name]()
             times = common.time_alternating(fns, reps)
             results = {
-                (k, "numpy"): {"time_ms": times[k], **compare(images[k], ref, mask)}
+                (k, "numpy"): {"time_ms": times[k], **image_error(images[k], ref, mask)}
                 for k in MODELS
             }
             for backend, (pl, lighting) in plotters.items():
@@ -147,7 +151,7 @@ def _sweep(kind: str, angles: Any, alphas: Any, res: int, config: Config, log: A
                 variant = "vtk-builtin" if backend == "vtk" else "blinn-phong-4a"
                 results[(variant, "vtk-builtin" if backend == "vtk" else "shader")] = {
                     "time_ms": common.time_median(common.frame_timer(pl), reps),
-                    **compare(img, ref, m),
+                    **image_error(img, ref, m),
                 }
             if alpha == alphas[min(1, len(alphas) - 1)] and angle == angles[len(angles) // 2]:
                 gallery = {f"{k}, alpha {alpha:g}, {angle} deg": images[k] for k in MODELS}
@@ -185,3 +189,34 @@ def _sweep(kind: str, angles: Any, alphas: Any, res: int, config: Config, log: A
         lighting.remove(pl)
         pl.close()
     return rows
+
+
+def plot_specular(rows: Sequence[dict], out: Path, plt: Any) -> list[Path]:
+    """This experiment's plots of ``rows`` into the folder ``out``; returns their paths."""
+    alphas = sorted({float(r["alpha"]) for r in rows})
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    xlabel = {"sphere": "angle light-centre-camera, deg", "plane": "light elevation, deg"}
+    fig, axes = plt.subplots(len(scenes), len(alphas), figsize=(3.5 * len(alphas),
+                             3.3 * len(scenes)), squeeze=False)  # fmt: skip
+    for i, scene in enumerate(scenes):
+        for ax, a in zip(axes[i], alphas, strict=True):
+            sub = [r for r in rows if float(r["alpha"]) == a and r["scene"] == scene]
+            for key in dict.fromkeys((r["variant"], r["renderer"]) for r in sub):
+                s = sorted((r for r in sub if (r["variant"], r["renderer"]) == key),
+                           key=lambda r: float(r["angle_deg"]))  # fmt: skip
+                label = key[0] if key[1] == "numpy" else f"{key[0]} ({key[1]})"
+                ax.plot(column(s, "angle_deg"), column(s, "delta_e_mean"), marker="o", ms=3,
+                        ls="-" if key[1] == "numpy" else ":", label=label)  # fmt: skip
+            ax.set_title(f"{scene}, alpha = {a:g}", fontsize=9)
+            ax.set_xlabel(xlabel.get(scene, "angle, deg"), fontsize=8)
+            ax.grid(True, alpha=0.3)
+            if scene == "plane":
+                ax.invert_xaxis()  # grazing to the right
+        axes[i][0].set_ylabel("mean CIEDE2000 vs exact Phong")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle("specular models against exact Phong (analytic surfaces)", fontsize=10)
+    fig.tight_layout()
+    path = out / "specular.png"
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return [path]

@@ -39,7 +39,7 @@ from __future__ import annotations
 from .backends import BACKENDS, BackendUnavailable, available, resolve_backend
 from .drawing import add_formula, add_vectors
 from .panel import render_panel, snapshot
-from .scenes import default_camera, with_options
+from .scenes import default_camera
 from .scripts import backend_label, example_parser, finish, has_display, parse_args, run_example
 from .side_by_side import Variant, compare, panel_figure
 from .vectors import TERM_COLORS, VECTOR_COLORS, PointVectors, point_vectors, term_bars
@@ -68,5 +68,4 @@ __all__ = [
     "run_example",
     "snapshot",
     "term_bars",
-    "with_options",
 ]

@@ -10,14 +10,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validate import as_vec3
-from ..lighting import Lighting
-from ..lights import Light
 from ..materials import Material
 
 __all__ = [
     "SceneLike",
     "default_camera",
-    "with_options",
 ]
 
 SceneLike = Any  # a pyvista DataSet, or a sequence of DataSet / (DataSet, Material) pairs
@@ -86,33 +83,3 @@ def default_camera(
     pos = centre + d * dist
     up = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
     return [tuple(map(float, pos)), tuple(map(float, centre)), tuple(map(float, up))]
-
-
-def with_options(
-    lighting: Lighting,
-    *,
-    lights: Light | Sequence[Light] | None = None,
-    model: str | None = None,
-    blinn_scale: float | None = None,
-    interpolation: str | None = None,
-    two_sided: bool | None = None,
-) -> Lighting:
-    """A new :class:`~vislight.Lighting` like ``lighting`` with some options changed.
-
-    Examples
-    --------
-    >>> import vislight as vl
-    >>> from vislight import teach
-    >>> base = vl.Lighting([vl.PointLight((0, 0, 5))])
-    >>> teach.with_options(base, model="blinn-phong", blinn_scale=1.0).blinn_scale
-    1.0
-    """
-    if not isinstance(lighting, Lighting):
-        raise TypeError(f"lighting must be a vislight Lighting, got {lighting!r}")
-    return Lighting(
-        lighting.lights if lights is None else lights,
-        model=lighting.model if model is None else model,
-        blinn_scale=lighting.blinn_scale if blinn_scale is None else blinn_scale,
-        interpolation=lighting.interpolation if interpolation is None else interpolation,
-        two_sided=lighting.two_sided if two_sided is None else two_sided,
-    )

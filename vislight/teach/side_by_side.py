@@ -14,7 +14,7 @@ from ..lighting import Lighting
 from ..lights import Light
 from ..materials import Material
 from .panel import _WHITE, render_panel
-from .scenes import SceneLike, _items, default_camera, with_options
+from .scenes import SceneLike, _items, default_camera
 
 __all__ = [
     "Variant",
@@ -147,14 +147,14 @@ def compare(
     images, titles, formulas = [], [], []
     for spec in specs:
         base = spec.lighting if spec.lighting is not None else lighting
-        panel_lighting = with_options(
-            base,
-            lights=spec.lights,
-            model=spec.model,
-            blinn_scale=spec.blinn_scale,
-            interpolation=spec.interpolation,
-            two_sided=spec.two_sided,
-        )
+        changes = {
+            "lights": spec.lights,
+            "model": spec.model,
+            "blinn_scale": spec.blinn_scale,
+            "interpolation": spec.interpolation,
+            "two_sided": spec.two_sided,
+        }  # a variant's None: as the base lighting has it
+        panel_lighting = base.replace(**{k: v for k, v in changes.items() if v is not None})
         images.append(
             render_panel(
                 spec.mesh if spec.mesh is not None else mesh,

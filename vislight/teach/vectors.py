@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_finite, as_vec3
+from ..geometry import unit_vectors
 from ..light_kernel import sample_light, surface_frame
 from ..lights import AmbientLight, Light, PointLight, SpotLight
 from ..materials import Material
@@ -110,11 +111,6 @@ class PointVectors:
         return "\n".join(f"{k} = {val:.{digits}f}" for k, val in self.dots().items())
 
 
-def _unit(x: NDArray) -> NDArray:
-    length = float(np.linalg.norm(x))
-    return x / length if length > 1e-12 else np.zeros(3)
-
-
 def point_vectors(
     point: ArrayLike,
     normal: ArrayLike,
@@ -158,7 +154,7 @@ def point_vectors(
     cos_t = float(light.direction @ -l_vec) if isinstance(light, SpotLight) else float("nan")
     n_dot_l = float(s.n_dot_l[0])
     r = 2.0 * n_dot_l * n - l_vec  # r = 2 (n.l) n - l
-    h = _unit(v + l_vec)  # h = normalize(v + l)
+    h = unit_vectors(v + l_vec)  # h = normalize(v + l)
     return PointVectors(
         point=p,
         n=n,

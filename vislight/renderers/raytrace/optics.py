@@ -39,12 +39,6 @@ def _norm(v: NDArray) -> NDArray:
     return np.sqrt(np.einsum("ij,ij->i", v, v))
 
 
-def _unit(v: NDArray) -> NDArray:
-    """Rows normalised; zero rows stay zero."""
-    n = _norm(v)[:, None]
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
-
-
 def schlick(cos_i: NDArray, cos_t: NDArray, n1: NDArray | float, n2: NDArray | float) -> NDArray:
     """Schlick's approximation of the Fresnel reflectance.
 
