@@ -18,7 +18,7 @@ from ..lighting import Lighting
 from ..lights import resolve_lights
 from ..materials import Material
 from .backends import _check_backend, load, resolve_backend
-from .scenes import SceneLike, _items, default_camera, with_options
+from .scenes import SceneLike, _items, default_camera
 
 __all__ = [
     "render_panel",
@@ -140,7 +140,7 @@ def render_panel(
             view_dir = np.asarray(pl.camera.focal_point) - eye
         placed = lighting  # the reference takes world lights: camera-frame ones placed here
         if backend == "reference" and any(x.frame == "camera" for x in lighting.lights):
-            placed = with_options(lighting, lights=resolve_lights(lighting.lights, pl.camera))
+            placed = lighting.replace(lights=resolve_lights(lighting.lights, pl.camera))
         for m, mat in items:
             if backend == "reference":
                 ref, name = draw(m, mat, placed, eye, view_dir)
