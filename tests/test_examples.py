@@ -34,6 +34,7 @@ NAMES = [
     "colour_temperatures",
     "report_figure",
     "every_element",
+    "scene_file",
 ]
 
 

@@ -649,7 +649,9 @@ class VislightWorker:
     """A Dask worker plugin: off-screen (EGL) rendering and vislight imported at start.
 
     Registered by :func:`render_many` on every worker, so that a worker's first
-    figure does not pay for the imports (its first tracer still builds its BVH).
+    figure does not pay for the imports (pyvista's plotting and matplotlib, about 5 s
+    here) or for opening GL; its first tracer still builds its BVH, and the worker
+    keeps BVHs for the figures after it (:func:`keep_geometries`).
     """
 
     name = "vislight"
@@ -658,13 +660,15 @@ class VislightWorker:
     def setup(self, worker: Any = None) -> None:
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
             os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-        import pyvista  # noqa: F401
+        import pyvista
+        import pyvista.plotting  # noqa: F401  (lazy in pyvista: ~5 s of a first figure)
 
         import vislight  # noqa: F401
         import vislight.batch  # noqa: F401
         import vislight.renderers.raytrace  # noqa: F401
 
         keep_geometries()
+        pyvista.Plotter(off_screen=True, window_size=(16, 16)).close()  # GL (EGL) opened once
 
     def teardown(self, worker: Any = None) -> None:
         pass

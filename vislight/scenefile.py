@@ -795,7 +795,12 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
             )
         kw: dict[str, Any] = {"scalars": scalars, "show_scalar_bar": bool(m["scalar_bar"])}
         if scalars is not None:
-            kw["cmap"] = m["cmap"]
+            cmap = m["cmap"]
+            if isinstance(cmap, list):  # colours: a colormap through them
+                from matplotlib.colors import LinearSegmentedColormap
+
+                cmap = LinearSegmentedColormap.from_list(f"mesh{n}", cmap)
+            kw["cmap"] = cmap
             if "clim" in m:
                 kw["clim"] = m["clim"]
         interp = m.get("interpolation") or settings["lighting"]["interpolation"] or "phong"
