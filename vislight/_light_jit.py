@@ -25,7 +25,7 @@ import numba
 import numpy as np
 from numba import prange
 
-__all__ = ["sample", "shade", "shade_serial", "weights", "weights_serial"]
+__all__ = ["sample", "sample_serial", "shade", "shade_serial", "weights", "weights_serial"]
 
 _OPTIONS = dict(error_model="numpy", fastmath=False, nogil=True)
 
@@ -221,6 +221,7 @@ def shade(
         out[i, 2] = b0
 
 
+sample_serial = _serial(sample)
 sample = _jit(parallel=True)(sample)
 weights_serial = _serial(weights)
 weights = _jit(parallel=True)(weights)

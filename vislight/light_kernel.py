@@ -326,6 +326,7 @@ def compiled() -> dict[str, Any]:
 
                 _COMPILED.update(
                     sample=_light_jit.sample,
+                    sample_serial=_light_jit.sample_serial,
                     weights=_light_jit.weights,
                     weights_serial=_light_jit.weights_serial,
                     shade=_light_jit.shade,
@@ -353,8 +354,11 @@ def sample_light_compiled(
     shininess: float = 0.0,
     model: str = "phong",
     blinn_scale: float = 4.0,
+    parallel: bool | None = None,
 ) -> LightSample:
     """:func:`sample_light`, compiled (same arguments, same result to 1e-12).
+
+    ``parallel``: as for :func:`light_weights`.
 
     Examples
     --------
@@ -383,7 +387,9 @@ def sample_light_compiled(
     R = np.empty((npts, 3))
     reach = np.empty(npts, dtype=np.bool_)
     front = np.empty(npts, dtype=np.bool_)
-    compiled()["sample"](lp, p, n, v, model == "blinn-phong", expo, L, D, F, R, reach, front)
+    par = npts >= PARALLEL_MIN if parallel is None else parallel
+    fn = compiled()["sample" if par else "sample_serial"]
+    fn(lp, p, n, v, model == "blinn-phong", expo, L, D, F, R, reach, front)
     return LightSample(L, D, F, R[:, 0].copy(), R[:, 1].copy(), reach, front, R[:, 2].copy())
 
 

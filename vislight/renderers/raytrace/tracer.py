@@ -485,7 +485,7 @@ class Tracer:
             nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=lighting.two_sided)
             geom = []
             for i in casting:
-                s = sample_light_compiled(lights[i], p, nu, vu)
+                s = sample_light_compiled(lights[i], p, nu, vu, parallel=self._parallel)
                 dist = None if isinstance(lights[i], DistantLight) else s.distance
                 geom.append((i, lights[i], s.l, dist, s.n_dot_l, s.front, True, s.reach))
             found = dict(
