@@ -223,8 +223,8 @@ def main() -> None:
     }
     for s in res["scenes"]:
         m = s["median_s"]
-        line = (f"{s['scene']}: vislight {m['vislight']:.2f} s, raw Embree {m['raw_embree']:.2f} s "
-                f"(x{s['vislight_over_raw_embree']:.2f})")  # fmt: skip
+        line = (f"{s['scene']}: vislight {m['vislight']:.2f} s, raw Embree "
+                f"{m['raw_embree']:.2f} s (x{s['vislight_over_raw_embree']:.2f})")  # fmt: skip
         if "mitsuba" in m:
             line += (
                 f", Mitsuba llvm_ad_rgb {m['mitsuba']:.2f} s (x{s['vislight_over_mitsuba']:.2f})"
