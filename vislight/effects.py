@@ -105,7 +105,10 @@ def _lights_of(lighting: Any) -> tuple[Light, ...]:
 def _shown_actors(plotter: Any):
     if not hasattr(plotter, "renderer"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
-    for actor in plotter.renderer.GetActors():
+    # Every renderer of the window: the ray tracer traces them all (docs/raytrace.md,
+    # "Whole windows").
+    renderers = getattr(plotter, "renderers", None) or [plotter.renderer]
+    for actor in (a for ren in renderers for a in ren.GetActors()):
         prop = actor.GetProperty()
         if not actor.GetVisibility() or actor.GetMapper() is None or prop is None:
             continue
@@ -144,8 +147,8 @@ def effects(plotter: Any, lighting: Any) -> Effects:
     any_lit = False
     for actor in _shown_actors(plotter):
         prop = actor.GetProperty()
-        if prop.GetRepresentation() != 2:  # points/wireframe: not traced
-            continue
+        if prop.GetRepresentation() == 1 and not prop.GetRenderLinesAsTubes():
+            continue  # plain wireframe: drawn by GL, casts no shadow (points and tubes do)
         any_lit |= bool(prop.GetLighting())
         material = get_material(actor)
         if material.reflectivity > 0:
