@@ -26,8 +26,9 @@ def _top_down(pl, scale=1.5):
 
 
 def test_point_spheres_are_exact_spheres():
-    """One point as a sphere against the same sphere tessellated finely: the same pixels
-    covered, the same shading (to the tessellation's error)."""
+    """One point as a sphere against the same sphere tessellated: the same pixels covered,
+    and the shading difference is the tessellation's, shrinking as 1 / resolution (the
+    largest at the outline: 0.021 at 100x100 facets, 0.0051 at 400, 0.0013 at 1600)."""
     pl = _plotter()
     pl.add_points(np.zeros((1, 3)), point_size=40, render_points_as_spheres=True, color="w")
     _top_down(pl)
@@ -35,14 +36,18 @@ def test_point_spheres_are_exact_spheres():
     r = vl.Scene.from_plotter(pl).points[0].radius
     assert r == pytest.approx(20 * 3.0 / 72)
     assert res.stats["spheres"] == 1 and res.stats["triangles"] == 0
-    ref = _plotter()
-    ref.add_mesh(pv.Sphere(radius=r, theta_resolution=400, phi_resolution=400), color="w")
-    _top_down(ref)
-    want = vl.raytrace(ref, LIGHT, max_depth=0, alpha=True)
-    cov, cov_ref = res.linear[..., 3] > 0, want.linear[..., 3] > 0
-    assert np.count_nonzero(cov != cov_ref) <= 2  # at most a pixel centre on the outline
-    both = cov & cov_ref
-    assert np.abs(res.linear[both] - want.linear[both])[:, :3].max() < 1e-2
+    errors = []
+    for facets in (100, 400):
+        ref = _plotter()
+        sphere = pv.Sphere(radius=r, theta_resolution=facets, phi_resolution=facets)
+        ref.add_mesh(sphere, color="w")
+        _top_down(ref)
+        want = vl.raytrace(ref, LIGHT, max_depth=0, alpha=True)
+        cov, cov_ref = res.linear[..., 3] > 0, want.linear[..., 3] > 0
+        assert np.count_nonzero(cov != cov_ref) <= 2  # at most a pixel centre on the outline
+        both = cov & cov_ref
+        errors.append(np.abs(res.linear[both] - want.linear[both])[:, :3].max())
+    assert errors[1] < errors[0] / 3 and errors[1] < 1e-2
 
 
 def test_discs_face_the_camera_and_tubes_are_cylinders():
@@ -122,3 +127,13 @@ def test_whole_window_two_subplots_each_at_its_size():
     assert two.linear.shape == (120, 240, 3)
     with pytest.raises(ValueError, match="scale must be >= 1"):
         vl.raytrace(pl, LIGHT, scale=0)
+
+
+def test_gl_props_are_named_when_overlays_are_off():
+    pl = _plotter()
+    pl.add_mesh(pv.Sphere(), color="w")
+    pl.add_mesh(pv.Line((0, 0, 0), (1, 1, 1)), name="plain line")
+    with pytest.warns(vl.ApproximationWarning, match="plain line: not traced"):
+        vl.raytrace(pl, LIGHT, max_depth=0, overlays=False)
+    res = vl.raytrace(pl, LIGHT, max_depth=0)  # the GL layer draws it
+    assert res.stats["layers"] == 1

@@ -930,6 +930,19 @@ def raytrace(
                 )
                 if layer is not None
             ]
+        else:
+            gl_props = [name for sc in window.scenes for name in sc.gl_props]
+            if gl_props:
+                import warnings
+
+                from ...diagnostics import ApproximationWarning
+
+                warnings.warn(
+                    f"{', '.join(gl_props)}: not traced and, with overlays=False, not drawn "
+                    "(plain lines, wireframes, volumes come from the GL layer)",
+                    ApproximationWarning,
+                    stacklevel=2,
+                )
         t_overlays = time.perf_counter() - t1
     finally:
         if size is not None:
