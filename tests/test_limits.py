@@ -99,3 +99,20 @@ def test_float32_overflow_clamped_with_a_warning(backend):
     with warnings.catch_warnings():
         warnings.simplefilter("error", vl.ApproximationWarning)
         _gl_image(backend, 1e29)  # within float32: no warning
+
+
+@pytest.mark.parametrize("scale, ok", [(1e-30, False), (1e-9, True), (1e11, True), (1e30, False)])
+def test_raytrace_scene_extent(scale, ok):
+    s = pv.Sphere(theta_resolution=8, phi_resolution=8)
+    s.points = s.points.astype(np.float64) * scale
+    pl = pv.Plotter(off_screen=True, window_size=(24, 18))
+    pl.add_mesh(s)
+    pl.reset_camera()
+    lights = [vl.PointLight(tuple(np.array([1.0, 2.0, 3.0]) * scale))]
+    if ok:
+        res = vl.raytrace(pl, lights, max_depth=0, alpha=True)
+        assert res.linear[..., 3].mean() > 0.1  # the sphere is there
+    else:
+        with pytest.raises(ResourceLimitError, match="the ray tracer draws scenes"):
+            vl.raytrace(pl, lights, max_depth=0)
+    pl.close()

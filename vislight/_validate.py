@@ -148,15 +148,23 @@ def unit_rows(v: NDArray[np.float64], tiny: float = 0.0) -> NDArray[np.float64]:
     [[0.0, 0.0, 0.0]]
     """
     v = np.asarray(v, dtype=np.float64)
+    out = np.zeros_like(v)
+    if v.ndim == 2 and v.shape[0] > _BLOCK:  # bounded temporaries: one block at a time
+        for a in range(0, v.shape[0], _BLOCK):
+            out[a : a + _BLOCK] = unit_rows(v[a : a + _BLOCK], tiny)
+        return out
     big = np.max(np.abs(v), axis=-1, keepdims=True)
     scaled = np.zeros_like(v)
     np.divide(v, big, out=scaled, where=big > 0)
     norm = np.sqrt(np.einsum("...i,...i->...", scaled, scaled))[..., None]  # in [1, sqrt 3]
-    out = np.zeros_like(v)
     with np.errstate(over="ignore"):
         keep = (big > 0) & (big * norm > tiny)
     np.divide(scaled, norm, out=out, where=keep)
     return out
+
+
+#: Rows per block of :func:`unit_rows` (its temporaries stay below ~10 MB).
+_BLOCK = 1 << 16
 
 
 def as_bool(value: Any, field: str) -> bool:

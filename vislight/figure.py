@@ -194,6 +194,7 @@ def render_file(
     import vislight as vl
 
     from .meshfile import read_mesh
+    from .nonfinite import without_nonfinite
     from .output import check_output, image_path, write_image
     from .render import render
 
@@ -206,6 +207,16 @@ def render_file(
     mesh = mesh.extract_surface(algorithm=None) if not isinstance(mesh, pv.PolyData) else mesh
     if mesh.n_points == 0:
         raise ValueError(f"path: {str(src)!r} holds no surface to render")
+    mesh = without_nonfinite(mesh, src.name)  # NaN/Inf points: a warning, not drawn
+    if mesh.n_cells == 0:
+        raise ValueError(f"path: {str(src)!r} holds no finite points (all are NaN or Inf)")
+    lo, hi = np.asarray(mesh.bounds)[0::2], np.asarray(mesh.bounds)[1::2]
+    if not np.any(hi > lo):
+        raise ValueError(
+            f"path: all {mesh.n_points} points of {str(src)!r} coincide at {tuple(lo.tolist())}:"
+            " nothing to draw"
+        )
+    drawn_lines = mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() == 0
     import matplotlib
 
     if cmap not in matplotlib.colormaps:
@@ -230,10 +241,15 @@ def render_file(
     actor = pl.add_mesh(mesh, smooth_shading=True, **kw)
     if title:
         pl.add_title(title)
-    m = vl.Material.preset(material) if material else vl.Material(0.3, 0.7, 0.3, 30.0)
+    # Lines and vertices are drawn unlit, R_a + R_d (docs/model.md, "Lines and
+    # vertices"): the grey of the surface colour, not white on the white background.
+    grey = (0.8, 0.8, 0.82) if drawn_lines else (1.0, 1.0, 1.0)
+    m = vl.Material.preset(material) if material else vl.Material(0.3, 0.7, 0.3, 30.0, color=grey)
     vl.set_material(actor, m)
     pl.camera_position = "iso"
     pl.reset_camera()
+    # Lines cast no shadow vislight traces: "auto" then draws them on the GL pipeline.
+    shadows = shadows and not drawn_lines
     lighting = studio_lighting(mesh.bounds, pl.camera.position, shadows=shadows)
     traced = backend == "raytrace" or (
         backend == "auto" and vl.effects(pl, lighting).needs_raytracing

@@ -28,11 +28,13 @@ __all__ = [
     "GL_MAX_SIZE",
     "MAX_LIGHTS",
     "MEMORY_FRACTION",
+    "RAYTRACE_EXTENT",
     "ResourceLimitError",
     "available_memory",
     "check_backend_limits",
     "check_image_memory",
     "check_light_count",
+    "check_scene_extent",
     "gl_light_scale",
     "image_bytes",
 ]
@@ -41,10 +43,11 @@ __all__ = [
 #: 16384; past it VTK renders a black image without a word: measured).
 GL_MAX_SIZE = 16384
 
-#: Peak bytes per pixel (measured with tracemalloc and ru_maxrss, docs/reliability.md):
-#: the ray tracer's float64 accumulation, background and result; the GL backends'
-#: framebuffers, the screenshot and its float64 copy.
-BYTES_PER_PIXEL: dict[str, int] = {"raytrace": 160, "vtk": 80, "shader": 80}
+#: Peak bytes per pixel, rounded up from what was measured (maximum resident memory at
+#: 3000x2000 less that at 100x100, including the PNG write; docs/reliability.md): the ray
+#: tracer 98 (its float64 accumulation, background and result), the GL backends 136
+#: (llvmpipe's framebuffers, the screenshot and its float64 copy).
+BYTES_PER_PIXEL: dict[str, int] = {"raytrace": 160, "vtk": 160, "shader": 160}
 
 #: An image may take at most this fraction of the memory available now.
 MEMORY_FRACTION = 0.5
@@ -61,6 +64,12 @@ MAX_LIGHTS: dict[str, int] = {"vtk": 64, "shader": 128}
 #: and the attenuation factor. The image is unchanged: display clamps at 1, so a light
 #: this bright saturates every pixel it reaches by more than 1e-30 of its value.
 GL_MAX_LIGHT_VALUE = 1e30
+
+
+#: Range of scene sizes (bounding-box diagonal, world units) the ray tracer draws. Embree
+#: traces in float32: a unit sphere scaled by 1e14 or more, or by 1e-20 or less, comes
+#: out as a blank image (measured; 1e13 and 1e-15 are still exact).
+RAYTRACE_EXTENT = (1e-12, 1e12)
 
 
 class ResourceLimitError(ValueError):
@@ -192,3 +201,26 @@ def gl_light_scale(light: Any, field: str = "light") -> float:
         stacklevel=3,
     )
     return GL_MAX_LIGHT_VALUE / peak
+
+
+def check_scene_extent(diagonal: float) -> None:
+    """Refuse a scene the ray tracer cannot draw in float32 (:data:`RAYTRACE_EXTENT`).
+
+    Examples
+    --------
+    >>> from vislight.limits import check_scene_extent
+    >>> check_scene_extent(3.0)
+    >>> check_scene_extent(3e30)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.limits.ResourceLimitError: scene: the ray tracer draws scenes 1e-12 to 1e+12 ...
+    """
+    lo, hi = RAYTRACE_EXTENT
+    d = float(diagonal)
+    if lo < d <= hi:  # the tracer's diagonal is floored at 1e-12: that floor is refused
+        return
+    raise ResourceLimitError(
+        f"scene: the ray tracer draws scenes {lo:g} to {hi:g} across (Embree traces in "
+        f"float32), this one is {d:.3g}: scale it (e.g. mesh.scale({1.0 / d:.0e})), or use a "
+        "GL backend (vtk, shader)"
+    )

@@ -41,7 +41,7 @@ from ...color import ENCODINGS
 from ...light_kernel import light_weights, sample_light_compiled, shade_sum, surface_frame
 from ...lighting import Lighting
 from ...lights import AmbientLight, DistantLight, Light, resolve_lights
-from ...limits import check_image_memory
+from ...limits import check_image_memory, check_scene_extent
 from ...materials import Material
 from ...result import RenderResult
 from ...scene import Scene, SceneMesh
@@ -200,6 +200,7 @@ class Tracer:
             disc_normals=[_facing(scene.camera, p) for p in spheres + discs],
         )
         self.build_seconds = time.perf_counter() - t0
+        check_scene_extent(self.geometry.diagonal)  # Embree traces in float32
         self._lut_lock = threading.Lock()
         #: Light kernel threads: its own (None) when the tracer runs on one thread, the
         #: calling thread (False) when the tracer's worker threads share the cores.
