@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["light_rays", "surface", "facing"]
+__all__ = ["light_rays", "surface"]
 
 
 @njit(parallel=True, cache=True)
@@ -71,31 +71,6 @@ def surface(prim, u, v, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye
                 for j in range(3):
                     Og[k, j] -= h * vn[q, j]
     return P, N, G, Og
-
-
-@njit(parallel=True, cache=True)
-def facing(P, N, kind, pos, axis, cos_cut, need_facing):
-    """Points the light reaches (``d > 0``, inside a spot's cone) and, with
-    ``need_facing``, faces (``n.l > 0``). ``kind`` 0: distant (``axis = l``), 1: point,
-    2: spot (``axis = u``)."""
-    n = P.shape[0]
-    out = np.zeros(n, dtype=np.bool_)
-    big = max(1.0, max(abs(pos[0]), max(abs(pos[1]), abs(pos[2]))))
-    for k in prange(n):
-        if kind == 0:
-            l0, l1, l2 = axis[0], axis[1], axis[2]
-        else:
-            t0, t1, t2 = pos[0] - P[k, 0], pos[1] - P[k, 1], pos[2] - P[k, 2]
-            d = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-            if not d > 1e-12 * big:
-                continue
-            l0, l1, l2 = t0 / d, t1 / d, t2 / d
-            if kind == 2 and -(axis[0] * l0 + axis[1] * l1 + axis[2] * l2) < cos_cut:
-                continue
-        if need_facing and N[k, 0] * l0 + N[k, 1] * l1 + N[k, 2] * l2 <= 0.0:
-            continue
-        out[k] = True
-    return out
 
 
 @njit(parallel=True, cache=True)

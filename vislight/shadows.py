@@ -39,7 +39,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .lights import AmbientLight, DistantLight, Light, SpotLight
+from .light_kernel import sample_light_compiled
+from .lights import AmbientLight, DistantLight, Light
 
 __all__ = [
     "Occluders",
@@ -429,17 +430,6 @@ def _parallel(fn: Any, n: int) -> NDArray:
     return np.concatenate(_parallel_parts(fn, n))
 
 
-def _light_code(light: Light) -> tuple[int, NDArray, NDArray, float]:
-    """``(kind, position, axis, cos_cutoff)`` of a light for the kernels."""
-    if isinstance(light, DistantLight):
-        return 0, np.zeros(3), np.ascontiguousarray(-light.direction, dtype=np.float64), -2.0
-    pos = np.asarray(light.position, dtype=np.float64)
-    if isinstance(light, SpotLight):
-        axis = np.asarray(light.direction, dtype=np.float64)
-        return 2, pos, axis, float(light.cos_cutoff)
-    return 1, pos, np.zeros(3), -2.0
-
-
 class PixelShadows:
     """Visibility of each light at the surface point under every pixel of a view.
 
@@ -530,8 +520,10 @@ def pixel_visibility(
         for j, light in enumerate(lights):
             if not casts_shadows(light):
                 continue
-            kind, pos, axis, cos_cut = _light_code(light)
-            mask = kern.facing(p, n, kind, pos, axis, cos_cut, bool(need_facing))
+            # d > 0, inside a spot's cone and (need_facing) n.l > 0: the light kernel's
+            # reach and front (docs/model.md, "Shadows").
+            s = sample_light_compiled(light, p, n, np.zeros((1, 3)))
+            mask = s.front if need_facing else s.reach
             reached[hit, j] = mask
             idx = np.flatnonzero(mask)
             if idx.size:
