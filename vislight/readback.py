@@ -54,7 +54,9 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     import vtk
     from vtk.util.numpy_support import vtk_to_numpy
 
-    plotter.render()
+    # A screenshot, not plotter.render(): PyVista renders nothing before a plotter's first
+    # show or screenshot, and the depth buffer would be uninitialised memory.
+    plotter.screenshot(return_img=True)
     ren_win = plotter.ren_win
     w, h = ren_win.GetSize()
     z = vtk.vtkFloatArray()
