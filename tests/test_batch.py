@@ -310,3 +310,40 @@ def test_study_on_a_cluster_times_alone_on_one_worker(cluster, tmp_path, monkeyp
     assert min(r["start"] for r in timing) >= max(r["end"] for r in errors)  # nothing beside
     assert timing[1]["start"] >= timing[0]["end"]  # one after another
     assert any("fake ran in" in line for line in lines)
+
+
+def test_a_series_in_a_scene_file_keeps_the_scene_camera_and_clim(tmp_path):
+    frames = _frames(tmp_path, 3, "step")
+    pv.Plane(center=(0, 0, -0.3), i_size=4, j_size=4).save(tmp_path / "floor.vtk")
+    scene = tmp_path / "run.toml"
+    scene.write_text(
+        'size = [64, 48]\nbackend = "shader"\n'
+        "[camera]\nposition = [3, -3, 3]\nfocal_point = [0, 0, 0]\nview_up = [0, 0, 1]\n"
+        '[[meshes]]\npath = "floor.vtk"\n'
+        '[[meshes]]\npath = "step_*.vtk"\nscalars = "height"\nclim = [-1, 1]\n'
+    )
+    jobs = plan([str(scene)])
+    assert [j.output for j in jobs] == ["run_0000.png", "run_0001.png", "run_0002.png"]
+    for j, f in zip(jobs, frames, strict=True):
+        floor, mesh = j.settings["meshes"]
+        assert mesh["path"] == str(f) and mesh["clim"] == [-1.0, 1.0] and "series" not in mesh
+        assert j.settings["camera"]["position"] == [3.0, -3.0, 3.0]
+        assert "bounds" not in j.settings["camera"]  # the scene's camera, not a fitted one
+    free = tmp_path / "free.toml"  # no camera in the scene: fitted to all frames and the floor
+    free.write_text(scene.read_text().split("[camera]")[0] + "[[meshes]]\npath = 'floor.vtk'\n"
+                    "[[meshes]]\npath = 'step_*.vtk'\n")  # fmt: skip
+    (j0, *_rest) = plan([str(free)])
+    assert j0.settings["camera"]["bounds"][:2] == [-2.0, 2.0]  # the 4 x 4 floor
+    m = vl.render_many([str(scene)], tmp_path / "out")
+    assert m["summary"]["ok"] == 3
+
+
+def test_a_temporary_file_left_by_a_killed_worker_is_removed(tmp_path):
+    good = tmp_path / "good.vtk"
+    pv.Sphere(theta_resolution=8, phi_resolution=8).save(good)
+    out = tmp_path / "out"
+    out.mkdir()
+    junk = out / ".good.png.abc123.part.png"  # what a worker killed mid-write leaves
+    junk.write_bytes(b"\x89PNG partial")
+    m = vl.render_many([str(good)], out, size=SIZE, backend="shader")
+    assert m["summary"]["ok"] == 1 and not junk.exists() and (out / "good.png").is_file()

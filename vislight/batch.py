@@ -42,15 +42,18 @@ import glob
 import hashlib
 import json
 import os
-import re
 import sys
 import time
-import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .series import GLOB as _GLOB
+from .series import NUMBERED as _NUMBERED
+from .series import frames_of, read_pvd
+from .series import numbered as _numbered
 
 __all__ = ["FigureJob", "add_arguments", "plan", "render_many", "run"]
 
@@ -61,9 +64,6 @@ MANIFEST = "manifest.json"
 MESH_OPTIONS = ("scalars", "cmap", "clim", "material", "interpolation")
 #: Figure options (as in a scene file) that ``plan`` passes to mesh figures.
 FIGURE_OPTIONS = ("size", "backend", "samples", "max_depth", "seed", "shadows", "encoding")
-
-_GLOB = re.compile(r"[*?\[]")
-_NUMBERED = re.compile(r"^(.*?)(\d+)(\D*)$")
 
 
 # --------------------------------------------------------------------------- jobs
@@ -127,70 +127,6 @@ def job_hash(settings: Mapping[str, Any], digests: Mapping[str, str]) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-def read_pvd(path: str | Path) -> list[tuple[float, list[str]]]:
-    """A ParaView ``.pvd`` collection: ``[(time, [files of its parts]), ...]`` by time.
-
-    Examples
-    --------
-    >>> import tempfile, os
-    >>> from vislight.batch import read_pvd
-    >>> d = tempfile.mkdtemp(); p = os.path.join(d, "run.pvd")
-    >>> for name in ("a.vtu", "b.vtu"):
-    ...     _ = open(os.path.join(d, name), "w").write("")
-    >>> _ = open(p, "w").write('<VTKFile type="Collection"><Collection>'
-    ...     '<DataSet timestep="1" file="b.vtu"/><DataSet timestep="0" file="a.vtu"/>'
-    ...     '</Collection></VTKFile>')
-    >>> [(t, [os.path.basename(f) for f in fs]) for t, fs in read_pvd(p)]
-    [(0.0, ['a.vtu']), (1.0, ['b.vtu'])]
-    """
-    p = Path(path)
-    try:
-        root = ET.parse(p).getroot()
-    except (ET.ParseError, OSError) as exc:
-        raise ValueError(f"{p}: not a readable .pvd collection ({exc})") from None
-    frames: dict[float, list[str]] = collections.defaultdict(list)
-    for n, ds in enumerate(root.iter("DataSet")):
-        file = ds.get("file")
-        if not file:
-            raise ValueError(f"{p}: DataSet {n} has no file attribute")
-        try:
-            t = float(ds.get("timestep", n))
-        except ValueError:
-            raise ValueError(f"{p}: DataSet {n} timestep = {ds.get('timestep')!r}") from None
-        full = (p.parent / file).resolve()
-        if not full.is_file():
-            raise ValueError(f"{p}: DataSet {n} file {file!r} does not exist")
-        frames[t].append(str(full))
-    if not frames:
-        raise ValueError(f"{p}: the collection holds no DataSet")
-    return sorted(frames.items())
-
-
-def _numbered(paths: Sequence[str]) -> list[list[str]]:
-    """Group files whose names differ only in one run of digits (>= 2 files a group)."""
-    groups: dict[tuple, list[tuple[int, str]]] = {}
-    order: list[Any] = []
-    for p in paths:
-        m = _NUMBERED.match(Path(p).name)
-        if m is None or _is_scene(p) or Path(p).suffix == ".pvd":
-            order.append([p])
-            continue
-        key = (str(Path(p).parent), m.group(1), m.group(3))
-        if key not in groups:
-            groups[key] = []
-            order.append(key)
-        groups[key].append((int(m.group(2)), p))
-    out = []
-    for item in order:
-        if isinstance(item, list):
-            out.append(item)
-        elif len(groups[item]) == 1:
-            out.append([groups[item][0][1]])
-        else:
-            out.append([p for _, p in sorted(groups[item])])
-    return out
-
-
 def _is_scene(path: str) -> bool:
     return Path(path).suffix.lower() == ".toml"
 
@@ -225,14 +161,25 @@ def _series_jobs(
     template: Mapping[str, Any],
     mapper: Callable,
     fixed_camera: bool,
+    index: int = 0,
 ) -> list[tuple[str, dict, dict, dict]]:
-    """Per frame: (output stem, settings, label, digests); one camera and colour range."""
+    """Per frame: (output stem, settings, label, digests); one camera and colour range.
+
+    ``template["meshes"][index]`` is the series' mesh: each frame puts its files (the
+    parts of a ``.pvd`` timestep) in its place; the other meshes stay as they are and
+    count in the camera's bounds.
+    """
     import copy
 
-    mesh_t = template["meshes"][0]
+    from .scenefile import read_mesh
+
+    mesh_t = {k: v for k, v in template["meshes"][index].items() if k != "series"}
+    static = [m for k, m in enumerate(template["meshes"]) if k != index]
     scans = mapper(scan_frame, [(files, mesh_t.get("scalars")) for _, files in frames])
-    lo = np.min([s["bounds"][0::2] for s in scans], axis=0)
-    hi = np.max([s["bounds"][1::2] for s in scans], axis=0)
+    boxes = [s["bounds"] for s in scans]
+    boxes += [list(read_mesh(m["path"], m.get("dataset")).bounds) for m in static]
+    lo = np.min([b[0::2] for b in boxes], axis=0)
+    hi = np.max([b[1::2] for b in boxes], axis=0)
     union = [float(x) for pair in zip(lo, hi, strict=True) for x in pair]
     ranges = [s["range"] for s in scans if s["range"] is not None]
     clim = None
@@ -240,18 +187,21 @@ def _series_jobs(
         clim = [min(r[0] for r in ranges), max(r[1] for r in ranges)]
         if not clim[0] < clim[1]:
             clim = [clim[0], clim[0] + 1.0]
+    static_digests = {m["path"]: file_digest(m["path"]) for m in static}
     out = []
     for n, ((t, files), scan) in enumerate(zip(frames, scans, strict=True)):
         s = copy.deepcopy(dict(template))
-        s["meshes"] = []
+        parts = []
         for f in files:
             m = {**copy.deepcopy(mesh_t), "path": f}
             if "scalars" in m and "clim" not in mesh_t and clim is not None:
                 m["clim"] = clim
-            s["meshes"].append(m)
+            parts.append(m)
+        s["meshes"] = s["meshes"][:index] + parts + s["meshes"][index + 1 :]
         if not fixed_camera:
             s["camera"]["bounds"] = union
-        out.append((f"{name}_{n:04d}", s, {"frame": n, "time": t}, scan["digests"]))
+        digests = {**static_digests, **scan["digests"]}
+        out.append((f"{name}_{n:04d}", s, {"frame": n, "time": t}, digests))
     return out
 
 
@@ -336,12 +286,19 @@ def plan(
         elif _is_scene(first):
             spec = load_scene(first)
             variants = expand_sweep(spec)
-            digests = {p: file_digest(p) for p in spec.input_files}
             for n, (values, s) in enumerate(variants):
                 stem = Path(first).stem if len(variants) == 1 else f"{Path(first).stem}-{n:03d}"
-                for m in s["meshes"]:
-                    digests.setdefault(m["path"], file_digest(m["path"]))
                 label = {"sweep": values} if values else {}
+                at = [k for k, m in enumerate(s["meshes"]) if "series" in m]
+                if at:  # a series in a scene: its camera and clim, if given, are kept
+                    cam = s["camera"]
+                    fixed = cam.get("view") is None or "bounds" in cam
+                    frames = frames_of(s["meshes"][at[0]]["series"])
+                    for fstem, fs, flabel, dg in _series_jobs(stem, frames, s, mapper, fixed,
+                                                              at[0]):  # fmt: skip
+                        figures.append((first, fstem, fs, {**label, **flabel}, dg))
+                    continue
+                digests = {m["path"]: file_digest(m["path"]) for m in s["meshes"]}
                 figures.append((first, stem, s, label, digests))
         else:
             s = scene_from_mesh(first, **mesh_kw)
@@ -794,7 +751,18 @@ def render_many(
                     keep_geometries(kept)  # this process as it was
             else:
                 _run_dask(client, todo, outdir, tiles, retries, manifest, bar)
+        _remove_partial(outdir, jobs)
         return manifest.write()
+
+
+def _remove_partial(outdir: Path, jobs: Sequence[FigureJob]) -> None:
+    """Temporary files a killed worker left mid-write (``vislight.output``'s ``.NAME.*.part``).
+
+    The figure itself was rendered again by another worker; its temporary file is junk.
+    """
+    for job in jobs:
+        for junk in outdir.glob(f".{glob.escape(job.output)}.*.part*"):
+            junk.unlink(missing_ok=True)
 
 
 @contextlib.contextmanager

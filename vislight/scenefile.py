@@ -515,6 +515,10 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
         raise chk.fail(("meshes",), meshes if meshes is not None else _NOTHING,
                        "a scene needs at least one [[meshes]] table with a path")  # fmt: skip
     out["meshes"] = [_mesh(chk, n, m) for n, m in enumerate(meshes)]
+    series = [n for n, m in enumerate(out["meshes"]) if "series" in m]
+    if len(series) > 1:
+        raise chk.fail(("meshes", series[1], "path"), meshes[series[1]]["path"],
+                       "one time series per scene: another mesh is a series already")  # fmt: skip
     _ = Material  # materials are checked by _mesh
     return out
 
@@ -530,10 +534,18 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
     p = m["path"]
     if not isinstance(p, str):
         raise chk.fail((*path, "path"), p, "must be a string")
+    from .series import frames_of, is_series
+
     full = (chk.base / p).resolve() if not Path(p).is_absolute() else Path(p)
+    series = None
+    if is_series(full):  # a .pvd or a glob: a time series, one figure per frame
+        frames = chk.check((*path, "path"), str(full), frames_of)
+        series, full = str(full), Path(frames[0][1][0])
     if not full.is_file():
         raise chk.fail((*path, "path"), p, f"no such file {str(full)!r}")
     mesh: dict[str, Any] = {"path": str(full)}
+    if series is not None:
+        mesh["series"] = series
     if "dataset" in m:
         mesh["dataset"] = chk.check((*path, "dataset"), m["dataset"], _int(0))
     if "scalars" in m:
