@@ -84,13 +84,17 @@ def test_auto_ray_traces_global_effects_and_says_why(caplog):
     assert res.reason == "global effects called for: reflection"
     assert res.stats["rays"]["reflection"] > 0 and res.stats["rays"]["shadow"] == 0
     assert "raytrace" in caplog.text
-    # Lights cast shadows by default: then shadows alone call for the ray tracer ...
-    res = vl.render(scene(), [vl.PointLight((2, -2, 3))], max_depth=0)
-    assert res.backend == "raytrace" and "shadows" in res.reason
-    assert res.stats["rays"]["shadow"] > 0
-    # ... unless render is told not to draw them.
-    res = vl.render(scene(), [vl.PointLight((2, -2, 3))], shadows=False, max_depth=0)
-    assert res.backend != "raytrace"
+    # Lights cast shadows by default: shadows alone go to the shader backend, which
+    # draws them exactly (docs/shader.md, "Shadows"), the ray tracer's image ...
+    light = [vl.PointLight((2, -2, 3))]
+    res = vl.render(scene(), light)
+    assert res.backend == "shader" and "only shadows" in res.reason
+    traced = vl.render(scene(), light, backend="raytrace", max_depth=0)
+    assert traced.stats["rays"]["shadow"] > 0
+    assert np.median(np.abs(traced.image[..., :3] - res.image)) < 2 / 255
+    # ... and none when render is told not to draw them.
+    res = vl.render(scene(), light, shadows=False)
+    assert res.backend == "shader"
 
 
 def test_explicit_backend_and_options(capsys):

@@ -373,3 +373,27 @@ def test_light_size_keywords_are_validated():
         vl.SpotLight(radius=0.1, samples=0)
     light = vl.SpotLight(radius=0.2, samples=9)
     assert light.replace(intensity=2.0).samples == 9 and "radius=0.2" in repr(light)
+
+
+def test_enable_shadows_taken_over_keeps_its_shadows():
+    """PyVista's intent: a plot with enable_shadows(), taken over with from_plotter,
+    keeps its shadows under the shader backend (exact ones; VTK's pass is paused)."""
+    pl = sphere_scene()
+    pl.remove_all_lights()
+    pl.add_light(
+        pv.Light(position=(1.0, 1.2, 4.0), focal_point=(0, 0, 0.5), positional=True,
+                 cone_angle=60, intensity=0.8, light_type="scene light")
+    )  # fmt: skip
+    pl.enable_shadows()
+    lighting = vl.Lighting.from_plotter(pl)
+    assert any(x.shadows for x in lighting.lights)
+    handle = lighting.apply(pl, backend="shader")
+    assert pl.renderer._render_passes._shadow_map_pass is None  # paused while applied
+    img = rendered_rgb(pl)
+    ref = vl.raytrace(pl, lighting, max_depth=0).image[..., :3]
+    err = np.abs(img - ref).max(-1)
+    assert np.percentile(err, 99) <= 2.0 / 255
+    assert (vl.shadow_mask(pl, lighting)[..., 1] < 1).sum() > 100
+    handle.remove()
+    assert pl.renderer._render_passes._shadow_map_pass is not None  # PyVista's again
+    pl.close()

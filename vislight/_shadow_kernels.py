@@ -74,7 +74,8 @@ def surface(prim, u, v, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye
 
 
 @njit(parallel=True, cache=True)
-def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, center, eps):
+def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, center, eps,
+               home, boxes, planar):  # fmt: skip
     """Shadow rays of one light from points ``idx``: ``samples = fr.size`` per point.
 
     Sample ``i`` of the cone towards the light (axis ``l``, half-angle ``theta_max``):
@@ -83,7 +84,11 @@ def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, cent
     spherical light (``radius``), the sun's half-angle (``cos_sun``), 0 for one sample.
     Origins are ``eps`` off the face on the light's side (mostly along the ray),
     relative to ``center`` (Embree's frame), float32. Returns origins, directions,
-    lengths and ``below`` (a sample behind the receiver's own plane: hidden by it).
+    lengths, ``below`` (a sample behind the receiver's own plane: hidden by it) and
+    ``need``: whether the ray meets the bounding box (``boxes``, ``(M, 2, 3)``, grown by
+    ``eps``) of a mesh that could hide the light, so that Embree must trace it; a planar
+    mesh (``planar``) cannot hide a light from its own points (``home``: the mesh of each
+    point, -1 for none). A ray that meets no such box is unoccluded: exact culling.
     """
     n = idx.shape[0]
     S = fr.shape[0]
@@ -91,6 +96,8 @@ def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, cent
     d32 = np.empty((n * S, 3), np.float32)
     t32 = np.empty(n * S, np.float32)
     below = np.zeros(n * S, np.bool_)
+    need = np.zeros(n * S, np.bool_)
+    n_box = boxes.shape[0]
     for kk in prange(n):
         k = idx[kk]
         if distant:
@@ -158,8 +165,34 @@ def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, cent
             d32[r, 0] = d0
             d32[r, 1] = d1
             d32[r, 2] = d2
-            t32[r] = max(reach, 0.0)
-    return o32, d32, t32, below
+            reach = max(reach, 0.0)
+            t32[r] = reach
+            if below[r]:
+                continue
+            for b in range(n_box):  # slab test against the candidate occluders' boxes
+                if b == home[k] and planar[b]:
+                    continue
+                t_in = 0.0
+                t_out = reach
+                for c in range(3):
+                    o_c = (ox, oy, oz)[c]
+                    d_c = (d0, d1, d2)[c]
+                    lo = boxes[b, 0, c] - eps
+                    hi = boxes[b, 1, c] + eps
+                    if d_c == 0.0:
+                        if o_c < lo or o_c > hi:
+                            t_out = -1.0
+                    else:
+                        ta = (lo - o_c) / d_c
+                        tb = (hi - o_c) / d_c
+                        if ta > tb:
+                            ta, tb = tb, ta
+                        t_in = max(t_in, ta)
+                        t_out = min(t_out, tb)
+                if t_in <= t_out:
+                    need[r] = True
+                    break
+    return o32, d32, t32, below, need
 
 
 @njit(parallel=True, cache=True)
@@ -181,17 +214,19 @@ def pixel_rays(inv, w, h, center):
         j = r - i * w
         x = 2.0 * (j + 0.5) / w - 1.0
         y = 2.0 * (i + 0.5) / h - 1.0
-        a = np.empty(3)
-        b = np.empty(3)
-        for z, out in ((-1.0, a), (1.0, b)):
-            hw = inv[3, 0] * x + inv[3, 1] * y + inv[3, 2] * z + inv[3, 3]
-            for c in range(3):
-                out[c] = (inv[c, 0] * x + inv[c, 1] * y + inv[c, 2] * z + inv[c, 3]) / hw
-        s0, s1, s2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        # near (z = -1) and far (z = 1) points, homogeneous division (no allocation)
+        hn = inv[3, 0] * x + inv[3, 1] * y - inv[3, 2] + inv[3, 3]
+        hf = inv[3, 0] * x + inv[3, 1] * y + inv[3, 2] + inv[3, 3]
+        a0 = (inv[0, 0] * x + inv[0, 1] * y - inv[0, 2] + inv[0, 3]) / hn
+        a1 = (inv[1, 0] * x + inv[1, 1] * y - inv[1, 2] + inv[1, 3]) / hn
+        a2 = (inv[2, 0] * x + inv[2, 1] * y - inv[2, 2] + inv[2, 3]) / hn
+        s0 = (inv[0, 0] * x + inv[0, 1] * y + inv[0, 2] + inv[0, 3]) / hf - a0
+        s1 = (inv[1, 0] * x + inv[1, 1] * y + inv[1, 2] + inv[1, 3]) / hf - a1
+        s2 = (inv[2, 0] * x + inv[2, 1] * y + inv[2, 2] + inv[2, 3]) / hf - a2
         length = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        o32[r, 0] = a[0] - center[0]
-        o32[r, 1] = a[1] - center[1]
-        o32[r, 2] = a[2] - center[2]
+        o32[r, 0] = a0 - center[0]
+        o32[r, 1] = a1 - center[1]
+        o32[r, 2] = a2 - center[2]
         d32[r, 0] = s0 / length
         d32[r, 1] = s1 / length
         d32[r, 2] = s2 / length

@@ -69,8 +69,10 @@ def render(
     plotter : pyvista.Plotter
     lighting : Lighting, Light or sequence of Light
     backend : {"auto", "raytrace", "shader", "vtk"}
-        ``"auto"``: the ray tracer when :func:`effects` names a global effect,
-        else the ``"shader"`` backend (``"vtk"`` if it cannot be imported).
+        ``"auto"``: the ray tracer when :func:`effects` names a global effect other
+        than shadows (reflection, refraction), else the ``"shader"`` backend, which
+        draws exact shadows (``"vtk"`` if it cannot be imported: then shadows are
+        ray traced).
     shadows : bool, optional
         ``False`` turns shadows off (they then call for nothing); ``None`` or
         ``True`` leaves them to each light's ``shadows`` flag.
@@ -110,18 +112,24 @@ def render(
         eff = eff.without_shadows()
     chosen = backend
     if backend == "auto":
-        if eff.needs_raytracing:
+        shader_ok = _shader_available()
+        if eff.global_effects == ("shadows",) and shader_ok[0]:
+            # the shader backend draws exact shadows (docs/shader.md, "Shadows")
+            chosen = "shader"
+            reason = "only shadows called for: the shader backend draws them exactly"
+        elif eff.needs_raytracing:
             chosen = "raytrace"
             reason = f"global effects called for: {', '.join(eff.global_effects)}"
         else:
-            ok, why = _shader_available()
+            ok, why = shader_ok
             chosen = "shader" if ok else "vtk"
             reason = "no global effect called for: the local model on the GPU pipeline"
             if not ok:
                 reason += f" (shader backend unavailable, {why}; VTK's built-in pipeline)"
     else:
         reason = f"backend {backend!r} asked for"
-        missing = [e for e in eff.global_effects] if backend != "raytrace" else []
+        drawn = {"raytrace": eff.global_effects, "shader": ("shadows",)}.get(backend, ())
+        missing = [e for e in eff.global_effects if e not in drawn]
         if missing:
             reason += f" (global effects not rendered by it: {', '.join(missing)})"
     if chosen != "raytrace" and kw:
@@ -134,6 +142,15 @@ def render(
         res = registry.load("raytrace")(plotter, lighting, shadows=shadows is not False, **kw)
         return dataclasses.replace(res, backend=chosen, reason=reason, effects=eff)
     t0 = time.perf_counter()
+    if shadows is False and chosen == "shader":
+        # no shadows asked for: the same set-up with every light's shadows off
+        lighting = Lighting(
+            [x if x.kind == "ambient" else x.replace(shadows=False) for x in lighting.lights],
+            model=lighting.model,
+            blinn_scale=lighting.blinn_scale,
+            interpolation=lighting.interpolation,
+            two_sided=lighting.two_sided,
+        )
     was_applied = lighting.applied_to(plotter) is not None
     try:
         lighting.apply(plotter, backend=chosen)

@@ -353,6 +353,7 @@ def sampled_visibility(
     idx: NDArray,
     light: Light,
     samples: int | None = None,
+    home: NDArray | None = None,
 ) -> NDArray[np.float64]:
     """``V`` of one light at points ``p[idx]``: the fraction of its samples no triangle hides.
 
@@ -372,25 +373,66 @@ def sampled_visibility(
     fr, phi = _spiral(n_s)
     pos = np.zeros(3) if distant else np.asarray(light.position, dtype=np.float64)
     ldir = -light.direction if distant else np.zeros(3)
-    o, d, t, below = kern.light_rays(
+    boxes, planar = _boxes(geometry)
+    if home is None:
+        home = np.full(p.shape[0], -1, dtype=np.int64)
+    o, d, t, below, need = kern.light_rays(
         np.asarray(idx, dtype=np.int64), np.ascontiguousarray(p, dtype=np.float64),
         np.ascontiguousarray(face_normals, dtype=np.float64),
         np.ascontiguousarray(origins, dtype=np.float64), distant, pos,
         np.ascontiguousarray(ldir, dtype=np.float64), radius,
         float(np.cos(half)) if half is not None else 1.0, fr, phi,
         np.asarray(geometry.center, dtype=np.float64), float(geometry.eps),
+        np.asarray(home, dtype=np.int64), boxes, planar,
     )  # fmt: skip
     scene = geometry.scene
+    traced = np.flatnonzero(need)  # the rays that meet a box that could hide the light
+    o, d, t = o[traced], d[traced], t[traced]
 
     def run(sl: slice) -> NDArray:
         return np.asarray(scene.run(o[sl], d[sl], dists=t[sl], query="OCCLUDED")) == 0
 
-    blocked = _parallel(run, o.shape[0])
-    blocked |= below
+    blocked = below.copy()
+    blocked[traced] = _parallel(run, traced.size)
     seen = ~blocked.reshape(-1, n_s)
     if n_s == 1:
         return seen[:, 0].astype(np.float64)
     return seen.sum(axis=1) / n_s
+
+
+def _boxes(geometry: Any) -> tuple[NDArray, NDArray]:
+    """Bounding boxes ``(M, 2, 3)`` of the triangle meshes and whether each is planar
+    (cached on the geometry: it does not change)."""
+    cached = getattr(geometry, "_vislight_boxes", None)
+    if cached is not None:
+        return cached
+    meshes = [m for m in geometry.meshes if hasattr(m, "triangles")][: _MAX_BOXES + 1]
+    if len(meshes) > _MAX_BOXES:  # too many to test one by one: one box around them all
+        lo, hi = geometry.points.min(0), geometry.points.max(0)
+        out = (np.array([[lo, hi]]), np.zeros(1, dtype=bool))
+    else:
+        boxes = np.array([[m.points.min(0), m.points.max(0)] for m in meshes]).reshape(-1, 2, 3)
+        planar = np.array([_is_planar(m, geometry.eps) for m in meshes], dtype=bool)
+        out = (boxes, planar)
+    try:
+        geometry._vislight_boxes = out
+    except AttributeError:  # pragma: no cover - a geometry with slots
+        pass
+    return out
+
+
+#: Above this many meshes the culling tests one box around the whole scene.
+_MAX_BOXES = 64
+
+
+def _is_planar(mesh: Any, tol: float) -> bool:
+    """All of a mesh's points on one plane (it cannot hide a light from itself)."""
+    fn = mesh.face_normals
+    ok = np.einsum("ij,ij->i", fn, fn) > 0.5
+    if not ok.any():
+        return True
+    n = fn[np.flatnonzero(ok)[0]]
+    return bool(np.ptp(mesh.points @ n) <= tol)
 
 
 def _spiral(samples: int) -> tuple[NDArray, NDArray]:
@@ -515,6 +557,7 @@ def pixel_visibility(
             np.asarray(cam.GetPosition(), dtype=np.float64), parallel,
             d32[0].astype(np.float64), bool(two_sided),
         )  # fmt: skip
+        home = geo.mesh_of_tri[prim[hit]].astype(np.int64)  # the mesh under each pixel
         t2 = time.perf_counter()
         seconds["prepare"] = t2 - t1
         for j, light in enumerate(lights):
@@ -528,8 +571,8 @@ def pixel_visibility(
             idx = np.flatnonzero(mask)
             if idx.size:
                 col = vis[:, j]
-                col[hit[idx]] = occluders.light_visibility(
-                    p, origins, ng, idx, light, light_samples(light, samples)
+                col[hit[idx]] = sampled_visibility(
+                    geo, p, origins, ng, idx, light, light_samples(light, samples), home
                 )
         seconds["shadow"] = time.perf_counter() - t1
     covered = np.zeros(h * w, dtype=bool)

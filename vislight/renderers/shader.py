@@ -178,9 +178,16 @@ class ShaderHandle(PlotterHandle):
 
         self._shader_callback = shader_callback
         super().__init__(plotter, lighting, on_start=self._on_start)
+        self._vtk_shadows: list[Any] = []  # renderers whose VTK shadow pass is paused
         for rstate in self._renderers:
             ren = rstate.renderer
             self._end_observers.append((ren, ren.AddObserver("EndEvent", self._on_end)))
+            passes = getattr(ren, "_render_passes", None)
+            if getattr(passes, "_shadow_map_pass", None) is not None:
+                # VTK's shadow-map pass cannot shade vislight's GLSL (it rewrites VTK's
+                # own light code); vislight draws the shadows: pause it until remove()
+                ren.disable_shadows()
+                self._vtk_shadows.append(ren)
         try:
             self.update()
         except Exception:
@@ -537,6 +544,9 @@ class ShaderHandle(PlotterHandle):
         for view in self._views.values():
             view.release()
         self._views.clear()
+        for ren in self._vtk_shadows:
+            ren.enable_shadows()  # PyVista's shadows as they were
+        self._vtk_shadows = []
         super().remove()
 
     def _restore_actor(self, state: _ActorState) -> None:
