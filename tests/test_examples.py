@@ -33,6 +33,7 @@ NAMES = [
     "report_figure",
     "every_element",
     "scene_file",
+    "takeover_light_kit",
 ]
 
 

@@ -699,3 +699,15 @@ def test_subplots_with_other_lights_are_named():
     other = vl.Lighting.from_plotter(pl, renderer=pl.renderers[1])
     assert [type(x).__name__ for x in other.lights] == ["AmbientLight", "DistantLight"]
     pl.close()
+
+
+@pytest.mark.parametrize("shadows", [False, True])
+def test_auto_ray_traces_a_taken_over_plot_only_for_its_shadows(shadows):
+    pl = ufo(shadows=shadows)
+    lighting = vl.Lighting.from_plotter(pl)
+    assert any(x.shadows for x in lighting.lights) is shadows
+    result = vl.render(pl, lighting, backend="auto")
+    assert result.effects.shadows is shadows, result.reason
+    if not shadows:  # nothing global: rasterised, no shadows the figure never had
+        assert result.backend in ("shader", "vtk"), result.reason
+    pl.close()
