@@ -236,6 +236,16 @@ def ufo(shadows=True):
     return pl
 
 
+def scalar_hills():
+    """Not in the lighting gallery, but in most plots: a surface coloured by scalars."""
+    pl = plotter()
+    hills = pv.ParametricRandomHills(random_seed=1).elevation()
+    pl.add_mesh(hills, cmap="viridis", smooth_shading=True, ambient=0.3, specular=0.4,
+                specular_power=30, show_scalar_bar=False)  # fmt: skip
+    pl.camera_position = [(30, -40, 35), (0, 0, 1), (0, 0, 1)]
+    return pl
+
+
 GALLERY = {
     "beam-directional": beam_directional,
     "beam-positional": beam_positional,
@@ -252,6 +262,7 @@ GALLERY = {
     "attenuation-screens": attenuation_screens,
     "light-actors": light_actors,
     "light-actors-ufo": lambda: ufo(shadows=False),
+    "scalar-colours": scalar_hills,
 }
 
 
@@ -696,7 +707,8 @@ def test_subplots_with_other_lights_are_named():
     with pytest.warns(vl.ApproximationWarning, match="renderer 1 of the plotter has other"):
         kit = vl.Lighting.from_plotter(pl)
     assert len(kit.lights) == 6
-    other = vl.Lighting.from_plotter(pl, renderer=pl.renderers[1])
+    with pytest.warns(vl.ApproximationWarning, match="renderer 0 of the plotter has other"):
+        other = vl.Lighting.from_plotter(pl, renderer=pl.renderers[1])
     assert [type(x).__name__ for x in other.lights] == ["AmbientLight", "DistantLight"]
     pl.close()
 
@@ -710,4 +722,27 @@ def test_auto_ray_traces_a_taken_over_plot_only_for_its_shadows(shadows):
     assert result.effects.shadows is shadows, result.reason
     if not shadows:  # nothing global: rasterised, no shadows the figure never had
         assert result.backend in ("shader", "vtk"), result.reason
+    pl.close()
+
+
+def test_shader_backend_draws_the_shadows_of_a_shadowed_plot():
+    """A plot with enable_shadows: its lights are taken over with shadows=True, and the
+    shader backend draws them (VTK's shadow pass would be lost with its lighting code)."""
+    images = {}
+    for shadows in (False, True):
+        pl = ufo(shadows=shadows)
+        vl.Lighting.from_plotter(pl).apply(pl, backend="shader")
+        images[shadows] = shot(pl)
+        mask = covered(pl)
+        pl.close()
+    darker = (images[False] - images[True]).max(axis=-1) > 40
+    assert darker[mask].sum() > 50  # the sphere's shadow on the floor
+
+
+def test_a_plot_without_lights_is_named():
+    pl = plotter("none")
+    pl.add_mesh(pv.Sphere())
+    with pytest.warns(vl.ApproximationWarning, match="no light"):
+        lighting = vl.Lighting.from_plotter(pl)
+    assert lighting.lights == (vl.AmbientLight(1.0),)
     pl.close()

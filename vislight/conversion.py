@@ -242,6 +242,14 @@ def plotter_lights(plotter: Any, *, renderer: Any = None) -> tuple[list[Light], 
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
     ren = plotter.renderer if renderer is None else renderer
     lights = _renderer_lights(ren)
+    if len(lights) == 1:
+        warnings.warn(
+            "the renderer has no light (lighting='none', automatic light creation off): "
+            "VTK draws its surfaces unlit, ambient + diffuse colour; the taken-over "
+            "lighting gives only the ambient term until lights are added",
+            ApproximationWarning,
+            stacklevel=3,
+        )
     for i, other in enumerate(plotter.renderers):
         if other is not ren and _renderer_lights(other) != lights:
             warnings.warn(

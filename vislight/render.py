@@ -75,7 +75,10 @@ def render(
         ray traced).
     shadows : bool, optional
         ``False`` turns shadows off (they then call for nothing); ``None`` or
-        ``True`` leaves them to each light's ``shadows`` flag.
+        ``True`` leaves them to each light's ``shadows`` flag: on by default for the
+        lights you make, on for lights taken over from a plot
+        (:meth:`vislight.Lighting.from_plotter`) only if the plot had
+        ``enable_shadows()``, so a taken-over plot is ray traced only for what it had.
     keep : bool
         Leave a GPU backend applied to the plotter afterwards (by default the plotter is
         left as it was found; a lighting already applied to it stays applied).
