@@ -746,3 +746,21 @@ def test_a_plot_without_lights_is_named():
         lighting = vl.Lighting.from_plotter(pl)
     assert lighting.lights == (vl.AmbientLight(1.0),)
     pl.close()
+
+
+def test_shader_shadow_strength_half_gives_half_shadows():
+    sun = vl.DistantLight((0.3, 0.2, -1), color=(0.7, 0.7, 0.7))
+    images = {}
+    for name, lights in {
+        "none": [vl.AmbientLight(0.2), sun.replace(shadows=False)],
+        "full": [vl.AmbientLight(0.2), sun],
+        "half": [vl.AmbientLight(0.2), sun.replace(shadow_strength=0.5)],
+    }.items():
+        pl = occluder_scene()
+        vl.Lighting(lights).apply(pl, backend="shader")
+        images[name] = shot(pl)
+        pl.close()
+    shadow = (images["none"] - images["full"]).max(axis=-1) > 40
+    assert shadow.sum() > 200
+    want = 0.5 * (images["none"] + images["full"])
+    assert np.percentile(np.abs(images["half"] - want)[shadow], 99) <= TOL + 0.5
