@@ -251,7 +251,7 @@ def test_glsl_panel_names_a_spot_light_once_one_is_added(browser, lab_url):
 def test_side_by_side_views_share_one_camera_and_show_delta_e(browser, lab_url):
     page = Page(browser, lab_url, "compare=interpolation&resolution=10&shininess=60")
     page.wait(lambda: page.covered("right") > 0.05, "the right view")
-    page.wait(lambda: "ΔE00" in page.page.locator("#de-right").inner_text(), "ΔE")
+    page.wait(lambda: "mean" in page.page.locator("#de-right").inner_text(), "ΔE")
 
     def masks():
         out = []

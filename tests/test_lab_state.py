@@ -211,3 +211,14 @@ def test_page_values_are_validated_too():
         LabState.from_ui(ui)
     with pytest.raises(LabError, match="unknown parameter"):
         LabState(colour="red")
+
+
+def test_docs_table_is_the_parameter_table():
+    from pathlib import Path
+
+    from vislight.lab.state import parameter_table
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "lab.md").read_text()
+    begin, end = "<!-- parameter table: begin -->\n", "<!-- parameter table: end -->"
+    table = doc[doc.index(begin) + len(begin) : doc.index(end)]
+    assert table == parameter_table(), "docs/lab.md's table is stale: paste parameter_table()"

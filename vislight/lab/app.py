@@ -105,7 +105,7 @@ class Lab:
         state.update(
             errors=problems, warnings=[], lab_query=initial.to_query(), glsl_left="",
             glsl_right="", glsl_side="left", de_left="", de_right="", title_left="",
-            title_right="", pick=None, lab_url_nonce=0,
+            title_right="", pick=None, lab_url_nonce=0, lab_pending=False,
         )  # fmt: skip
         self._apply(initial, push=False)
         state.change(*_UI_KEYS)(self._on_controls)
@@ -146,8 +146,14 @@ class Lab:
     def _apply(self, new: LabState, *, push: bool) -> None:
         t0 = time.perf_counter()
         state = self.server.state
+        old = self.current
         self.current = new
         self.views.configure(new)
+        if self.picked is not None and (
+            (old["mesh"], old["resolution"]) != (new["mesh"], new["resolution"])
+            or (self.picked.side == "right" and new["compare"] == "none")
+        ):
+            self._show_pick(None)  # that point is on a surface no longer shown
         if new.to_ui() != {k: state[k] for k in _UI_KEYS}:
             self._applying = True
             try:
@@ -208,25 +214,50 @@ class Lab:
             return
         if self._followup is not None and not self._followup.done():
             self._followup.cancel()
+        self.server.state.lab_pending = True
         self._followup = loop.create_task(self._followups_soon(delay))
 
     async def _followups_soon(self, delay: float) -> None:
         await asyncio.sleep(delay)
-        with self.server.state:
-            self._followups()
-        self.push()
+        state = self.server.state
+        try:
+            jobs = self._delta_e_jobs()  # VTK: here, on the loop's thread
+            loop = asyncio.get_running_loop()
+            # numpy alone: in a worker thread, so that images keep streaming meanwhile
+            texts = await loop.run_in_executor(None, _run_jobs, jobs)
+            with state:
+                self._show_delta_e(texts)
+                self._repick()
+        finally:
+            if self._followup is asyncio.current_task():  # not replaced by a newer change
+                state.lab_pending = False
+                state.flush()
+        if self.picked is not None:
+            self.push()  # the vectors moved with the light or the camera
 
     def _followups(self) -> None:
+        """ΔE and the picked point, at once (no event loop: scripts, tests, start-up)."""
         t0 = time.perf_counter()
-        state = self.server.state
+        self._show_delta_e(_run_jobs(self._delta_e_jobs()))
+        self._repick()
+        self.timings["followups"] = time.perf_counter() - t0
+
+    def _delta_e_jobs(self) -> list[tuple[str, Any, Any]]:
+        jobs = []
         for side, view in (("left", self.views.left), ("right", self.views.right)):
             if side == "right" and self.current["compare"] == "none":
-                state.de_right = ""
                 continue
-            state[f"de_{side}"] = _de_text(view.delta_e(), view.state)
+            jobs.append((side, view.state, view.delta_e_job()))
+        return jobs
+
+    def _show_delta_e(self, texts: dict[str, str]) -> None:
+        state = self.server.state
+        state.de_left = texts.get("left", "")
+        state.de_right = texts.get("right", "")
+
+    def _repick(self) -> None:
         if self.picked is not None:
             self._show_pick(repick(self.views.view(self.picked.side), self.picked))
-        self.timings["followups"] = time.perf_counter() - t0
 
     def _on_resize(self, side: str, window: Any) -> None:
         size = tuple(window.GetSize())
@@ -288,6 +319,7 @@ class Lab:
             self.server.state.lab_url_nonce += 1
             return
         self.server.state.errors = problems
+        self._show_pick(None)  # a link is a new figure: no point picked yet
         self._apply(new, push=True)
 
     def _bind_routes(self, wslink_server: Any) -> None:
@@ -350,12 +382,15 @@ class Lab:
                     with v3.VAlert(v_if="warnings.length", type="warning", density="compact",
                                    id="lab-warnings", classes="mb-2"):  # fmt: skip
                         html.Div("{{ w }}", v_for="w in warnings", key="w")
-                    with html.Div(style="display: flex; gap: 8px; flex-wrap: nowrap;"):
+                    with html.Div(
+                        style="display: flex; gap: 8px; flex-wrap: nowrap;", id="lab-views"
+                    ):
                         for side in ("left", "right"):
                             attrs = {"v_if": "compare != 'none'"} if side == "right" else {}
                             with html.Div(style="flex: 1 1 0; min-width: 0;", **attrs):
                                 html.Div("{{ title_" + side + " }}", classes="text-subtitle-2")
-                                html.Div("{{ de_" + side + " }}", classes="text-caption",
+                                html.Div("{{ lab_pending ? 'ΔE00: computing...' : de_" + side
+                                         + " }}", classes="text-caption",
                                          id=f"de-{side}")  # fmt: skip
                                 with html.Div(id=f"view-{side}", style=("size_style",),
                                               classes="lab-view"):  # fmt: skip
@@ -426,6 +461,11 @@ def _size_style(size: str) -> str:
         return "width: 100%; height: 62vh; position: relative;"
     w, h = size.split("x")
     return f"width: {w}px; height: {h}px; position: relative; flex: none;"
+
+
+def _run_jobs(jobs: list[tuple[str, Any, Any]]) -> dict[str, str]:
+    """Run the ΔE jobs of :meth:`View.delta_e_job`: side -> the text the page shows."""
+    return {side: _de_text(None if job is None else job(), st) for side, st, job in jobs}
 
 
 def _de_text(stats: dict[str, float] | None, state: LabState | None) -> str:
@@ -525,15 +565,25 @@ def _pick_panel(v3: Any, html: Any) -> None:
                             html.Th(head, style="text-align: left; padding: 0 10px 0 0;")
                     with html.Tr(v_for="row in pick.rows", key="row.term"):
                         html.Td("{{ row.term }}", style="padding-right: 10px;")
-                        html.Td("{{ row.rgb[0].toFixed(4) }}")
-                        html.Td("{{ row.rgb[1].toFixed(4) }}")
-                        html.Td("{{ row.rgb[2].toFixed(4) }}")
+                        html.Td("{{ row.rgb[0].toFixed(4) }}", style="padding-right: 14px;")
+                        html.Td("{{ row.rgb[1].toFixed(4) }}", style="padding-right: 14px;")
+                        html.Td("{{ row.rgb[2].toFixed(4) }}", style="padding-right: 14px;")
                     with html.Tr(style="font-weight: bold;", id="lab-total"):
                         html.Td("sum I")
-                        html.Td("{{ pick.total[i].toFixed(4) }}", v_for="i in [0, 1, 2]", key="i")
+                        html.Td(
+                            "{{ pick.total[i].toFixed(4) }}",
+                            v_for="i in [0, 1, 2]",
+                            key="i",
+                            style="padding-right: 14px;",
+                        )
                     with html.Tr(id="lab-pixel"):
                         html.Td("the pixel")
-                        html.Td("{{ pick.pixel[i].toFixed(4) }}", v_for="i in [0, 1, 2]", key="i")
+                        html.Td(
+                            "{{ pick.pixel[i].toFixed(4) }}",
+                            v_for="i in [0, 1, 2]",
+                            key="i",
+                            style="padding-right: 14px;",
+                        )
                 html.Pre(
                     "{{ l.formula.join('\\n') }}",
                     v_for="l in pick.lights",

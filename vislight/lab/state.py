@@ -59,6 +59,7 @@ __all__ = [
     "LabError",
     "LabState",
     "Param",
+    "parameter_table",
     "parse_query",
 ]
 
@@ -365,7 +366,8 @@ PARAMETERS: tuple[Param, ...] = (
     Param("against", "choice", "auto",
           "the right-hand view's value of that choice (auto: the other one, or a quarter of "
           "the resolution)",
-          choices=("auto", *MODELS, *INTERPOLATIONS, *BACKENDS), group="compare"),
+          choices=tuple(dict.fromkeys(("auto", *MODELS, *INTERPOLATIONS, *BACKENDS))),
+          group="compare"),
 )  # fmt: skip
 
 _BY_NAME = {p.name: p for p in PARAMETERS}
@@ -741,6 +743,46 @@ def parse_query(query: str | Mapping[str, Any]) -> tuple[LabState, list[str]]:
     except LabError as exc:  # cross-checks: drop the comparison's value
         good.pop("against", None)
         return LabState(**good), problems + exc.problems
+
+
+def parameter_table() -> str:
+    """The URL parameters as one Markdown table (``docs/lab.md`` holds it verbatim).
+
+    Examples
+    --------
+    >>> from vislight.lab.state import parameter_table
+    >>> parameter_table().splitlines()[0]
+    '| parameter | values | default | what it sets | docs/model.md |'
+    """
+    kinds = {"vec3": "x,y,z", "color": "r,g,b or one grey level (or hex rrggbb)",
+             "triple": "a,b,c", "bool": "1 or 0", "size": "fit or WIDTHxHEIGHT"}  # fmt: skip
+    rows = ["| parameter | values | default | what it sets | docs/model.md |",
+            "| --- | --- | --- | --- | --- |"]  # fmt: skip
+    seen_light2 = False
+    for p in PARAMETERS:
+        if p.light == 2:
+            if not seen_light2:
+                rows.append(
+                    "| `light2`, `position2`, ... | as for light 1 | `light2=none` | "
+                    "a second light: every light parameter with the suffix 2 | |"
+                )
+                seen_light2 = True
+            continue
+        if p.kind == "choice":
+            values = " \\| ".join(p.choices)
+            if p.name == "preset":
+                values = f"none or a preset name ({', '.join(p.choices[1:4])}, ...)"
+        elif p.kind in ("float", "int"):
+            lo = "" if p.minimum is None else ("> " if p.exclusive_minimum else ">= ") + _fmt(
+                p.minimum)  # fmt: skip
+            hi = "" if p.maximum is None else f"<= {_fmt(p.maximum)}"
+            values = ("a whole number " if p.kind == "int" else "a number ") + ", ".join(
+                x for x in (lo, hi) if x)  # fmt: skip
+        else:
+            values = kinds[p.kind]
+        default = p.text(p.default)
+        rows.append(f"| `{p.name}` | {values} | `{default}` | {p.doc} | {p.rule} |")
+    return "\n".join(rows) + "\n"
 
 
 def _shorten(value: Any) -> str:

@@ -345,7 +345,7 @@ def draw_vectors(view: Any, picked: Pick | None) -> None:
         return
     size = float(view.mesh.length) if view.mesh is not None else 1.0
     actors = teach.add_vectors(
-        view.plotter, picked.point, picked.vectors, scale=0.22 * size, font_size=14,
-        shaft_radius=0.02,
+        view.plotter, picked.point, picked.vectors, scale=0.3 * size, font_size=16,
+        shaft_radius=0.015,
     )  # fmt: skip
     view.set_overlays("vector", actors)

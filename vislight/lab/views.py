@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -41,6 +42,7 @@ from .state import LabState
 __all__ = [
     "BACKGROUND",
     "MAX_DELTA_E_PIXELS",
+    "Camera",
     "ExactSurface",
     "View",
     "Views",
@@ -158,8 +160,36 @@ def exact_surface(mesh: str) -> ExactSurface | None:
     return ExactSurface(mesh) if mesh in ("sphere", "plane") else None
 
 
+@dataclasses.dataclass(frozen=True)
+class Camera:
+    """What the reference needs of a view's camera: every pixel's ray, the eye, the projection.
+
+    ``near`` and ``far`` are the world points of each pixel centre on the near and
+    far planes (:func:`vislight.readback.unproject`); ``view_direction`` is set
+    for a parallel projection.
+    """
+
+    near: NDArray[np.float64]
+    far: NDArray[np.float64]
+    eye: NDArray[np.float64]
+    view_direction: NDArray[np.float64] | None
+
+    @classmethod
+    def of(cls, plotter: Any, step: int = 1) -> Camera:
+        """The camera of ``plotter``'s active renderer, every ``step``-th pixel."""
+        cam = plotter.renderer.GetActiveCamera()
+        eye = np.asarray(cam.GetPosition(), dtype=np.float64)
+        view_dir = None
+        if cam.GetParallelProjection():
+            view_dir = np.subtract(cam.GetFocalPoint(), cam.GetPosition())
+        return cls(
+            unproject(plotter, -1.0)[::step, ::step], unproject(plotter, 1.0)[::step, ::step],
+            eye, view_dir,
+        )  # fmt: skip
+
+
 def reference_image(
-    plotter: Any, state: LabState, *, step: int = 1
+    plotter: Any, state: LabState, *, step: int = 1, camera: Camera | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]] | None:
     """The exact reference of ``state``'s scene as ``plotter``'s camera sees it.
 
@@ -167,31 +197,30 @@ def reference_image(
     the model (:func:`vislight.shade`, linear, clipped to [0, 1]) on the exact
     surface, :data:`BACKGROUND` where the ray misses. Returns the image and the
     mask of pixels on the surface, or ``None`` for a mesh without an exact
-    surface.
+    surface. With ``camera`` (:meth:`Camera.of`, taken earlier) it touches no
+    VTK object, so it may run in a worker thread.
     """
     from ..model import shade
 
     surface = exact_surface(state["mesh"])
     if surface is None:
         return None
-    near = unproject(plotter, -1.0)[::step, ::step]
-    far = unproject(plotter, 1.0)[::step, ::step]
-    cam = plotter.renderer.GetActiveCamera()
-    parallel = bool(cam.GetParallelProjection())
-    p, n, hit = surface.intersect(near, far - near)
+    cam = camera if camera is not None else Camera.of(plotter, step)
+    p, n, hit = surface.intersect(cam.near, cam.far - cam.near)
     image = np.empty(p.shape, dtype=np.float64)
     image[...] = BACKGROUND
     if hit.any():
         lighting = state.lighting()
-        eye = np.asarray(cam.GetPosition(), dtype=np.float64)
         kw: dict[str, Any] = {}
-        if parallel:
-            kw["view_direction"] = np.subtract(cam.GetFocalPoint(), cam.GetPosition())
+        if cam.view_direction is not None:
+            kw["view_direction"] = cam.view_direction
+            to_eye = -cam.view_direction
+        else:
+            to_eye = cam.eye - p[hit]
         # a face of the exact surface faces the eye where n.(eye - p) > 0 (two-sided: flip)
-        to_eye = -kw["view_direction"] if parallel else eye - p[hit]
         front = np.einsum("ij,ij->i", n[hit], np.broadcast_to(to_eye, n[hit].shape)) >= 0
         rgb = shade(
-            p[hit], n[hit], eye, lighting.lights, state.material(), model=lighting.model,
+            p[hit], n[hit], cam.eye, lighting.lights, state.material(), model=lighting.model,
             blinn_scale=lighting.blinn_scale, two_sided=lighting.two_sided,
             front_facing=front, **kw,
         )  # fmt: skip
@@ -350,26 +379,41 @@ class View:
         grid of at most :data:`MAX_DELTA_E_PIXELS` pixels: ``mean``, ``p95``,
         ``max`` and ``pixels`` (how many were compared).
         """
+        job = self.delta_e_job()
+        return None if job is None else job()
+
+    def delta_e_job(self) -> Callable[[], dict[str, float]] | None:
+        """:meth:`delta_e` in two halves: the image and camera now, the numbers later.
+
+        Reads the rendered image and the camera (VTK, this thread) and returns a
+        function of numpy alone that computes the numbers, which the lab runs in
+        a worker thread so that the server keeps streaming images meanwhile.
+        """
         if self.state is None or exact_surface(self.state["mesh"]) is None:
             return None
         img = self.snapshot()
         h, w = img.shape[:2]
         step = max(1, int(np.ceil(np.sqrt(h * w / MAX_DELTA_E_PIXELS))))
-        ref = reference_image(self.plotter, self.state, step=step)
-        assert ref is not None
-        ref_img, hit = ref
-        got = img[::step, ::step]
-        drawn = np.any(np.abs(got - np.asarray(BACKGROUND)) > 1.5 / 255.0, axis=-1)
-        mask = hit | drawn
-        if not mask.any():
-            return {"mean": 0.0, "p95": 0.0, "max": 0.0, "pixels": 0}
-        de = delta_e(got[mask], _quantise(ref_img[mask]))
-        return {
-            "mean": float(de.mean()),
-            "p95": float(np.percentile(de, 95)),
-            "max": float(de.max()),
-            "pixels": int(mask.sum()),
-        }
+        camera = Camera.of(self.plotter, step)
+        state, got = self.state, img[::step, ::step]
+
+        def compute() -> dict[str, float]:
+            ref = reference_image(None, state, camera=camera)
+            assert ref is not None
+            ref_img, hit = ref
+            drawn = np.any(np.abs(got - np.asarray(BACKGROUND)) > 1.5 / 255.0, axis=-1)
+            mask = hit | drawn
+            if not mask.any():
+                return {"mean": 0.0, "p95": 0.0, "max": 0.0, "pixels": 0}
+            de = delta_e(got[mask], _quantise(ref_img[mask]))
+            return {
+                "mean": float(de.mean()),
+                "p95": float(np.percentile(de, 95)),
+                "max": float(de.max()),
+                "pixels": int(mask.sum()),
+            }
+
+        return compute
 
     def close(self) -> None:
         """Release the plotter."""
