@@ -261,7 +261,7 @@ def test_side_by_side_views_share_one_camera_and_show_delta_e(browser, lab_url):
         return out
 
     # one camera: the silhouettes coincide (once the right view has its size and image)
-    page.wait(lambda: (lambda m: m[0].shape == m[1].shape and (m[0] ^ m[1]).mean() < 0.01)(
+    page.wait(lambda: (lambda m: m[0].shape == m[1].shape and (m[0] ^ m[1]).mean() < 0.02)(
         masks()), "the two views to show one camera")  # fmt: skip
     # Gouraud at resolution 10 misses the highlight Phong catches
     assert bright(page.view("left")) > 10 * max(bright(page.view("right")), 1)

@@ -150,3 +150,16 @@ def test_every_scene_is_valid():
 def test_cli_rejects_a_bad_port(capsys):
     assert main(["lab", "--port", "70000"]) == 2
     assert "port must be in 0..65535, got 70000" in capsys.readouterr().err
+
+
+def test_shadows_parameter_reaches_the_lights_and_the_picked_terms():
+    state = LabState.from_query("shadows=1&light2=spot")
+    assert all(light.shadows for light in state.lights()[1:])
+    assert not any(light.shadows for light in LabState().lights()[1:])
+    view = view_of("shadows=1&shininess=16")
+    picked = pick(view, 80, 60)  # a convex sphere: nothing shadows its lit side
+    assert np.abs(np.clip(picked.total, 0, 1) - picked.pixel).max() <= 3 / 255
+    view.close()
+    lab = Lab("shadows=1&backend=vtk", size=(96, 72))
+    assert any("backend vtk draws none" in w for w in lab.server.state.warnings)
+    lab.close()

@@ -110,6 +110,7 @@ class Lab:
         self._apply(initial, push=False)
         state.change(*_UI_KEYS)(self._on_controls)
         self._sizes: dict[str, tuple] = {}
+        self._resized = False
         for side in ("left", "right"):
             window = self.views.view(side).render_window
             window.AddObserver("ModifiedEvent", lambda w, _e, s=side: self._on_resize(s, w))
@@ -179,10 +180,12 @@ class Lab:
         for side, view in self.views.views():
             out += [f"{side} view: {w}" for w in view.warnings]
         if new["shadows"]:
-            out.append(
-                "shadows: the shader and vtk backends of this version draw no shadows "
-                "(vl.raytrace does); the views show the scene without them"
-            )
+            for side, view in self.views.views():
+                if view.backend == "vtk":
+                    out.append(
+                        f"{side} view: shadows: backend vtk draws none here (the shader "
+                        "backend and vl.raytrace do)"
+                    )
         return out
 
     def _glsl(self, side: str) -> str:
@@ -232,8 +235,9 @@ class Lab:
             if self._followup is asyncio.current_task():  # not replaced by a newer change
                 state.lab_pending = False
                 state.flush()
-        if self.picked is not None:
-            self.push()  # the vectors moved with the light or the camera
+        if self.picked is not None or self._resized:
+            self._resized = False
+            self.push()  # the vectors moved with the light or the camera, or a view resized
 
     def _followups(self) -> None:
         """ΔE and the picked point, at once (no event loop: scripts, tests, start-up)."""
@@ -263,7 +267,8 @@ class Lab:
         size = tuple(window.GetSize())
         if self._sizes.get(side) != size:
             self._sizes[side] = size
-            self._later(delay=0.3)  # the page resized the view: ΔE and the pick anew
+            self._resized = True  # the page resized the view: a new image, ΔE, the pick
+            self._later(delay=0.3)
 
     # --- picking --------------------------------------------------------
     def on_click(self, side: str, event: Any) -> None:

@@ -355,7 +355,7 @@ PARAMETERS: tuple[Param, ...] = (
     *_light_params(1),
     *_light_params(2),
     Param("shadows", "bool", False,
-          "shadows (where the renderer draws them; otherwise named on the page)",
+          "shadows of every light (the shader backend draws them; vtk: named on the page)",
           group="scene"),
     Param("size", "size", "fit",
           "each view's size in pixels, WIDTHxHEIGHT (fit: share the page's width)",
@@ -545,6 +545,7 @@ class LabState(Mapping):
             diffuse=self[f"light_diffuse{s}"],
             specular=self[f"light_specular{s}"],
             intensity=self[f"intensity{s}"],
+            shadows=self["shadows"],
         )
         if kind == "distant":
             return DistantLight(self[f"direction{s}"], **rows)

@@ -266,7 +266,13 @@ def _evaluate(
     kw = dict(model=lighting.model, blinn_scale=lighting.blinn_scale, two_sided=False)
     if cam.GetParallelProjection():
         kw["view_direction"] = np.subtract(cam.GetFocalPoint(), eye)
+    if any(light.shadows for light in lighting.lights):
+        # V at p of each light (docs/model.md, "Shadows"), as the shader's shadow pass
+        v = np.asarray(lighting.visibility(point[None], view.plotter), dtype=np.float64)
+        kw["visibility"] = [v[:, j] for j in range(v.shape[1])]
     if interp == "gouraud":  # the terms at the vertices, interpolated as the rasteriser does
+        if "visibility" in kw:  # V at p for the three corners: linear in the terms
+            kw["visibility"] = [np.repeat(x, 3) for x in kw["visibility"]]
         t = shade_terms(corners, normals, eye, lighting.lights, material, **kw)
         mix = lambda a: weights @ np.asarray(a)  # noqa: E731
         global_ambient = mix(t.global_ambient)
@@ -348,4 +354,7 @@ def draw_vectors(view: Any, picked: Pick | None) -> None:
         view.plotter, picked.point, picked.vectors, scale=0.3 * size, font_size=16,
         shaft_radius=0.015,
     )  # fmt: skip
+    if view.state is not None and view.state["shadows"]:
+        for actor in actors:  # wire arrows cast no shadow on the surface they point from
+            actor.GetProperty().SetRepresentationToWireframe()
     view.set_overlays("vector", actors)

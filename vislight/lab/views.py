@@ -328,19 +328,23 @@ class View:
             self.plotter.remove_actor(self._overlays.pop(name), render=False)
         for i, light in enumerate(state.lights()[1:], start=1):
             colour = tuple(float(x) for x in np.clip(light.diffuse, 0.0, 1.0))
+            # points and lines only: they are never shadow casters (no triangles)
             if isinstance(light, PointLight):
-                mesh = pv.Sphere(radius=0.07, center=light.position)
+                where = np.asarray(light.position, dtype=float)
+                parts = [pv.PolyData(where[None])]
                 if isinstance(light, SpotLight):
-                    mesh = mesh + pv.Line(light.position, light.position + 0.6 * light.direction)
+                    parts.append(pv.Line(where, where + 0.6 * light.direction))
             elif isinstance(light, DistantLight):
-                start = -2.6 * light.direction
-                mesh = pv.Arrow(start=start, direction=light.direction, scale=0.8)
+                start = -2.6 * np.asarray(light.direction)
+                parts = [pv.PolyData(start[None]), pv.Line(start, start + 0.8 * light.direction)]
             else:  # pragma: no cover - the state builds only these
                 continue
-            name = f"marker-{i}"
-            self._overlays[name] = self.plotter.add_mesh(
-                mesh, color=colour, lighting=False, name=name, line_width=3, render=False
-            )
+            for j, mesh in enumerate(parts):
+                name = f"marker-{i}-{j}"
+                self._overlays[name] = self.plotter.add_mesh(
+                    mesh, color=colour, lighting=False, name=name, line_width=3, point_size=14,
+                    render_points_as_spheres=True, render=False,
+                )  # fmt: skip
 
     def set_overlays(self, name: str, actors: list[Any]) -> None:
         """Remember actors drawn over the scene (hidden for ΔE and the picked pixel)."""
