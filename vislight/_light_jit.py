@@ -118,16 +118,24 @@ def one(lp, px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, full):  #
 
 
 @_jit(inline="always")
+def unit(x, y, z, tiny):  # pragma: no cover
+    """``(x, y, z)`` normalised at any scale (divided by its largest component first, as
+    :func:`vislight._validate.unit_rows`), zero if not longer than ``tiny``; and ``!= 0``."""
+    big = max(max(abs(x), abs(y)), abs(z))
+    if not big > 0.0:
+        return 0.0, 0.0, 0.0, False
+    x, y, z = x / big, y / big, z / big
+    norm = np.sqrt(x * x + y * y + z * z)
+    if not big * norm > tiny:
+        return 0.0, 0.0, 0.0, False
+    return x / norm, y / norm, z / norm, True
+
+
+@_jit(inline="always")
 def frame(i, P, N, V, eye_mode, escale, two_sided, ff):  # pragma: no cover
     """Point ``i``: ``p``, ``max_j |p_j|``, unit ``n`` (flipped two-sided), ``n != 0``, ``v``."""
     px, py, pz = P[i, 0], P[i, 1], P[i, 2]
-    nx, ny, nz = N[i, 0], N[i, 1], N[i, 2]
-    nl = np.sqrt(nx * nx + ny * ny + nz * nz)
-    n_ok = nl > 1e-12
-    if n_ok:
-        nx, ny, nz = nx / nl, ny / nl, nz / nl
-    else:
-        nx, ny, nz = 0.0, 0.0, 0.0
+    nx, ny, nz, n_ok = unit(N[i, 0], N[i, 1], N[i, 2], 1e-12)
     if eye_mode:  # v = normalize(eye - p)
         vx, vy, vz = V[0, 0] - px, V[0, 1] - py, V[0, 2] - pz
         eps = 1e-12 * escale
@@ -135,11 +143,7 @@ def frame(i, P, N, V, eye_mode, escale, two_sided, ff):  # pragma: no cover
         j = i if V.shape[0] > 1 else i - i
         vx, vy, vz = V[j, 0], V[j, 1], V[j, 2]
         eps = 1e-12
-    vl = np.sqrt(vx * vx + vy * vy + vz * vz)
-    if vl > eps:
-        vx, vy, vz = vx / vl, vy / vl, vz / vl
-    else:
-        vx, vy, vz = 0.0, 0.0, 0.0
+    vx, vy, vz, _ = unit(vx, vy, vz, eps)
     if two_sided:  # a back face is lit with n flipped towards the viewer
         if ff.shape[0] > 0:
             flip = ff[i] == 0

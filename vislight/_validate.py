@@ -238,6 +238,7 @@ def check_shade_arguments(
     visibility: Any,
     *,
     tiny: float,
+    normalize: bool = True,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], bool, tuple | None]:
     """The checks of :func:`vislight.shade` on its array and flag arguments.
 
@@ -245,7 +246,8 @@ def check_shade_arguments(
     rows of length ``<= tiny`` become zero: the zero normal of docs/model.md,
     "Hard cases"), ``two_sided`` as a bool, and ``visibility`` as a tuple of ``(N,)``
     arrays in [0, 1] or ``None`` each (its length against the lights is checked by the
-    caller).
+    caller). ``normalize=False`` returns the normals as given (for a caller that
+    normalises them with the same rule itself: the light kernel).
     """
     p = as_finite(points, "points")
     if p.ndim != 2 or p.shape[1] != 3:
@@ -278,7 +280,7 @@ def check_shade_arguments(
                 )
             vis_list.append(v)
         vis = tuple(vis_list)
-    return p, unit_rows(n, tiny), flag, vis
+    return p, (unit_rows(n, tiny) if normalize else n), flag, vis
 
 
 def as_color(value: Any, field: str, *, maximum: float | None = None) -> NDArray[np.float64]:

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._validate import unit_rows as _robust_unit
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 
 __all__ = [
@@ -132,21 +133,19 @@ def unit_rows(v: NDArray, eps: float = TINY) -> tuple[NDArray[np.float64], NDArr
     """Rows of an ``(N, 3)`` array normalised; rows not longer than ``eps`` stay zero.
 
     Returns the unit rows and the mask of the non-zero ones (docs/model.md, "Hard cases").
+    Robust at any scale: :func:`vislight._validate.unit_rows` divides each row by its
+    largest component first (the compiled form does the same arithmetic).
 
     Examples
     --------
     >>> import numpy as np
     >>> from vislight.light_kernel import unit_rows
-    >>> u, ok = unit_rows(np.array([[0.0, 0, 2], [0, 0, 0]]))
+    >>> u, ok = unit_rows(np.array([[0.0, 0, 2], [0, 0, 0], [3e200, 4e200, 0]]))
     >>> u.tolist(), ok.tolist()
-    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]], [True, False])
+    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.6, 0.8, 0.0]], [True, False, True])
     """
-    v = np.asarray(v, dtype=np.float64)
-    norm = np.sqrt(_dot(v, v))
-    ok = norm > eps
-    out = np.zeros_like(v)
-    np.divide(v, norm[:, None], out=out, where=ok[:, None])
-    return out, ok
+    out = _robust_unit(np.asarray(v, dtype=np.float64), eps)
+    return out, np.any(out != 0.0, axis=-1)
 
 
 def _dot(a: NDArray, b: NDArray) -> NDArray:
@@ -464,7 +463,7 @@ def surface_frame(
     >>> from vislight.light_kernel import surface_frame
     >>> n, v, flip = surface_frame(np.zeros((1, 3)), np.array([[0.0, 0, -2]]),
     ...                            eye=np.array([0.0, 0, 5]), two_sided=True)
-    >>> n.tolist(), v.tolist(), flip.tolist()
+    >>> (n + 0.0).tolist(), v.tolist(), flip.tolist()
     ([[0.0, 0.0, 1.0]], [[0.0, 0.0, 1.0]], [True])
     """
     return _frame_numpy(_geometry(points, normals, eye, views, two_sided, front_facing))

@@ -145,8 +145,8 @@ def _check(points, normals, lights, material, model, blinn_scale, two_sided, vis
     # Shapes, finiteness, real values, two_sided a bool, visibility in [0, 1]; normals
     # normalised without overflow (rows <= TINY long are the zero normal).
     p, n_raw, two_sided, visibility = check_shade_arguments(
-        points, normals, two_sided, visibility, tiny=TINY
-    )
+        points, normals, two_sided, visibility, tiny=TINY, normalize=False
+    )  # the light kernel normalises n robustly in its own pass
     return model, lights, k, p, n_raw, two_sided, visibility
 
 
