@@ -592,8 +592,8 @@ def _run_dask(client, jobs, outdir, tiles, retries, manifest, bar) -> None:
         futures[fut.key] = (fut, job)
     for fut in as_completed([f for f, _ in futures.values()]):
         job = futures[fut.key][1]
-        if fut.status == "finished":
-            manifest.add(_record(job, status="ok", error=None, **fut.result()))
+        if fut.status == "finished":  # Dask does not say how many tries it took
+            manifest.add(_record(job, status="ok", attempts=None, error=None, **fut.result()))
         else:
             exc = fut.exception()
             manifest.add(_record(job, status="failed", attempts=retries + 1,
