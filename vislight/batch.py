@@ -358,7 +358,6 @@ class _Cache:
         if job.hash in self.tracers:
             self.tracers.move_to_end(job.hash)
             return self.tracers[job.hash]
-        from .render import effects
         from .renderers.raytrace import Tracer
         from .scene import Window
         from .scenefile import build_plotter
@@ -366,12 +365,9 @@ class _Cache:
         s = job.settings
         pl, lighting = build_plotter(s, self.meshes_of(s))
         try:
-            eff = effects(pl, lighting)
-            if not s["shadows"]:
-                eff = eff.without_shadows()
-            traced = s["backend"] == "raytrace" or (
-                s["backend"] == "auto" and eff.needs_raytracing
-            )
+            # Only backend "raytrace" is tiled: what "auto" picks is vl.render's choice
+            # (the shader draws shadows too), so an "auto" figure is rendered whole by it.
+            traced = s["backend"] == "raytrace"
             window = Window.from_plotter(pl, interpolation=lighting.interpolation)
             overlays = any(m["scalar_bar"] for m in s["meshes"])  # GL layers: drawn whole
             if not traced or overlays or len(window.scenes) != 1:
