@@ -36,10 +36,16 @@ def test_cli_render_auto_says_what_it_chose(mesh_file, tmp_path, capsys):
     assert main(["render", str(mesh_file), "-o", str(out), "--size", "64x48", "--samples",
                  "1"]) == 0  # fmt: skip
     text = capsys.readouterr().out
-    assert "backend raytrace" in text and "shadows" in text
+    # Only the key light's shadow is called for: the shader backend draws it exactly.
+    assert "backend shader" in text and "only shadows called for" in text
     assert main(["render", str(mesh_file), "-o", str(out), "--size", "64x48",
                  "--no-shadows"]) == 0  # fmt: skip
-    assert "backend shader" in capsys.readouterr().out
+    assert "no global effect called for" in capsys.readouterr().out
+    # --scale and --transparent-background hold whichever backend auto picks.
+    assert main(["render", str(mesh_file), "-o", str(out), "--size", "64x48", "--scale", "2",
+                 "--transparent-background"]) == 0  # fmt: skip
+    assert np.asarray(Image.open(out)).shape == (96, 128, 4)
+    assert "ray-tracing options ignored: alpha" not in capsys.readouterr().out
 
 
 def test_render_bad_input(mesh_file, tmp_path, capsys):

@@ -251,22 +251,14 @@ def render_file(
     # Lines cast no shadow vislight traces: "auto" then draws them on the GL pipeline.
     shadows = shadows and not drawn_lines
     lighting = studio_lighting(mesh.bounds, pl.camera.position, shadows=shadows)
-    traced = backend == "raytrace" or (
-        backend == "auto" and vl.effects(pl, lighting).needs_raytracing
-    )
-    if not traced:
-        chosen = backend if backend != "auto" else "shader"
-        reason = (
-            f"backend {backend!r} asked for"
-            if backend != "auto"
-            else "no global effect called for: the local model on the GPU pipeline"
-        )
+    if backend in ("vtk", "shader"):
+        chosen, reason = backend, f"backend {backend!r} asked for"
         lighting.apply(pl, backend=chosen)
         img = pl.screenshot(
             return_img=True, scale=scale, transparent_background=transparent_background
         )
         out = write_image(out, np.ascontiguousarray(img))
-    else:
+    else:  # auto or raytrace: vl.render picks and says why; scale and alpha on any backend
         res = render(
             pl, lighting, backend=backend, samples=samples, max_depth=2, scale=scale,
             alpha=transparent_background,

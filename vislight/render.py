@@ -135,6 +135,10 @@ def render(
         missing = [e for e in eff.global_effects if e not in drawn]
         if missing:
             reason += f" (global effects not rendered by it: {', '.join(missing)})"
+    # scale and alpha mean the same on every backend (a GL screenshot scaled as PyVista's
+    # screenshot(scale=...), a transparent background as its alpha): not ignored.
+    gl_scale = int(kw.pop("scale", 1)) if chosen != "raytrace" else 1
+    gl_alpha = bool(kw.pop("alpha", False)) if chosen != "raytrace" else False
     if chosen != "raytrace" and kw:
         reason += f" (ray-tracing options ignored: {', '.join(sorted(kw))})"
     _log.info("vislight.render: %s, %s; scene: %s", chosen, reason, eff)
@@ -165,7 +169,8 @@ def render(
         _log.info("vislight.render: falling back to vtk: %s", exc)
         lighting.apply(plotter, backend=chosen)
     plotter.render()
-    img = np.asarray(plotter.screenshot(return_img=True), dtype=np.float64)[..., :3] / 255.0
+    shot = plotter.screenshot(return_img=True, scale=gl_scale, transparent_background=gl_alpha)
+    img = np.asarray(shot, dtype=np.float64)[..., : 4 if gl_alpha else 3] / 255.0
     if not (keep or was_applied):
         lighting.remove(plotter)  # the plotter as it was (VTK's own lighting and properties)
     stats = {"seconds": {"total": time.perf_counter() - t0}, "size": img.shape[1::-1]}
