@@ -29,6 +29,7 @@ NAMES = [
     "point_vectors",
     "normal_matrix",
     "raytrace_depth",
+    "soft_shadows",
     "colour_temperatures",
     "report_figure",
     "every_element",

@@ -33,8 +33,11 @@ ambient light gets one zero-intensity VTK light. Actors whose lighting is off
 stay unlit. :meth:`ShaderHandle.remove` restores VTK's own shaders, lights and
 settings.
 
-A replaced ``//VTK::Light::Impl`` drops VTK's shadow-map pass: shadows come
-from the ray tracer (see ``docs/shader.md``).
+Shadows: every light with ``shadows=True`` casts exact per-pixel shadows (the
+visibility of the point under each pixel, traced with Embree at the start of each
+render and read by the GLSL from a texture; :mod:`vislight.shadows`,
+``docs/shader.md``, "Shadows"). VTK's shadow-map pass, which cannot shade this GLSL,
+is paused while the backend is applied.
 """
 
 from __future__ import annotations

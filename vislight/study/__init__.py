@@ -54,6 +54,7 @@ EXPERIMENTS: dict[str, str] = {
     "shadows": "vislight.study.global_effects",
     "global": "vislight.study.global_effects",
     "colour": "vislight.study.colour",
+    "soft_shadows": "vislight.study.soft_shadows",
     "specialisation": "vislight.study.specialisation",
     "scaling": "vislight.study.scaling",
 }
@@ -66,7 +67,7 @@ EXPERIMENTS: dict[str, str] = {
 #: The other experiments' findings are errors, which do not depend on load: they run
 #: side by side on the cluster (their ``time_ms`` then carries that load; ratios within
 #: one experiment still hold, as it times its variants in alternation).
-TIMING = ("specialisation", "scaling")
+TIMING = ("soft_shadows", "specialisation", "scaling")
 
 
 class Missing(RuntimeError):
