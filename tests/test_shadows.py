@@ -397,3 +397,13 @@ def test_enable_shadows_taken_over_keeps_its_shadows():
     handle.remove()
     assert pl.renderer._render_passes._shadow_map_pass is not None  # PyVista's again
     pl.close()
+
+
+def test_points_and_wireframes_are_named_as_not_shadowed():
+    pl = sphere_scene()
+    pl.add_mesh(pv.Sphere(center=(2, 0, 1), radius=0.3), style="wireframe")
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((1.0, 1.2, 4.0))])
+    with pytest.warns(vl.ApproximationWarning, match="actor 2: representation 'wireframe'"):
+        lighting.apply(pl, backend="shader")
+        rendered_rgb(pl)
+    pl.close()

@@ -49,6 +49,7 @@ import numpy as np
 import vtk
 
 from ..actors import actor_departures, get_interpolation, get_material
+from ..diagnostics import actor_label
 from ..lights import resolve_lights
 from ..materials import Material
 from . import glsl
@@ -418,6 +419,20 @@ class ShaderHandle(PlotterHandle):
         state = self._actors.get(key)
         if not wanted:
             unlit_if_lines_only(actor, self._unlit)  # docs/model.md, "Lines and vertices"
+            if (
+                self._channels
+                and prop is not None
+                and prop.GetLighting()
+                and actor.GetVisibility()
+                and prop.GetRepresentation() != _SURFACE
+            ):
+                rep = "points" if prop.GetRepresentation() == 0 else "wireframe"
+                self._warn(
+                    f"{actor_label(actor, index)}: representation {rep!r} keeps VTK's "
+                    "lighting and receives no shadows in backend 'shader' (it shadows "
+                    "surfaces) and casts none",
+                    stacklevel=5,
+                )
             if state is not None and state.spec is not None:
                 self._teardown(state)
             return state
