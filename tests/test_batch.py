@@ -205,7 +205,8 @@ def test_losing_a_worker_mid_batch_still_gives_every_frame(series, cluster, tmp_
         finally:
             client.unregister_worker_plugin("kill-once")
     assert marker.exists()  # a worker was killed
-    assert m["summary"]["ok"] == 12
+    failed = [(f["output"], f["error"]) for f in m["figures"] if f["status"] != "ok"]
+    assert m["summary"]["ok"] == 12, failed
     assert _pngs(tmp_path / "dask") == _pngs(out)
     assert not list((tmp_path / "dask").glob(".*.part*"))
 

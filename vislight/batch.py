@@ -572,28 +572,55 @@ def _run_serial(jobs, outdir, tiles, retries, manifest, bar) -> None:
         bar.update(1)
 
 
+def _submit(client, job: FigureJob, outdir: Path, tiles: int, retries: int, round_: int):
+    key = job.key if round_ == 0 else f"{job.key}-again-{round_}"
+    if tiles > 1:
+        parts = [client.submit(render_tile, job, k, tiles, key=f"{key}-tile-{k}",
+                               retries=retries, pure=False) for k in range(tiles)]  # fmt: skip
+        return client.submit(stitch, job, str(outdir), *parts, key=key, retries=retries,
+                             pure=False)  # fmt: skip
+    return client.submit(render_job, job, str(outdir), key=key, retries=retries, pure=False)
+
+
+def _lost(exc: BaseException | None) -> bool:
+    """An error of the cluster (a worker lost), not of the figure."""
+    import concurrent.futures
+
+    from distributed.comm.core import CommClosedError
+    from distributed.scheduler import KilledWorker
+
+    return isinstance(exc, KilledWorker | CommClosedError | concurrent.futures.CancelledError)
+
+
 def _run_dask(client, jobs, outdir, tiles, retries, manifest, bar) -> None:
     from distributed import as_completed
 
-    futures = {}
+    owner: dict[str, tuple[FigureJob, int]] = {}
+    first = []
     for job in jobs:
-        if tiles > 1:
-            parts = [client.submit(render_tile, job, k, tiles, key=f"{job.key}-tile-{k}",
-                                   retries=retries, pure=False) for k in range(tiles)]  # fmt: skip
-            fut = client.submit(stitch, job, str(outdir), *parts, key=job.key,
-                                retries=retries, pure=False)  # fmt: skip
-        else:
-            fut = client.submit(render_job, job, str(outdir), key=job.key, retries=retries,
-                                pure=False)  # fmt: skip
-        futures[fut.key] = (fut, job)
-    for fut in as_completed([f for f, _ in futures.values()]):
-        job = futures[fut.key][1]
-        if fut.status == "finished":  # Dask does not say how many tries it took
-            manifest.add(_record(job, status="ok", attempts=None, error=None, **fut.result()))
-        else:
-            exc = fut.exception()
-            manifest.add(_record(job, status="failed", attempts=retries + 1,
-                                 error=_error_text(exc)))  # fmt: skip
+        fut = _submit(client, job, outdir, tiles, retries, 0)
+        owner[fut.key] = (job, 0)
+        first.append(fut)
+    pending = as_completed(first)
+    for fut in pending:
+        job, round_ = owner.pop(fut.key)
+        rec, exc = None, None
+        try:
+            if fut.status == "finished":  # Dask does not say how many tries it took
+                rec = _record(job, status="ok", attempts=None, error=None, **fut.result())
+            else:
+                exc = fut.exception()
+        except Exception as err:  # the result was lost with its worker
+            exc = err
+        if rec is None and _lost(exc) and round_ < retries + 1:  # the cluster's fault: again
+            again = _submit(client, job, outdir, tiles, retries, round_ + 1)
+            owner[again.key] = (job, round_ + 1)
+            pending.add(again)
+            fut.release()
+            continue
+        if rec is None:
+            rec = _record(job, status="failed", attempts=retries + 1, error=_error_text(exc))
+        manifest.add(rec)
         bar.update(1)
         fut.release()
 
