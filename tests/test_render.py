@@ -11,8 +11,8 @@ import pyvista as pv
 
 import vislight as vl
 
-# The module (``vislight.render`` the attribute is the function it exports).
-render_module = importlib.import_module("vislight.render")
+# The module of vl.render (vislight.dispatch).
+render_module = importlib.import_module("vislight.dispatch")
 
 
 def scene(reflective: bool = False, glass: bool = False) -> pv.Plotter:

@@ -25,13 +25,13 @@ from .actors import clear_material, get_interpolation, get_material, set_materia
 from .batch import render_many
 from .conversion import from_pyvista
 from .diagnostics import ApproximationWarning, NonFiniteGeometryWarning
+from .dispatch import render
 from .effects import Effects, effects
 from .geometry import face_normals, normal_matrix, transform_normals
 from .lighting import INTERPOLATIONS, Lighting
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
 from .materials import PRESETS, Material
 from .model import MODELS, Terms, shade, shade_terms
-from .render import render
 from .renderers.raytrace import raytrace, raytrace_spectral
 from .result import RaytraceResult, RenderResult
 from .scene import Scene

@@ -161,7 +161,7 @@ def render_demo(
     output = check_output(image_path(output))  # refused before any work
     lighting = demo_lighting()
     if backend not in PLOTTER_BACKENDS:
-        from .render import render
+        from .dispatch import render
 
         pl = demo_plotter(size, multi_samples=0, reflective_floor=True)
         res = render(pl, lighting, backend=backend, samples=samples, max_depth=2)

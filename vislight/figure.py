@@ -193,10 +193,10 @@ def render_file(
 
     import vislight as vl
 
+    from .dispatch import render
     from .meshfile import read_mesh
     from .nonfinite import without_nonfinite
     from .output import check_output, image_path, write_image
-    from .render import render
 
     t0 = time.perf_counter()
     if backend not in BACKENDS:

@@ -872,7 +872,7 @@ def render_settings(settings: Mapping[str, Any], meshes: Sequence[Any] | None = 
     ``info``: ``backend``, ``reason``, ``rays`` (total traced, 0 for the GPU
     backends), ``stats``.
     """
-    from .render import render
+    from .dispatch import render
 
     pl, lighting = build_plotter(settings, meshes)
     try:

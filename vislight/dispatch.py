@@ -1,9 +1,9 @@
-"""The cheapest renderer that gives the effects a scene calls for.
+"""``vl.render``: the cheapest renderer that gives the effects a scene calls for.
 
-:func:`effects` names what a plotter's scene lit by a :class:`~vislight.Lighting`
-calls for: the light kinds, and the global effects of docs/model.md, "Global
-terms", that only the ray tracer computes (shadows, reflection, refraction).
-:func:`render` then draws it with the GLSL ``"shader"`` backend when no global
+:func:`vislight.effects` names what a plotter's scene lit by a
+:class:`~vislight.Lighting` calls for: the light kinds, and the global effects of
+docs/model.md, "Global terms", that only the ray tracer computes (shadows, reflection,
+refraction). :func:`render` then draws it with the GLSL ``"shader"`` backend when no global
 effect is called for (or VTK's ``"vtk"`` pipeline when the shader backend is
 not available) and with the ray tracer otherwise, and says which and why.
 """
