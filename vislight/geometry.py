@@ -118,7 +118,8 @@ def unit_vectors(v: ArrayLike, eps: float = 1e-12) -> NDArray[np.float64]:
     """Vectors scaled to unit length along the last axis; those shorter than ``eps`` are zero.
 
     One vector ``(3,)`` or rows ``(N, 3)``. A zero (or degenerate) vector stays zero
-    instead of becoming NaN (docs/model.md, "Hard cases").
+    instead of becoming NaN (docs/model.md, "Hard cases"). The one normalisation of the
+    package, robust at any scale (:func:`vislight._validate.unit_rows`).
 
     Examples
     --------
@@ -128,6 +129,4 @@ def unit_vectors(v: ArrayLike, eps: float = 1e-12) -> NDArray[np.float64]:
     >>> unit_vectors([[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]).tolist()
     [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
     """
-    v = np.asarray(v, dtype=np.float64)
-    n = np.sqrt(np.einsum("...i,...i->...", v, v))[..., None]
-    return np.divide(v, n, out=np.zeros_like(v), where=n > eps)
+    return unit_rows(np.asarray(v, dtype=np.float64), eps)
