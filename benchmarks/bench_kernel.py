@@ -7,9 +7,11 @@ the shortest numba kernel a user would write for the same model and the same inp
 (a, b, a, b, ...), median of repeats, in one process: the machine is shared (2 cores,
 8 agents at once), so the ratios taken in the same run are what count.
 
-Also measured: the growth of ``vl.shade``'s time with points and with lights, as the
-exponent ``b`` of ``t ~ c x^b`` fitted on a log-log line; and the first-call cost
-(numba's import, loading the cached kernels, or compiling them) in fresh processes.
+Also measured: the light kernel alone (``light_kernel.shade_sum``, what ``vl.shade`` runs
+after its checks) against the same baseline; the growth of ``vl.shade``'s time with points
+and with lights, as the exponent ``b`` of ``t ~ c x^b`` fitted on a log-log line; and the
+first-call cost (numba's import, loading the cached kernels, or compiling them anew with
+an empty ``NUMBA_CACHE_DIR``) in fresh processes.
 
 Run ``python benchmarks/bench_kernel.py`` (``--quick`` for a short check, ``--json FILE``
 to keep the numbers).
@@ -24,6 +26,7 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import numba
@@ -31,6 +34,7 @@ import numpy as np
 from numba import prange
 
 import vislight as vl
+from vislight.light_kernel import shade_sum
 
 N_FRAME = 1024 * 768  # a 1024x768 frame's worth of points: 786k
 
@@ -104,18 +108,24 @@ def interleaved(fns: dict, repeats: int) -> dict:
 
 
 def ratio_vs_hand(n_points: int, n_lights: int, repeats: int) -> dict:
+    """``vl.shade`` and the light kernel alone (``shade_sum`` on checked inputs, into a
+    preallocated output as the baseline writes) against the hand-written kernel."""
     p, n, eye, lights, mat = scene(n_points, n_lights)
     args = hand_args(p, n, eye, lights, mat)
     ref = vl.shade(p, n, eye, lights, mat)
     hand_kernel(*args)
     err = float(np.abs(args[-1] - ref).max())
+    out, e = np.empty_like(p), np.asarray(eye, dtype=np.float64)
+    rows = dict(ambient=mat.ambient, diffuse=mat.diffuse, specular=mat.specular)
     t = interleaved(
-        {"vislight": lambda: vl.shade(p, n, eye, lights, mat), "hand": lambda: hand_kernel(*args)},
+        {"vislight": lambda: vl.shade(p, n, eye, lights, mat), "hand": lambda: hand_kernel(*args),
+         "kernel": lambda: shade_sum(p, n, lights, eye=e, shininess=mat.shininess, out=out,
+                                     **rows)},
         repeats,
-    )
+    )  # fmt: skip
     return {"points": n_points, "lights": n_lights, "vislight_s": t["vislight"],
-            "hand_s": t["hand"], "ratio": t["vislight"] / t["hand"],
-            "max_abs_diff": err}  # fmt: skip
+            "hand_s": t["hand"], "kernel_s": t["kernel"], "ratio": t["vislight"] / t["hand"],
+            "kernel_ratio": t["kernel"] / t["hand"], "max_abs_diff": err}  # fmt: skip
 
 
 def exponent(xs, ts) -> float:
@@ -144,25 +154,35 @@ import time
 t0 = time.perf_counter()
 import numpy as np, vislight as vl
 t1 = time.perf_counter()
-vl.shade(np.zeros((4, 3)), np.ones((4, 3)), (0, 0, 5), vl.PointLight((0, 0, 3)), vl.Material())
+p, n = np.zeros((100_000, 3)), np.ones((100_000, 3))  # past NUMPY_MAX: the compiled pass
+vl.shade(p, n, (0, 0, 5), vl.PointLight((0, 0, 3)), vl.Material())
 t2 = time.perf_counter()
-vl.shade(np.zeros((4, 3)), np.ones((4, 3)), (0, 0, 5), vl.PointLight((0, 0, 3)), vl.Material())
+vl.shade(p, n, (0, 0, 5), vl.PointLight((0, 0, 3)), vl.Material())
 t3 = time.perf_counter()
 print(t1 - t0, t2 - t1, t3 - t2)
 """
 
 
-def first_call(repeats: int) -> dict:
-    """``import vislight`` and the first ``shade`` in fresh processes (warm numba cache)."""
+def first_call(repeats: int, cold: int) -> dict:
+    """``import vislight`` and the first compiled ``shade`` in fresh processes: ``repeats``
+    on the warm numba cache, ``cold`` with an empty ``NUMBA_CACHE_DIR`` (compiled anew)."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
-    rows = []
-    for _ in range(repeats):
+
+    def run(env) -> list[float]:
         out = subprocess.run([sys.executable, "-c", _FIRST_CALL], capture_output=True,
                              text=True, env=env, check=True).stdout.split()  # fmt: skip
-        rows.append([float(x) for x in out])
-    a = np.array(rows)
-    return {"import_s": float(np.median(a[:, 0])), "first_shade_s": float(np.median(a[:, 1])),
-            "second_shade_s": float(np.median(a[:, 2]))}  # fmt: skip
+        return [float(x) for x in out]
+
+    a = np.array([run(env) for _ in range(repeats)])
+    res = {"import_s": float(np.median(a[:, 0])), "first_shade_s": float(np.median(a[:, 1])),
+           "second_shade_s": float(np.median(a[:, 2]))}  # fmt: skip
+    if cold:
+        colds = []
+        for _ in range(cold):
+            with tempfile.TemporaryDirectory() as folder:
+                colds.append(run(dict(env, NUMBA_CACHE_DIR=folder))[1])
+        res["first_shade_cold_s"] = float(np.median(colds))
+    return res
 
 
 def main() -> None:
@@ -175,17 +195,20 @@ def main() -> None:
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, numba {numba.__version__} "
         f"({numba.config.NUMBA_NUM_THREADS} threads), load {os.getloadavg()[0]:.1f} at start",
         "vs_hand": [ratio_vs_hand(N_FRAME, k, reps) for k in (1, 8)],
-        "first_call": first_call(3 if args.quick else 7),
+        "first_call": first_call(3 if args.quick else 7, 1 if args.quick else 3),
         "growth": growth(3 if args.quick else 7, args.quick),
     }
     for r in res["vs_hand"]:
         print(f"shade {r['points']} points x {r['lights']} lights: vislight "
               f"{r['vislight_s']*1e3:.1f} ms, hand-written numba {r['hand_s']*1e3:.1f} ms, "
               f"ratio {r['ratio']:.2f} "
-              f"(max |diff| {r['max_abs_diff']:.1e})")  # fmt: skip
+              f"(max |diff| {r['max_abs_diff']:.1e}); the light kernel alone "
+              f"{r['kernel_s']*1e3:.1f} ms, ratio {r['kernel_ratio']:.2f}")  # fmt: skip
     fc = res["first_call"]
-    print(f"fresh process: import vislight {fc['import_s']:.2f} s, first shade "
-          f"{fc['first_shade_s']:.2f} s, second {fc['second_shade_s']*1e3:.2f} ms")  # fmt: skip
+    print(f"fresh process: import vislight {fc['import_s']:.2f} s, first shade (100k points) "
+          f"{fc['first_shade_s']:.2f} s, second {fc['second_shade_s']*1e3:.2f} ms; first "
+          f"shade compiling anew (empty NUMBA_CACHE_DIR) "
+          f"{fc.get('first_shade_cold_s', float('nan')):.2f} s")  # fmt: skip
     g = res["growth"]
     print(f"growth: time ~ points^{g['exponent_points']:.2f}, ~ lights^{g['exponent_lights']:.2f}")
     print(res["machine"])

@@ -279,3 +279,24 @@ def test_teach_point_vectors_come_from_the_kernel():
     # the light at the point: only ambient (f_att = 0)
     at = teach.point_vectors((0, 0, 0), (0, 0, 1), (0, 0, 3), vl.PointLight((0, 0, 0)))
     assert at.f_att == 0.0 and at.specular_factor(10.0) == 0.0
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-151, 1e-150, 1e-3, 1e150, 1e151, 1e300])
+def test_compiled_normalisation_equals_the_robust_rule_at_any_scale(scale):
+    """The compiled pass divides in-range vectors by their length directly and others by
+    their largest component first (_light_jit.unit): the same as the numpy rule. Below
+    1e-12 a normal or a view vector is zero (docs/model.md, "Hard cases")."""
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=(64, 3))
+    normals = rng.normal(size=(64, 3)) * scale
+    normals[:, 2] = rng.choice([0.0, 1e-200, 1.0], 64) * scale  # components far apart
+    views = rng.normal(size=(64, 3)) * scale
+    ls = [vl.PointLight((1, 2, 3)), vl.DistantLight((0, 1, -1))]
+    eye = np.array([0.0, 0.0, 5.0]) * max(scale, 1.0)  # v = eye - p far out of range too
+    for kw in ({"eye": eye}, {"views": views}):
+        got = lk.light_weights(p, normals, ls, shininess=8.0, compiled_form=True, **kw)
+        want = lk.light_weights(p, normals, ls, shininess=8.0, compiled_form=False, **kw)
+        np.testing.assert_allclose(got[0], want[0], **TOL)
+        np.testing.assert_allclose(got[1], want[1], **TOL)
+        lit = np.count_nonzero(got[0])
+        assert lit == 0 if scale < 1e-12 else lit > 10

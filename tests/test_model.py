@@ -287,3 +287,85 @@ def test_eye_or_view_direction_required():
         vl.shade(ORIGIN, UP, None, vl.PointLight(), MAT)
     with pytest.raises(ValueError, match="view_direction"):
         vl.shade(ORIGIN, UP, None, vl.PointLight(), MAT, view_direction=(0, 0, 0))
+
+
+# --- the finiteness check in the kernel's pass (float64 arrays past NUMPY_MAX) ------------
+
+N_COMPILED = 2 * vl.light_kernel.NUMPY_MAX  # shade runs the compiled pass
+
+
+def _compiled_inputs():
+    rng = np.random.default_rng(3)
+    return rng.normal(size=(N_COMPILED, 3)), rng.normal(size=(N_COMPILED, 3))
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "row"),
+    [("points", np.nan, 5000), ("normals", np.inf, N_COMPILED - 1), ("points", -np.inf, 0)],
+)
+def test_a_nonfinite_input_found_in_the_compiled_pass_names_the_field_and_value(field, value, row):
+    from vislight._validate import as_finite
+
+    p, nrm = _compiled_inputs()
+    bad = p if field == "points" else nrm
+    bad[row, 1] = value
+    with pytest.raises(ValueError) as got:
+        vl.shade(p, nrm, (0, 0, 9), vl.PointLight((0, 0, 5)), MAT)
+    with pytest.raises(ValueError) as want:  # the check the numpy path makes first
+        as_finite(bad, field)
+    assert str(got.value) == str(want.value)
+    assert str(got.value).startswith(f"{field} must be finite, got {float(value)!r} in ")
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"two_sided": "yes"},
+        {"eye": (0, 1)},
+        {"normals": "short"},
+        {"visibility": "above one"},
+        {"front_facing": np.ones(3, bool)},
+        {"lights": [vl.PointLight((0, 0, 5), frame="camera")]},
+    ],
+)
+def test_a_nonfinite_input_is_reported_before_the_checks_that_follow_it(change):
+    """The deferred finiteness check keeps the order of the checks: points come first."""
+    p, nrm = _compiled_inputs()
+    p[17, 2] = np.nan
+    args = dict(normals=nrm, eye=(0, 0, 9), lights=[vl.PointLight((0, 0, 5))])
+    kw = {}
+    for key, value in change.items():
+        if key == "normals":
+            args["normals"] = nrm[:-1]
+        elif key == "visibility":
+            kw["visibility"] = [np.full(N_COMPILED, 2.0)]
+        elif key in args:
+            args[key] = value
+        else:
+            kw[key] = value
+    with pytest.raises(ValueError, match=r"^points must be finite, got nan in "):
+        vl.shade(p, args["normals"], args["eye"], args["lights"], MAT, **kw)
+    p[17, 2] = 0.0  # the same call with finite points names the other field
+    with pytest.raises((ValueError, TypeError)) as other:
+        vl.shade(p, args["normals"], args["eye"], args["lights"], MAT, **kw)
+    assert not str(other.value).startswith("points")
+
+
+def test_checks_before_the_points_still_come_first():
+    p, nrm = _compiled_inputs()
+    p[0, 0] = np.nan
+    with pytest.raises(ValueError, match="model must be one of"):
+        vl.shade(p, nrm, (0, 0, 9), vl.PointLight((0, 0, 5)), MAT, model="cook-torrance")
+    with pytest.raises(ValueError, match="blinn_scale"):
+        vl.shade(p, nrm, (0, 0, 9), vl.PointLight((0, 0, 5)), MAT, blinn_scale=-1.0)
+
+
+def test_a_sum_past_float64s_range_saturates_in_the_compiled_pass():
+    """docs/model.md, "Hard cases": finite (the largest float64), never Inf."""
+    p = np.zeros((N_COMPILED, 3))
+    nrm = np.tile([0.0, 0.0, 1.0], (N_COMPILED, 1))
+    lights = [vl.DistantLight((0, 0, -1), intensity=1e308) for _ in range(3)]
+    white = vl.Material(ambient=0.0, diffuse=1.0, specular=0.0)
+    for n_pts in (N_COMPILED, 1):  # the compiled pass and the numpy specification
+        out = vl.shade(p[:n_pts], nrm[:n_pts], (0, 0, 9), lights, white)
+        assert np.all(out == np.finfo(np.float64).max)

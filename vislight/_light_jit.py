@@ -3,8 +3,9 @@
 Imported only by :func:`vislight.light_kernel.compiled` (numba's import and the
 kernels' loading cost a first call, not ``import vislight``). The formulas are those of
 :func:`vislight.light_kernel.sample_light` (docs/model.md, "The colour of a point" and
-"Hard cases"), in the same order of operations, so that the two agree to rounding
-(``tests/test_light_kernel.py`` holds them to 1e-12).
+"Hard cases"), in the same order of operations but for the normalisation of in-range
+vectors (:func:`unit`), so that the two agree to rounding (``tests/test_light_kernel.py``
+holds them to 1e-12).
 
 The cache: numba keeps compiled code next to this file (``vislight/__pycache__``, as in
 a clone or an editable install) or, where that folder is read-only (site-packages), in
@@ -28,6 +29,8 @@ from numba import prange
 __all__ = ["sample", "sample_serial", "shade", "shade_serial", "weights", "weights_serial"]
 
 _OPTIONS = dict(error_model="numpy", fastmath=False, nogil=True)
+#: The largest float64: where a colour past float64's range saturates.
+_TOP = float(np.finfo(np.float64).max)
 
 
 def _jit(**options: Any) -> Any:
@@ -119,9 +122,20 @@ def one(lp, px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, full):  #
 
 @_jit(inline="always")
 def unit(x, y, z, tiny):  # pragma: no cover
-    """``(x, y, z)`` normalised at any scale (divided by its largest component first, as
-    :func:`vislight._validate.unit_rows`), zero if not longer than ``tiny``; and ``!= 0``."""
+    """``(x, y, z)`` normalised at any scale, zero if not longer than ``tiny``; and ``!= 0``.
+
+    The rule of :func:`vislight._validate.unit_rows`: a vector whose squares could leave
+    float64's range is divided by its largest component first. In ``[1e-150, 1e150]``
+    the squares and their sum cannot overflow or lose the result to underflow, so the
+    vector is divided by its length directly (the same value to rounding, 3 divisions
+    fewer: about 15% of the kernel's time at 1 light).
+    """
     big = max(max(abs(x), abs(y)), abs(z))
+    if big >= 1e-150 and big <= 1e150:
+        norm = np.sqrt(x * x + y * y + z * z)
+        if not norm > tiny:
+            return 0.0, 0.0, 0.0, False
+        return x / norm, y / norm, z / norm, True
     if not big > 0.0:
         return 0.0, 0.0, 0.0, False
     x, y, z = x / big, y / big, z / big
@@ -199,10 +213,21 @@ def shade(
     """The colour: ``R_a L_a + sum_k f V (R_d L_d,k max(n.l, 0) + R_s L_s,k S)``.
 
     ``R_a = amb tint[i]``, ``R_d = dif tint[i]`` (``tint``: scalar colours, or one row of
-    ones); ``LA`` the sum of every light's ambient row (never attenuated).
+    ones); ``LA`` the sum of every light's ambient row (never attenuated). A sum past
+    float64's range saturates at its largest value (docs/model.md, "Hard cases").
+
+    Returns the number of rows of ``P`` or ``N`` holding a NaN or an infinity (``x - x``
+    is 0 exactly for every finite ``x``, NaN otherwise): the input check in the same
+    pass, for the caller to raise on.
     """
     K = LP.shape[0]
+    top = _TOP
+    bad = 0
     for i in prange(P.shape[0]):
+        z = (P[i, 0] - P[i, 0]) + (P[i, 1] - P[i, 1]) + (P[i, 2] - P[i, 2])
+        z += (N[i, 0] - N[i, 0]) + (N[i, 1] - N[i, 1]) + (N[i, 2] - N[i, 2])
+        if z != 0.0:
+            bad += 1
         px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = frame(
             i, P, N, V, eye_mode, escale, two_sided, ff
         )
@@ -220,9 +245,10 @@ def shade(
                 r0 += wd * (dr * LD[k, 0]) + ws * (spe[0] * LS[k, 0])
                 g0 += wd * (dg * LD[k, 1]) + ws * (spe[1] * LS[k, 1])
                 b0 += wd * (db * LD[k, 2]) + ws * (spe[2] * LS[k, 2])
-        out[i, 0] = r0
-        out[i, 1] = g0
-        out[i, 2] = b0
+        out[i, 0] = top if r0 > top else r0  # inf -> the largest float; NaN stays NaN
+        out[i, 1] = top if g0 > top else g0
+        out[i, 2] = top if b0 > top else b0
+    return bad
 
 
 sample_serial = _serial(sample)

@@ -6,8 +6,9 @@ field and the offending value, as the project's standards require.
 
 from __future__ import annotations
 
+import contextlib
 import numbers
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "as_vec3",
     "check_open_plotter",
     "check_shade_arguments",
+    "finite_first",
     "frozen",
     "unit_rows",
 ]
@@ -98,7 +100,7 @@ def as_finite(value: ArrayLike, field: str, *, shape: tuple[int | None, ...] | N
             raise ValueError(f"{field} must have shape {want}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = arr[~np.isfinite(arr)].ravel()[0]
-        raise ValueError(f"{field} must be finite, got {bad!r} in {_short(value)}")
+        raise ValueError(f"{field} must be finite, got {float(bad)!r} in {_short(value)}")
     return arr
 
 
@@ -239,6 +241,7 @@ def check_shade_arguments(
     *,
     tiny: float,
     normalize: bool = True,
+    defer_finite: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], bool, tuple | None]:
     """The checks of :func:`vislight.shade` on its array and flag arguments.
 
@@ -248,13 +251,69 @@ def check_shade_arguments(
     arrays in [0, 1] or ``None`` each (its length against the lights is checked by the
     caller). ``normalize=False`` returns the normals as given (for a caller that
     normalises them with the same rule itself: the light kernel).
+
+    ``defer_finite=True``: where ``points`` and ``normals`` are float64 arrays of
+    shape ``(N, 3)``, their finiteness is left to the caller, who checks it in the
+    pass that reads them (:func:`vislight.light_kernel.shade_sum` with
+    ``check_finite=True``), so that the check costs no pass of its own. If a later
+    check fails, their finiteness is checked first (:func:`finite_first`), so the error
+    raised is the one the checks in order give. Other inputs are checked here as usual.
     """
+    if defer_finite and _float_rows(points) and _float_rows(normals):
+        with finite_first(points, normals):
+            if normals.shape != points.shape:
+                raise ValueError(
+                    f"normals must have the shape of points {points.shape}, "
+                    f"got shape {normals.shape}"
+                )
+            p, n = np.asarray(points), np.asarray(normals)  # a subclass as a plain array
+            return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
     p = as_finite(points, "points")
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got shape {p.shape}")
     n = as_finite(normals, "normals")
     if n.shape != p.shape:
         raise ValueError(f"normals must have the shape of points {p.shape}, got shape {n.shape}")
+    return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
+
+
+def _float_rows(x: Any) -> bool:
+    return isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim == 2 and x.shape[1] == 3
+
+
+@contextlib.contextmanager
+def finite_first(points: ArrayLike, normals: ArrayLike) -> Iterator[None]:
+    """Checks whose failure gives way to a finiteness error of ``points`` or ``normals``.
+
+    For a caller that defers the finiteness check of ``points`` and ``normals``
+    (:func:`check_shade_arguments` with ``defer_finite=True``): if a check inside the
+    block raises and ``points`` or ``normals`` holds a NaN or an infinity, that error
+    (:func:`as_finite`'s) is raised instead, the one that comes first in the order of
+    :func:`check_shade_arguments`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight._validate import as_bool, finite_first
+    >>> with finite_first(np.array([[np.nan, 0, 0]]), np.zeros((1, 3))):
+    ...     as_bool("yes", "two_sided")
+    Traceback (most recent call last):
+    ...
+    ValueError: points must be finite, got nan in ((nan, 0, 0),)
+    """
+    try:
+        yield
+    except (TypeError, ValueError):
+        try:
+            as_finite(points, "points")
+            as_finite(normals, "normals")
+        except ValueError as first:
+            raise first from None
+        raise
+
+
+def _shade_flags(p, n, two_sided, visibility, tiny, normalize):
+    """The rest of :func:`check_shade_arguments`, once ``p`` and ``n`` have their shapes."""
     flag = as_bool(two_sided, "two_sided")
     vis = None
     if visibility is not None:

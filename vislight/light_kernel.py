@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._validate import as_finite
 from ._validate import unit_rows as _robust_unit
 from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 
@@ -567,6 +568,7 @@ def shade_sum(
     out: NDArray | None = None,
     compiled_form: bool | None = None,
     parallel: bool | None = None,
+    check_finite: bool = False,
 ) -> NDArray[np.float64]:
     """The colour ``I`` (docs/model.md, "The colour of a point") in one compiled pass.
 
@@ -575,9 +577,15 @@ def shade_sum(
     (pass the coefficients as rows then, as VTK does). The ambient rows of every light,
     ambient lights included, are summed (never attenuated); the other arguments are
     those of :func:`light_weights`. Returns ``(N, 3)`` linear RGB (into ``out`` if
-    given). The compiled pass needs no memory beyond its inputs and output; the numpy
-    specification (small inputs, ``compiled_form=False`` or ``VISLIGHT_NO_NUMBA=1``) runs
-    in blocks of :data:`BLOCK` points, so that its temporaries stay bounded.
+    given); a sum past float64's range saturates at its largest value (docs/model.md,
+    "Hard cases"). The compiled pass needs no memory beyond its inputs and output; the
+    numpy specification (small inputs, ``compiled_form=False`` or ``VISLIGHT_NO_NUMBA=1``)
+    runs in blocks of :data:`BLOCK` points, so that its temporaries stay bounded.
+
+    ``check_finite``: raise the ``ValueError`` of :func:`vislight._validate.as_finite`
+    (naming ``points`` or ``normals`` and the value) if either holds a NaN or an
+    infinity. The compiled pass counts such rows as it reads them, so the check costs
+    no pass of its own.
 
     Examples
     --------
@@ -607,6 +615,8 @@ def shade_sum(
         out = np.empty((npts, 3))
     vis = _vis_array(visibility, k, npts)
     if not _use_compiled(compiled_form, npts * k):
+        if check_finite:
+            _raise_nonfinite(points, normals)
         for a in range(0, npts, BLOCK):
             b = min(a + BLOCK, npts)
             wd, ws = light_weights(
@@ -619,10 +629,18 @@ def shade_sum(
             )  # fmt: skip
             tb = t if t.shape[0] == 1 else t[a:b]
             out[a:b] = amb * tb * la + (dif * tb) * (wd @ ld) + ws @ (spe * ls)
-        return out
+        return np.minimum(out, np.finfo(np.float64).max, out=out)
     expo = specular_exponent(model, shininess, blinn_scale)
     par = npts * max(k, 1) >= PARALLEL_MIN if parallel is None else parallel
     fn = compiled()["shade" if par else "shade_serial"]
-    fn(g.P, g.N, g.V, g.eye_mode, g.escale, g.two_sided, g.ff, lp,
-       model == "blinn-phong", expo, vis, t, amb, dif, spe, la, ld, ls, out)  # fmt: skip
+    bad = fn(g.P, g.N, g.V, g.eye_mode, g.escale, g.two_sided, g.ff, lp,
+             model == "blinn-phong", expo, vis, t, amb, dif, spe, la, ld, ls, out)  # fmt: skip
+    if bad and check_finite:
+        _raise_nonfinite(points, normals)
     return out
+
+
+def _raise_nonfinite(points: NDArray, normals: NDArray) -> None:
+    """The error of :func:`vislight._validate.as_finite` for the first non-finite input."""
+    as_finite(points, "points")
+    as_finite(normals, "normals")

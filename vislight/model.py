@@ -16,7 +16,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_finite, as_scalar, as_vec3, check_shade_arguments
+from ._validate import as_finite, as_scalar, as_vec3, check_shade_arguments, finite_first
 from .diagnostics import plain
 from .light_kernel import TINY, light_weights, shade_sum
 from .lights import AmbientLight, Light
@@ -136,16 +136,18 @@ def shade_terms(
     return Terms(g_amb, amb, dif, spe, kept)
 
 
-def _check(points, normals, lights, material, model, blinn_scale, two_sided, visibility):
+def _check(
+    points, normals, lights, material, model, blinn_scale, two_sided, visibility, defer=False
+):
     model = check_model(model)
     lights = check_lights(lights)
     if not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
     k = as_scalar(blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True)
-    # Shapes, finiteness, real values, two_sided a bool, visibility in [0, 1]; normals
-    # normalised without overflow (rows <= TINY long are the zero normal).
+    # Shapes, finiteness (``defer``: float64 points and normals are checked in the
+    # kernel's pass instead), real values, two_sided a bool, visibility in [0, 1].
     p, n_raw, two_sided, visibility = check_shade_arguments(
-        points, normals, two_sided, visibility, tiny=TINY, normalize=False
+        points, normals, two_sided, visibility, tiny=TINY, normalize=False, defer_finite=defer
     )  # the light kernel normalises n robustly in its own pass
     return model, lights, k, p, n_raw, two_sided, visibility
 
@@ -285,17 +287,19 @@ def shade(
     >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).tolist()
     [[1.0, 1.0, 1.0]]
     """
+    # The finiteness of float64 points and normals is checked in the kernel's own pass
+    # over them (the same errors, in the same order: finite_first).
     model, lights, k, p, n_raw, two_sided, visibility = _check(
-        points, normals, lights, material, model, blinn_scale, two_sided, visibility
+        points, normals, lights, material, model, blinn_scale, two_sided, visibility, True
     )
-    g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
-    with np.errstate(over="ignore"):  # saturated below
-        out = shade_sum(
+    with finite_first(points, normals):
+        g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
+    with np.errstate(over="ignore"):  # saturated in shade_sum
+        # A sum past float64's range saturates at its largest value (docs/model.md,
+        # "Hard cases"): finite, and white once displayed.
+        return shade_sum(
             p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
             shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
             blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
-            visibility=g.visibility,
+            visibility=g.visibility, check_finite=True,
         )  # fmt: skip
-    # A sum past float64's range saturates at its largest value (docs/model.md,
-    # "Hard cases"): finite, and white once displayed.
-    return np.minimum(out, np.finfo(np.float64).max, out=out)
