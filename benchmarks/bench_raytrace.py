@@ -7,9 +7,9 @@ change of load hits them alike):
 
 1. **Shading overhead.** The demo scene (46k triangles, 4 lights, a reflective
    floor) traced at 1024x768 with shadows and 2 bounces; every batch of rays it
-   casts is recorded and replayed through raw ``embreex`` ``run()`` calls
-   (nearest-hit with ``output=1`` for camera and secondary rays, ``OCCLUDED``
-   for shadow rays). Rays per second of the tracer against raw intersection
+   casts is recorded and replayed through raw Embree queries on every core
+   (:mod:`vislight.renderers.raytrace.rtc`: nearest hits for camera and secondary
+   rays, occlusion for shadow rays). Rays per second of the tracer against raw intersection
    throughput on the same rays, and the tracer with 1 thread against 2.
 2. **The 1M-triangle figure.** A sphere of ~1M triangles on a reflective floor,
    a distant and a point light casting shadows, 2 bounces, 1024x768: total time
@@ -60,19 +60,21 @@ def _median(fn, repeats: int) -> tuple[float, object]:
 
 
 def replay(tracer: Tracer, record: list) -> float:
-    """Raw Embree time for the recorded rays, one thread, in the tracer's float32 frame."""
+    """Raw Embree time for the recorded rays in the tracer's float32 frame: the compiled
+    queries of :mod:`vislight.renderers.raytrace.rtc` on every core."""
     geo = tracer.geometry
     batches = []
     for kind, o, d, tfar in record:
-        o32, d32 = geo._cast(o, d)
-        t32 = None if tfar is None else np.ascontiguousarray(np.maximum(tfar, 0), np.float32)
+        o32 = np.ascontiguousarray(o - geo.center, dtype=np.float32)
+        d32 = np.ascontiguousarray(d, dtype=np.float32)
+        t32 = np.inf if tfar is None else np.ascontiguousarray(np.maximum(tfar, 0), np.float32)
         batches.append((kind, o32, d32, t32))
     t0 = time.perf_counter()
     for kind, o32, d32, t32 in batches:
         if kind == "intersect":
-            geo.scene.run(o32, d32, output=1)
+            geo.nearest32(o32, d32, t32)
         else:
-            geo.scene.run(o32, d32, dists=t32, query="OCCLUDED")
+            geo.occluded(o32, d32, t32)
     return time.perf_counter() - t0
 
 
@@ -170,11 +172,16 @@ def bench_million(repeats: int, size=SIZE, resolution: int = 708) -> dict:
         last[threads] = vl.raytrace(pl, lighting, max_depth=2, progress=False, threads=threads)
 
     def build(fast):
-        rt._FAST_MESH = fast
-        try:
-            Tracer(scene, lighting, max_depth=2)
-        finally:
-            rt._FAST_MESH = True
+        if fast:  # vislight's Embree scene: Embree's C API, one copy per buffer
+            rt.Geometry(scene.meshes)
+        else:  # embreex's public TriangleMesh (element by element) and its commit
+            from embreex import mesh_construction, rtcore_scene
+
+            geo = tracer.geometry
+            es = rtcore_scene.EmbreeScene()
+            verts = (geo.points - geo.center).astype(np.float32)
+            mesh_construction.TriangleMesh(es, verts, geo.tris.astype(np.int32))
+            es.run(verts[:1], np.array([[0, 0, 1]], np.float32))
 
     times = _alternate(
         {

@@ -742,30 +742,6 @@ def test_reflections_spectral_bands_agree_with_exact_products():
     assert delta_e_stats(coarse.linear, exact.linear)["delta_e_p95"] < 1.0
 
 
-def test_fast_embree_mesh_is_bit_identical_to_embreex_triangle_mesh(monkeypatch):
-    """The one-copy mesh path hits exactly what embreex's TriangleMesh does."""
-    import vislight.renderers.raytrace.embree as rt
-
-    pl = plotter((32, 24))
-    pl.add_mesh(pv.Sphere(theta_resolution=40, phi_resolution=30))
-    pl.add_mesh(pv.Plane(center=(0, 0, -0.6), i_size=3, j_size=3))
-    scene = vl.Scene.from_plotter(pl)
-    lighting = vl.Lighting([vl.PointLight((1, 1, 3))])
-    fast = Tracer(scene, lighting)
-    monkeypatch.setattr(rt, "_FAST_MESH", False)
-    slow = Tracer(scene, lighting)
-    assert fast.geometry.fast_mesh and not slow.geometry.fast_mesh
-    rng = np.random.default_rng(1)
-    o = rng.normal(size=(5000, 3)) * 0.2 + [0, 0, 3]
-    d = rng.normal(size=(5000, 3)) * 0.4 + [0, 0, -1]
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    a, b = fast.geometry.intersect(o, d), slow.geometry.intersect(o, d)
-    assert 0.3 < float(np.mean(np.asarray(a["primID"]) >= 0)) < 1.0
-    for key in ("primID", "geomID", "u", "v", "tfar", "Ng"):
-        np.testing.assert_array_equal(np.asarray(a[key]), np.asarray(b[key]))
-    np.testing.assert_array_equal(fast.render().linear, slow.render().linear)
-
-
 @pytest.mark.parametrize("model", ["phong", "blinn-phong"])
 def test_local_shading_equals_reference_terms_for_every_light_kind(model):
     """The tracer's fused local shading against vislight.shade_terms (primary rays:

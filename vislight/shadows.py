@@ -32,7 +32,6 @@ Examples
 
 from __future__ import annotations
 
-import concurrent.futures
 from collections.abc import Sequence
 from typing import Any
 
@@ -57,8 +56,6 @@ __all__ = [
 
 #: The golden angle: successive samples of the Vogel spiral turn by it.
 _GOLDEN = np.pi * (3.0 - np.sqrt(5.0))
-#: Rays per Embree call and thread (keeps the float32 batches in cache-sized pieces).
-_CHUNK = 1 << 18
 
 
 def casts_shadows(light: Light) -> bool:
@@ -206,32 +203,16 @@ class Occluders:
     def occluded(self, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[np.bool_]:
         """Whether each segment ``o + t d``, ``0 <= t <= tfar``, meets a triangle.
 
-        ``o`` in world coordinates (float64); split over two threads (Embree
-        releases the GIL).
+        ``o`` in world coordinates (float64); 16-ray packets on every core.
         """
         geo = self.geometry
-
-        def run(sl: slice) -> NDArray:
-            oc = np.ascontiguousarray(o[sl] - geo.center, dtype=np.float32)
-            dc = np.ascontiguousarray(d[sl], dtype=np.float32)
-            tc = np.ascontiguousarray(tfar[sl], dtype=np.float32)
-            return np.asarray(geo.scene.run(oc, dc, dists=tc, query="OCCLUDED")) == 0
-
-        return _parallel(run, o.shape[0])
+        return geo.occluded(np.asarray(o, dtype=np.float64) - geo.center, d, tfar)
 
     def nearest(self, o: NDArray, d: NDArray, tfar: NDArray) -> dict[str, NDArray]:
         """Nearest hits along rays: ``primID`` (-1: none), barycentric ``u``, ``v``."""
         geo = self.geometry
-
-        def run(sl: slice) -> dict:
-            oc = np.ascontiguousarray(o[sl] - geo.center, dtype=np.float32)
-            dc = np.ascontiguousarray(d[sl], dtype=np.float32)
-            tc = np.ascontiguousarray(tfar[sl], dtype=np.float32)
-            return geo.scene.run(oc, dc, dists=tc, output=1)
-
-        n = o.shape[0]
-        parts = _parallel_parts(run, n)
-        return {k: np.concatenate([p[k] for p in parts]) for k in ("primID", "u", "v")}
+        hits = geo.nearest32(np.asarray(o, dtype=np.float64) - geo.center, d, tfar)
+        return {"primID": hits.prim, "u": hits.u, "v": hits.v}
 
     # --- visibility -----------------------------------------------------------
     def visibility(
@@ -285,23 +266,6 @@ class Occluders:
     ) -> NDArray[np.float64]:
         """``V`` of one light at the points ``p[idx]`` (rays from ``origins[idx]``)."""
         return sampled_visibility(self.geometry, p, origins, face_normals, idx, light, samples)
-
-    def _nearest32(self, o32: NDArray, d32: NDArray, t32: NDArray) -> dict[str, NDArray]:
-        scene = self.geometry.scene
-
-        def run(sl: slice) -> dict:
-            return scene.run(o32[sl], d32[sl], dists=t32[sl], output=1)
-
-        parts = _parallel_parts(run, o32.shape[0])
-        return {k: np.concatenate([p[k] for p in parts]) for k in ("primID", "u", "v")}
-
-    def _occluded32(self, o32: NDArray, d32: NDArray, t32: NDArray) -> NDArray[np.bool_]:
-        scene = self.geometry.scene
-
-        def run(sl: slice) -> NDArray:
-            return np.asarray(scene.run(o32[sl], d32[sl], dists=t32[sl], query="OCCLUDED")) == 0
-
-        return _parallel(run, o32.shape[0])
 
 
 def casters(renderer: Any) -> tuple[tuple, list]:
@@ -385,15 +349,9 @@ def sampled_visibility(
         np.asarray(geometry.center, dtype=np.float64), float(geometry.eps),
         np.asarray(home, dtype=np.int64), boxes, planar,
     )  # fmt: skip
-    scene = geometry.scene
     traced = np.flatnonzero(need)  # the rays that meet a box that could hide the light
-    o, d, t = o[traced], d[traced], t[traced]
-
-    def run(sl: slice) -> NDArray:
-        return np.asarray(scene.run(o[sl], d[sl], dists=t[sl], query="OCCLUDED")) == 0
-
     blocked = below.copy()
-    blocked[traced] = _parallel(run, traced.size)
+    blocked[traced] = geometry.occluded(o[traced], d[traced], t[traced])
     seen = ~blocked.reshape(-1, n_s)
     if n_s == 1:
         return seen[:, 0].astype(np.float64)
@@ -448,28 +406,6 @@ def _towards(light: Light, p: NDArray) -> NDArray:
     to = light.position - p
     d = np.sqrt(np.einsum("ij,ij->i", to, to))[:, None]
     return np.divide(to, d, out=np.tile([0.0, 0.0, 1.0], (p.shape[0], 1)), where=d > 0)
-
-
-def _split(n: int) -> list[slice]:
-    from .renderers.raytrace.threads import default_threads
-
-    threads = default_threads() if n >= 4096 else 1
-    step = max(1, -(-n // threads))
-    return [slice(s, min(n, s + step)) for s in range(0, n, step)] or [slice(0, 0)]
-
-
-def _parallel_parts(fn: Any, n: int) -> list:
-    parts = _split(n)
-    if len(parts) == 1:
-        return [fn(parts[0])]
-    with concurrent.futures.ThreadPoolExecutor(len(parts)) as pool:
-        return list(pool.map(fn, parts))
-
-
-def _parallel(fn: Any, n: int) -> NDArray:
-    if n == 0:
-        return np.zeros(0, dtype=bool)
-    return np.concatenate(_parallel_parts(fn, n))
 
 
 class PixelShadows:
@@ -539,8 +475,8 @@ def pixel_visibility(
 
     geo = occluders.geometry
     o32, d32, t32 = kern.pixel_rays(inv, int(w), int(h), np.asarray(geo.center, dtype=np.float64))
-    hits = occluders._nearest32(o32, d32, t32)
-    prim = hits["primID"].astype(np.int64)
+    hits = geo.nearest32(o32, d32, t32, coherent=True)
+    prim = hits.prim
     hit = np.flatnonzero(prim >= 0)
     t1 = time.perf_counter()
     n_l = len(lights)
@@ -552,7 +488,7 @@ def pixel_visibility(
         curved = np.array(geo.curved, dtype=bool) & smooth_mesh
         parallel = bool(cam.GetParallelProjection())
         p, n, ng, origins = kern.surface(
-            prim[hit].astype(np.int64), hits["u"][hit], hits["v"][hit], geo.tris, geo.points,
+            prim[hit], hits.u[hit], hits.v[hit], geo.tris, geo.points,
             geo.vnormals, geo.fnormals, geo.mesh_of_tri, smooth_mesh, curved,
             np.asarray(cam.GetPosition(), dtype=np.float64), parallel,
             d32[0].astype(np.float64), bool(two_sided),

@@ -1,10 +1,9 @@
 """The Embree adapter: every mesh of a scene merged into one Embree geometry.
 
-Intel Embree 4 through ``embreex``, with one acceleration structure built per render
-(``docs/raytrace.md``: 6-12 M rays/s per thread, versus 13k-350k rays/s for VTK's
-locators driven from Python). :class:`Geometry` holds the merged triangles and their
-per-triangle attributes, intersects rays, and gathers hit points and normals;
-:func:`embree_mesh` fills Embree's buffers with one copy each.
+Intel Embree 4 through its C API (:mod:`.rtc`), with one acceleration structure built
+per render (``docs/raytrace.md``). :class:`Geometry` holds the merged triangles and
+their per-element attributes, intersects rays (16-ray packets on every core), and
+gathers hit points and normals.
 """
 
 from __future__ import annotations
@@ -12,7 +11,6 @@ from __future__ import annotations
 import collections
 import copy
 import hashlib
-import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -20,8 +18,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...scene import SceneMesh
+from . import rtc
 
-__all__ = ["EPS_REL", "Geometry", "embree_mesh", "embree_primitives", "shared_geometry"]
+__all__ = ["EPS_REL", "Geometry", "shared_geometry"]
 
 #: Offsets off a surface, relative to the scene's bounding-box diagonal (docs/model.md,
 #: "Self-intersection"). float32 coordinates centred on the scene resolve ~6e-8 of
@@ -49,8 +48,6 @@ class Geometry:
         tubes: Sequence[Any] = (),
         disc_normals: Sequence[NDArray] | None = None,
     ) -> None:
-        from embreex import mesh_construction, rtcore_scene
-
         meshes = list(meshes)
         self.n_meshes = len(meshes)
         spheres = [p for p in points if p.spheres]
@@ -116,27 +113,22 @@ class Geometry:
         self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes] + [False] * (
             len(self.meshes) - len(meshes)
         )
-        self.scene = rtcore_scene.EmbreeScene()
+        self.scene = rtc.RtcScene()
         base: list[int] = []  # global index of element 0 of each Embree geometry, by geomID
-        self.fast_mesh = False
         if n_tri:
-            verts = np.ascontiguousarray(self.points - self.center)
-            # embreex's TriangleMesh copies element by element (about 1.2 us per triangle,
-            # 1.1-1.6 s for 1M); embree_mesh fills the same Embree buffers with one memcpy
-            # each.
-            self.fast_mesh = _FAST_MESH and embree_mesh(self.scene, verts, self.tris)
-            if not self.fast_mesh:
-                mesh_construction.TriangleMesh(self.scene, verts, self.tris.astype(np.int32))
+            # Embree's own buffers, filled with one copy (and float32 cast) each.
+            self.scene.add_triangles(self.points - self.center, self.tris)
             base.append(0)
         start = n_tri
         n_prim = self.prim_center.shape[0]
-        for kind, lo_i, hi_i in ((SPHERE_POINT, 0, n_sph), (ORIENTED_DISC_POINT, n_sph, n_prim)):
+        kinds = ((rtc.SPHERE_POINT, 0, n_sph), (rtc.ORIENTED_DISC_POINT, n_sph, n_prim))
+        for kind, lo_i, hi_i in kinds:
             if hi_i > lo_i:
                 xyzr = np.column_stack(
                     [self.prim_center[lo_i:hi_i] - self.center, self.prim_radius[lo_i:hi_i]]
                 )
-                normal = self.disc_normal if kind == ORIENTED_DISC_POINT else None
-                self._attach(kind, xyzr, normal=normal)
+                normal = self.disc_normal if kind == rtc.ORIENTED_DISC_POINT else None
+                self.scene.add_points(kind, xyzr, normal)
                 base.append(start)
                 start += hi_i - lo_i
         if self.seg_a.shape[0]:
@@ -145,42 +137,36 @@ class Geometry:
             xyzr[0::2, :3] = self.seg_a - self.center
             xyzr[1::2, :3] = self.seg_b - self.center
             xyzr[0::2, 3] = xyzr[1::2, 3] = self.seg_radius
-            self._attach(ROUND_LINEAR_CURVE, xyzr, index=np.arange(0, 2 * k, 2))
+            self.scene.add_curves(xyzr, np.arange(0, 2 * k, 2))
             base.append(start)
         self.geom_base = np.array(base + [0], dtype=np.int64)
         self.n_primitives = n_prim + int(self.seg_a.shape[0])
-        # The BVH is built (committed) on the first run(): do it now, on this thread.
-        self.scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32))
+        self.scene.commit()  # the BVH, built now on this thread (Embree's own threads)
 
-    def _attach(self, kind: int, xyzr: NDArray, index=None, normal=None) -> None:
-        gid = embree_primitives(self.scene, kind, xyzr, index=index, normals=normal)
-        if gid is None:
-            raise RuntimeError(
-                "the Embree adapter could not attach spheres, discs or tubes (embreex's "
-                "layout is not the one it reads): trace them as meshes instead (e.g. "
-                "pyvista's glyph filter)"
-            )
-
-    def _cast(self, o: NDArray, d: NDArray) -> tuple[NDArray, NDArray]:
-        return (
-            np.ascontiguousarray(o - self.center, dtype=np.float32),
-            np.ascontiguousarray(d, dtype=np.float32),
-        )
-
-    def intersect(self, o: NDArray, d: NDArray) -> dict[str, NDArray]:
-        """Nearest hits: ``primID`` (-1 on a miss), barycentric ``u``, ``v``, ``tfar``.
+    def intersect(self, o: NDArray, d: NDArray, *, coherent: bool = False) -> dict[str, NDArray]:
+        """Nearest hits of world rays ``o + t d``: ``primID`` (-1 on a miss), ``geomID``,
+        barycentric ``u``, ``v``, ``tfar`` (16-ray packets on every core, :mod:`.rtc`).
 
         ``primID`` is the global element index (triangles, then primitives).
         """
-        o32, d32 = self._cast(o, d)
-        hit = self.scene.run(o32, d32, output=1)
-        if self.n_primitives:
-            prim = np.asarray(hit["primID"]).astype(np.int64)
-            geom = np.asarray(hit["geomID"]).astype(np.int64)
-            ok = prim >= 0
-            prim[ok] += self.geom_base[geom[ok]]
-            hit["primID"] = prim
-        return hit
+        o32 = np.ascontiguousarray(o - self.center, dtype=np.float32)
+        hits = rtc.nearest(self.scene, o32, d, np.inf, geom_base=self.geom_base,
+                           coherent=coherent)  # fmt: skip
+        return {"primID": hits.prim, "geomID": hits.geom, "u": hits.u, "v": hits.v,
+                "tfar": hits.tfar}  # fmt: skip
+
+    def occluded(self, o32: NDArray, d32: NDArray, t32: NDArray) -> NDArray[np.bool_]:
+        """Whether each segment ``o32 + t d32``, ``0 <= t <= t32``, meets an element.
+
+        ``o32`` in Embree's frame (world minus :attr:`center`), like the rays the kernels
+        make; 16-ray packets on every core (:func:`.rtc.occluded`).
+        """
+        return rtc.occluded(self.scene, o32, d32, t32)
+
+    def nearest32(self, o32: NDArray, d32: NDArray, t32: NDArray, *, coherent: bool = False):
+        """:func:`.rtc.nearest` of rays in Embree's frame (global ``prim``)."""
+        return rtc.nearest(self.scene, o32, d32, t32, geom_base=self.geom_base,
+                           coherent=coherent)  # fmt: skip
 
     def primitive_hits(self, mi: int, elem: NDArray, o: NDArray, d: NDArray, t: NDArray):
         """Hit points, normals and face normals on the spheres, discs or tubes of object ``mi``.
@@ -344,161 +330,3 @@ def _planar(mesh: SceneMesh, tol: float) -> bool:
     if np.ptp(n, axis=0).max() > 1e-9:
         return False
     return bool(np.ptp(mesh.points @ n[0]) <= tol)
-
-
-#: Build Embree meshes through :func:`embree_mesh` (False: embreex's TriangleMesh).
-_FAST_MESH = True
-_EMBREE: Any = None
-
-
-def _embree_lib() -> Any:
-    """ctypes handle of the libembree4 that embreex loaded (the same instance), or None."""
-    global _EMBREE
-    if _EMBREE is None:
-        import ctypes
-        import glob
-
-        import embreex
-
-        libs = os.path.join(os.path.dirname(embreex.__file__), os.pardir, "embreex.libs")
-        found = sorted(glob.glob(os.path.join(libs, "libembree4*.so*")))
-        if not found:
-            _EMBREE = False
-            return None
-        lib = ctypes.CDLL(found[0])
-        vp, c_int, c_uint, c_size = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint, ctypes.c_size_t
-        lib.rtcNewGeometry.restype = vp
-        lib.rtcNewGeometry.argtypes = [vp, c_int]
-        lib.rtcSetNewGeometryBuffer.restype = vp
-        lib.rtcSetNewGeometryBuffer.argtypes = [vp, c_int, c_uint, c_int, c_size, c_size]
-        lib.rtcCommitGeometry.argtypes = [vp]
-        lib.rtcAttachGeometry.argtypes = [vp, vp]
-        lib.rtcAttachGeometry.restype = c_uint
-        lib.rtcReleaseGeometry.argtypes = [vp]
-        _EMBREE = lib
-    return _EMBREE or None
-
-
-def _scene_handles(scene: Any) -> tuple[Any, int, int] | None:
-    """``(lib, RTCScene, RTCDevice)`` of an uncommitted embreex scene, or ``None``.
-
-    Read from embreex's Cython layout (``rtcore_scene.pxd``: ``scene_i``,
-    ``is_committed``, ``device``), each field checked before use (see
-    :func:`embree_mesh`).
-    """
-    import ctypes
-    import gc
-
-    from embreex import rtcore
-
-    lib = _embree_lib()
-    if lib is None or type(scene).__basicsize__ < 40 or scene.is_committed != 0:
-        return None
-    base = id(scene)
-    committed = ctypes.c_int.from_address(base + 24)
-    scene.is_committed = 12345  # the public int must be where the layout says
-    moved = committed.value == 12345
-    scene.is_committed = 0
-    dev_obj = ctypes.c_void_p.from_address(base + 32).value
-    # The device field must be the EmbreeDevice the scene holds (found through the
-    # garbage collector's view of its references: no raw pointer is followed unchecked).
-    devices = [r for r in gc.get_referents(scene) if isinstance(r, rtcore.EmbreeDevice)]
-    if not moved or len(devices) != 1 or dev_obj != id(devices[0]):
-        return None
-    rtc_scene = ctypes.c_void_p.from_address(base + 16).value
-    device = ctypes.c_void_p.from_address(dev_obj + 16).value
-    if not rtc_scene or not device:
-        return None
-    return lib, rtc_scene, device
-
-
-def embree_mesh(scene: Any, verts: NDArray, tris: NDArray) -> bool:
-    """Attach a triangle mesh to an uncommitted embreex scene with one copy per buffer.
-
-    Embree 4's C API (``rtcNewGeometry``, ``rtcSetNewGeometryBuffer``,
-    ``rtcAttachGeometry``) through ctypes, on the ``RTCScene`` and ``RTCDevice`` of
-    embreex's objects (their Cython layout, ``rtcore_scene.pxd``: ``scene_i``,
-    ``is_committed``, ``device``, checked here before use). The buffers hold the same
-    float32 vertices and uint32 indices as ``TriangleMesh`` writes: hits are
-    bit-identical (``tests/test_raytrace.py``). Returns False, having done nothing,
-    where the layout or the library is not as expected (the caller falls back).
-    """
-    import ctypes
-
-    handles = _scene_handles(scene)
-    if handles is None:
-        return False
-    lib, rtc_scene, device = handles
-    nv, nt = verts.shape[0], tris.shape[0]
-    geom = lib.rtcNewGeometry(device, 0)  # RTC_GEOMETRY_TYPE_TRIANGLE
-    if not geom:
-        return False
-    # RTC_BUFFER_TYPE_VERTEX = 1 with RTC_FORMAT_FLOAT3 = 0x9003, INDEX = 0 with UINT3 = 0x5003.
-    vbuf = lib.rtcSetNewGeometryBuffer(geom, 1, 0, 0x9003, 12, nv)
-    ibuf = lib.rtcSetNewGeometryBuffer(geom, 0, 0, 0x5003, 12, nt)
-    if not vbuf or not ibuf:
-        lib.rtcReleaseGeometry(geom)
-        return False
-    v_out = np.ctypeslib.as_array((ctypes.c_float * (3 * nv)).from_address(vbuf))
-    i_out = np.ctypeslib.as_array((ctypes.c_uint32 * (3 * nt)).from_address(ibuf))
-    v_out.reshape(nv, 3)[:] = verts  # float64 -> float32, round to nearest (as embreex)
-    i_out.reshape(nt, 3)[:] = tris
-    lib.rtcCommitGeometry(geom)
-    lib.rtcAttachGeometry(rtc_scene, geom)
-    lib.rtcReleaseGeometry(geom)  # the scene holds it
-    return True
-
-
-#: Embree 4 geometry types (``rtcore_geometry.h``) of the traced primitives.
-SPHERE_POINT, ORIENTED_DISC_POINT, ROUND_LINEAR_CURVE = 50, 52, 16
-
-
-def embree_primitives(
-    scene: Any,
-    kind: int,
-    xyzr: NDArray,
-    index: NDArray | None = None,
-    normals: NDArray | None = None,
-) -> int | None:
-    """Attach Embree's own spheres, ray-facing discs or round linear curves to a scene.
-
-    ``xyzr`` ``(N, 4)``: centre (or curve vertex) and radius, float32 in the scene's
-    frame; ``normals`` ``(N, 3)`` (oriented discs only); ``index`` (curves only): the
-    first vertex of each segment (a segment joins vertices ``i`` and ``i + 1``). Embree
-    intersects these analytically: a sphere is a sphere, not a tessellation, for 16
-    bytes a point. Returns the geometry ID, or
-    ``None`` where the adapter cannot reach Embree's C API (the caller says so).
-    """
-    import ctypes
-
-    handles = _scene_handles(scene)
-    if handles is None:
-        return None
-    lib, rtc_scene, device = handles
-    n = int(xyzr.shape[0])
-    geom = lib.rtcNewGeometry(device, kind)
-    if not geom:
-        return None
-    # RTC_BUFFER_TYPE_VERTEX = 1 with RTC_FORMAT_FLOAT4 = 0x9004 (x, y, z, r).
-    vbuf = lib.rtcSetNewGeometryBuffer(geom, 1, 0, 0x9004, 16, n)
-    ibuf = 1
-    if index is not None:  # RTC_BUFFER_TYPE_INDEX = 0 with RTC_FORMAT_UINT = 0x5001
-        ibuf = lib.rtcSetNewGeometryBuffer(geom, 0, 0, 0x5001, 4, int(index.shape[0]))
-    nbuf = 1
-    if normals is not None:  # RTC_BUFFER_TYPE_NORMAL = 3 with RTC_FORMAT_FLOAT3
-        nbuf = lib.rtcSetNewGeometryBuffer(geom, 3, 0, 0x9003, 12, n)
-    if not vbuf or not ibuf or not nbuf:
-        lib.rtcReleaseGeometry(geom)
-        return None
-    v_out = np.ctypeslib.as_array((ctypes.c_float * (4 * n)).from_address(vbuf))
-    v_out.reshape(n, 4)[:] = xyzr
-    if index is not None:
-        i_out = np.ctypeslib.as_array((ctypes.c_uint32 * index.shape[0]).from_address(ibuf))
-        i_out[:] = index
-    if normals is not None:
-        n_out = np.ctypeslib.as_array((ctypes.c_float * (3 * n)).from_address(nbuf))
-        n_out.reshape(n, 3)[:] = normals
-    lib.rtcCommitGeometry(geom)
-    gid = int(lib.rtcAttachGeometry(rtc_scene, geom))
-    lib.rtcReleaseGeometry(geom)  # the scene holds it
-    return gid

@@ -591,8 +591,7 @@ class Tracer:
                         reach -= np.einsum("ij,ij->i", lift[idx], li)
                     tfar[sl] = np.maximum(reach, 0.0)
                 start += idx.size
-            res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
-            blocked = np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not
+            blocked = geo.occluded(orig, dirs, tfar)
             if counts.record is not None:
                 counts.record.append(("occluded", orig + geo.center, dirs, tfar))
             counts.rays["shadow"] += int(orig.shape[0])
