@@ -912,3 +912,64 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
         interior[corrected] = int(np.count_nonzero(differ & ~band))
     assert interior[True] == 0
     assert interior[False] > 20
+
+
+def _kernel_scene(two_sided: bool, parallel: bool):
+    """Smooth and flat meshes, a glass and a translucent one, a mirror floor, three
+    shadow-casting light kinds (one with shadow_strength < 1): every compiled pass."""
+    pl = plotter((64, 48))
+    vl.set_material(
+        pl.add_mesh(pv.Sphere(theta_resolution=24, phi_resolution=24)),
+        vl.Material(0.1, 0.6, 0.4, 20, color=(0.2, 0.5, 0.9), transmission=0.5, ior=1.5),
+    )
+    vl.set_material(pl.add_mesh(pv.Box().translate((1.5, 0, 0))), vl.Material(opacity=0.5))
+    vl.set_material(
+        pl.add_mesh(pv.Sphere(theta_resolution=16, phi_resolution=16).translate((-1.5, 0, 0))),
+        vl.Material(0.2, 0.6, 0.3, 10, reflectivity=0.3),
+    )
+    vl.set_material(
+        pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1))),
+        vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5),
+    )
+    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
+    if parallel:
+        pl.enable_parallel_projection()
+    lights = [
+        vl.AmbientLight(0.1),
+        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
+        vl.DistantLight((-1, -1, -1), shadows=True),
+        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
+    ]
+    return pl, vl.Lighting(lights, two_sided=two_sided)
+
+
+@pytest.mark.parametrize(("two_sided", "parallel"), [(False, False), (True, False), (False, True)])
+def test_compiled_passes_equal_their_numpy_form(monkeypatch, two_sided, parallel):
+    """The tracer's compiled passes (camera rays, hit data, shadow rays with the
+    terminator correction, mirror rays, accumulation) give the image of their numpy
+    form (``VISLIGHT_NO_NUMBA=1``): the same arithmetic, to rounding."""
+    pl, lighting = _kernel_scene(two_sided, parallel)
+    images, stats, rays = [], [], []
+    for numpy_form in ("0", "1"):
+        monkeypatch.setenv("VISLIGHT_NO_NUMBA", numpy_form)
+        for threads in (1, 2):
+            res = vl.raytrace(
+                pl, lighting, max_depth=3, threads=threads, alpha=True, record_rays=True
+            )
+            images.append(res.linear)
+            stats.append((res.stats["rays"], res.stats["shadow_skipped"]))
+            rays.append(res.rays)
+    assert images[0][..., 3].mean() > 0.5 and images[0][..., :3].max() > 0.1
+    for img, st in zip(images[1:], stats[1:], strict=True):
+        np.testing.assert_allclose(img, images[0], rtol=0, atol=1e-12)
+        assert st == stats[0]
+    # the very rays: shadow rays (origins, directions, lengths) and secondary rays
+    for batches in (rays[2],):  # threads=1 of each form: the same batches in order
+        assert [b[0] for b in batches] == [b[0] for b in rays[0]]
+        for got, want in zip(batches, rays[0], strict=True):
+            np.testing.assert_allclose(got[1], want[1], rtol=0, atol=1e-6)
+            np.testing.assert_allclose(got[2], want[2], rtol=0, atol=1e-6)
+            if want[3] is not None:
+                np.testing.assert_allclose(got[3], want[3], rtol=1e-6, atol=1e-6)
+    assert stats[0][0]["shadow"] > 0 and stats[0][0]["reflection"] > 0
+    assert stats[0][0]["refraction"] > 0 and stats[0][0]["transparency"] > 0

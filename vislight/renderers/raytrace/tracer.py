@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import os
 import sys
 import threading
 import time
@@ -38,7 +39,13 @@ from numpy.typing import NDArray
 
 from ..._validate import as_size, check_open_plotter
 from ...color import ENCODINGS
-from ...light_kernel import light_weights, sample_light_compiled, shade_sum, surface_frame
+from ...light_kernel import (
+    light_weights,
+    pack_lights,
+    sample_light_compiled,
+    shade_sum,
+    surface_frame,
+)
 from ...lighting import Lighting
 from ...lights import AmbientLight, DistantLight, Light, resolve_lights
 from ...limits import check_image_memory, check_scene_extent
@@ -63,6 +70,19 @@ _TERMINATOR = True
 
 #: Layers a ray may pass through straight (opacity < 1) on one path.
 _MAX_LAYERS = 32
+
+
+def _numpy_form() -> bool:
+    """Trace with the numpy form of every pass (``VISLIGHT_NO_NUMBA=1``), not the
+    compiled one of :mod:`._tracer_kernels` (the same arithmetic)."""
+    return os.environ.get("VISLIGHT_NO_NUMBA", "") not in ("", "0")
+
+
+def _kernels() -> Any:
+    """:mod:`._tracer_kernels`, imported on first use (numba's start is paid then)."""
+    from . import _tracer_kernels
+
+    return _tracer_kernels
 
 
 @dataclasses.dataclass
@@ -250,7 +270,10 @@ class Tracer:
                 raise ValueError(f"tile must be (k, n) with 0 <= k < n, got {tile!r}")
             jobs = jobs[k * len(jobs) // n : (k + 1) * len(jobs) // n]
             first, last = (jobs[0], min(jobs[-1] + block, n_pix)) if jobs else (0, 0)
-        acc = np.zeros((last - first, 4))
+        # Colour and coverage apart: the colour is the image without a copy when no alpha
+        # channel is asked for.
+        acc = np.zeros((last - first, 3))
+        acc_cov = np.zeros(last - first)
         total = _Counts.new(record_rays)
         lock = threading.Lock()
 
@@ -259,10 +282,10 @@ class Tracer:
             counts = _Counts.new(record_rays)
             for s in range(samples):
                 off = sample_offsets(samples, s, stop - start, seed, start)
-                o, d = self._primary(w, h, off, start, stop)
-                rgb, cov = self._trace(o, d, bg[start:stop], counts)
-                acc[start - first : stop - first, :3] += rgb
-                acc[start - first : stop - first, 3] += cov
+                o, d, o32, d32 = self._primary(w, h, off, start, stop)
+                rgb, cov = self._trace(o, d, bg[start:stop], counts, o32, d32)
+                acc[start - first : stop - first] += rgb
+                acc_cov[start - first : stop - first] += cov
             with lock:
                 total.merge(counts)
             return (stop - start) * samples
@@ -288,10 +311,12 @@ class Tracer:
                         bar.update(n)
         finally:
             bar.close()
-        acc /= samples
-        img = acc.reshape(h, w, 4) if tile is None else acc
-        if not alpha:
-            img = img[..., :3].copy()
+        if samples > 1:
+            acc /= samples
+            acc_cov /= samples
+        if alpha:
+            acc = np.concatenate([acc, acc_cov[:, None]], axis=1)
+        img = acc.reshape(h, w, acc.shape[1]) if tile is None else acc
         t_total = time.perf_counter() - t_start
         stats = {
             "rays": dict(total.rays),
@@ -317,14 +342,56 @@ class Tracer:
 
     def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
         """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
-        sub-pixel ``offsets`` ``(stop - start, 2)``."""
-        rows, cols = np.divmod(np.arange(start, stop), w)
-        return self.scene.camera.pixel_rays(w, h, cols, rows, offsets)
+        sub-pixel ``offsets`` ``(stop - start, 2)``: float64 origins and directions (the
+        formula of :meth:`vislight.scene.Camera.pixel_rays`) and their float32 copies in
+        Embree's frame, in one compiled pass."""
+        cam = self.scene.camera
+        if _numpy_form():
+            rows, cols = np.divmod(np.arange(start, stop), w)
+            o, d = cam.pixel_rays(w, h, cols, rows, offsets)
+            return o, d, None, None
+        n = stop - start
+        right, up, fwd = cam.basis()
+        o, d = np.empty((n, 3)), np.empty((n, 3))
+        o32, d32 = np.empty((n, 3), np.float32), np.empty((n, 3), np.float32)
+        off = np.ascontiguousarray(offsets, dtype=np.float64).reshape(-1, 2)
+        if off.shape[0] > 1 and np.all(off == off[0]):
+            off = off[:1]
+        kern = _kernels()
+        fn = kern.camera_rays if self._parallel is None else kern.camera_rays_serial
+        fn(np.asarray(cam.position, np.float64), right, up, np.asarray(fwd, np.float64),
+           w, h, start, off, float(np.tan(np.radians(cam.view_angle) / 2.0)),
+           bool(cam.parallel_projection), float(cam.parallel_scale),
+           self.geometry.center, o, d, o32, d32)  # fmt: skip
+        return o, d, o32, d32
+
+    def _nearest(self, o: NDArray, d: NDArray, o32: NDArray | None, d32: NDArray | None):
+        """Nearest hits of rays ``o + t d`` (``o32``, ``d32``: the same in Embree's
+        frame, when the caller has them): ``primID`` global, ``u``, ``v``, ``tfar``."""
+        geo = self.geometry
+        if o32 is None or not hasattr(geo.scene, "run"):
+            return geo.intersect(o, d)
+        hit = geo.scene.run(o32, d32, output=1)
+        if geo.n_primitives:
+            prim = np.asarray(hit["primID"]).astype(np.int64)
+            geom = np.asarray(hit["geomID"]).astype(np.int64)
+            ok = prim >= 0
+            prim[ok] += geo.geom_base[geom[ok]]
+            hit["primID"] = prim
+        return hit
 
     # --- one wavefront per depth ------------------------------------------
-    def _trace(self, o: NDArray, d: NDArray, bg: NDArray, counts: _Counts):
-        """Trace primary rays ``o, d`` (one per pixel of ``bg``); returns colour and coverage."""
-        geo = self.geometry
+    def _trace(
+        self,
+        o: NDArray,
+        d: NDArray,
+        bg: NDArray,
+        counts: _Counts,
+        o32: NDArray | None = None,
+        d32: NDArray | None = None,
+    ):
+        """Trace primary rays ``o, d`` (one per pixel of ``bg``; ``o32``, ``d32``: the same
+        in Embree's frame, optional); returns colour and coverage."""
         n = o.shape[0]
         out = np.zeros((n, 3))
         pix = np.arange(n)
@@ -337,7 +404,8 @@ class Tracer:
             if primary:
                 counts.rays["primary"] += int(pix.size)
             t0 = time.perf_counter()
-            hit = geo.intersect(o, d)
+            hit = self._nearest(o, d, o32, d32)
+            o32 = d32 = None
             counts.seconds["intersect"] += time.perf_counter() - t0
             if counts.record is not None:
                 counts.record.append(("intersect", o.copy(), d.copy(), None))
@@ -401,9 +469,7 @@ class Tracer:
             ds = d[sel]
             if geo.kinds[mi] == "mesh":
                 flat = mesh.flat or flat_all
-                ps, ns, ngs = geo.hit_data(pr, us, vs, smooth=not flat)
-                if flat:
-                    ns = ngs.copy()
+                ps, ns, ngs = self._hit_data(pr, us, vs, smooth=not flat)
                 colors = self._colors(mesh, mi, pr, us, vs)
             else:  # spheres, discs, tubes: exact surfaces (docs/raytrace.md, "Points")
                 flat = True
@@ -429,9 +495,29 @@ class Tracer:
             counts.pending_shadow = 0.0
             w = weight[sel]
             px = pix[sel]
-            _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
+            if primary and local.shape[0] == px.shape[0] and not _numpy_form():
+                kern = _kernels()
+                fn = kern.accumulate if self._parallel is None else kern.accumulate_serial
+                fn(out, px, float(mesh.opacity), w, np.ascontiguousarray(local, np.float64))
+            else:
+                _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
             children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
         return children
+
+    def _hit_data(self, prim: NDArray, u: NDArray, v: NDArray, smooth: bool):
+        """Hit points, shading normals (the face normals unless ``smooth``) and face
+        normals on the triangles (:meth:`Geometry.hit_data`, in one compiled pass)."""
+        geo = self.geometry
+        if _numpy_form():
+            p, n, ng = geo.hit_data(prim, u, v, smooth=smooth)
+            return p, (ng.copy() if n is None else n), ng
+        m = prim.shape[0]
+        p, n, ng = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        kern = _kernels()
+        fn = kern.mesh_hits if self._parallel is None else kern.mesh_hits_serial
+        fn(prim, np.reshape(u, -1), np.reshape(v, -1), geo.tris, geo.points, geo.vnormals,
+           geo.fnormals, smooth, p, n, ng)  # fmt: skip
+        return p, n, ng
 
     def _tcoords(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray:
         """Texture coordinates at the hit points, interpolated as VTK's rasteriser does
@@ -482,7 +568,12 @@ class Tracer:
             eye = cam.position
         vis = None
         casting = [i for i, x in enumerate(lights) if i in self.shadow_set]
-        if casting:
+        compiled = (
+            casting and not _numpy_form() and all(light_samples(lights[i]) == 1 for i in casting)
+        )
+        if compiled:
+            vis = self._visibility_compiled(p, n, ng, lights, casting, eye, views, bary, counts)
+        elif casting:
             nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=lighting.two_sided)
             geom = []
             for i in casting:
@@ -511,6 +602,82 @@ class Tracer:
             two_sided=lighting.two_sided, visibility=vis, parallel=self._parallel,
             compiled_form=True,
         )  # fmt: skip
+
+    def _visibility_compiled(self, p, n, ng, lights, casting, eye, views, bary, counts) -> list:
+        """The shadow factors of :meth:`_visibility` for lights without a size, from the
+        compiled passes of :mod:`._tracer_kernels`: where each light reaches a front face
+        (the light kernel's ``front``, in the frame it shades in), the rays written
+        straight into Embree's float32 buffers (terminator-corrected starts, ``eps``
+        off the face, stopping short of a point light), one ``OCCLUDED`` query for all
+        lights, and ``1 - s (1 - V)`` per light and point. Returns one ``(N,)`` factor
+        (or ``None``) per non-ambient light of ``lights``."""
+        geo = self.geometry
+        t0 = time.perf_counter()
+        kern = _kernels()
+        par = self._parallel is None
+        npts = p.shape[0]
+        P = np.ascontiguousarray(p, dtype=np.float64)
+        N = np.ascontiguousarray(n, dtype=np.float64)
+        if views is not None:
+            V = np.ascontiguousarray(np.asarray(views, dtype=np.float64).reshape(-1, 3))
+            eye_mode, escale = False, 1.0
+        else:
+            V = np.asarray(eye, dtype=np.float64).reshape(1, 3)
+            eye_mode, escale = True, max(1.0, float(np.abs(V).max()))
+        two_sided = bool(self.lighting.two_sided)
+        LP = pack_lights([lights[i] for i in casting])
+        K = LP.shape[0]
+        front = np.empty((K, npts), np.bool_)
+        reach = np.empty((K, npts), np.bool_)
+        (kern.shadow_front if par else kern.shadow_front_serial)(
+            P, N, V, eye_mode, escale, two_sided, LP, front, reach
+        )
+        counts.shadow_skipped += int(np.count_nonzero(reach)) - int(np.count_nonzero(front))
+        pos = np.cumsum(front, dtype=np.int64).reshape(K, npts)
+        total = int(pos[-1, -1]) if npts else 0
+        pos -= 1
+        found: dict[int, NDArray] = {}
+        if total:
+            terminator = bary is not None and _TERMINATOR
+            if terminator:
+                prim = np.ascontiguousarray(bary[0], dtype=np.int64)
+                u = np.ascontiguousarray(np.reshape(bary[1], -1), dtype=np.float32)
+                v = np.ascontiguousarray(np.reshape(bary[2], -1), dtype=np.float32)
+            else:
+                prim = np.zeros(0, np.int64)
+                u = v = np.zeros(0, np.float32)
+            orig = np.empty((total, 3), np.float32)
+            dirs = np.empty((total, 3), np.float32)
+            tfar = np.empty(total, np.float32)
+            (kern.shadow_rays if par else kern.shadow_rays_serial)(
+                P, N, np.ascontiguousarray(ng, dtype=np.float64), V, eye_mode, escale,
+                two_sided, LP, front, pos, terminator, prim, u, v, geo.tris, geo.points,
+                geo.vnormals, geo.center, float(geo.eps), orig, dirs, tfar,
+            )  # fmt: skip
+            blocked = self._occluded(orig, dirs, tfar)
+            if counts.record is not None:
+                counts.record.append(("occluded", orig + geo.center, dirs, tfar))
+            counts.rays["shadow"] += total
+            factor = np.array([lights[i].shadow_factor(0.0) for i in casting], np.float64)
+            vis = np.empty((K, npts))
+            (kern.shadow_visibility if par else kern.shadow_visibility_serial)(
+                front, pos, blocked, factor, vis
+            )
+            for k, i in enumerate(casting):
+                if front[k].any():  # else no point faces the light: V is not needed
+                    found[i] = vis[k]
+        dt = time.perf_counter() - t0
+        counts.seconds["shadow"] += dt
+        counts.pending_shadow = dt
+        return [found.get(i) for i, x in enumerate(lights) if not isinstance(x, AmbientLight)]
+
+    def _occluded(self, orig: NDArray, dirs: NDArray, tfar: NDArray) -> NDArray:
+        """Whether each float32 segment (Embree's frame) is blocked: one query."""
+        geo = self.geometry
+        if hasattr(geo, "occluded"):
+            return np.asarray(geo.occluded(orig, dirs, tfar), dtype=np.bool_)
+        res = geo.scene.run(orig, dirs, dists=tfar, query="OCCLUDED")
+        return np.asarray(res) == 0  # embreex: 0 when blocked, -1 when not
 
     def _visibility(self, p, ng, geom, counts, bary=None, flip=None) -> list:
         """Shadow factor ``V`` (docs/model.md, "Shadows") per entry of ``geom``; ``None``: 1.
@@ -625,6 +792,20 @@ class Tracer:
                 orig, _ = offset_origins(p[keep], dk, ngk, np.einsum("ij,ij->i", dk, ngk), eps)
                 out.append((orig, dk, pix[keep], wt[keep], layers[keep] + 1, "transparency"))
         if not mat.is_global or depth >= self.max_depth:
+            return out
+        if mat.transmission == 0 and not _numpy_form():  # a mirror: one compiled pass
+            refl_w = a * w * mat.reflectivity
+            keep = refl_w > thr
+            pos = np.cumsum(keep, dtype=np.int64)
+            m = int(pos[-1]) if pos.size else 0
+            if m:
+                pos -= 1
+                orig, r = np.empty((m, 3)), np.empty((m, 3))
+                kern = _kernels()
+                fn = kern.reflect_rays if self._parallel is None else kern.reflect_rays_serial
+                f64 = [np.ascontiguousarray(x, dtype=np.float64) for x in (p, d, n, ng)]
+                fn(*f64, keep, pos, eps, orig, r)
+                out.append((orig, r, pix[keep], refl_w[keep], layers[keep], "reflection"))
             return out
         nlen = _norm(n)[:, None]
         n = np.divide(n, nlen, out=ng.copy(), where=nlen > 1e-12)
@@ -889,7 +1070,7 @@ def raytrace(
         _warn_departures(plotter, overlays)
         t_scene = time.perf_counter() - t0
         width, height = window.size
-        out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
+        out: NDArray | None = None  # the image, allocated unless one renderer fills it
         parts: list[RenderResult] = []
         for i, scene in enumerate(window.scenes):
             x0, y0, w, h = window.pixel_box(i, scale)
@@ -917,8 +1098,16 @@ def raytrace(
                 )
                 parts.append(part)
                 img = part.linear
+            full = (x0, y0, w, h) == (0, 0, width * scale, height * scale)
+            if out is None and full and len(window.scenes) == 1:
+                out = img  # the one renderer fills the window: its image is the figure
+                continue
+            if out is None:
+                out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
             hh, ww = min(h, out.shape[0] - y0), min(w, out.shape[1] - x0)
             out[y0 : y0 + hh, x0 : x0 + ww] = img[:hh, :ww]
+        if out is None:
+            out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
         t1 = time.perf_counter()
         layers = []
         if overlays:

@@ -1,0 +1,287 @@
+"""The ray tracer's compiled passes: camera rays, hit data, shadow rays, mirror rays.
+
+Imported by :mod:`.tracer` on its first render (numba's import is paid then, not by
+``import vislight``). Each pass replaces a chain of numpy operations of the wavefront
+(gathers, temporaries, casts to float32) by one loop over the rays, with the same
+arithmetic in the same order, so that the image is the one the numpy form gave (to
+rounding where an operation's order differs: ``tests/test_raytrace.py``).
+
+The physics of the light stays in the light kernel: the shadow-ray pass asks
+:func:`vislight._light_jit.frame` for the surface frame and :func:`vislight._light_jit.one`
+for ``l``, ``d`` and where the light reaches a front face (attenuation, the spot cone),
+the same compiled functions :func:`vislight.light_kernel.shade_sum` shades with.
+
+Every pass exists twice: ``NAME`` (``parallel=True``, for a caller on one thread) and
+``NAME_serial`` (for the tracer's worker threads, which share the cores already), under
+their own names because numba's cache index does not tell the two compilations apart.
+Ray buffers are float32 in Embree's frame (world minus the scene's centre); points,
+normals and colours are float64.
+
+prange indices are unsigned: ``i - i`` (not ``0``) keeps a row index of the same type.
+"""
+
+from __future__ import annotations
+
+import os
+import types
+import warnings
+from typing import Any
+
+# GNU OpenMP (numba's threading layer here) keeps its threads spinning after a parallel
+# region by default; on a machine whose cores are shared (and around Embree's own
+# threads) the spinning threads take the cores the next pass needs: a 65k-point pass
+# measured 14 ms in parallel against 2 ms on one thread. Passive waiting (the threads
+# sleep at once) gave 1.6 ms. Read when numba starts OpenMP, so set before any parallel
+# kernel runs; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import numba  # noqa: E402
+import numpy as np
+from numba import prange  # noqa: E402
+
+from ... import _light_jit as lj  # noqa: E402
+
+__all__ = [
+    "accumulate",
+    "camera_rays",
+    "mesh_hits",
+    "reflect_rays",
+    "shadow_front",
+    "shadow_rays",
+    "shadow_visibility",
+]
+
+_OPTIONS = dict(error_model="numpy", fastmath=False, nogil=True)
+
+
+def _jit(**options: Any) -> Any:
+    """``numba.njit(cache=True)`` where a cache folder can be written, else in memory."""
+
+    def decorate(fn: Any) -> Any:
+        try:
+            return numba.njit(cache=True, **_OPTIONS, **options)(fn)
+        except RuntimeError as exc:  # numba: "cannot cache function ...: no locator"
+            warnings.warn(
+                f"vislight: numba cannot cache the ray tracer's kernels ({exc}); "
+                "compiling in memory",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            return numba.njit(cache=False, **_OPTIONS, **options)(fn)
+
+    return decorate
+
+
+def _both(fn: Any) -> tuple[Any, Any]:
+    """``fn`` compiled in parallel and, under its own name, for the calling thread."""
+    copy = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_serial")
+    copy.__qualname__ = fn.__qualname__ + "_serial"
+    copy.__doc__ = fn.__doc__
+    return _jit(parallel=True)(fn), _jit(parallel=False)(copy)
+
+
+def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, pscale, center,
+                 O, D, O32, D32):  # noqa: E741  # pragma: no cover  # fmt: skip
+    """Rays through pixels ``start ...`` (row-major), the formula of
+    :meth:`vislight.scene.Camera.pixel_rays`; also cast to float32 in Embree's frame."""
+    aspect = w / h
+    one_off = off.shape[0] == 1
+    for j in prange(O.shape[0]):
+        k = j - j if one_off else j
+        pix = start + j
+        row = pix // w
+        col = pix - row * w
+        x = 2.0 * (col + off[k, 0]) / w - 1.0
+        y = 1.0 - 2.0 * (row + off[k, 1]) / h
+        for c in range(3):
+            if parallel:
+                O[j, c] = pos[c] + (x * pscale * aspect) * right[c] + (y * pscale) * up[c]
+                D[j, c] = fwd[c]
+            else:
+                O[j, c] = pos[c]
+                D[j, c] = fwd[c] + (x * aspect * tan_half) * right[c] + (y * tan_half) * up[c]
+        if not parallel:
+            norm = np.sqrt(D[j, 0] * D[j, 0] + D[j, 1] * D[j, 1] + D[j, 2] * D[j, 2])
+            for c in range(3):
+                D[j, c] = D[j, c] / norm
+        for c in range(3):
+            O32[j, c] = np.float32(O[j, c] - center[c])
+            D32[j, c] = np.float32(D[j, c])
+
+
+def _mesh_hits(prim, u, v, tris, points, vnormals, fnormals, smooth, P, N, NG):  # pragma: no cover
+    """Hit points ``p0 + u (p1 - p0) + v (p2 - p0)`` from the float64 vertices, the
+    interpolated vertex normals (``smooth``; else the face normal) and the face normals."""
+    for j in prange(prim.shape[0]):
+        t = prim[j]
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        uj = np.float64(u[j])
+        vj = np.float64(v[j])
+        for k in range(3):
+            p0 = points[a, k]
+            P[j, k] = p0 + uj * (points[b, k] - p0) + vj * (points[c, k] - p0)
+            NG[j, k] = fnormals[t, k]
+            if smooth:
+                n0 = vnormals[a, k]
+                N[j, k] = n0 + uj * (vnormals[b, k] - n0) + vj * (vnormals[c, k] - n0)
+            else:
+                N[j, k] = fnormals[t, k]
+
+
+def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pragma: no cover
+    """Where each shadow-casting light (packed rows ``LP``) reaches a front face
+    (``FRONT[k, i]``, the light kernel's ``front``) and where it reaches at all
+    (``REACH[k, i]``), in the frame the kernel shades in."""
+    ff = np.zeros(0, np.uint8)
+    for i in prange(P.shape[0]):
+        px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+            i, P, N, V, eye_mode, escale, two_sided, ff
+        )
+        for k in range(LP.shape[0]):
+            r = lj.one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, False, 0.0, True)
+            REACH[k, i] = r[7]
+            FRONT[k, i] = r[8]
+
+
+def _shadow_rays(
+    P, N, NG, V, eye_mode, escale, two_sided, LP, FRONT, POS, terminator,
+    prim, u, v, tris, points, vnormals, center, eps, O32, D32, T32,
+):  # pragma: no cover  # fmt: skip
+    """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``, at row
+    ``POS[k, i]`` of ``O32``, ``D32``, ``T32``.
+
+    The origin: ``p`` (with ``terminator``, Hanika's corrected point
+    ``p - sum_X w_X min(0, (p - X).n_X) n_X``, corner normals turned where two-sided
+    lighting turned the shading normal: :meth:`Geometry.shadow_origins`), moved ``eps``
+    off the face along the ray (:func:`.optics.offset_origins`); ``tfar``: ``1e30`` for
+    a distant light, else short of the light, ``d - t - eps - (p' - p).l``, at least 0.
+    """
+    ff = np.zeros(0, np.uint8)
+    w_one = np.float32(1.0)
+    for i in prange(P.shape[0]):
+        anyf = False
+        for k in range(LP.shape[0]):
+            if FRONT[k, i]:
+                anyf = True
+        if not anyf:
+            continue
+        px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+            i, P, N, V, eye_mode, escale, two_sided, ff
+        )
+        # the start: p, or p lifted off the flat triangle (the shadow terminator)
+        sx, sy, sz = px, py, pz
+        if terminator:
+            ux, uy, uz, _ = lj.unit(N[i, 0], N[i, 1], N[i, 2], 1e-12)
+            flip = ux != nx or uy != ny or uz != nz
+            t = prim[i]
+            wts = (w_one - u[i] - v[i], u[i], v[i])  # float32 weights, as numpy forms them
+            for c in range(3):
+                x = tris[t, c]
+                mx, my, mz = vnormals[x, 0], vnormals[x, 1], vnormals[x, 2]
+                hh = (px - points[x, 0]) * mx + (py - points[x, 1]) * my
+                hh = hh + (pz - points[x, 2]) * mz
+                if flip:
+                    hh = max(hh, 0.0)
+                else:
+                    hh = min(hh, 0.0)
+                hh = hh * np.float64(wts[c])
+                sx = sx - hh * mx
+                sy = sy - hh * my
+                sz = sz - hh * mz
+        cx, cy, cz = sx - center[0], sy - center[1], sz - center[2]
+        gx, gy, gz = NG[i, 0], NG[i, 1], NG[i, 2]
+        for k in range(LP.shape[0]):
+            if not FRONT[k, i]:
+                continue
+            r = lj.one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, False, 0.0, True)
+            lx, ly, lz, dist = r[0], r[1], r[2], r[3]
+            cos = gx * lx + gy * ly + gz * lz
+            ac = abs(cos)
+            tt = eps / max(ac, 0.05)
+            ox, oy, oz = cx + tt * lx, cy + tt * ly, cz + tt * lz
+            rest = eps - tt * ac
+            if rest > 0.0:
+                extra = rest * (-1.0 if cos < 0.0 else 1.0)
+                ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+            j = POS[k, i]
+            O32[j, 0], O32[j, 1], O32[j, 2] = np.float32(ox), np.float32(oy), np.float32(oz)
+            D32[j, 0], D32[j, 1], D32[j, 2] = np.float32(lx), np.float32(ly), np.float32(lz)
+            if LP[k, 0] == 0.0:  # distant
+                T32[j] = np.float32(1e30)
+            else:  # stop short of the light itself (its nearest point on the ray)
+                reach = dist - tt - eps
+                if terminator:
+                    reach -= (sx - px) * lx + (sy - py) * ly + (sz - pz) * lz
+                T32[j] = np.float32(max(reach, 0.0))
+
+
+def _shadow_visibility(FRONT, POS, blocked, factor, VIS):  # pragma: no cover
+    """The shadow factor per light and point: ``factor[k]`` where light ``k``'s ray is
+    blocked, else 1 (docs/model.md, "Shadows")."""
+    for i in prange(FRONT.shape[1]):
+        for k in range(FRONT.shape[0]):
+            if FRONT[k, i] and blocked[POS[k, i]]:
+                VIS[k, i] = factor[k]
+            else:
+                VIS[k, i] = 1.0
+
+
+def _accumulate(out, pix, scale, w, values):  # pragma: no cover
+    """``out[pix] += (scale w)[:, None] values`` for pixels that do not repeat."""
+    bcast = values.shape[0] == 1
+    for j in prange(pix.shape[0]):
+        f = scale * w[j]
+        r = j - j if bcast else j
+        for c in range(3):
+            out[pix[j], c] += f * values[r, c]
+
+
+def _reflect_rays(p, d, n, ng, keep, pos, eps, O, R):  # noqa: E741  # pragma: no cover
+    """Mirror rays of :meth:`Tracer._spawn` where ``keep``, at row ``pos[i]``: ``d``
+    reflected about the unit shading normal turned towards the incoming ray (about the
+    face where that would send it below the surface), from ``p`` moved ``eps`` off
+    the face (:func:`.optics.offset_origins`)."""
+    for i in prange(p.shape[0]):
+        if not keep[i]:
+            continue
+        dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+        gx, gy, gz = ng[i, 0], ng[i, 1], ng[i, 2]
+        mx, my, mz = n[i, 0], n[i, 1], n[i, 2]
+        nlen = np.sqrt(mx * mx + my * my + mz * mz)
+        if nlen > 1e-12:
+            mx, my, mz = mx / nlen, my / nlen, mz / nlen
+        else:
+            mx, my, mz = gx, gy, gz
+        dn = dx * mx + dy * my + dz * mz
+        if not dn < 0.0:
+            mx, my, mz = -mx, -my, -mz
+        dk = dx * mx + dy * my + dz * mz
+        rx, ry, rz = dx - 2.0 * dk * mx, dy - 2.0 * dk * my, dz - 2.0 * dk * mz
+        dg = dx * gx + dy * gy + dz * gz
+        side = -np.sign(dg)
+        if np.sign(rx * gx + ry * gy + rz * gz) != side:
+            rx, ry, rz = dx - 2.0 * dg * gx, dy - 2.0 * dg * gy, dz - 2.0 * dg * gz
+        rl = np.sqrt(rx * rx + ry * ry + rz * rz)
+        rx, ry, rz = rx / rl, ry / rl, rz / rl
+        cos = rx * gx + ry * gy + rz * gz
+        if cos == 0.0:
+            cos = 1e-12 * (1.0 if side == 0.0 else side)
+        ac = abs(cos)
+        tt = eps / max(ac, 0.05)
+        ox, oy, oz = p[i, 0] + tt * rx, p[i, 1] + tt * ry, p[i, 2] + tt * rz
+        rest = eps - tt * ac
+        if rest > 0.0:
+            extra = rest * (-1.0 if cos < 0.0 else 1.0)
+            ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+        j = pos[i]
+        O[j, 0], O[j, 1], O[j, 2] = ox, oy, oz
+        R[j, 0], R[j, 1], R[j, 2] = rx, ry, rz
+
+
+camera_rays, camera_rays_serial = _both(_camera_rays)
+mesh_hits, mesh_hits_serial = _both(_mesh_hits)
+shadow_front, shadow_front_serial = _both(_shadow_front)
+shadow_rays, shadow_rays_serial = _both(_shadow_rays)
+shadow_visibility, shadow_visibility_serial = _both(_shadow_visibility)
+accumulate, accumulate_serial = _both(_accumulate)
+reflect_rays, reflect_rays_serial = _both(_reflect_rays)
