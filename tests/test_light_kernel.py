@@ -300,3 +300,36 @@ def test_compiled_normalisation_equals_the_robust_rule_at_any_scale(scale):
         np.testing.assert_allclose(got[1], want[1], **TOL)
         lit = np.count_nonzero(got[0])
         assert lit == 0 if scale < 1e-12 else lit > 10
+
+
+@pytest.mark.parametrize("form", [True, False])
+def test_shade_sum_checks_its_inputs_in_the_pass(form):
+    """check_inputs: non-finite points or normals, or a tint outside [0, 1], raise."""
+    rng = np.random.default_rng(6)
+    n = 2 * lk.NUMPY_MAX
+    p, normals, tint = rng.normal(size=(n, 3)), rng.normal(size=(n, 3)), rng.random((n, 3))
+    kw = dict(
+        eye=np.array([0.0, 0.0, 5.0]),
+        ambient=np.full(3, 0.1),
+        diffuse=np.full(3, 0.6),
+        specular=np.full(3, 0.3),
+        shininess=8.0,
+        compiled_form=form,
+        check_inputs=True,
+    )
+    ls = [vl.PointLight((1, 1, 2))]
+    ok = lk.shade_sum(p, normals, ls, tint=tint, **kw)
+    unchecked = {**kw, "check_inputs": False}
+    np.testing.assert_array_equal(ok, lk.shade_sum(p, normals, ls, tint=tint, **unchecked))
+    for arr, value, match in [
+        (p, np.nan, "points must be finite, got nan"),
+        (normals, -np.inf, "normals must be finite, got -inf"),
+        (tint, 1.0 + 1e-9, r"tint must be in \[0, 1\] \(a colour\), got 1.000000001"),
+    ]:
+        keep = arr[123, 1]
+        arr[123, 1] = value
+        with pytest.raises(ValueError, match=match):
+            lk.shade_sum(p, normals, ls, tint=tint, **kw)
+        with np.errstate(all="ignore"):  # unchecked: no error (garbage in, garbage out)
+            lk.shade_sum(p, normals, ls, tint=tint, **unchecked)
+        arr[123, 1] = keep

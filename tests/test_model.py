@@ -351,6 +351,33 @@ def test_a_nonfinite_input_is_reported_before_the_checks_that_follow_it(change):
     assert not str(other.value).startswith("points")
 
 
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [(1.5, "colors must be in [0, 1]"), (-0.25, "colors must be in [0, 1]"),
+     (np.nan, "colors must be finite, got nan in "), (np.inf, "colors must be finite, got inf")],
+)  # fmt: skip
+def test_colors_checked_in_the_compiled_pass_give_the_errors_of_the_checks(value, message):
+    p, nrm = _compiled_inputs()
+    colors = np.full((N_COMPILED, 3), 0.5)
+    colors[N_COMPILED // 2, 2] = value
+    light = vl.PointLight((0, 0, 5))
+    with pytest.raises(ValueError) as got:
+        vl.shade(p, nrm, (0, 0, 9), light, MAT, colors=colors)
+    assert str(got.value).startswith(message)
+    with pytest.raises(ValueError) as want:  # the material's own check of the colours
+        MAT.with_colors(colors)
+    assert str(got.value) == str(want.value)
+    # the colours' check comes before that of visibility's length, as one by one
+    with pytest.raises(ValueError, match=r"^colors must be "):
+        vl.shade(p, nrm, (0, 0, 9), light, MAT, colors=colors, visibility=[None, None])
+    with pytest.raises(ValueError, match=r"^colors must be "):  # range, then shape
+        vl.shade(p, nrm, (0, 0, 9), light, MAT, colors=colors[:-1])
+    colors[N_COMPILED // 2, 2] = 1.0  # and with every colour in range, it is shaded
+    with pytest.raises(ValueError, match=r"^colors must have shape"):
+        vl.shade(p, nrm, (0, 0, 9), light, MAT, colors=colors[:-1])
+    assert np.all(np.isfinite(vl.shade(p, nrm, (0, 0, 9), light, MAT, colors=colors)))
+
+
 def test_checks_before_the_points_still_come_first():
     p, nrm = _compiled_inputs()
     p[0, 0] = np.nan

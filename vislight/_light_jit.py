@@ -216,9 +216,9 @@ def shade(
     ones); ``LA`` the sum of every light's ambient row (never attenuated). A sum past
     float64's range saturates at its largest value (docs/model.md, "Hard cases").
 
-    Returns the number of rows of ``P`` or ``N`` holding a NaN or an infinity (``x - x``
-    is 0 exactly for every finite ``x``, NaN otherwise): the input check in the same
-    pass, for the caller to raise on.
+    Returns the number of points whose ``P`` or ``N`` row holds a NaN or an infinity
+    (``x - x`` is 0 exactly for every finite ``x``, NaN otherwise) or whose ``tint`` is
+    not in [0, 1]: the input checks in the same pass, for the caller to raise on.
     """
     K = LP.shape[0]
     top = _TOP
@@ -226,16 +226,17 @@ def shade(
     for i in prange(P.shape[0]):
         z = (P[i, 0] - P[i, 0]) + (P[i, 1] - P[i, 1]) + (P[i, 2] - P[i, 2])
         z += (N[i, 0] - N[i, 0]) + (N[i, 1] - N[i, 1]) + (N[i, 2] - N[i, 2])
-        if z != 0.0:
-            bad += 1
         px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = frame(
             i, P, N, V, eye_mode, escale, two_sided, ff
         )
         t = i if tint.shape[0] > 1 else i - i
-        r0 = amb[0] * tint[t, 0] * LA[0]
-        g0 = amb[1] * tint[t, 1] * LA[1]
-        b0 = amb[2] * tint[t, 2] * LA[2]
-        dr, dg, db = dif[0] * tint[t, 0], dif[1] * tint[t, 1], dif[2] * tint[t, 2]
+        c0, c1, c2 = tint[t, 0], tint[t, 1], tint[t, 2]
+        if z != 0.0 or not (0.0 <= c0 <= 1.0 and 0.0 <= c1 <= 1.0 and 0.0 <= c2 <= 1.0):
+            bad += 1
+        r0 = amb[0] * c0 * LA[0]
+        g0 = amb[1] * c1 * LA[1]
+        b0 = amb[2] * c2 * LA[2]
+        dr, dg, db = dif[0] * c0, dif[1] * c1, dif[2] * c2
         for k in range(K):
             r = one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, False)
             if r[8]:

@@ -6,9 +6,8 @@ field and the offending value, as the project's standards require.
 
 from __future__ import annotations
 
-import contextlib
 import numbers
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -24,7 +23,6 @@ __all__ = [
     "as_vec3",
     "check_open_plotter",
     "check_shade_arguments",
-    "finite_first",
     "frozen",
     "unit_rows",
 ]
@@ -255,19 +253,14 @@ def check_shade_arguments(
     ``defer_finite=True``: where ``points`` and ``normals`` are float64 arrays of
     shape ``(N, 3)``, their finiteness is left to the caller, who checks it in the
     pass that reads them (:func:`vislight.light_kernel.shade_sum` with
-    ``check_finite=True``), so that the check costs no pass of its own. If a later
-    check fails, their finiteness is checked first (:func:`finite_first`), so the error
-    raised is the one the checks in order give. Other inputs are checked here as usual.
+    ``check_inputs=True``) and, on failure, calls this again without deferring to raise
+    the error in order. Other inputs are checked here as usual.
     """
     if defer_finite and _float_rows(points) and _float_rows(normals):
-        with finite_first(points, normals):
-            if normals.shape != points.shape:
-                raise ValueError(
-                    f"normals must have the shape of points {points.shape}, "
-                    f"got shape {normals.shape}"
-                )
-            p, n = np.asarray(points), np.asarray(normals)  # a subclass as a plain array
-            return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
+        if normals.shape != points.shape:
+            return check_shade_arguments(points, normals, two_sided, visibility, tiny=tiny)
+        p, n = np.asarray(points), np.asarray(normals)  # a subclass as a plain array
+        return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
     p = as_finite(points, "points")
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got shape {p.shape}")
@@ -279,37 +272,6 @@ def check_shade_arguments(
 
 def _float_rows(x: Any) -> bool:
     return isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim == 2 and x.shape[1] == 3
-
-
-@contextlib.contextmanager
-def finite_first(points: ArrayLike, normals: ArrayLike) -> Iterator[None]:
-    """Checks whose failure gives way to a finiteness error of ``points`` or ``normals``.
-
-    For a caller that defers the finiteness check of ``points`` and ``normals``
-    (:func:`check_shade_arguments` with ``defer_finite=True``): if a check inside the
-    block raises and ``points`` or ``normals`` holds a NaN or an infinity, that error
-    (:func:`as_finite`'s) is raised instead, the one that comes first in the order of
-    :func:`check_shade_arguments`.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from vislight._validate import as_bool, finite_first
-    >>> with finite_first(np.array([[np.nan, 0, 0]]), np.zeros((1, 3))):
-    ...     as_bool("yes", "two_sided")
-    Traceback (most recent call last):
-    ...
-    ValueError: points must be finite, got nan in ((nan, 0, 0),)
-    """
-    try:
-        yield
-    except (TypeError, ValueError):
-        try:
-            as_finite(points, "points")
-            as_finite(normals, "normals")
-        except ValueError as first:
-            raise first from None
-        raise
 
 
 def _shade_flags(p, n, two_sided, visibility, tiny, normalize):

@@ -568,7 +568,7 @@ def shade_sum(
     out: NDArray | None = None,
     compiled_form: bool | None = None,
     parallel: bool | None = None,
-    check_finite: bool = False,
+    check_inputs: bool = False,
 ) -> NDArray[np.float64]:
     """The colour ``I`` (docs/model.md, "The colour of a point") in one compiled pass.
 
@@ -582,10 +582,11 @@ def shade_sum(
     numpy specification (small inputs, ``compiled_form=False`` or ``VISLIGHT_NO_NUMBA=1``)
     runs in blocks of :data:`BLOCK` points, so that its temporaries stay bounded.
 
-    ``check_finite``: raise the ``ValueError`` of :func:`vislight._validate.as_finite`
-    (naming ``points`` or ``normals`` and the value) if either holds a NaN or an
-    infinity. The compiled pass counts such rows as it reads them, so the check costs
-    no pass of its own.
+    ``check_inputs``: raise a ``ValueError`` naming the field and the value if
+    ``points`` or ``normals`` hold a NaN or an infinity (that of
+    :func:`vislight._validate.as_finite`) or ``tint`` a value outside [0, 1]. The
+    compiled pass counts such points as it reads them: the checks cost no pass of
+    their own.
 
     Examples
     --------
@@ -615,8 +616,8 @@ def shade_sum(
         out = np.empty((npts, 3))
     vis = _vis_array(visibility, k, npts)
     if not _use_compiled(compiled_form, npts * k):
-        if check_finite:
-            _raise_nonfinite(points, normals)
+        if check_inputs:
+            _check_inputs(points, normals, t)
         for a in range(0, npts, BLOCK):
             b = min(a + BLOCK, npts)
             wd, ws = light_weights(
@@ -635,12 +636,16 @@ def shade_sum(
     fn = compiled()["shade" if par else "shade_serial"]
     bad = fn(g.P, g.N, g.V, g.eye_mode, g.escale, g.two_sided, g.ff, lp,
              model == "blinn-phong", expo, vis, t, amb, dif, spe, la, ld, ls, out)  # fmt: skip
-    if bad and check_finite:
-        _raise_nonfinite(points, normals)
+    if bad and check_inputs:
+        _check_inputs(points, normals, t)
     return out
 
 
-def _raise_nonfinite(points: NDArray, normals: NDArray) -> None:
-    """The error of :func:`vislight._validate.as_finite` for the first non-finite input."""
+def _check_inputs(points: NDArray, normals: NDArray, tint: NDArray) -> None:
+    """The checks of ``shade_sum(check_inputs=True)``, one by one (the first error raised)."""
     as_finite(points, "points")
     as_finite(normals, "normals")
+    ok = (tint >= 0.0) & (tint <= 1.0)
+    if not np.all(ok):
+        bad = tint[~ok][0]
+        raise ValueError(f"tint must be in [0, 1] (a colour), got {float(bad)!r}")

@@ -16,7 +16,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import as_finite, as_scalar, as_vec3, check_shade_arguments, finite_first
+from ._validate import as_scalar, as_vec3, check_shade_arguments
 from .diagnostics import plain
 from .light_kernel import TINY, light_weights, shade_sum
 from .lights import AmbientLight, Light
@@ -144,8 +144,8 @@ def _check(
     if not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
     k = as_scalar(blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True)
-    # Shapes, finiteness (``defer``: float64 points and normals are checked in the
-    # kernel's pass instead), real values, two_sided a bool, visibility in [0, 1].
+    # Shapes, finiteness (``defer``: that of float64 points and normals is left to the
+    # kernel's pass), real values, two_sided a bool, visibility in [0, 1].
     p, n_raw, two_sided, visibility = check_shade_arguments(
         points, normals, two_sided, visibility, tiny=TINY, normalize=False, defer_finite=defer
     )  # the light kernel normalises n robustly in its own pass
@@ -167,7 +167,9 @@ class _Inputs:
     dif_row: NDArray
 
 
-def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights):
+def _inputs(
+    p, eye, view_direction, material, colors, visibility, front_facing, lights, defer=False
+):
     npts = p.shape[0]
     for i, light in enumerate(lights):
         if getattr(light, "frame", "world") != "world":
@@ -198,7 +200,13 @@ def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, 
                 f"got {ff.dtype} of shape {ff.shape}"
             )
     tint = None
-    if colors is not None:
+    if colors is not None and defer and _float_rows(colors, p.shape):
+        # Scalar colours for shade: their range, [0, 1], is checked in the kernel's pass.
+        ra = rd = None  # (shade_terms' per-point rows: not needed)
+        tint = colors
+        amb_row = np.full(3, material.ambient_coefficient)
+        dif_row = np.full(3, material.diffuse_coefficient)
+    elif colors is not None:
         ra_pts, rd_pts = material.with_colors(colors)
         if ra_pts.shape != p.shape:
             raise ValueError(f"colors must have shape {p.shape}, got {ra_pts.shape}")
@@ -215,16 +223,16 @@ def _inputs(p, eye, view_direction, material, colors, visibility, front_facing, 
             raise ValueError(
                 f"visibility must have one entry per light ({len(lights)}), got {len(visibility)}"
             )
-        vis = []
-        for i, (light, x) in enumerate(zip(lights, visibility, strict=True)):
-            if x is not None:
-                x = as_finite(x, f"visibility[{i}]")
-                if x.shape != (npts,):
-                    raise ValueError(f"visibility[{i}] must have shape ({npts},), got {x.shape}")
+        vis = []  # each entry checked (finite, (N,), in [0, 1]) by check_shade_arguments
+        for light, x in zip(lights, visibility, strict=True):
             if not isinstance(light, AmbientLight):
                 # 1 - s (1 - V): docs/model.md "Shadows"
                 vis.append(None if x is None else light.shadow_factor(x))
     return _Inputs(e, views, ff, vis, ra, rd, tint, amb_row, dif_row)
+
+
+def _float_rows(x, shape) -> bool:
+    return isinstance(x, np.ndarray) and x.dtype == np.float64 and x.shape == shape
 
 
 def shade(
@@ -287,19 +295,24 @@ def shade(
     >>> shade([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), PointLight((0, 0, 5)), Material()).tolist()
     [[1.0, 1.0, 1.0]]
     """
-    # The finiteness of float64 points and normals is checked in the kernel's own pass
-    # over them (the same errors, in the same order: finite_first).
-    model, lights, k, p, n_raw, two_sided, visibility = _check(
-        points, normals, lights, material, model, blinn_scale, two_sided, visibility, True
-    )
-    with finite_first(points, normals):
-        g = _inputs(p, eye, view_direction, material, colors, visibility, front_facing, lights)
-    with np.errstate(over="ignore"):  # saturated in shade_sum
-        # A sum past float64's range saturates at its largest value (docs/model.md,
-        # "Hard cases"): finite, and white once displayed.
-        return shade_sum(
-            p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row, specular=material.specular,
-            shininess=material.shininess, tint=g.tint, eye=g.eye, views=g.views, model=model,
-            blinn_scale=k, two_sided=two_sided, front_facing=g.front_facing,
-            visibility=g.visibility, check_finite=True,
-        )  # fmt: skip
+    args = (points, normals, lights, material, model, blinn_scale, two_sided, visibility)
+    try:
+        # The O(N) checks of float64 arrays (points and normals finite, colours in
+        # [0, 1]) are made in the kernel's own pass over them, not in passes of their own.
+        model, lights, k, p, n_raw, two_sided, vis = _check(*args, defer=True)
+        g = _inputs(p, eye, view_direction, material, colors, vis, front_facing, lights, True)
+        with np.errstate(over="ignore"):  # saturated in shade_sum
+            # A sum past float64's range saturates at its largest value (docs/model.md,
+            # "Hard cases"): finite, and white once displayed.
+            return shade_sum(
+                p, n_raw, lights, ambient=g.amb_row, diffuse=g.dif_row,
+                specular=material.specular, shininess=material.shininess, tint=g.tint,
+                eye=g.eye, views=g.views, model=model, blinn_scale=k, two_sided=two_sided,
+                front_facing=g.front_facing, visibility=g.visibility, check_inputs=True,
+            )  # fmt: skip
+    except (TypeError, ValueError):
+        # Bad input: every check again, none deferred, in the documented order: the
+        # first error and its message are those of the checks made one by one.
+        model, lights, k, p, n_raw, two_sided, vis = _check(*args)
+        _inputs(p, eye, view_direction, material, colors, vis, front_facing, lights)
+        raise
