@@ -15,8 +15,10 @@ from the frame before: the visibility is recomputed from scratch every frame (th
 kept: the geometry does not change). A frame is ``render()`` + ``WaitForCompletion()``;
 each figure is the median over the repeats after a warm-up, and the ratios are taken
 from those medians. The shader handle's stage timings (``ShaderHandle.shadow_stats``:
-``primary`` rays for the point under each pixel, ``shadow`` rays, ``upload`` of the
-texture) are reported as medians too; ``draw`` is the frame time minus those stages.
+``rays``, the one compiled pass of the point under each pixel and its shadow rays,
+``upload`` of the texture) are reported as medians too; ``draw`` is the frame time minus
+those stages, and ``primary`` the same pass without lights (the rays that find the points
+alone: ``rays - primary`` is the shadow rays' share).
 
 ``--soft`` also measures a spherical light (radius 0.3) at 1, 4, 16 and 64 samples: the
 cost per sample. ``--accuracy`` counts, at one view, the floor pixels whose shadow
@@ -97,8 +99,11 @@ def setups(res: int, lighting: vl.Lighting) -> tuple[dict, dict]:
 
 def alternate(pls: dict, handles: dict, reps: int, warmup: int) -> dict:
     """Median frame time per plotter, and the median shadow stages of the shadowed one."""
+    from vislight.shadows import Occluders, pixel_visibility
+
     times: dict[str, list[float]] = {name: [] for name in pls}
     stages: dict[str, list[float]] = {}
+    occ = Occluders.from_renderer(pls["shadows"].renderer)
     for k in range(warmup + reps):
         for name, pl in pls.items():
             pl.camera.azimuth = pl.camera.azimuth + 3.0  # nothing cached from the last frame
@@ -112,12 +117,16 @@ def alternate(pls: dict, handles: dict, reps: int, warmup: int) -> dict:
                 stages.setdefault("draw", []).append(
                     dt - sum(handles[name].shadow_stats().get(s, 0.0) for s in STAGES)
                 )
+                # the primary rays alone (no light to test): the rest of "rays" is shadow rays
+                t0 = time.perf_counter()
+                pixel_visibility(occ, pl.renderer, [], size=SIZE)
+                stages.setdefault("primary", []).append(time.perf_counter() - t0)
     out = {name: statistics.median(v) for name, v in times.items()}
     out["stages"] = {s: statistics.median(v) for s, v in stages.items()}
     return out
 
 
-STAGES = ("scene", "primary", "shadow", "upload")
+STAGES = ("scene", "rays", "upload")
 
 
 def bench_frames(sizes, counts, reps, warmup) -> list[dict]:
@@ -160,7 +169,7 @@ def bench_soft(reps: int, warmup: int) -> list[dict]:
             pl.camera.azimuth = pl.camera.azimuth + 3.0
             dt = _frame(pl)
             if k >= warmup:
-                shadow.append(handle.shadow_stats()["shadow"])
+                shadow.append(handle.shadow_stats()["rays"])
                 frame.append(dt)
         rows.append(
             {

@@ -407,3 +407,98 @@ def test_points_and_wireframes_are_named_as_not_shadowed():
         lighting.apply(pl, backend="shader")
         rendered_rgb(pl)
     pl.close()
+
+
+# --- the one-pass frame kernel against the array path it fuses ------------------------
+def _reference_pixel_visibility(occ, ren, lights, w, h, two_sided=True, need_facing=True):
+    """The visibility per pixel through numpy and separate Embree calls: pixel rays from
+    the inverse projection, Geometry.intersect, hit_data and shadow_origins (numpy), the
+    light kernel's numpy specification, sampled_visibility."""
+    from vislight.light_kernel import sample_light
+    from vislight.shadows import casts_shadows, light_samples, sampled_visibility
+
+    geo = occ.geometry
+    cam = ren.GetActiveCamera()
+    mat = cam.GetCompositeProjectionTransformMatrix(ren.GetTiledAspectRatio(), -1, 1)
+    inv = np.linalg.inv(np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)]))
+    i, j = np.divmod(np.arange(w * h), w)
+    ndc = np.stack([2 * (j + 0.5) / w - 1, 2 * (i + 0.5) / h - 1], axis=1)
+
+    def unproject(z):
+        q = np.column_stack([ndc, np.full(len(ndc), z), np.ones(len(ndc))]) @ inv.T
+        return q[:, :3] / q[:, 3:]
+
+    near, far = unproject(-1.0), unproject(1.0)
+    seg = far - near
+    length = np.linalg.norm(seg, axis=1)
+    d = seg / length[:, None]
+    o32 = (near - geo.center).astype(np.float32)
+    hits = geo.nearest32(o32, d.astype(np.float32), length.astype(np.float32))
+    hit = np.flatnonzero(hits.prim >= 0)
+    prim = hits.prim[hit]
+    u = hits.u[hit].astype(np.float64)[:, None]
+    v = hits.v[hit].astype(np.float64)[:, None]
+    smooth = ~np.array([m.flat for m in geo.meshes])[geo.mesh_of_tri[prim]]
+    p, n_s, ng = geo.hit_data(prim, u, v, True)
+    n = np.where(smooth[:, None], n_s, ng)
+    view = -d[hit] if cam.GetParallelProjection() else np.asarray(cam.GetPosition()) - p
+    flip = two_sided & (np.einsum("ij,ij->i", ng, view) < 0)
+    n = np.where(flip[:, None], -n, n)
+    curved = np.array(geo.curved)[geo.mesh_of_tri[prim]] & smooth
+    lifted = geo.shadow_origins(p, prim, u, v, flip)
+    origins = np.where(curved[:, None], lifted, p)
+    home = geo.mesh_of_tri[prim].astype(np.int64)
+    vis = np.ones((w * h, len(lights)))
+    reached = np.zeros((w * h, len(lights)), bool)
+    for k, light in enumerate(lights):
+        if not casts_shadows(light):
+            continue
+        s = sample_light(light, p, n, np.zeros((1, 3)))
+        mask = s.front if need_facing else s.reach
+        reached[hit, k] = mask
+        idx = np.flatnonzero(mask)
+        vis[hit[idx], k] = sampled_visibility(
+            geo, p, origins, ng, idx, light, light_samples(light), home
+        )
+    covered = np.zeros(w * h, bool)
+    covered[hit] = True
+    return vis, covered, reached
+
+
+@pytest.mark.parametrize("projection", ["perspective", "parallel"])
+@pytest.mark.parametrize("need_facing", [True, False])
+def test_frame_kernel_equals_the_array_path(projection, need_facing):
+    """pixel_visibility's one compiled pass (primary ray, surface, light kernel, culling,
+    shadow rays per pixel) gives what the separate numpy/Embree steps give: the same
+    covered pixels, the same reach, the same visibility (hard, soft, spot, distant)."""
+    from vislight.shadows import Occluders, pixel_visibility
+
+    pl = plotter((96, 72))
+    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=3, j_resolution=3), color="white")
+    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=48, phi_resolution=48)
+    pl.add_mesh(ball, color="tan", smooth_shading=True)
+    pl.add_mesh(pv.Cube(center=(1.4, 0.6, 0.3), x_length=0.6, y_length=0.6, z_length=0.6))
+    pl.camera_position = CAMERAS["oblique"]
+    if projection == "parallel":
+        pl.enable_parallel_projection()
+    pl.render()
+    lights = [
+        vl.AmbientLight(0.2),
+        vl.PointLight((2.0, -1.0, 4.0)),
+        vl.SpotLight((-2.0, 1.0, 4.0), (2.0, -1.0, -3.5), cutoff=30),
+        vl.DistantLight((-0.3, 0.5, -1.0)),
+        vl.PointLight((1.0, 2.0, 3.0), radius=0.4, samples=8),
+        vl.DistantLight((0.5, 0.2, -1.0), angle=6.0, samples=5),
+        vl.PointLight((0.0, 0.0, 5.0), shadows=False),
+    ]
+    occ = Occluders.from_renderer(pl.renderer)
+    got = pixel_visibility(occ, pl.renderer, lights, size=(96, 72), need_facing=need_facing)
+    vis, covered, reached = _reference_pixel_visibility(
+        occ, pl.renderer, lights, 96, 72, need_facing=need_facing
+    )
+    np.testing.assert_array_equal(got.covered.ravel(), covered)
+    np.testing.assert_array_equal(got.reached.reshape(-1, len(lights)), reached)
+    diff = np.abs(got.visibility.reshape(-1, len(lights)) - vis)
+    assert 0.02 < float(np.mean(vis < 1)) < 0.9  # shadows are there to compare
+    assert np.count_nonzero(diff > 1e-6) == 0, np.argwhere(diff > 1e-6)
+    pl.close()

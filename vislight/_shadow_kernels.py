@@ -1,15 +1,22 @@
 """Numba kernels of :mod:`vislight.shadows`: the surface under each pixel and its shadow rays.
 
-One pass per hit over Embree's ``(primID, u, v)``: the point, the shading and face
-normals, the two-sided flip and Hanika's terminator-corrected ray origin; one pass
-per light over the points that face it: the (sampled) directions, the offsets off
-the surface and the ray lengths. The formulas are those of
+:func:`frame_visibility` is the shader backend's whole shadow pass in one compiled loop
+over the pixels, Embree called from inside it (:mod:`vislight.renderers.raytrace.rtc`):
+the ray through the pixel centre and its hit, the point with its shading and face
+normals, the two-sided flip and Hanika's terminator-corrected origin
+(:func:`surface_at`), and per light the light kernel's reach
+(:func:`vislight._light_jit.one`), the (sampled) shadow rays with their offsets off the
+surface and lengths (:func:`light_frame`, :func:`sample_ray`), the exact culling by the
+occluders' boxes (:func:`meets_boxes`) and the occlusion query. No per-pixel arrays are
+made between the steps. :func:`light_rays` makes the same shadow rays as arrays, for
+points given by the caller (:func:`vislight.shadows.sampled_visibility`: the ray tracer
+and :func:`vislight.shadows.visibility`). The formulas are those of
 :meth:`vislight.renderers.raytrace.embree.Geometry.hit_data`,
 :meth:`~vislight.renderers.raytrace.embree.Geometry.shadow_origins`,
 :func:`vislight.renderers.raytrace.optics.offset_origins` and
-:func:`vislight.shadows.cone_directions`
-(docs/model.md, "Shadows", "Self-intersection", "Lights with a size"); the tests hold
-the kernels to them.
+:func:`vislight.shadows.cone_directions` (docs/model.md, "Shadows", "Self-intersection",
+"Lights with a size"); ``tests/test_shadows.py`` holds the frame kernel to those numpy
+forms, pixel for pixel.
 """
 
 from __future__ import annotations
@@ -17,60 +24,158 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["light_rays", "surface"]
+from ._light_jit import one
+from .renderers.raytrace import rtc
+
+__all__ = ["frame_visibility", "light_rays"]
 
 
-@njit(parallel=True, cache=True)
-def surface(prim, u, v, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel,
-            vdir, two_sided):  # fmt: skip
-    """Points, shading normals (flipped on back faces), face normals and ray origins."""
-    n = prim.shape[0]
-    P = np.empty((n, 3))
-    N = np.empty((n, 3))
-    G = np.empty((n, 3))
-    Og = np.empty((n, 3))
-    for k in prange(n):
-        t = prim[k]
-        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-        uu = np.float64(u[k])
-        vv = np.float64(v[k])
-        m = mesh_of_tri[t]
-        smooth = smooth_mesh[m]
-        for j in range(3):
-            p0 = pts[a, j]
-            P[k, j] = p0 + uu * (pts[b, j] - p0) + vv * (pts[c, j] - p0)
-            G[k, j] = fn[t, j]
-        if smooth:
-            for j in range(3):
-                n0 = vn[a, j]
-                N[k, j] = n0 + uu * (vn[b, j] - n0) + vv * (vn[c, j] - n0)
-        else:
-            for j in range(3):
-                N[k, j] = G[k, j]
-        front = 0.0
-        for j in range(3):
-            view = -vdir[j] if parallel else eye[j] - P[k, j]
-            front += G[k, j] * view
-        flip = two_sided and front < 0.0
-        if flip:
-            for j in range(3):
-                N[k, j] = -N[k, j]
-        for j in range(3):
-            Og[k, j] = P[k, j]
-        if smooth and curved[m]:
-            # Hanika: P' = P - sum_X w_X min(0, (P - X).n_X) n_X (flipped: max(0, h))
-            w = (1.0 - uu - vv, uu, vv)
-            corners = (a, b, c)
-            for x in range(3):
-                q = corners[x]
-                h = 0.0
-                for j in range(3):
-                    h += (P[k, j] - pts[q, j]) * vn[q, j]
-                h = max(h, 0.0) if flip else min(h, 0.0)
-                h *= w[x]
-                for j in range(3):
-                    Og[k, j] -= h * vn[q, j]
-    return P, N, G, Og
+@njit(cache=True, inline="always")
+def surface_at(t, uu, vv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel,
+               v0, v1, v2, two_sided):  # fmt: skip
+    """The point on triangle ``t`` at barycentrics ``(uu, vv)``: ``(P, N, G, O)``.
+
+    ``P`` from the float64 corners, ``N`` the interpolated vertex normal (face normal
+    ``G`` on flat meshes), turned to face the viewer on back faces when ``two_sided``,
+    and ``O`` Hanika's terminator-corrected shadow-ray origin on curved smooth meshes:
+    ``P' = P - sum_X w_X min(0, (P - X).n_X) n_X`` (``max(0, h)`` where flipped)
+    (docs/model.md, "Interpolation", "Self-intersection"). Returned as 12 floats.
+    """
+    a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+    m = mesh_of_tri[t]
+    smooth = smooth_mesh[m]
+    p0 = pts[a, 0] + uu * (pts[b, 0] - pts[a, 0]) + vv * (pts[c, 0] - pts[a, 0])
+    p1 = pts[a, 1] + uu * (pts[b, 1] - pts[a, 1]) + vv * (pts[c, 1] - pts[a, 1])
+    p2 = pts[a, 2] + uu * (pts[b, 2] - pts[a, 2]) + vv * (pts[c, 2] - pts[a, 2])
+    g0, g1, g2 = fn[t, 0], fn[t, 1], fn[t, 2]
+    if smooth:
+        n0 = vn[a, 0] + uu * (vn[b, 0] - vn[a, 0]) + vv * (vn[c, 0] - vn[a, 0])
+        n1 = vn[a, 1] + uu * (vn[b, 1] - vn[a, 1]) + vv * (vn[c, 1] - vn[a, 1])
+        n2 = vn[a, 2] + uu * (vn[b, 2] - vn[a, 2]) + vv * (vn[c, 2] - vn[a, 2])
+    else:
+        n0, n1, n2 = g0, g1, g2
+    if parallel:
+        front = -(g0 * v0 + g1 * v1 + g2 * v2)
+    else:
+        front = g0 * (eye[0] - p0) + g1 * (eye[1] - p1) + g2 * (eye[2] - p2)
+    flip = two_sided and front < 0.0
+    if flip:
+        n0, n1, n2 = -n0, -n1, -n2
+    o0, o1, o2 = p0, p1, p2
+    if smooth and curved[m]:
+        w0 = 1.0 - uu - vv
+        for x in range(3):
+            q = a if x == 0 else (b if x == 1 else c)
+            wx = w0 if x == 0 else (uu if x == 1 else vv)
+            h = (p0 - pts[q, 0]) * vn[q, 0] + (p1 - pts[q, 1]) * vn[q, 1]
+            h += (p2 - pts[q, 2]) * vn[q, 2]
+            h = max(h, 0.0) if flip else min(h, 0.0)
+            h *= wx
+            o0 -= h * vn[q, 0]
+            o1 -= h * vn[q, 1]
+            o2 -= h * vn[q, 2]
+    return p0, p1, p2, n0, n1, n2, g0, g1, g2, o0, o1, o2
+
+
+@njit(cache=True, inline="always")
+def light_frame(p0, p1, p2, g0, g1, g2, distant, pos, ldir, radius, cos_sun):
+    """Per point and light: the axis ``l`` towards the light, the distance, the cone's
+    ``cos(theta_max)`` (``asin(r / d)`` of a spherical light, the sun's half-angle, 0),
+    Duff et al.'s orthonormal basis around ``l`` and the face normal turned to the
+    light's side. Returned as 16 floats."""
+    if distant:
+        a0, a1, a2 = ldir[0], ldir[1], ldir[2]
+        dist = np.inf
+        cmax = cos_sun
+    else:
+        t0, t1, t2 = pos[0] - p0, pos[1] - p1, pos[2] - p2
+        dist = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        a0, a1, a2 = t0 / dist, t1 / dist, t2 / dist
+        cmax = 1.0
+        if radius > 0.0:
+            s = min(radius / dist, 1.0)
+            cmax = np.sqrt(max(0.0, 1.0 - s * s))
+    sign = 1.0 if a2 >= 0.0 else -1.0
+    aa = -1.0 / (sign + a2)
+    bb = a0 * a1 * aa
+    e10, e11, e12 = 1.0 + sign * a0 * a0 * aa, sign * bb, -sign * a0
+    e20, e21, e22 = bb, sign + a1 * a1 * aa, -a1
+    side = g0 * a0 + g1 * a1 + g2 * a2
+    if side < 0.0:
+        g0, g1, g2 = -g0, -g1, -g2
+    return a0, a1, a2, dist, cmax, e10, e11, e12, e20, e21, e22, g0, g1, g2, 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
+def sample_ray(fr_i, phi_i, S, F, p0, p1, p2, o0, o1, o2, distant, radius, eps):
+    """Sample ``i`` of a light's cone from a point (``F``: :func:`light_frame`): origin
+    ``eps`` off the face on the light's side (mostly along the ray), direction, length
+    (short of the light) and ``below`` (behind the receiver's own plane). 8 values."""
+    a0, a1, a2, dist, cmax = F[0], F[1], F[2], F[3], F[4]
+    g0, g1, g2 = F[11], F[12], F[13]
+    if S == 1:
+        d0, d1, d2 = a0, a1, a2
+    else:
+        ct = 1.0 - fr_i * (1.0 - cmax)
+        st = np.sqrt(max(0.0, 1.0 - ct * ct))
+        cx = st * np.cos(phi_i)
+        cy = st * np.sin(phi_i)
+        d0 = cx * F[5] + cy * F[8] + ct * a0
+        d1 = cx * F[6] + cy * F[9] + ct * a1
+        d2 = cx * F[7] + cy * F[10] + ct * a2
+    cos = d0 * g0 + d1 * g1 + d2 * g2
+    below = S > 1 and cos <= 0.0
+    ac = abs(cos)
+    t = eps / max(ac, 0.05)
+    rest = eps - t * ac
+    sg = 1.0 if cos >= 0.0 else -1.0
+    ox = o0 + t * d0
+    oy = o1 + t * d1
+    oz = o2 + t * d2
+    if rest > 0.0:
+        ox += rest * sg * g0
+        oy += rest * sg * g1
+        oz += rest * sg * g2
+    if distant:
+        reach = 1e30
+    elif radius > 0.0:
+        c = (d0 * a0 + d1 * a1 + d2 * a2) * dist
+        disc = max(radius * radius - dist * dist + c * c, 0.0)
+        reach = c - np.sqrt(disc) - t - eps
+    else:
+        # stop short of the light itself; a lifted origin is nearer or farther
+        lift = (o0 - p0) * d0 + (o1 - p1) * d1 + (o2 - p2) * d2
+        reach = dist - t - eps - lift
+    return ox, oy, oz, d0, d1, d2, max(reach, 0.0), below
+
+
+@njit(cache=True, inline="always")
+def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
+    """Whether the segment meets the bounding box (grown by ``eps``) of a mesh that could
+    hide the light; a planar mesh cannot hide a light from its own points (``home``)."""
+    for b in range(boxes.shape[0]):
+        if b == home and planar[b]:
+            continue
+        t_in = 0.0
+        t_out = reach
+        for c in range(3):
+            o_c = ox if c == 0 else (oy if c == 1 else oz)
+            d_c = d0 if c == 0 else (d1 if c == 1 else d2)
+            lo = boxes[b, 0, c] - eps
+            hi = boxes[b, 1, c] + eps
+            if d_c == 0.0:
+                if o_c < lo or o_c > hi:
+                    t_out = -1.0
+            else:
+                ta = (lo - o_c) / d_c
+                tb = (hi - o_c) / d_c
+                if ta > tb:
+                    ta, tb = tb, ta
+                t_in = max(t_in, ta)
+                t_out = min(t_out, tb)
+        if t_in <= t_out:
+            return True
+    return False
 
 
 @njit(parallel=True, cache=True)
@@ -97,138 +202,125 @@ def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, cent
     t32 = np.empty(n * S, np.float32)
     below = np.zeros(n * S, np.bool_)
     need = np.zeros(n * S, np.bool_)
-    n_box = boxes.shape[0]
     for kk in prange(n):
         k = idx[kk]
-        if distant:
-            a0, a1, a2 = ldir[0], ldir[1], ldir[2]
-            dist = np.inf
-            cmax = cos_sun
-        else:
-            t0, t1, t2 = pos[0] - P[k, 0], pos[1] - P[k, 1], pos[2] - P[k, 2]
-            dist = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-            a0, a1, a2 = t0 / dist, t1 / dist, t2 / dist
-            cmax = 1.0
-            if radius > 0.0:
-                s = min(radius / dist, 1.0)
-                cmax = np.sqrt(max(0.0, 1.0 - s * s))
-        # Duff et al. orthonormal basis around the axis
-        sign = 1.0 if a2 >= 0.0 else -1.0
-        aa = -1.0 / (sign + a2)
-        bb = a0 * a1 * aa
-        e10, e11, e12 = 1.0 + sign * a0 * a0 * aa, sign * bb, -sign * a0
-        e20, e21, e22 = bb, sign + a1 * a1 * aa, -a1
-        g0, g1, g2 = G[k, 0], G[k, 1], G[k, 2]
-        side = g0 * a0 + g1 * a1 + g2 * a2
-        if side < 0.0:
-            g0, g1, g2 = -g0, -g1, -g2
+        F = light_frame(P[k, 0], P[k, 1], P[k, 2], G[k, 0], G[k, 1], G[k, 2], distant, pos,
+                        ldir, radius, cos_sun)  # fmt: skip
         for i in range(S):
             r = kk * S + i
-            if S == 1:
-                d0, d1, d2 = a0, a1, a2
-            else:
-                ct = 1.0 - fr[i] * (1.0 - cmax)
-                st = np.sqrt(max(0.0, 1.0 - ct * ct))
-                cx = st * np.cos(phi[i])
-                cy = st * np.sin(phi[i])
-                d0 = cx * e10 + cy * e20 + ct * a0
-                d1 = cx * e11 + cy * e21 + ct * a1
-                d2 = cx * e12 + cy * e22 + ct * a2
-            cos = d0 * g0 + d1 * g1 + d2 * g2
-            if S > 1 and cos <= 0.0:
-                below[r] = True
-            ac = abs(cos)
-            t = eps / max(ac, 0.05)
-            rest = eps - t * ac
-            sg = 1.0 if cos >= 0.0 else -1.0
-            ox = Og[k, 0] + t * d0
-            oy = Og[k, 1] + t * d1
-            oz = Og[k, 2] + t * d2
-            if rest > 0.0:
-                ox += rest * sg * g0
-                oy += rest * sg * g1
-                oz += rest * sg * g2
-            if distant:
-                reach = 1e30
-            elif radius > 0.0:
-                c = (d0 * a0 + d1 * a1 + d2 * a2) * dist
-                disc = max(radius * radius - dist * dist + c * c, 0.0)
-                reach = c - np.sqrt(disc) - t - eps
-            else:
-                # stop short of the light itself; a lifted origin is nearer or farther
-                lift = (Og[k, 0] - P[k, 0]) * d0 + (Og[k, 1] - P[k, 1]) * d1
-                lift += (Og[k, 2] - P[k, 2]) * d2
-                reach = dist - t - eps - lift
+            ox, oy, oz, d0, d1, d2, reach, low = sample_ray(
+                fr[i], phi[i], S, F, P[k, 0], P[k, 1], P[k, 2], Og[k, 0], Og[k, 1], Og[k, 2],
+                distant, radius, eps,
+            )  # fmt: skip
             o32[r, 0] = ox - center[0]
             o32[r, 1] = oy - center[1]
             o32[r, 2] = oz - center[2]
             d32[r, 0] = d0
             d32[r, 1] = d1
             d32[r, 2] = d2
-            reach = max(reach, 0.0)
             t32[r] = reach
-            if below[r]:
-                continue
-            for b in range(n_box):  # slab test against the candidate occluders' boxes
-                if b == home[k] and planar[b]:
-                    continue
-                t_in = 0.0
-                t_out = reach
-                for c in range(3):
-                    o_c = (ox, oy, oz)[c]
-                    d_c = (d0, d1, d2)[c]
-                    lo = boxes[b, 0, c] - eps
-                    hi = boxes[b, 1, c] + eps
-                    if d_c == 0.0:
-                        if o_c < lo or o_c > hi:
-                            t_out = -1.0
-                    else:
-                        ta = (lo - o_c) / d_c
-                        tb = (hi - o_c) / d_c
-                        if ta > tb:
-                            ta, tb = tb, ta
-                        t_in = max(t_in, ta)
-                        t_out = min(t_out, tb)
-                if t_in <= t_out:
-                    need[r] = True
-                    break
+            below[r] = low
+            if not low:
+                need[r] = meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home[k], eps)
     return o32, d32, t32, below, need
 
 
-@njit(parallel=True, cache=True)
-def pixel_rays(inv, w, h, center):
-    """Rays through the pixel centres of a ``w`` x ``h`` viewport (row 0 at the bottom).
+@njit(cache=True, inline="always")
+def pixel_ray(inv, w, h, r):
+    """The ray through the centre of pixel ``r`` (row-major, row 0 at the bottom) of a
+    ``w`` x ``h`` viewport: near point, unit direction and length to the far plane.
 
     Pixel ``(i, j)``'s normalised device coordinates ``x = 2 (j + 1/2) / w - 1``,
-    ``y = 2 (i + 1/2) / h - 1`` at depths -1 (near plane) and 1 (far plane), mapped
-    back through ``inv`` (the inverse composite projection matrix): the ray runs
-    from the near to the far point, as the rasteriser clips. Float32, relative to
-    ``center``.
+    ``y = 2 (i + 1/2) / h - 1`` at depths -1 (near plane) and 1 (far plane), mapped back
+    through ``inv`` (the inverse composite projection matrix): the ray runs from the near
+    to the far point, as the rasteriser clips.
+    """
+    i = r // w
+    j = r - i * w
+    x = 2.0 * (j + 0.5) / w - 1.0
+    y = 2.0 * (i + 0.5) / h - 1.0
+    # near (z = -1) and far (z = 1) points, homogeneous division (no allocation)
+    hn = inv[3, 0] * x + inv[3, 1] * y - inv[3, 2] + inv[3, 3]
+    hf = inv[3, 0] * x + inv[3, 1] * y + inv[3, 2] + inv[3, 3]
+    a0 = (inv[0, 0] * x + inv[0, 1] * y - inv[0, 2] + inv[0, 3]) / hn
+    a1 = (inv[1, 0] * x + inv[1, 1] * y - inv[1, 2] + inv[1, 3]) / hn
+    a2 = (inv[2, 0] * x + inv[2, 1] * y - inv[2, 2] + inv[2, 3]) / hn
+    s0 = (inv[0, 0] * x + inv[0, 1] * y + inv[0, 2] + inv[0, 3]) / hf - a0
+    s1 = (inv[1, 0] * x + inv[1, 1] * y + inv[1, 2] + inv[1, 3]) / hf - a1
+    s2 = (inv[2, 0] * x + inv[2, 1] * y + inv[2, 2] + inv[2, 3]) / hf - a2
+    length = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+    return a0, a1, a2, s0 / length, s1 / length, s2 / length, length
+
+
+@njit(parallel=True, cache=True)
+def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
+                     mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
+                     distant, pos, ldir, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
+                     need_facing, vis, covered, reached):  # fmt: skip
+    """Visibility of the lights at the surface point under every pixel, in one pass.
+
+    Per pixel: the ray through its centre (:func:`pixel_ray`) and its first hit
+    (``rtcIntersect1``), the point, normals and terminator-corrected origin
+    (:func:`surface_at`); per shadow-casting light ``k`` (column ``cols[k]``): the light
+    kernel's ``reach``/``front`` (:func:`vislight._light_jit.one`, the packed row
+    ``LP[k]``) and, where the light reaches the shaded side, ``n_s[k]`` shadow rays
+    (:func:`light_frame`, :func:`sample_ray`), culled by the occluders' boxes
+    (:func:`meets_boxes`) and cast with ``rtcOccluded1``. Writes ``vis`` (``(W H, L)``,
+    the fraction of unhidden samples; left as it is where no ray is needed), ``covered``
+    and ``reached``. The same arithmetic as :func:`pixel_rays`, :func:`surface` and
+    :func:`light_rays` with Embree's queries between them (docs/model.md, "Shadows",
+    "Self-intersection", "Lights with a size").
     """
     n = w * h
-    o32 = np.empty((n, 3), np.float32)
-    d32 = np.empty((n, 3), np.float32)
-    t32 = np.empty(n, np.float32)
-    for r in prange(n):
-        i = r // w
-        j = r - i * w
-        x = 2.0 * (j + 0.5) / w - 1.0
-        y = 2.0 * (i + 0.5) / h - 1.0
-        # near (z = -1) and far (z = 1) points, homogeneous division (no allocation)
-        hn = inv[3, 0] * x + inv[3, 1] * y - inv[3, 2] + inv[3, 3]
-        hf = inv[3, 0] * x + inv[3, 1] * y + inv[3, 2] + inv[3, 3]
-        a0 = (inv[0, 0] * x + inv[0, 1] * y - inv[0, 2] + inv[0, 3]) / hn
-        a1 = (inv[1, 0] * x + inv[1, 1] * y - inv[1, 2] + inv[1, 3]) / hn
-        a2 = (inv[2, 0] * x + inv[2, 1] * y - inv[2, 2] + inv[2, 3]) / hn
-        s0 = (inv[0, 0] * x + inv[0, 1] * y + inv[0, 2] + inv[0, 3]) / hf - a0
-        s1 = (inv[1, 0] * x + inv[1, 1] * y + inv[1, 2] + inv[1, 3]) / hf - a1
-        s2 = (inv[2, 0] * x + inv[2, 1] * y + inv[2, 2] + inv[2, 3]) / hf - a2
-        length = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        o32[r, 0] = a0 - center[0]
-        o32[r, 1] = a1 - center[1]
-        o32[r, 2] = a2 - center[2]
-        d32[r, 0] = s0 / length
-        d32[r, 1] = s1 / length
-        d32[r, 2] = s2 / length
-        t32[r] = length
-    return o32, d32, t32
+    blocks = (n + rtc._BLOCK - 1) // rtc._BLOCK
+    runs = min(blocks, rtc._RUNS)
+    K = LP.shape[0]
+    for run in prange(runs):
+        f, u, addr = rtc.single()
+        for blk in range(run, blocks, runs):
+            for r in range(blk * rtc._BLOCK, min(n, (blk + 1) * rtc._BLOCK)):
+                a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
+                rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2], d0, d1,
+                               d2, length)  # fmt: skip
+                rtc.intersect1(scene, addr, args)
+                g = u[rtc._GEOM]
+                if g == rtc._INVALID:
+                    covered[r] = False
+                    continue
+                covered[r] = True
+                t = geom_base[g] + u[rtc._PRIM]
+                S = surface_at(t, np.float64(f[rtc._U]), np.float64(f[rtc._V]), tris, pts, vn,
+                               fn, mesh_of_tri, smooth_mesh, curved, eye, parallel, d0, d1, d2,
+                               two_sided)  # fmt: skip
+                p0, p1, p2 = S[0], S[1], S[2]
+                nx, ny, nz = S[3], S[4], S[5]
+                ps = max(max(abs(p0), abs(p1)), abs(p2))
+                n_ok = nx * nx + ny * ny + nz * nz > 0.25
+                home = mesh_of_tri[t]
+                for k in range(K):
+                    lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
+                             0.0, not need_facing)  # fmt: skip
+                    ok = lk[8] if need_facing else lk[7]
+                    reached[r, cols[k]] = ok
+                    if not ok:
+                        continue
+                    F = light_frame(p0, p1, p2, S[6], S[7], S[8], distant[k], pos[k],
+                                    ldir[k], radius[k], cos_sun[k])  # fmt: skip
+                    seen = 0
+                    for i in range(n_s[k]):
+                        ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
+                            fr[k, i], phi[k, i], n_s[k], F, p0, p1, p2, S[9], S[10], S[11],
+                            distant[k], radius[k], eps,
+                        )  # fmt: skip
+                        if low:
+                            continue
+                        if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar, home,
+                                           eps):  # fmt: skip
+                            seen += 1
+                            continue
+                        rtc.set_single(f, u, ox - center[0], oy - center[1], oz - center[2],
+                                       e0, e1, e2, reach)  # fmt: skip
+                        rtc.occluded1(scene, addr, args)
+                        if f[rtc._TFAR] >= 0.0:
+                            seen += 1
+                    vis[r, cols[k]] = seen / n_s[k]

@@ -38,7 +38,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .light_kernel import sample_light_compiled
 from .lights import AmbientLight, DistantLight, Light
 
 __all__ = [
@@ -422,9 +421,8 @@ class PixelShadows:
         Points the light reaches on their shaded side: ``d > 0``, inside a spot's cone
         and, unless every point was asked for, facing it (``n.l > 0``).
     seconds : dict
-        Wall time of the stages: ``primary`` (rays for the points under the
-        pixels), ``prepare`` (normals, terminator, offsets), ``shadow`` (the
-        shadow rays, preparation included).
+        Wall time: ``rays`` (the one compiled pass: the point under each pixel, its
+        normals and offsets, the shadow rays).
     """
 
     def __init__(
@@ -462,6 +460,10 @@ def pixel_visibility(
     """
     import time
 
+    from . import _shadow_kernels as kern
+    from .light_kernel import pack_lights
+    from .renderers.raytrace import rtc
+
     t0 = time.perf_counter()
     if size is None:
         w, h = (int(v) for v in renderer.GetSize())
@@ -471,51 +473,58 @@ def pixel_visibility(
     aspect = renderer.GetTiledAspectRatio()
     mat = cam.GetCompositeProjectionTransformMatrix(aspect, -1, 1)
     inv = np.linalg.inv(np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)]))
-    from . import _shadow_kernels as kern
-
     geo = occluders.geometry
-    o32, d32, t32 = kern.pixel_rays(inv, int(w), int(h), np.asarray(geo.center, dtype=np.float64))
-    hits = geo.nearest32(o32, d32, t32, coherent=True)
-    prim = hits.prim
-    hit = np.flatnonzero(prim >= 0)
-    t1 = time.perf_counter()
     n_l = len(lights)
+    cast = [j for j, light in enumerate(lights) if casts_shadows(light)]
+    rays = _light_arrays([lights[j] for j in cast], samples)
+    smooth_mesh = np.array([not getattr(m, "flat", True) for m in geo.meshes], dtype=bool)
+    curved = np.array(geo.curved, dtype=bool) & smooth_mesh
+    boxes, planar = _boxes(geo)
     vis = np.ones((h * w, n_l), np.float32)
     reached = np.zeros((h * w, n_l), dtype=bool)
-    seconds = {"primary": t1 - t0, "prepare": 0.0, "shadow": 0.0}
-    if hit.size and any(casts_shadows(x) for x in lights):
-        smooth_mesh = np.array([not getattr(m, "flat", True) for m in geo.meshes], dtype=bool)
-        curved = np.array(geo.curved, dtype=bool) & smooth_mesh
-        parallel = bool(cam.GetParallelProjection())
-        p, n, ng, origins = kern.surface(
-            prim[hit], hits.u[hit], hits.v[hit], geo.tris, geo.points,
-            geo.vnormals, geo.fnormals, geo.mesh_of_tri, smooth_mesh, curved,
-            np.asarray(cam.GetPosition(), dtype=np.float64), parallel,
-            d32[0].astype(np.float64), bool(two_sided),
-        )  # fmt: skip
-        home = geo.mesh_of_tri[prim[hit]].astype(np.int64)  # the mesh under each pixel
-        t2 = time.perf_counter()
-        seconds["prepare"] = t2 - t1
-        for j, light in enumerate(lights):
-            if not casts_shadows(light):
-                continue
-            # d > 0, inside a spot's cone and (need_facing) n.l > 0: the light kernel's
-            # reach and front (docs/model.md, "Shadows").
-            s = sample_light_compiled(light, p, n, np.zeros((1, 3)))
-            mask = s.front if need_facing else s.reach
-            reached[hit, j] = mask
-            idx = np.flatnonzero(mask)
-            if idx.size:
-                col = vis[:, j]
-                col[hit[idx]] = sampled_visibility(
-                    geo, p, origins, ng, idx, light, light_samples(light, samples), home
-                )
-        seconds["shadow"] = time.perf_counter() - t1
-    covered = np.zeros(h * w, dtype=bool)
-    covered[hit] = True
+    covered = np.empty(h * w, dtype=bool)
+    kern.frame_visibility(
+        geo.scene.handle, rtc.query_arguments(True), inv, int(w), int(h),
+        np.asarray(geo.center, dtype=np.float64), geo.geom_base, geo.tris, geo.points,
+        geo.vnormals, geo.fnormals, geo.mesh_of_tri, smooth_mesh, curved,
+        np.asarray(cam.GetPosition(), dtype=np.float64), bool(cam.GetParallelProjection()),
+        bool(two_sided), pack_lights([lights[j] for j in cast]).reshape(-1, 14),
+        np.array(cast, dtype=np.int64), *rays, float(geo.eps), boxes, planar,
+        bool(need_facing), vis, covered, reached,
+    )  # fmt: skip
+    seconds = {"rays": time.perf_counter() - t0}
     return PixelShadows(
         vis.reshape(h, w, n_l), covered.reshape(h, w), reached.reshape(h, w, n_l), seconds
     )
+
+
+def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
+    """Per shadow-casting light, what its shadow rays need (as :func:`sampled_visibility`
+    takes it): distant or not, position, direction towards a distant light, radius,
+    ``cos`` of a sun's half-angle, the spiral's fractions and azimuths (padded to the
+    largest sample count) and the sample count."""
+    k = len(lights)
+    counts = [light_samples(light, samples) for light in lights]
+    top = max(counts, default=1)
+    distant = np.zeros(k, dtype=bool)
+    pos = np.zeros((k, 3))
+    ldir = np.zeros((k, 3))
+    radius = np.zeros(k)
+    cos_sun = np.ones(k)
+    fr = np.zeros((k, top))
+    phi = np.zeros((k, top))
+    for i, light in enumerate(lights):
+        distant[i] = isinstance(light, DistantLight)
+        half = _half_angle(light)
+        if distant[i]:
+            ldir[i] = -light.direction
+        else:
+            pos[i] = light.position
+            radius[i] = float(getattr(light, "radius", 0.0) or 0.0)
+        if half is not None:
+            cos_sun[i] = np.cos(half)
+        fr[i, : counts[i]], phi[i, : counts[i]] = _spiral(counts[i])
+    return distant, pos, ldir, radius, cos_sun, fr, phi, np.array(counts, dtype=np.int64)
 
 
 def _lighting_of(lighting: Any) -> Any:

@@ -264,7 +264,8 @@ class ShaderHandle(PlotterHandle):
     def shadow_stats(self, renderer: Any = None) -> dict[str, float]:
         """Seconds of each shadow stage in the last render of ``renderer`` (the plotter's
         active one by default): ``scene`` (casters and BVH, when they changed),
-        ``primary``, ``shadow``, ``upload``; empty without shadows."""
+        ``rays`` (the points under the pixels and their shadow rays, one pass), ``upload``;
+        empty without shadows."""
         ren = self.plotter.renderer if renderer is None else renderer
         view = self._views.get(id(ren))
         return {} if view is None else dict(view.seconds)
@@ -328,7 +329,7 @@ class ShaderHandle(PlotterHandle):
 
         from ..shadows import Occluders, casters, pixel_visibility
 
-        seconds = {"scene": 0.0, "primary": 0.0, "shadow": 0.0, "upload": 0.0}
+        seconds = {"scene": 0.0, "rays": 0.0, "upload": 0.0}
         t0 = time.perf_counter()
         token, _ = casters(ren)
         if token != view.geometry_token:
@@ -362,8 +363,7 @@ class ShaderHandle(PlotterHandle):
                 )
                 vis = res.visibility
                 view.visibility = res
-                seconds["primary"] = res.seconds["primary"]
-                seconds["shadow"] = res.seconds["shadow"]
+                seconds["rays"] = res.seconds["rays"]
             t1 = time.perf_counter()
             self._upload(ren, view, vis, blocks)
             seconds["upload"] = time.perf_counter() - t1
