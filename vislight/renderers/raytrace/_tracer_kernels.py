@@ -40,15 +40,19 @@ import numpy as np
 from numba import prange  # noqa: E402
 
 from ... import _light_jit as lj  # noqa: E402
+from . import rtc  # noqa: E402  (Embree's queries known to numba before a kernel compiles)
 
 __all__ = [
     "accumulate",
+    "accumulate_repeated",
     "camera_rays",
     "mesh_hits",
+    "nearest",
     "reflect_rays",
     "shadow_front",
     "shadow_rays",
     "shadow_visibility",
+    "sort_hits",
 ]
 
 _OPTIONS = dict(error_model="numpy", fastmath=False, nogil=True)
@@ -80,10 +84,10 @@ def _both(fn: Any) -> tuple[Any, Any]:
     return _jit(parallel=True)(fn), _jit(parallel=False)(copy)
 
 
-def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, pscale, center,
-                 O, D, O32, D32):  # noqa: E741  # pragma: no cover  # fmt: skip
+def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, pscale,
+                 O, D):  # noqa: E741  # pragma: no cover  # fmt: skip
     """Rays through pixels ``start ...`` (row-major), the formula of
-    :meth:`vislight.scene.Camera.pixel_rays`; also cast to float32 in Embree's frame."""
+    :meth:`vislight.scene.Camera.pixel_rays`."""
     aspect = w / h
     one_off = off.shape[0] == 1
     for j in prange(O.shape[0]):
@@ -104,9 +108,6 @@ def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, psca
             norm = np.sqrt(D[j, 0] * D[j, 0] + D[j, 1] * D[j, 1] + D[j, 2] * D[j, 2])
             for c in range(3):
                 D[j, c] = D[j, c] / norm
-        for c in range(3):
-            O32[j, c] = np.float32(O[j, c] - center[c])
-            D32[j, c] = np.float32(D[j, c])
 
 
 def _mesh_hits(prim, u, v, tris, points, vnormals, fnormals, smooth, P, N, NG):  # pragma: no cover
@@ -146,9 +147,12 @@ def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pr
 def _shadow_rays(
     P, N, NG, V, eye_mode, escale, two_sided, LP, FRONT, POS, terminator,
     prim, u, v, tris, points, vnormals, center, eps, O32, D32, T32,
+    scene, args, factor, VIS,
 ):  # pragma: no cover  # fmt: skip
-    """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``, at row
-    ``POS[k, i]`` of ``O32``, ``D32``, ``T32``.
+    """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``: written
+    at row ``POS[k, i]`` of ``O32``, ``D32``, ``T32`` (``scene`` 0), or cast at once
+    into the Embree scene ``scene`` (``rtcOccluded1``), the shadow factor into
+    ``VIS[k, i]`` (``factor[k]`` where blocked, else 1; docs/model.md, "Shadows").
 
     The origin: ``p`` (with ``terminator``, Hanika's corrected point
     ``p - sum_X w_X min(0, (p - X).n_X) n_X``, corner normals turned where two-sided
@@ -158,13 +162,17 @@ def _shadow_rays(
     """
     ff = np.zeros(0, np.uint8)
     w_one = np.float32(1.0)
+    cast = scene != 0
     for i in prange(P.shape[0]):
         anyf = False
         for k in range(LP.shape[0]):
             if FRONT[k, i]:
                 anyf = True
+            elif cast:
+                VIS[k, i] = 1.0
         if not anyf:
             continue
+        f, fu, addr = rtc.single()
         px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
             i, P, N, V, eye_mode, escale, two_sided, ff
         )
@@ -203,16 +211,24 @@ def _shadow_rays(
             if rest > 0.0:
                 extra = rest * (-1.0 if cos < 0.0 else 1.0)
                 ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
-            j = POS[k, i]
-            O32[j, 0], O32[j, 1], O32[j, 2] = np.float32(ox), np.float32(oy), np.float32(oz)
-            D32[j, 0], D32[j, 1], D32[j, 2] = np.float32(lx), np.float32(ly), np.float32(lz)
             if LP[k, 0] == 0.0:  # distant
-                T32[j] = np.float32(1e30)
+                tfar = np.float32(1e30)
             else:  # stop short of the light itself (its nearest point on the ray)
                 reach = dist - tt - eps
                 if terminator:
                     reach -= (sx - px) * lx + (sy - py) * ly + (sz - pz) * lz
-                T32[j] = np.float32(max(reach, 0.0))
+                tfar = np.float32(max(reach, 0.0))
+            o0, o1, o2 = np.float32(ox), np.float32(oy), np.float32(oz)
+            d0, d1, d2 = np.float32(lx), np.float32(ly), np.float32(lz)
+            if cast:
+                rtc.set_single(f, fu, o0, o1, o2, d0, d1, d2, tfar)
+                rtc.occluded1(scene, addr, args)
+                VIS[k, i] = factor[k] if f[rtc._TFAR] < 0.0 else 1.0  # -inf: occluded
+            else:
+                j = POS[k, i]
+                O32[j, 0], O32[j, 1], O32[j, 2] = o0, o1, o2
+                D32[j, 0], D32[j, 1], D32[j, 2] = d0, d1, d2
+                T32[j] = tfar
 
 
 def _shadow_visibility(FRONT, POS, blocked, factor, VIS):  # pragma: no cover
@@ -226,6 +242,34 @@ def _shadow_visibility(FRONT, POS, blocked, factor, VIS):  # pragma: no cover
                 VIS[k, i] = 1.0
 
 
+def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E741  # pragma: no cover
+    """Nearest hits of the float64 rays ``O + t D``, cast to float32 in Embree's frame
+    (``O - center``) as :meth:`Geometry.intersect` casts them, one ``rtcIntersect1``
+    each (:func:`.rtc.nearest`'s query): ``PRIM`` the global element (-1: a miss)."""
+    n = O.shape[0]
+    blocks = (n + 1023) // 1024
+    runs = min(blocks, 16)
+    inf = np.float32(np.inf)
+    for c in prange(runs):
+        f, u, addr = rtc.single()
+        for b in range(c, blocks, runs):
+            for i in range(b * 1024, min(n, (b + 1) * 1024)):
+                rtc.set_single(
+                    f, u, np.float32(O[i, 0] - center[0]), np.float32(O[i, 1] - center[1]),
+                    np.float32(O[i, 2] - center[2]), np.float32(D[i, 0]), np.float32(D[i, 1]),
+                    np.float32(D[i, 2]), inf,
+                )  # fmt: skip
+                rtc.intersect1(scene, addr, args)
+                g = u[rtc._GEOM]
+                if g == rtc._INVALID:
+                    PRIM[i] = -1
+                else:
+                    PRIM[i] = geom_base[g] + u[rtc._PRIM]
+                U[i] = f[rtc._U]
+                V[i] = f[rtc._V]
+                TF[i] = f[rtc._TFAR]
+
+
 def _accumulate(out, pix, scale, w, values):  # pragma: no cover
     """``out[pix] += (scale w)[:, None] values`` for pixels that do not repeat."""
     bcast = values.shape[0] == 1
@@ -234,6 +278,44 @@ def _accumulate(out, pix, scale, w, values):  # pragma: no cover
         r = j - j if bcast else j
         for c in range(3):
             out[pix[j], c] += f * values[r, c]
+
+
+def _sort_hits(prim, mesh_of_tri, order, starts):  # pragma: no cover
+    """Ray indices grouped, each group in ascending order: the misses (``prim < 0``),
+    then the hits of object 0, 1, ... (``mesh_of_tri``); group ``g`` is
+    ``order[starts[g]:starts[g + 1]]`` (a stable counting sort, one thread)."""
+    n_groups = starts.shape[0] - 1
+    count = np.zeros(n_groups, np.int64)
+    for i in range(prim.shape[0]):
+        g = 0 if prim[i] < 0 else mesh_of_tri[prim[i]] + 1
+        count[g] += 1
+    starts[0] = 0
+    for g in range(n_groups):
+        starts[g + 1] = starts[g] + count[g]
+        count[g] = starts[g]
+    for i in range(prim.shape[0]):
+        g = 0 if prim[i] < 0 else mesh_of_tri[prim[i]] + 1
+        order[count[g]] = i
+        count[g] += 1
+
+
+def _accumulate_repeated(out, pix, idx, scale, w, values, bg, unique):  # pragma: no cover
+    """``out[pix[idx]] += (scale w[idx])[:, None] values``; where pixels may repeat (not
+    ``unique``), summed per pixel in ray order first (as ``np.bincount``). ``bg`` (not
+    empty): the values are the background at each ray's pixel, ``values`` unused. One
+    thread (the order of the sums)."""
+    tmp = out if unique else np.zeros_like(out)
+    for r in range(idx.shape[0]):
+        j = idx[r]
+        p = pix[j]
+        f = scale * w[j]
+        for c in range(3):
+            tmp[p, c] += f * (bg[p, c] if bg.shape[0] else values[r, c])
+    if unique:
+        return
+    for p in range(out.shape[0]):
+        for c in range(3):
+            out[p, c] += tmp[p, c]
 
 
 def _reflect_rays(p, d, n, ng, keep, pos, eps, O, R):  # noqa: E741  # pragma: no cover
@@ -280,8 +362,11 @@ def _reflect_rays(p, d, n, ng, keep, pos, eps, O, R):  # noqa: E741  # pragma: n
 
 camera_rays, camera_rays_serial = _both(_camera_rays)
 mesh_hits, mesh_hits_serial = _both(_mesh_hits)
+nearest, nearest_serial = _both(_nearest)
 shadow_front, shadow_front_serial = _both(_shadow_front)
 shadow_rays, shadow_rays_serial = _both(_shadow_rays)
 shadow_visibility, shadow_visibility_serial = _both(_shadow_visibility)
 accumulate, accumulate_serial = _both(_accumulate)
+sort_hits = _jit()(_sort_hits)
+accumulate_repeated = _jit()(_accumulate_repeated)
 reflect_rays, reflect_rays_serial = _both(_reflect_rays)

@@ -70,6 +70,9 @@ _TERMINATOR = True
 
 #: Layers a ray may pass through straight (opacity < 1) on one path.
 _MAX_LAYERS = 32
+#: Empty arguments of the compiled accumulation (no values, no background).
+_NO_VALUES = np.zeros((0, 3))
+_NO_BG = np.zeros((0, 3))
 
 
 def _numpy_form() -> bool:
@@ -282,8 +285,8 @@ class Tracer:
             counts = _Counts.new(record_rays)
             for s in range(samples):
                 off = sample_offsets(samples, s, stop - start, seed, start)
-                o, d, o32, d32 = self._primary(w, h, off, start, stop)
-                rgb, cov = self._trace(o, d, bg[start:stop], counts, o32, d32)
+                o, d = self._primary(w, h, off, start, stop)
+                rgb, cov = self._trace(o, d, bg[start:stop], counts)
                 acc[start - first : stop - first] += rgb
                 acc_cov[start - first : stop - first] += cov
             with lock:
@@ -342,18 +345,15 @@ class Tracer:
 
     def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
         """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
-        sub-pixel ``offsets`` ``(stop - start, 2)``: float64 origins and directions (the
-        formula of :meth:`vislight.scene.Camera.pixel_rays`) and their float32 copies in
-        Embree's frame, in one compiled pass."""
+        sub-pixel ``offsets`` ``(stop - start, 2)``: the formula of
+        :meth:`vislight.scene.Camera.pixel_rays`, in one compiled pass."""
         cam = self.scene.camera
         if _numpy_form():
             rows, cols = np.divmod(np.arange(start, stop), w)
-            o, d = cam.pixel_rays(w, h, cols, rows, offsets)
-            return o, d, None, None
+            return cam.pixel_rays(w, h, cols, rows, offsets)
         n = stop - start
         right, up, fwd = cam.basis()
         o, d = np.empty((n, 3)), np.empty((n, 3))
-        o32, d32 = np.empty((n, 3), np.float32), np.empty((n, 3), np.float32)
         off = np.ascontiguousarray(offsets, dtype=np.float64).reshape(-1, 2)
         if off.shape[0] > 1 and np.all(off == off[0]):
             off = off[:1]
@@ -361,37 +361,30 @@ class Tracer:
         fn = kern.camera_rays if self._parallel is None else kern.camera_rays_serial
         fn(np.asarray(cam.position, np.float64), right, up, np.asarray(fwd, np.float64),
            w, h, start, off, float(np.tan(np.radians(cam.view_angle) / 2.0)),
-           bool(cam.parallel_projection), float(cam.parallel_scale),
-           self.geometry.center, o, d, o32, d32)  # fmt: skip
-        return o, d, o32, d32
+           bool(cam.parallel_projection), float(cam.parallel_scale), o, d)  # fmt: skip
+        return o, d
 
-    def _nearest(self, o: NDArray, d: NDArray, o32: NDArray | None, d32: NDArray | None):
-        """Nearest hits of rays ``o + t d`` (``o32``, ``d32``: the same in Embree's
-        frame, when the caller has them): ``primID`` global, ``u``, ``v``, ``tfar``."""
+    def _nearest(self, o: NDArray, d: NDArray, coherent: bool) -> dict[str, NDArray]:
+        """Nearest hits of rays ``o + t d`` (:meth:`Geometry.intersect`; on the calling
+        thread when the tracer's workers share the cores): ``primID`` global (-1: a
+        miss), ``u``, ``v``, ``tfar``."""
         geo = self.geometry
-        if o32 is None or not hasattr(geo.scene, "run"):
-            return geo.intersect(o, d)
-        hit = geo.scene.run(o32, d32, output=1)
-        if geo.n_primitives:
-            prim = np.asarray(hit["primID"]).astype(np.int64)
-            geom = np.asarray(hit["geomID"]).astype(np.int64)
-            ok = prim >= 0
-            prim[ok] += geo.geom_base[geom[ok]]
-            hit["primID"] = prim
-        return hit
+        if _numpy_form() or not hasattr(geo.scene, "handle"):
+            return geo.intersect(o, d, coherent=coherent)
+        from . import rtc
+
+        n = o.shape[0]
+        prim = np.empty(n, np.int64)
+        u, v, t = np.empty(n, np.float32), np.empty(n, np.float32), np.empty(n, np.float32)
+        kern = _kernels()
+        fn = kern.nearest if self._parallel is None else kern.nearest_serial
+        fn(geo.scene.handle, rtc.query_arguments(coherent), np.ascontiguousarray(o),
+           np.ascontiguousarray(d), geo.center, geo.geom_base, prim, u, v, t)  # fmt: skip
+        return {"primID": prim, "u": u, "v": v, "tfar": t}
 
     # --- one wavefront per depth ------------------------------------------
-    def _trace(
-        self,
-        o: NDArray,
-        d: NDArray,
-        bg: NDArray,
-        counts: _Counts,
-        o32: NDArray | None = None,
-        d32: NDArray | None = None,
-    ):
-        """Trace primary rays ``o, d`` (one per pixel of ``bg``; ``o32``, ``d32``: the same
-        in Embree's frame, optional); returns colour and coverage."""
+    def _trace(self, o: NDArray, d: NDArray, bg: NDArray, counts: _Counts):
+        """Trace primary rays ``o, d`` (one per pixel of ``bg``); returns colour and coverage."""
         n = o.shape[0]
         out = np.zeros((n, 3))
         pix = np.arange(n)
@@ -404,36 +397,50 @@ class Tracer:
             if primary:
                 counts.rays["primary"] += int(pix.size)
             t0 = time.perf_counter()
-            hit = self._nearest(o, d, o32, d32)
-            o32 = d32 = None
+            hit = self._nearest(o, d, primary)
             counts.seconds["intersect"] += time.perf_counter() - t0
             if counts.record is not None:
                 counts.record.append(("intersect", o.copy(), d.copy(), None))
             prim = np.asarray(hit["primID"])
-            miss = prim < 0
-            if primary:
-                coverage[pix[~miss]] = 1.0
-            # A ray that meets nothing returns the background colour (docs/model.md, "Depth").
-            pm = pix[miss]
-            _accumulate(out, pm, weight[miss, None] * bg[pm], unique=primary)
-            m = ~miss
-            if not np.any(m):
-                break
-            children = self._shade_hits(
-                o[m],
-                d[m],
-                np.asarray(hit["tfar"], dtype=np.float64)[m],
-                prim[m],
-                np.asarray(hit["u"])[m],
-                np.asarray(hit["v"])[m],
-                pix[m],
-                weight[m],
-                layers[m],
-                depth,
-                primary,
-                out,
-                counts,
-            )
+            if _numpy_form():
+                miss = prim < 0
+                if primary:
+                    coverage[pix[~miss]] = 1.0
+                # A ray that meets nothing returns the background colour (docs/model.md,
+                # "Depth").
+                pm = pix[miss]
+                _accumulate(out, pm, weight[miss, None] * bg[pm], unique=primary)
+                m = ~miss
+                if not np.any(m):
+                    break
+                children = self._shade_hits(
+                    o[m], d[m], np.asarray(hit["tfar"])[m], prim[m], np.asarray(hit["u"])[m],
+                    np.asarray(hit["v"])[m], pix[m], weight[m], layers[m], depth, primary,
+                    out, counts,
+                )  # fmt: skip
+            else:  # the hits grouped by object in one pass; each group gathered once
+                kern = _kernels()
+                n_obj = len(self.geometry.meshes)
+                order = np.empty(prim.shape[0], np.int64)
+                starts = np.empty(n_obj + 2, np.int64)
+                kern.sort_hits(prim, self.geometry.mesh_of_tri, order, starts)
+                if primary:
+                    coverage[:] = prim >= 0
+                if starts[1]:  # the background colour (docs/model.md, "Depth")
+                    kern.accumulate_repeated(out, pix, order[: starts[1]], 1.0, weight,
+                                             _NO_VALUES, bg, primary)  # fmt: skip
+                if starts[1] == prim.shape[0]:
+                    break
+                groups = []
+                for mi in range(n_obj):
+                    a, b = int(starts[mi + 1]), int(starts[mi + 2])
+                    if b > a:
+                        groups.append((mi, slice(None) if b - a == prim.shape[0] else order[a:b]))
+                children = self._shade_hits(
+                    o, d, np.asarray(hit["tfar"]), prim, np.asarray(hit["u"]),
+                    np.asarray(hit["v"]), pix, weight, layers, depth, primary, out, counts,
+                    groups=groups,
+                )  # fmt: skip
             primary = False
             depth += 1
             if not children:
@@ -450,22 +457,25 @@ class Tracer:
         return out, coverage
 
     def _shade_hits(
-        self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts
+        self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts, groups=None
     ) -> list[tuple]:
-        """Shade the hit points of one wavefront into ``out``; return the child rays."""
+        """Shade the hit points of one wavefront into ``out``; return the child rays.
+
+        ``groups``: ``(object, rows)`` of the hits on each object; by default every row is
+        a hit, grouped here."""
         geo = self.geometry
         flat_all = self.lighting.interpolation == "flat"
-        mesh_id = geo.mesh_of_tri[prim]
-        present = np.flatnonzero(np.bincount(mesh_id, minlength=len(geo.meshes)))
+        if groups is None:
+            mesh_id = geo.mesh_of_tri[prim]
+            present = np.flatnonzero(np.bincount(mesh_id, minlength=len(geo.meshes)))
+            groups = [
+                (mi, slice(None) if present.size == 1 else np.flatnonzero(mesh_id == mi))
+                for mi in present
+            ]
         children: list[tuple] = []
-        for mi in present:
+        for mi, sel in groups:
             mesh = geo.meshes[mi]
-            if present.size == 1:
-                sel = slice(None)
-                pr, us, vs = prim, u[:, None], v[:, None]
-            else:
-                sel = np.flatnonzero(mesh_id == mi)
-                pr, us, vs = prim[sel], u[sel, None], v[sel, None]
+            pr, us, vs = prim[sel], u[sel, None], v[sel, None]
             ds = d[sel]
             if geo.kinds[mi] == "mesh":
                 flat = mesh.flat or flat_all
@@ -473,7 +483,8 @@ class Tracer:
                 colors = self._colors(mesh, mi, pr, us, vs)
             else:  # spheres, discs, tubes: exact surfaces (docs/raytrace.md, "Points")
                 flat = True
-                ps, ns, ngs, along = geo.primitive_hits(mi, pr, o[sel], ds, t[sel])
+                ts = np.asarray(t[sel], dtype=np.float64)
+                ps, ns, ngs, along = geo.primitive_hits(mi, pr, o[sel], ds, ts)
                 colors = _primitive_colors(mesh, pr - geo.first[mi], along)
             t0 = time.perf_counter()
             if mesh.lighting:
@@ -499,6 +510,11 @@ class Tracer:
                 kern = _kernels()
                 fn = kern.accumulate if self._parallel is None else kern.accumulate_serial
                 fn(out, px, float(mesh.opacity), w, np.ascontiguousarray(local, np.float64))
+            elif local.shape[0] == px.shape[0] and not _numpy_form():
+                _kernels().accumulate_repeated(
+                    out, px, np.arange(px.shape[0]), float(mesh.opacity), w,
+                    np.ascontiguousarray(local, np.float64), _NO_BG, False,
+                )  # fmt: skip
             else:
                 _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
             children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
@@ -646,23 +662,31 @@ class Tracer:
             else:
                 prim = np.zeros(0, np.int64)
                 u = v = np.zeros(0, np.float32)
-            orig = np.empty((total, 3), np.float32)
-            dirs = np.empty((total, 3), np.float32)
-            tfar = np.empty(total, np.float32)
+            factor = np.array([lights[i].shadow_factor(0.0) for i in casting], np.float64)
+            vis = np.empty((K, npts))
+            # Cast from inside the pass (no ray buffers), unless the rays are recorded or
+            # the geometry is not an Embree scene of :mod:`.rtc`.
+            scene = getattr(geo.scene, "handle", 0) if counts.record is None else 0
+            n_buf = 0 if scene else total
+            orig = np.empty((n_buf, 3), np.float32)
+            dirs = np.empty((n_buf, 3), np.float32)
+            tfar = np.empty(n_buf, np.float32)
+            from . import rtc
+
             (kern.shadow_rays if par else kern.shadow_rays_serial)(
                 P, N, np.ascontiguousarray(ng, dtype=np.float64), V, eye_mode, escale,
                 two_sided, LP, front, pos, terminator, prim, u, v, geo.tris, geo.points,
                 geo.vnormals, geo.center, float(geo.eps), orig, dirs, tfar,
+                scene, rtc.query_arguments(False), factor, vis,
             )  # fmt: skip
-            blocked = self._occluded(orig, dirs, tfar)
-            if counts.record is not None:
-                counts.record.append(("occluded", orig + geo.center, dirs, tfar))
+            if not scene:
+                blocked = self._occluded(orig, dirs, tfar)
+                if counts.record is not None:
+                    counts.record.append(("occluded", orig + geo.center, dirs, tfar))
+                (kern.shadow_visibility if par else kern.shadow_visibility_serial)(
+                    front, pos, blocked, factor, vis
+                )
             counts.rays["shadow"] += total
-            factor = np.array([lights[i].shadow_factor(0.0) for i in casting], np.float64)
-            vis = np.empty((K, npts))
-            (kern.shadow_visibility if par else kern.shadow_visibility_serial)(
-                front, pos, blocked, factor, vis
-            )
             for k, i in enumerate(casting):
                 if front[k].any():  # else no point faces the light: V is not needed
                     found[i] = vis[k]
