@@ -492,13 +492,65 @@ def test_frame_kernel_equals_the_array_path(projection, need_facing):
         vl.PointLight((0.0, 0.0, 5.0), shadows=False),
     ]
     occ = Occluders.from_renderer(pl.renderer)
-    got = pixel_visibility(occ, pl.renderer, lights, size=(96, 72), need_facing=need_facing)
     vis, covered, reached = _reference_pixel_visibility(
         occ, pl.renderer, lights, 96, 72, need_facing=need_facing
     )
-    np.testing.assert_array_equal(got.covered.ravel(), covered)
-    np.testing.assert_array_equal(got.reached.reshape(-1, len(lights)), reached)
-    diff = np.abs(got.visibility.reshape(-1, len(lights)) - vis)
     assert 0.02 < float(np.mean(vis < 1)) < 0.9  # shadows are there to compare
-    assert np.count_nonzero(diff > 1e-6) == 0, np.argwhere(diff > 1e-6)
+    # frame 1: no light maps yet; frames 2 and 3: the hard lights' maps cull rays
+    for frame in range(3):
+        got = pixel_visibility(occ, pl.renderer, lights, size=(96, 72), need_facing=need_facing)
+        np.testing.assert_array_equal(got.covered.ravel(), covered)
+        np.testing.assert_array_equal(got.reached.reshape(-1, len(lights)), reached)
+        diff = np.abs(got.visibility.reshape(-1, len(lights)) - vis)
+        assert np.count_nonzero(diff > 1e-6) == 0, (frame, np.argwhere(diff > 1e-6))
+    kinds = [e[1] for e in occ.geometry._vislight_light_maps.values()
+             if isinstance(e, tuple) and len(e) == 3]  # fmt: skip
+    assert sorted(kinds) == [1, 1, 2]  # the point, the spot and the hard sun: mapped
     pl.close()
+
+
+@pytest.mark.parametrize("kind", ["point", "distant"])
+def test_light_map_frees_only_unoccluded_rays(kind):
+    """A texel of a light map without a caster's bit is a direction no triangle meets:
+    every ray the map frees is unoccluded (Embree agrees), and the map frees most of
+    the rays that miss a small caster."""
+    from vislight import _shadow_kernels as kern
+    from vislight.shadows import Occluders, _basis
+
+    pl = plotter()
+    ball = pv.Sphere(radius=0.3, center=(0.2, -0.1, 1.0), theta_resolution=24, phi_resolution=24)
+    pl.add_mesh(ball)
+    pl.add_mesh(pv.Cone(center=(-0.8, 0.5, 0.8), direction=(1, 1, 0.3), height=0.6, radius=0.2))
+    geo = Occluders.from_renderer(pl.renderer).geometry
+    rng = np.random.default_rng(4)
+    o = rng.uniform([-1.2, -1.2, -0.5], [1.2, 1.2, 0.3], size=(40_000, 3))
+    size = kern.MAP_SIZE
+    if kind == "point":
+        pos = np.array([0.3, 0.2, 3.0])
+        mp = kern.point_light_map(pos, geo.points, geo.tris, geo.mesh_of_tri, size, 2)
+        frame = np.zeros(9)
+        d = pos - o
+        t = np.linalg.norm(d, axis=1)
+        d /= t[:, None]
+    else:
+        ldir = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+        e1, e2 = (b[0] for b in _basis(ldir[None, :]))
+        x, y = geo.points @ e1, geo.points @ e2
+        span = max(np.ptp(x), np.ptp(y)) * 1.01
+        lox, loy, scale = x.min() - 0.001, y.min() - 0.001, size / span
+        mp = kern.distant_light_map(e1, e2, lox, loy, scale, geo.points, geo.tris,
+                                    geo.mesh_of_tri, size, 2)  # fmt: skip
+        mp = np.concatenate([mp, np.zeros((5, size, size), np.uint64)])
+        frame = np.concatenate([e1, e2, [lox, loy, scale]])
+        pos = np.zeros(3)
+        d = np.broadcast_to(ldir, o.shape).copy()
+        t = np.full(o.shape[0], 1e30)
+    free = np.array([
+        kern.map_free(mp, 1 if kind == "point" else 2, *p, pos, frame[0:3], frame[3:6],
+                      frame[6], frame[7], frame[8], size, np.uint64(0))
+        for p in o
+    ])  # fmt: skip
+    blocked = geo.occluded(o - geo.center, d, t)
+    assert 0.05 < blocked.mean() < 0.9
+    assert not (free & blocked).any()  # conservative: never frees a blocked ray
+    assert free[~blocked].mean() > 0.8  # and frees most rays that nothing blocks

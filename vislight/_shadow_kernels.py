@@ -150,6 +150,12 @@ def sample_ray(fr_i, phi_i, S, F, p0, p1, p2, o0, o1, o2, distant, radius, eps):
 
 
 @njit(cache=True, inline="always")
+def planar_of(planar, mesh):
+    """Whether mesh ``mesh`` is planar (only the first ``planar.size`` meshes are known)."""
+    return mesh < planar.shape[0] and planar[mesh]
+
+
+@njit(cache=True, inline="always")
 def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
     """Whether the segment meets the bounding box (grown by ``eps``) of a mesh that could
     hide the light; a planar mesh cannot hide a light from its own points (``home``)."""
@@ -256,7 +262,7 @@ def pixel_ray(inv, w, h, r):
 def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                      mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
                      distant, pos, ldir, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
-                     need_facing, vis, covered, reached):  # fmt: skip
+                     maps, map_kind, map_frame, need_facing, vis, covered, reached):  # fmt: skip
     """Visibility of the lights at the surface point under every pixel, in one pass.
 
     Per pixel: the ray through its centre (:func:`pixel_ray`) and its first hit
@@ -265,7 +271,9 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
     kernel's ``reach``/``front`` (:func:`vislight._light_jit.one`, the packed row
     ``LP[k]``) and, where the light reaches the shaded side, ``n_s[k]`` shadow rays
     (:func:`light_frame`, :func:`sample_ray`), culled by the occluders' boxes
-    (:func:`meets_boxes`) and cast with ``rtcOccluded1``. Writes ``vis`` (``(W H, L)``,
+    (:func:`meets_boxes`) and by the light's map where it has one (``map_kind[k]``,
+    :func:`map_free`; ``map_frame[k]``: ``e1``, ``e2``, ``lox``, ``loy``, ``scale`` of a
+    distant light's grid), and cast with ``rtcOccluded1``. Writes ``vis`` (``(W H, L)``,
     the fraction of unhidden samples; left as it is where no ray is needed), ``covered``
     and ``reached``. The same arithmetic as :func:`pixel_rays`, :func:`surface` and
     :func:`light_rays` with Embree's queries between them (docs/model.md, "Shadows",
@@ -297,6 +305,8 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                 ps = max(max(abs(p0), abs(p1)), abs(p2))
                 n_ok = nx * nx + ny * ny + nz * nz > 0.25
                 home = mesh_of_tri[t]
+                own = home < 63 and planar_of(planar, home)  # a plane: not its own caster
+                home_bit = _mask_bit(home) if own else np.uint64(0)
                 for k in range(K):
                     lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
                              0.0, not need_facing)  # fmt: skip
@@ -314,6 +324,11 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                         )  # fmt: skip
                         if low:
                             continue
+                        mf = map_frame[k]
+                        if map_free(maps[k], map_kind[k], ox, oy, oz, pos[k], mf[0:3], mf[3:6],
+                                    mf[6], mf[7], mf[8], maps.shape[2], home_bit):  # fmt: skip
+                            seen += 1
+                            continue
                         if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar, home,
                                            eps):  # fmt: skip
                             seen += 1
@@ -324,3 +339,168 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                         if f[rtc._TFAR] >= 0.0:
                             seen += 1
                     vis[r, cols[k]] = seen / n_s[k]
+
+
+# --- light-space maps: which casters a direction from the light can meet -------------
+#: Texels along a side of a light map's face (a cube map around a point light, one
+#: orthographic grid across a distant light).
+MAP_SIZE = 256
+
+
+@njit(cache=True, inline="always")
+def _mask_bit(mesh):
+    """The bit of a caster mesh in a map texel (meshes past 63 share bit 63)."""
+    return np.uint64(1) << np.uint64(min(mesh, 63))
+
+
+@njit(cache=True, inline="always")
+def _mark(m, face, x0, x1, y0, y1, lox, loy, scale, size, bit):
+    """OR ``bit`` into the texels of ``m[face]`` covering ``[x0, x1] x [y0, y1]`` (grid
+    coordinates ``(x - lox) * scale``, ``(y - loy) * scale``), grown by one texel each
+    way (rounding)."""
+    if x1 < x0 or y1 < y0:
+        return
+    i0 = max(0, int(np.floor((x0 - lox) * scale)) - 1)
+    i1 = min(size - 1, int(np.floor((x1 - lox) * scale)) + 1)
+    j0 = max(0, int(np.floor((y0 - loy) * scale)) - 1)
+    j1 = min(size - 1, int(np.floor((y1 - loy) * scale)) + 1)
+    for j in range(j0, j1 + 1):
+        for i in range(i0, i1 + 1):
+            m[face, j, i] |= bit
+
+
+@njit(parallel=True, cache=True)
+def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
+    """A cube map around a point light at ``pos``: per face (``2 axis + (sign < 0)``)
+    and texel, the bits of the caster meshes with a triangle in that texel's directions.
+
+    Face ``(a, s)`` holds the directions ``v`` with ``s v_a >= |v_b|, |v_c|``
+    (``b = a + 1``, ``c = a + 2`` mod 3) at ``(v_b, v_c) / (s v_a)`` in ``[-1, 1]^2``.
+    Each triangle is clipped (Sutherland-Hodgman) to the four planes of each face's
+    pyramid, and the box of its clipped corners marked: conservative, so that a texel
+    without a bit has no caster along any of its directions. A triangle through the
+    light marks the whole face. ``parts`` maps are filled in parallel, then OR-ed.
+    """
+    n = tris.shape[0]
+    maps = np.zeros((parts, 6, size, size), np.uint64)
+    scale = size / 2.0
+    for part in prange(parts):
+        m = maps[part]
+        poly = np.empty((8, 3))
+        nxt = np.empty((8, 3))
+        for t in range(part, n, parts):
+            bit = _mask_bit(mesh_of_tri[t])
+            for axis in range(3):
+                b = (axis + 1) % 3
+                c = (axis + 2) % 3
+                for sgn in range(2):
+                    s = 1.0 if sgn == 0 else -1.0
+                    face = 2 * axis + sgn
+                    k = 0
+                    for q in range(3):
+                        v = tris[t, q]
+                        poly[k, 0] = s * (pts[v, axis] - pos[axis])  # z
+                        poly[k, 1] = pts[v, b] - pos[b]  # x
+                        poly[k, 2] = pts[v, c] - pos[c]  # y
+                        k += 1
+                    for plane in range(4):  # z - x >= 0, z + x >= 0, z - y >= 0, z + y >= 0
+                        coord = 1 if plane < 2 else 2
+                        sx = -1.0 if plane % 2 == 0 else 1.0
+                        kk = 0
+                        for e in range(k):
+                            p = poly[e]
+                            q2 = poly[(e + 1) % k]
+                            dp = p[0] + sx * p[coord]
+                            dq = q2[0] + sx * q2[coord]
+                            if dp >= 0.0:
+                                nxt[kk, 0], nxt[kk, 1], nxt[kk, 2] = p[0], p[1], p[2]
+                                kk += 1
+                            if (dp >= 0.0) != (dq >= 0.0):
+                                w = dp / (dp - dq)
+                                for j in range(3):
+                                    nxt[kk, j] = p[j] + w * (q2[j] - p[j])
+                                kk += 1
+                        k = kk
+                        for e in range(k):
+                            for j in range(3):
+                                poly[e, j] = nxt[e, j]
+                        if k == 0:
+                            break
+                    if k == 0:
+                        continue
+                    x0, x1, y0, y1 = 1.0, -1.0, 1.0, -1.0
+                    whole = False
+                    for e in range(k):
+                        z = poly[e, 0]
+                        if z <= 1e-300:  # the triangle passes through the light
+                            whole = True
+                            break
+                        x = poly[e, 1] / z
+                        y = poly[e, 2] / z
+                        x0, x1 = min(x0, x), max(x1, x)
+                        y0, y1 = min(y0, y), max(y1, y)
+                    if whole:
+                        x0, x1, y0, y1 = -1.0, 1.0, -1.0, 1.0
+                    _mark(m, face, x0, x1, y0, y1, -1.0, -1.0, scale, size, bit)
+    out = maps[0]
+    for part in range(1, parts):
+        out |= maps[part]
+    return out
+
+
+@njit(parallel=True, cache=True)
+def distant_light_map(e1, e2, lox, loy, scale, pts, tris, mesh_of_tri, size, parts):
+    """An orthographic map across a distant light: per texel of the plane spanned by
+    ``e1``, ``e2`` (both normal to the light's direction; grid coordinates
+    ``(x - lox) * scale``, ``(y - loy) * scale``), the bits of the caster meshes whose
+    triangles project into it (each triangle's projected box, grown by a texel)."""
+    n = tris.shape[0]
+    maps = np.zeros((parts, 1, size, size), np.uint64)
+    for part in prange(parts):
+        m = maps[part]
+        for t in range(part, n, parts):
+            x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+            for q in range(3):
+                v = tris[t, q]
+                x = pts[v, 0] * e1[0] + pts[v, 1] * e1[1] + pts[v, 2] * e1[2]
+                y = pts[v, 0] * e2[0] + pts[v, 1] * e2[1] + pts[v, 2] * e2[2]
+                x0, x1 = min(x0, x), max(x1, x)
+                y0, y1 = min(y0, y), max(y1, y)
+            _mark(m, 0, x0, x1, y0, y1, lox, loy, scale, size, _mask_bit(mesh_of_tri[t]))
+    out = maps[0]
+    for part in range(1, parts):
+        out |= maps[part]
+    return out
+
+
+@njit(cache=True, inline="always")
+def map_free(mp, kind, ox, oy, oz, pos, e1, e2, lox, loy, scale, size, home_bit):
+    """Whether a hard shadow ray from ``(ox, oy, oz)`` towards the light meets no caster
+    for sure: its texel holds no bit but the receiver's own planar mesh's
+    (``home_bit``). The segment to a point light lies along one direction from it, the
+    ray to a distant light projects to one point: one texel holds every caster it can
+    meet. ``kind``: 0 no map, 1 point map, 2 distant map."""
+    if kind == 0:
+        return False
+    if kind == 1:
+        v0, v1, v2 = ox - pos[0], oy - pos[1], oz - pos[2]
+        a0, a1, a2 = abs(v0), abs(v1), abs(v2)
+        if a0 >= a1 and a0 >= a2:
+            axis, z, x, y, neg = 0, a0, v1, v2, v0 < 0.0
+        elif a1 >= a2:
+            axis, z, x, y, neg = 1, a1, v2, v0, v1 < 0.0
+        else:
+            axis, z, x, y, neg = 2, a2, v0, v1, v2 < 0.0
+        if z <= 0.0:
+            return False
+        face = 2 * axis + (1 if neg else 0)
+        i = min(size - 1, max(0, int(np.floor((x / z + 1.0) * (size / 2.0)))))
+        j = min(size - 1, max(0, int(np.floor((y / z + 1.0) * (size / 2.0)))))
+        return (mp[face, j, i] & ~home_bit) == 0
+    x = ox * e1[0] + oy * e1[1] + oz * e1[2]
+    y = ox * e2[0] + oy * e2[1] + oz * e2[2]
+    i = int(np.floor((x - lox) * scale))
+    j = int(np.floor((y - loy) * scale))
+    if i < 0 or j < 0 or i >= size or j >= size:
+        return True  # no caster projects out there
+    return (mp[0, j, i] & ~home_bit) == 0

@@ -480,6 +480,7 @@ def pixel_visibility(
     smooth_mesh = np.array([not getattr(m, "flat", True) for m in geo.meshes], dtype=bool)
     curved = np.array(geo.curved, dtype=bool) & smooth_mesh
     boxes, planar = _boxes(geo)
+    maps, map_kind, map_frame = _light_maps(geo, [lights[j] for j in cast], rays[-1])
     vis = np.ones((h * w, n_l), np.float32)
     reached = np.zeros((h * w, n_l), dtype=bool)
     covered = np.empty(h * w, dtype=bool)
@@ -490,12 +491,84 @@ def pixel_visibility(
         np.asarray(cam.GetPosition(), dtype=np.float64), bool(cam.GetParallelProjection()),
         bool(two_sided), pack_lights([lights[j] for j in cast]).reshape(-1, 14),
         np.array(cast, dtype=np.int64), *rays, float(geo.eps), boxes, planar,
-        bool(need_facing), vis, covered, reached,
+        maps, map_kind, map_frame, bool(need_facing), vis, covered, reached,
     )  # fmt: skip
     seconds = {"rays": time.perf_counter() - t0}
     return PixelShadows(
         vis.reshape(h, w, n_l), covered.reshape(h, w), reached.reshape(h, w, n_l), seconds
     )
+
+
+#: Light maps kept per geometry (least recently used dropped).
+_MAPS_KEPT = 16
+
+
+def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tuple:
+    """Per shadow-casting light, its light-space map of the casters
+    (:func:`vislight._shadow_kernels.point_light_map`, ``distant_light_map``), or none.
+
+    A hard light (one sample) gets a map on the second frame that shows it unchanged
+    (position or direction), and keeps it while the geometry and the light stay: a light
+    that moves every frame (a camera light) never pays for one. Returns the maps
+    ``(K, 6, n, n)``, their kinds (0 none, 1 point, 2 distant) and the distant grids'
+    frames ``(K, 9)``: ``e1``, ``e2``, ``lox``, ``loy``, ``scale``.
+    """
+    from . import _shadow_kernels as kern
+    from .renderers.raytrace.threads import default_threads
+
+    size = kern.MAP_SIZE
+    cache = geometry.__dict__.setdefault("_vislight_light_maps", {})
+    keys, kinds = [], np.zeros(len(lights), np.int64)
+    frames = np.zeros((len(lights), 9))
+    for k, light in enumerate(lights):
+        if counts[k] != 1:
+            keys.append(None)
+            continue
+        distant = isinstance(light, DistantLight)
+        vec = light.direction if distant else light.position
+        key = ("distant" if distant else "point", *np.asarray(vec, dtype=np.float64).tolist())
+        keys.append(key)
+        if key not in cache:
+            cache[key] = None  # seen once: a map from the next frame on, if it stays
+            while len(cache) > _MAPS_KEPT:
+                cache.pop(next(iter(cache)))
+            continue
+        entry = cache.pop(key)  # re-insert: most recently used last
+        if entry is None:
+            parts = default_threads()
+            if distant:
+                e1, e2 = (b[0] for b in _basis(-light.direction[None, :]))
+                x, y = geometry.points @ e1, geometry.points @ e2
+                span = max(float(np.ptp(x)), float(np.ptp(y)), 1e-300) * (1.0 + 1e-6)
+                lox, loy = float(x.min()) - 1e-6 * span, float(y.min()) - 1e-6 * span
+                scale = size / (span * (1.0 + 4e-6))
+                grid = kern.distant_light_map(
+                    e1, e2, lox, loy, scale, geometry.points, geometry.tris,
+                    geometry.mesh_of_tri, size, parts,
+                )  # fmt: skip
+                full = np.zeros((6, size, size), np.uint64)
+                full[0] = grid[0]
+                entry = (full, 2, np.concatenate([e1, e2, [lox, loy, scale]]))
+            else:
+                pos = np.asarray(light.position, dtype=np.float64)
+                cube = kern.point_light_map(
+                    pos, geometry.points, geometry.tris, geometry.mesh_of_tri, size, parts
+                )
+                entry = (cube, 1, np.zeros(9))
+        cache[key] = entry
+        kinds[k] = entry[1]
+        frames[k] = entry[2]
+    stack_key = ("stack", *keys, *kinds.tolist())
+    maps = cache.get(stack_key) if kinds.any() else None
+    if maps is None:
+        maps = np.zeros((len(lights), 6, size, size) if kinds.any() else (len(lights), 1, 1, 1),
+                        np.uint64)  # fmt: skip
+        for k, key in enumerate(keys):
+            if kinds[k]:
+                maps[k] = cache[key][0]
+        if kinds.any():
+            cache[stack_key] = maps
+    return maps, kinds, frames
 
 
 def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
