@@ -160,8 +160,8 @@ class _Inputs:
     views: NDArray | None
     front_facing: NDArray | None
     visibility: list | None
-    ra: NDArray
-    rd: NDArray
+    ra: NDArray | None
+    rd: NDArray | None
     tint: NDArray | None
     amb_row: NDArray
     dif_row: NDArray
@@ -313,6 +313,9 @@ def shade(
     except (TypeError, ValueError):
         # Bad input: every check again, none deferred, in the documented order: the
         # first error and its message are those of the checks made one by one.
-        model, lights, k, p, n_raw, two_sided, vis = _check(*args)
-        _inputs(p, eye, view_direction, material, colors, vis, front_facing, lights)
+        try:
+            model, lights, k, p, n_raw, two_sided, vis = _check(*args)
+            _inputs(p, eye, view_direction, material, colors, vis, front_facing, lights)
+        except (TypeError, ValueError) as first:
+            raise first from None  # its traceback alone, not the deferred check's too
         raise
