@@ -465,9 +465,10 @@ def _reference_pixel_visibility(occ, ren, lights, w, h, two_sided=True, need_fac
     return vis, covered, reached
 
 
+@pytest.mark.parametrize("primary", ["raster", "rays"])
 @pytest.mark.parametrize("projection", ["perspective", "parallel"])
 @pytest.mark.parametrize("need_facing", [True, False])
-def test_frame_kernel_equals_the_array_path(projection, need_facing):
+def test_frame_kernel_equals_the_array_path(projection, need_facing, primary):
     """pixel_visibility's one compiled pass (primary ray, surface, light kernel, culling,
     shadow rays per pixel) gives what the separate numpy/Embree steps give: the same
     covered pixels, the same reach, the same visibility (hard, soft, spot, distant)."""
@@ -498,7 +499,9 @@ def test_frame_kernel_equals_the_array_path(projection, need_facing):
     assert 0.02 < float(np.mean(vis < 1)) < 0.9  # shadows are there to compare
     # frame 1: no light maps yet; frames 2 and 3: the hard lights' maps cull rays
     for frame in range(3):
-        got = pixel_visibility(occ, pl.renderer, lights, size=(96, 72), need_facing=need_facing)
+        got = pixel_visibility(
+            occ, pl.renderer, lights, size=(96, 72), need_facing=need_facing, primary=primary
+        )
         np.testing.assert_array_equal(got.covered.ravel(), covered)
         np.testing.assert_array_equal(got.reached.reshape(-1, len(lights)), reached)
         diff = np.abs(got.visibility.reshape(-1, len(lights)) - vis)
@@ -554,3 +557,54 @@ def test_light_map_frees_only_unoccluded_rays(kind):
     assert 0.05 < blocked.mean() < 0.9
     assert not (free & blocked).any()  # conservative: never frees a blocked ray
     assert free[~blocked].mean() > 0.8  # and frees most rays that nothing blocks
+
+
+@pytest.mark.parametrize("view", ["oblique", "head-on"])
+def test_rasterised_triangles_are_the_ray_cast_ones(view):
+    """The triangle under each pixel by rasterisation equals Embree's first hit of the
+    pixel's ray but for pixel centres on an edge (where both meet the same point), and
+    leaves no hole: a plane seen head-on with pixel centres on its triangles' diagonals
+    is covered at every pixel."""
+    from vislight import _shadow_kernels as kern
+    from vislight.shadows import Occluders
+
+    w, h = 160, 120
+    pl = plotter((w, h))
+    pl.add_mesh(pv.Plane(i_size=6, j_size=6, i_resolution=6, j_resolution=6))
+    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=64, phi_resolution=64)
+    pl.add_mesh(ball, smooth_shading=True)
+    if view == "head-on":
+        pl.camera_position = [(0, 0, 6), (0, 0, 0), (0, 1, 0)]
+        pl.enable_parallel_projection()
+        pl.camera.parallel_scale = 1.5
+    else:
+        pl.camera_position = CAMERAS["oblique"]
+    pl.render()
+    ren = pl.renderer
+    geo = Occluders.from_renderer(ren).geometry
+    m = ren.GetActiveCamera().GetCompositeProjectionTransformMatrix(
+        ren.GetTiledAspectRatio(), -1, 1
+    )
+    mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
+    tri = kern.rasterize(mat, w, h, geo.points, geo.tris, 4)
+    inv = np.linalg.inv(mat)
+    i, j = np.divmod(np.arange(w * h), w)
+    ndc = np.stack([2 * (j + 0.5) / w - 1, 2 * (i + 0.5) / h - 1], axis=1)
+    ends = [np.column_stack([ndc, np.full(w * h, z), np.ones(w * h)]) @ inv.T for z in (-1, 1)]
+    near, far = (e[:, :3] / e[:, 3:] for e in ends)
+    length = np.linalg.norm(far - near, axis=1)
+    d = (far - near) / length[:, None]
+    hits = geo.nearest32(near - geo.center, d, length)
+    same = tri == hits.prim
+    assert same.mean() > (0.97 if view == "head-on" else 0.995)  # head-on: centres on edges
+    if view == "head-on":
+        assert (tri >= 0).all()  # no hole along the diagonals
+    # where they differ, both name a triangle through the same point of the ray
+    for r in np.flatnonzero(~same):
+        assert tri[r] >= 0 and hits.prim[r] >= 0, r
+        for t in (tri[r], hits.prim[r]):
+            a, b, c = geo.points[geo.tris[t]]
+            n = np.cross(b - a, c - a)
+            s = np.dot(a - near[r], n) / np.dot(d[r], n)
+            assert abs(s - hits.tfar[r]) < 1e-5 * geo.diagonal
+    pl.close()

@@ -262,11 +262,14 @@ def pixel_ray(inv, w, h, r):
 def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                      mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
                      distant, pos, ldir, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
-                     maps, map_kind, map_frame, need_facing, vis, covered, reached):  # fmt: skip
+                     maps, map_kind, map_frame, need_facing, raster, vis, covered,
+                     reached):  # fmt: skip
     """Visibility of the lights at the surface point under every pixel, in one pass.
 
-    Per pixel: the ray through its centre (:func:`pixel_ray`) and its first hit
-    (``rtcIntersect1``), the point, normals and terminator-corrected origin
+    Per pixel: the ray through its centre (:func:`pixel_ray`) and the triangle under it
+    (``raster``, :func:`rasterize`'s triangle per pixel, met by the ray at
+    :func:`ray_triangle`; or, when ``raster`` is empty, Embree's first hit,
+    ``rtcIntersect1``), the point, normals and terminator-corrected origin
     (:func:`surface_at`); per shadow-casting light ``k`` (column ``cols[k]``): the light
     kernel's ``reach``/``front`` (:func:`vislight._light_jit.one`, the packed row
     ``LP[k]``) and, where the light reaches the shaded side, ``n_s[k]`` shadow rays
@@ -288,18 +291,25 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
         for blk in range(run, blocks, runs):
             for r in range(blk * rtc._BLOCK, min(n, (blk + 1) * rtc._BLOCK)):
                 a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
-                rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2], d0, d1,
-                               d2, length)  # fmt: skip
-                rtc.intersect1(scene, addr, args)
-                g = u[rtc._GEOM]
-                if g == rtc._INVALID:
-                    covered[r] = False
-                    continue
+                if raster.shape[0]:
+                    t = raster[r]
+                    if t < 0:
+                        covered[r] = False
+                        continue
+                    bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
+                else:
+                    rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2], d0,
+                                   d1, d2, length)  # fmt: skip
+                    rtc.intersect1(scene, addr, args)
+                    g = u[rtc._GEOM]
+                    if g == rtc._INVALID:
+                        covered[r] = False
+                        continue
+                    t = geom_base[g] + u[rtc._PRIM]
+                    bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
                 covered[r] = True
-                t = geom_base[g] + u[rtc._PRIM]
-                S = surface_at(t, np.float64(f[rtc._U]), np.float64(f[rtc._V]), tris, pts, vn,
-                               fn, mesh_of_tri, smooth_mesh, curved, eye, parallel, d0, d1, d2,
-                               two_sided)  # fmt: skip
+                S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved,
+                               eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
                 p0, p1, p2 = S[0], S[1], S[2]
                 nx, ny, nz = S[3], S[4], S[5]
                 ps = max(max(abs(p0), abs(p1)), abs(p2))
@@ -504,3 +514,224 @@ def map_free(mp, kind, ox, oy, oz, pos, e1, e2, lox, loy, scale, size, home_bit)
     if i < 0 or j < 0 or i >= size or j >= size:
         return True  # no caster projects out there
     return (mp[0, j, i] & ~home_bit) == 0
+
+
+# --- the triangle under each pixel, by rasterisation --------------------------------
+@njit(cache=True, inline="always")
+def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri):
+    """Scan-convert one screen-space triangle into rows ``row0 <= i < row1``: pixel
+    centres inside it (edge functions; an edge's own centres go to one side only, the
+    top-left rule, so that two triangles sharing an edge never both or neither take a
+    centre on it) whose depth ``z/w`` (affine in screen space) is nearest so far."""
+    x0, x1, x2 = sx[0], sx[1], sx[2]
+    y0, y1, y2 = sy[0], sy[1], sy[2]
+    area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    if area == 0.0 or not np.isfinite(area):
+        return
+    if area < 0.0:  # counter-clockwise from here on (no culling: both faces drawn)
+        x1, x2 = x2, x1
+        y1, y2 = y2, y1
+        z1, z2 = sz[2], sz[1]
+        area = -area
+    else:
+        z1, z2 = sz[1], sz[2]
+    z0 = sz[0]
+    lo_y = max(row0, int(np.ceil(min(y0, min(y1, y2)) - 0.5)))
+    hi_y = min(row1 - 1, int(np.floor(max(y0, max(y1, y2)) - 0.5)))
+    lo_x = max(0, int(np.ceil(min(x0, min(x1, x2)) - 0.5)))
+    hi_x = min(w - 1, int(np.floor(max(x0, max(x1, x2)) - 0.5)))
+    if lo_y > hi_y or lo_x > hi_x:
+        return
+    # edge e runs from vertex e+1 to e+2 (opposite vertex e); top-left: dy < 0, or
+    # dy == 0 and dx < 0 (a shared edge runs opposite ways in its two triangles)
+    ax = (x1, x2, x0)
+    ay = (y1, y2, y0)
+    bx = (x2, x0, x1)
+    by = (y2, y0, y1)
+    inv = 1.0 / area
+    for i in range(lo_y, hi_y + 1):
+        py = i + 0.5
+        for j in range(lo_x, hi_x + 1):
+            px = j + 0.5
+            inside = True
+            lam0 = lam1 = lam2 = 0.0
+            for e in range(3):
+                dx = bx[e] - ax[e]
+                dy = by[e] - ay[e]
+                # evaluated from the edge's lexicographically smaller end, so that the two
+                # triangles of a shared edge round it identically (watertight)
+                if ax[e] < bx[e] or (ax[e] == bx[e] and ay[e] <= by[e]):
+                    ef = dx * (py - ay[e]) - dy * (px - ax[e])
+                else:
+                    ef = -((ax[e] - bx[e]) * (py - by[e]) - (ay[e] - by[e]) * (px - bx[e]))
+                if ef < 0.0 or (ef == 0.0 and not (dy < 0.0 or (dy == 0.0 and dx < 0.0))):
+                    inside = False
+                    break
+                if e == 0:
+                    lam0 = ef
+                elif e == 1:
+                    lam1 = ef
+                else:
+                    lam2 = ef
+            if not inside:
+                continue
+            z = (lam0 * z0 + lam1 * z1 + lam2 * z2) * inv
+            k = (i - row0) * w + j
+            if z < depth[k]:
+                depth[k] = z
+                tri[i * w + j] = t
+
+
+@njit(parallel=True, cache=True)
+def rasterize(mat, w, h, pts, tris, bands):
+    """The triangle drawn at every pixel centre of a ``w`` x ``h`` viewport (row 0 at the
+    bottom), -1 where none: the nearest of the triangles whose projection covers it.
+
+    ``mat`` is the camera's composite projection matrix (world to clip space, what the
+    rasteriser uses). A first parallel pass projects every triangle to the screen (or
+    marks it for clipping, or drops it outside the view volume); then ``bands`` bands of
+    rows are filled in parallel, each with its own depth buffer and only the triangles
+    that reach it: scan conversion with a depth test on ``z/w`` (:func:`_raster_triangle`);
+    triangles crossing the near or far plane (``-w <= z <= w``) are clipped in clip space
+    first (Sutherland-Hodgman) and drawn as a fan. The same decision as GL's rasteriser
+    up to its depth precision and its tie rule: the triangle it shades at the pixel.
+    """
+    n_pts = pts.shape[0]
+    clip = np.empty((n_pts, 4))
+    for p in prange(n_pts):
+        for r in range(4):
+            clip[p, r] = (mat[r, 0] * pts[p, 0] + mat[r, 1] * pts[p, 1] + mat[r, 2] * pts[p, 2]
+                          + mat[r, 3])  # fmt: skip
+    n = tris.shape[0]
+    rows = (h + bands - 1) // bands
+    scr = np.empty((n, 9))  # x, y, z/w of the three corners
+    first = np.empty(n, np.int64)  # the bands a triangle reaches (-1: none; -2: clip it)
+    last = np.empty(n, np.int64)
+    for t in prange(n):
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        first[t] = -1
+        last[t] = -2
+        out = False  # wholly outside one plane of the view volume
+        for r in range(3):
+            if clip[a, r] < -clip[a, 3] and clip[b, r] < -clip[b, 3] and clip[c, r] < -clip[c, 3]:
+                out = True
+            if clip[a, r] > clip[a, 3] and clip[b, r] > clip[b, 3] and clip[c, r] > clip[c, 3]:
+                out = True
+        if out:
+            continue
+        inside_z = True
+        for q in range(3):
+            v = a if q == 0 else (b if q == 1 else c)
+            if clip[v, 3] <= 0.0 or not (-clip[v, 3] <= clip[v, 2] <= clip[v, 3]):
+                inside_z = False
+        if not inside_z:
+            first[t] = -2
+            last[t] = bands - 1
+            continue
+        lo, hi = np.inf, -np.inf
+        for q in range(3):
+            v = a if q == 0 else (b if q == 1 else c)
+            iw = 1.0 / clip[v, 3]
+            scr[t, 3 * q] = (clip[v, 0] * iw + 1.0) * 0.5 * w
+            y = (clip[v, 1] * iw + 1.0) * 0.5 * h
+            scr[t, 3 * q + 1] = y
+            scr[t, 3 * q + 2] = clip[v, 2] * iw
+            lo, hi = min(lo, y), max(hi, y)
+        b0 = max(0, int(np.floor(lo - 0.5)) // rows)
+        b1 = min(bands - 1, int(np.floor(hi + 0.5)) // rows)
+        if hi >= 0.0 and lo <= h and b0 <= b1:
+            first[t] = b0
+            last[t] = b1
+    tri = np.full(w * h, -1, np.int64)
+    for band in prange(bands):
+        row0 = band * rows
+        row1 = min(h, row0 + rows)
+        if row0 >= row1:
+            continue
+        depth = np.full((row1 - row0) * w, np.inf)
+        poly = np.empty((6, 4))
+        nxt = np.empty((6, 4))
+        sx = np.empty(3)
+        sy = np.empty(3)
+        sz = np.empty(3)
+        for t in range(n):
+            if last[t] < band or first[t] > band:
+                continue
+            if first[t] >= 0:
+                for q in range(3):
+                    sx[q] = scr[t, 3 * q]
+                    sy[q] = scr[t, 3 * q + 1]
+                    sz[q] = scr[t, 3 * q + 2]
+                _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri)
+                continue
+            # clip against z >= -w and z <= w (Sutherland-Hodgman), then a fan
+            k = 3
+            for q in range(3):
+                v = tris[t, q]
+                for r in range(4):
+                    poly[q, r] = clip[v, r]
+            for plane in range(2):
+                sgn = 1.0 if plane == 0 else -1.0  # w + z >= 0, then w - z >= 0
+                kk = 0
+                for e in range(k):
+                    p0 = poly[e]
+                    p1 = poly[(e + 1) % k]
+                    d0 = p0[3] + sgn * p0[2]
+                    d1 = p1[3] + sgn * p1[2]
+                    if d0 >= 0.0:
+                        for r in range(4):
+                            nxt[kk, r] = p0[r]
+                        kk += 1
+                    if (d0 >= 0.0) != (d1 >= 0.0):
+                        s = d0 / (d0 - d1)
+                        for r in range(4):
+                            nxt[kk, r] = p0[r] + s * (p1[r] - p0[r])
+                        kk += 1
+                k = kk
+                for e in range(k):
+                    for r in range(4):
+                        poly[e, r] = nxt[e, r]
+                if k == 0:
+                    break
+            for f in range(1, k - 1):
+                ok = True
+                for q in range(3):
+                    e = 0 if q == 0 else f + q - 1
+                    if poly[e, 3] <= 0.0:
+                        ok = False
+                    iw = 1.0 / poly[e, 3] if poly[e, 3] > 0.0 else 0.0
+                    sx[q] = (poly[e, 0] * iw + 1.0) * 0.5 * w
+                    sy[q] = (poly[e, 1] * iw + 1.0) * 0.5 * h
+                    sz[q] = poly[e, 2] * iw
+                if ok:
+                    _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri)
+    return tri
+
+
+@njit(cache=True, inline="always")
+def ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts):
+    """Barycentrics ``(u, v)`` where the ray ``a + s d`` meets triangle ``t``'s plane
+    (Moller-Trumbore in float64), moved onto the triangle (rasterised pixel centres on
+    an edge may fall a rounding step outside)."""
+    ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
+    e10, e11, e12 = pts[ib, 0] - pts[ia, 0], pts[ib, 1] - pts[ia, 1], pts[ib, 2] - pts[ia, 2]
+    e20, e21, e22 = pts[ic, 0] - pts[ia, 0], pts[ic, 1] - pts[ia, 1], pts[ic, 2] - pts[ia, 2]
+    p0 = d1 * e22 - d2 * e21
+    p1 = d2 * e20 - d0 * e22
+    p2 = d0 * e21 - d1 * e20
+    det = e10 * p0 + e11 * p1 + e12 * p2
+    if det == 0.0:
+        return 1.0 / 3.0, 1.0 / 3.0
+    inv = 1.0 / det
+    s0, s1, s2 = a0 - pts[ia, 0], a1 - pts[ia, 1], a2 - pts[ia, 2]
+    u = (s0 * p0 + s1 * p1 + s2 * p2) * inv
+    q0 = s1 * e12 - s2 * e11
+    q1 = s2 * e10 - s0 * e12
+    q2 = s0 * e11 - s1 * e10
+    v = (d0 * q0 + d1 * q1 + d2 * q2) * inv
+    u = max(u, 0.0)
+    v = max(v, 0.0)
+    if u + v > 1.0:
+        s = u + v
+        u, v = u / s, v / s
+    return u, v

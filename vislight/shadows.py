@@ -443,14 +443,22 @@ def pixel_visibility(
     size: tuple[int, int] | None = None,
     samples: int | None = None,
     need_facing: bool = True,
+    primary: str = "auto",
 ) -> PixelShadows:
     """``V`` per pixel of ``renderer``'s current view and per light of ``lights``.
 
     The point under pixel ``(column j, row i from the bottom)`` of the
     renderer's (tiled) viewport is where the ray through its centre, unprojected
     through the inverse of the camera's composite projection matrix (as the
-    rasteriser projects), first meets a triangle of ``occluders``: the point the
-    rasteriser shades there. Its shading normal (interpolated point normal or
+    rasteriser projects), meets the triangle of ``occluders`` drawn there: the point
+    the rasteriser shades. ``primary="raster"`` finds that triangle by rasterising the
+    occluders with the camera's matrix (a depth test per pixel centre, as GL does;
+    :func:`vislight._shadow_kernels.rasterize`), ``"rays"`` by Embree's first hit of the
+    pixel's ray; they differ only where a pixel centre lies on an edge or two surfaces
+    are within rounding of each other; ``"auto"`` rasterises up to as many triangles as
+    pixels and casts rays past that (docs/shader.md, "Shadows": at 1024x768 one light,
+    100k triangles: 52 ms against 95 ms for the points under the pixels on one core;
+    1M: 132 against 129 ms). Its shading normal (interpolated point normal or
     face normal, flipped on back faces when ``two_sided``) decides which lights
     it faces (``n.l > 0``; elsewhere no ray is needed: the diffuse and specular
     terms are 0); smooth meshes start their shadow rays from Hanika's
@@ -481,6 +489,15 @@ def pixel_visibility(
     curved = np.array(geo.curved, dtype=bool) & smooth_mesh
     boxes, planar = _boxes(geo)
     maps, map_kind, map_frame = _light_maps(geo, [lights[j] for j in cast], rays[-1])
+    if primary == "auto":  # measured: rasterising costs per triangle, rays per pixel
+        primary = "raster" if geo.tris.shape[0] <= w * h else "rays"
+    if primary == "raster":
+        composite = np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)])
+        raster = kern.rasterize(composite, int(w), int(h), geo.points, geo.tris, RASTER_BANDS)
+    elif primary == "rays":
+        raster = np.zeros(0, np.int64)
+    else:
+        raise ValueError(f"primary must be 'auto', 'raster' or 'rays', got {primary!r}")
     vis = np.ones((h * w, n_l), np.float32)
     reached = np.zeros((h * w, n_l), dtype=bool)
     covered = np.empty(h * w, dtype=bool)
@@ -491,7 +508,7 @@ def pixel_visibility(
         np.asarray(cam.GetPosition(), dtype=np.float64), bool(cam.GetParallelProjection()),
         bool(two_sided), pack_lights([lights[j] for j in cast]).reshape(-1, 14),
         np.array(cast, dtype=np.int64), *rays, float(geo.eps), boxes, planar,
-        maps, map_kind, map_frame, bool(need_facing), vis, covered, reached,
+        maps, map_kind, map_frame, bool(need_facing), raster, vis, covered, reached,
     )  # fmt: skip
     seconds = {"rays": time.perf_counter() - t0}
     return PixelShadows(
@@ -499,6 +516,8 @@ def pixel_visibility(
     )
 
 
+#: Bands of rows rasterised in parallel (each with its own depth buffer).
+RASTER_BANDS = 4
 #: Light maps kept per geometry (least recently used dropped).
 _MAPS_KEPT = 16
 
