@@ -165,7 +165,10 @@ def _device() -> int:
     lib = library()
     with _LOCK:
         if _DEVICE is None:
-            dev = lib.rtcNewDevice(None)
+            # Embree's default device built BVHs on one thread here (318k triangles: 0.083 s
+            # wall = CPU); naming the cores builds on all of them (0.044 s wall).
+            config = f"threads={max(1, os.cpu_count() or 1)}".encode()
+            dev = lib.rtcNewDevice(config)
             if not dev:
                 raise RuntimeError("Embree could not create a device (rtcNewDevice)")
             _DEVICE = dev
