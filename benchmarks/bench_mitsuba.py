@@ -7,9 +7,14 @@ scenes: **direct** light with shadows (``max_depth=0``), and a **mirror floor** 
 
 - **vislight**: the whole ``vl.raytrace(plotter, ...)`` call: scene extraction from the
   plotter, Embree BVH build, tracing and shading.
-- **raw Embree**: every batch of rays that render cast, recorded and replayed through
-  ``embreex`` ``run()`` (nearest hit with ``output=1``, ``OCCLUDED`` for shadow rays):
-  the intersection work alone, one thread.
+- **raw Embree**: every ray that render cast, recorded and replayed through the same
+  Embree scene's compiled queries on every core (``bench_raytrace.replayer``:
+  :mod:`vislight.renderers.raytrace.rtc`'s ``nearest32`` for camera and mirror rays,
+  ``occluded`` for shadow rays, each kind joined into one call; casting the rays to
+  float32 is not timed): the fastest way this machine casts those rays, so that
+  vislight's time over it is the tracer's own overhead (scene extraction, BVH build,
+  ray set-up, shading). The tracer itself casts the same queries, from its compiled
+  passes.
 - **Mitsuba 3** ``llvm_ad_rgb``: ``mi.load_dict`` of the same triangles (vertex
   normals included), camera and lights (which builds its BVH), then ``mi.render`` at
   1 sample per pixel: the ``direct`` integrator (one emitter sample, no BSDF sample) for
@@ -45,7 +50,7 @@ import pyvista as pv
 import vislight as vl
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_raytrace import replay  # noqa: E402
+from bench_raytrace import replayer  # noqa: E402
 
 SIZE = (1024, 768)
 LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
@@ -150,7 +155,7 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     def run_vislight():
         last["vl"] = vl.raytrace(pl, lighting, max_depth=depth, progress=False)
 
-    fns = {"vislight": run_vislight, "raw_embree": lambda: replay(tracer, rec.rays)}
+    fns = {"vislight": run_vislight, "raw_embree": replayer(tracer, rec.rays)}
     mi, why = _mitsuba()
     if mi is not None:
         scene = vl.Scene.from_plotter(pl)
@@ -168,6 +173,7 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
         "rays": last["vl"].stats["rays"],
         "median_s": med,
         "phases": last["vl"].stats["seconds"],
+        "vislight_threads": last["vl"].stats["threads"],
         "vislight_over_raw_embree": med["vislight"] / med["raw_embree"],
     }
     if mi is not None:
@@ -232,7 +238,8 @@ def main() -> None:
         else:
             line += f"; Mitsuba skipped ({s['mitsuba_skipped']})"
         print(line)
-        print("  phases:", {k: round(v, 3) for k, v in s["phases"].items()})
+        print("  phases:", {k: round(v, 3) for k, v in s["phases"].items()},
+              f"threads {s['vislight_threads']}")  # fmt: skip
     g = res["growth"]
     print(f"growth: time ~ triangles^{g['exponent']:.2f} ({g['triangles']})")
     print(res["machine"])

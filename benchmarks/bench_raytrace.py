@@ -8,8 +8,9 @@ change of load hits them alike):
 1. **Shading overhead.** The demo scene (46k triangles, 4 lights, a reflective
    floor) traced at 1024x768 with shadows and 2 bounces; every batch of rays it
    casts is recorded and replayed through raw Embree queries on every core
-   (:mod:`vislight.renderers.raytrace.rtc`: nearest hits for camera and secondary
-   rays, occlusion for shadow rays). Rays per second of the tracer against raw intersection
+   (:func:`replayer`: :mod:`vislight.renderers.raytrace.rtc`'s nearest hits for camera
+   and secondary rays, occlusion for shadow rays, each kind in one call, the
+   preparation not timed). Rays per second of the tracer against raw intersection
    throughput on the same rays, and the tracer with 1 thread against 2.
 2. **The 1M-triangle figure.** A sphere of ~1M triangles on a reflective floor,
    a distant and a point light casting shadows, 2 bounces, 1024x768: total time
@@ -59,22 +60,40 @@ def _median(fn, repeats: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def replay(tracer: Tracer, record: list) -> float:
-    """Raw Embree time for the recorded rays in the tracer's float32 frame: the compiled
-    queries of :mod:`vislight.renderers.raytrace.rtc` on every core."""
+def replayer(tracer: Tracer, record: list):
+    """The raw Embree baseline: a function casting the recorded rays, and nothing else.
+
+    Every recorded batch in the tracer's float32 frame (world minus the scene's centre),
+    the batches of each kind joined (one call per kind: the fewest launches), cast
+    through the compiled queries of :mod:`vislight.renderers.raytrace.rtc` on every core:
+    ``nearest32`` (coherent traversal, the hint the tracer gives its camera rays) for
+    camera and secondary rays, ``occluded`` for shadow rays. The fastest way this
+    machine casts those rays, so that the tracer's time over it is its own overhead.
+    """
     geo = tracer.geometry
-    batches = []
+    kinds: dict[str, list] = {}
     for kind, o, d, tfar in record:
         o32 = np.ascontiguousarray(o - geo.center, dtype=np.float32)
         d32 = np.ascontiguousarray(d, dtype=np.float32)
-        t32 = np.inf if tfar is None else np.ascontiguousarray(np.maximum(tfar, 0), np.float32)
-        batches.append((kind, o32, d32, t32))
+        n = o32.shape[0]
+        t32 = np.full(n, np.inf, np.float32) if tfar is None else np.maximum(tfar, 0)
+        kinds.setdefault(kind, []).append((o32, d32, np.ascontiguousarray(t32, np.float32)))
+    joined = {k: [np.concatenate([b[i] for b in v]) for i in range(3)] for k, v in kinds.items()}
+
+    def cast() -> None:
+        if "intersect" in joined:
+            geo.nearest32(*joined["intersect"], coherent=True)
+        if "occluded" in joined:
+            geo.occluded(*joined["occluded"])
+
+    return cast
+
+
+def replay(tracer: Tracer, record: list) -> float:
+    """Seconds :func:`replayer`'s casts of the recorded rays take (the queries alone)."""
+    cast = replayer(tracer, record)
     t0 = time.perf_counter()
-    for kind, o32, d32, t32 in batches:
-        if kind == "intersect":
-            geo.nearest32(o32, d32, t32)
-        else:
-            geo.occluded(o32, d32, t32)
+    cast()
     return time.perf_counter() - t0
 
 
@@ -109,7 +128,7 @@ def bench_overhead(repeats: int, size=SIZE) -> dict:
     res = tracer.render(threads=1, progress=False, record_rays=True)
     times = _alternate(
         {
-            "raw_embree": lambda: replay(tracer, res.rays),
+            "raw_embree": replayer(tracer, res.rays),
             "trace_1t": lambda: tracer.render(threads=1, progress=False),
             "trace_2t": lambda: tracer.render(threads=2, progress=False),
         },
@@ -185,7 +204,7 @@ def bench_million(repeats: int, size=SIZE, resolution: int = 708) -> dict:
 
     times = _alternate(
         {
-            "raw_embree": lambda: replay(tracer, rec.rays),
+            "raw_embree": replayer(tracer, rec.rays),
             "total_1t": lambda: full(1),
             "total_2t": lambda: full(2),
             "build_fast": lambda: build(True),

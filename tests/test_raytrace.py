@@ -950,15 +950,17 @@ def test_compiled_passes_equal_their_numpy_form(monkeypatch, two_sided, parallel
     form (``VISLIGHT_NO_NUMBA=1``): the same arithmetic, to rounding."""
     pl, lighting = _kernel_scene(two_sided, parallel)
     images, stats, rays = [], [], []
-    for numpy_form in ("0", "1"):
+    # the compiled form casts shadow rays inside its pass, or into buffers when recording
+    runs = [("0", 1, True), ("0", 2, True), ("1", 1, True), ("1", 2, True)]
+    runs += [("0", 1, False), ("0", 2, False)]
+    for numpy_form, threads, record in runs:
         monkeypatch.setenv("VISLIGHT_NO_NUMBA", numpy_form)
-        for threads in (1, 2):
-            res = vl.raytrace(
-                pl, lighting, max_depth=3, threads=threads, alpha=True, record_rays=True
-            )
-            images.append(res.linear)
-            stats.append((res.stats["rays"], res.stats["shadow_skipped"]))
-            rays.append(res.rays)
+        res = vl.raytrace(
+            pl, lighting, max_depth=3, threads=threads, alpha=True, record_rays=record
+        )
+        images.append(res.linear)
+        stats.append((res.stats["rays"], res.stats["shadow_skipped"]))
+        rays.append(res.rays)
     assert images[0][..., 3].mean() > 0.5 and images[0][..., :3].max() > 0.1
     for img, st in zip(images[1:], stats[1:], strict=True):
         np.testing.assert_allclose(img, images[0], rtol=0, atol=1e-12)

@@ -49,6 +49,7 @@ __all__ = [
     "mesh_hits",
     "nearest",
     "reflect_rays",
+    "shadow_cast",
     "shadow_front",
     "shadow_rays",
     "shadow_visibility",
@@ -144,91 +145,142 @@ def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pr
             FRONT[k, i] = r[8]
 
 
+@_jit(inline="always")
+def _start(
+    i, px, py, pz, nx, ny, nz, N, terminator, prim, u, v, tris, points, vnormals
+):  # pragma: no cover
+    """Where point ``i``'s shadow rays start: ``p``, or with ``terminator`` Hanika's
+    corrected point ``p - sum_X w_X min(0, (p - X).n_X) n_X``
+    (:meth:`Geometry.shadow_origins`; the corner normals turned where two-sided
+    lighting turned the shading normal ``n``, which :func:`vislight._light_jit.frame`
+    gave)."""
+    sx, sy, sz = px, py, pz
+    if terminator:
+        ux, uy, uz, _ = lj.unit(N[i, 0], N[i, 1], N[i, 2], 1e-12)
+        flip = ux != nx or uy != ny or uz != nz
+        t = prim[i]
+        w_one = np.float32(1.0)
+        wts = (w_one - u[i] - v[i], u[i], v[i])  # float32 weights, as numpy forms them
+        for c in range(3):
+            x = tris[t, c]
+            mx, my, mz = vnormals[x, 0], vnormals[x, 1], vnormals[x, 2]
+            hh = (px - points[x, 0]) * mx + (py - points[x, 1]) * my
+            hh = hh + (pz - points[x, 2]) * mz
+            if flip:
+                hh = max(hh, 0.0)
+            else:
+                hh = min(hh, 0.0)
+            hh = hh * np.float64(wts[c])
+            sx = sx - hh * mx
+            sy = sy - hh * my
+            sz = sz - hh * mz
+    return sx, sy, sz
+
+
+@_jit(inline="always")
+def _ray(kind, r, sx, sy, sz, px, py, pz, center, gx, gy, gz, eps, terminator):  # pragma: no cover
+    """The float32 shadow ray to a light (``r``: :func:`vislight._light_jit.one`'s result)
+    from the start ``s``: moved ``eps`` off the face along the ray
+    (:func:`.optics.offset_origins`), in Embree's frame; ``tfar`` ``1e30`` for a distant
+    light (``kind`` 0), else short of the light, ``d - t - eps - (s - p).l``, at least 0."""
+    lx, ly, lz, dist = r[0], r[1], r[2], r[3]
+    cx, cy, cz = sx - center[0], sy - center[1], sz - center[2]
+    cos = gx * lx + gy * ly + gz * lz
+    ac = abs(cos)
+    tt = eps / max(ac, 0.05)
+    ox, oy, oz = cx + tt * lx, cy + tt * ly, cz + tt * lz
+    rest = eps - tt * ac
+    if rest > 0.0:
+        extra = rest * (-1.0 if cos < 0.0 else 1.0)
+        ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+    if kind == 0.0:  # distant
+        tfar = np.float32(1e30)
+    else:  # stop short of the light itself (its nearest point on the ray)
+        reach = dist - tt - eps
+        if terminator:
+            reach -= (sx - px) * lx + (sy - py) * ly + (sz - pz) * lz
+        tfar = np.float32(max(reach, 0.0))
+    o0, o1, o2 = np.float32(ox), np.float32(oy), np.float32(oz)
+    return o0, o1, o2, np.float32(lx), np.float32(ly), np.float32(lz), tfar
+
+
 def _shadow_rays(
     P, N, NG, V, eye_mode, escale, two_sided, LP, FRONT, POS, terminator,
     prim, u, v, tris, points, vnormals, center, eps, O32, D32, T32,
-    scene, args, factor, VIS,
 ):  # pragma: no cover  # fmt: skip
-    """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``: written
-    at row ``POS[k, i]`` of ``O32``, ``D32``, ``T32`` (``scene`` 0), or cast at once
-    into the Embree scene ``scene`` (``rtcOccluded1``), the shadow factor into
-    ``VIS[k, i]`` (``factor[k]`` where blocked, else 1; docs/model.md, "Shadows").
-
-    The origin: ``p`` (with ``terminator``, Hanika's corrected point
-    ``p - sum_X w_X min(0, (p - X).n_X) n_X``, corner normals turned where two-sided
-    lighting turned the shading normal: :meth:`Geometry.shadow_origins`), moved ``eps``
-    off the face along the ray (:func:`.optics.offset_origins`); ``tfar``: ``1e30`` for
-    a distant light, else short of the light, ``d - t - eps - (p' - p).l``, at least 0.
-    """
+    """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``, written at
+    row ``POS[k, i]`` of ``O32``, ``D32``, ``T32`` (:func:`_start`, :func:`_ray`)."""
     ff = np.zeros(0, np.uint8)
-    w_one = np.float32(1.0)
-    cast = scene != 0
     for i in prange(P.shape[0]):
         anyf = False
         for k in range(LP.shape[0]):
             if FRONT[k, i]:
                 anyf = True
-            elif cast:
-                VIS[k, i] = 1.0
         if not anyf:
             continue
-        f, fu, addr = rtc.single()
         px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
             i, P, N, V, eye_mode, escale, two_sided, ff
         )
-        # the start: p, or p lifted off the flat triangle (the shadow terminator)
-        sx, sy, sz = px, py, pz
-        if terminator:
-            ux, uy, uz, _ = lj.unit(N[i, 0], N[i, 1], N[i, 2], 1e-12)
-            flip = ux != nx or uy != ny or uz != nz
-            t = prim[i]
-            wts = (w_one - u[i] - v[i], u[i], v[i])  # float32 weights, as numpy forms them
-            for c in range(3):
-                x = tris[t, c]
-                mx, my, mz = vnormals[x, 0], vnormals[x, 1], vnormals[x, 2]
-                hh = (px - points[x, 0]) * mx + (py - points[x, 1]) * my
-                hh = hh + (pz - points[x, 2]) * mz
-                if flip:
-                    hh = max(hh, 0.0)
-                else:
-                    hh = min(hh, 0.0)
-                hh = hh * np.float64(wts[c])
-                sx = sx - hh * mx
-                sy = sy - hh * my
-                sz = sz - hh * mz
-        cx, cy, cz = sx - center[0], sy - center[1], sz - center[2]
+        sx, sy, sz = _start(i, px, py, pz, nx, ny, nz, N, terminator, prim, u, v, tris,
+                            points, vnormals)  # fmt: skip
         gx, gy, gz = NG[i, 0], NG[i, 1], NG[i, 2]
         for k in range(LP.shape[0]):
             if not FRONT[k, i]:
                 continue
             r = lj.one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, False, 0.0, True)
-            lx, ly, lz, dist = r[0], r[1], r[2], r[3]
-            cos = gx * lx + gy * ly + gz * lz
-            ac = abs(cos)
-            tt = eps / max(ac, 0.05)
-            ox, oy, oz = cx + tt * lx, cy + tt * ly, cz + tt * lz
-            rest = eps - tt * ac
-            if rest > 0.0:
-                extra = rest * (-1.0 if cos < 0.0 else 1.0)
-                ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
-            if LP[k, 0] == 0.0:  # distant
-                tfar = np.float32(1e30)
-            else:  # stop short of the light itself (its nearest point on the ray)
-                reach = dist - tt - eps
-                if terminator:
-                    reach -= (sx - px) * lx + (sy - py) * ly + (sz - pz) * lz
-                tfar = np.float32(max(reach, 0.0))
-            o0, o1, o2 = np.float32(ox), np.float32(oy), np.float32(oz)
-            d0, d1, d2 = np.float32(lx), np.float32(ly), np.float32(lz)
-            if cast:
-                rtc.set_single(f, fu, o0, o1, o2, d0, d1, d2, tfar)
-                rtc.occluded1(scene, addr, args)
-                VIS[k, i] = factor[k] if f[rtc._TFAR] < 0.0 else 1.0  # -inf: occluded
-            else:
-                j = POS[k, i]
-                O32[j, 0], O32[j, 1], O32[j, 2] = o0, o1, o2
-                D32[j, 0], D32[j, 1], D32[j, 2] = d0, d1, d2
-                T32[j] = tfar
+            o0, o1, o2, d0, d1, d2, tfar = _ray(LP[k, 0], r, sx, sy, sz, px, py, pz, center,
+                                                gx, gy, gz, eps, terminator)  # fmt: skip
+            j = POS[k, i]
+            O32[j, 0], O32[j, 1], O32[j, 2] = o0, o1, o2
+            D32[j, 0], D32[j, 1], D32[j, 2] = d0, d1, d2
+            T32[j] = tfar
+
+
+def _shadow_cast(
+    P, N, NG, V, eye_mode, escale, two_sided, LP, terminator, prim, u, v, tris, points,
+    vnormals, center, eps, scene, args, factor, VIS, TALLY,
+):  # pragma: no cover  # fmt: skip
+    """:func:`_shadow_front`, :func:`_shadow_rays`, Embree's occlusion query
+    (``rtcOccluded1``) and :func:`_shadow_visibility` in one pass: ``VIS[k, i]`` is
+    ``factor[k]`` where light ``k``'s ray from point ``i`` is blocked, else 1; ``TALLY``
+    ``(runs, 2)``: the rays cast and the points the light reaches but that face away."""
+    ff = np.zeros(0, np.uint8)
+    n = P.shape[0]
+    blocks = (n + 1023) // 1024
+    runs = TALLY.shape[0]
+    for c in prange(runs):
+        f, fu, addr = rtc.single()
+        rays = 0
+        skipped = 0
+        for b in range(c, blocks, runs):
+            for i in range(b * 1024, min(n, (b + 1) * 1024)):
+                px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+                    i, P, N, V, eye_mode, escale, two_sided, ff
+                )
+                started = False
+                sx, sy, sz = px, py, pz
+                for k in range(LP.shape[0]):
+                    r = lj.one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, False, 0.0,
+                               True)  # fmt: skip
+                    if not r[8]:  # not front: no ray, V not needed
+                        VIS[k, i] = 1.0
+                        if r[7]:
+                            skipped += 1
+                        continue
+                    if not started:
+                        sx, sy, sz = _start(i, px, py, pz, nx, ny, nz, N, terminator, prim, u,
+                                            v, tris, points, vnormals)  # fmt: skip
+                        started = True
+                    o0, o1, o2, d0, d1, d2, tfar = _ray(
+                        LP[k, 0], r, sx, sy, sz, px, py, pz, center, NG[i, 0], NG[i, 1],
+                        NG[i, 2], eps, terminator,
+                    )  # fmt: skip
+                    rtc.set_single(f, fu, o0, o1, o2, d0, d1, d2, tfar)
+                    rtc.occluded1(scene, addr, args)
+                    VIS[k, i] = factor[k] if f[rtc._TFAR] < 0.0 else 1.0  # -inf: occluded
+                    rays += 1
+        TALLY[c, 0] = rays
+        TALLY[c, 1] = skipped
 
 
 def _shadow_visibility(FRONT, POS, blocked, factor, VIS):  # pragma: no cover
@@ -365,6 +417,7 @@ mesh_hits, mesh_hits_serial = _both(_mesh_hits)
 nearest, nearest_serial = _both(_nearest)
 shadow_front, shadow_front_serial = _both(_shadow_front)
 shadow_rays, shadow_rays_serial = _both(_shadow_rays)
+shadow_cast, shadow_cast_serial = _both(_shadow_cast)
 shadow_visibility, shadow_visibility_serial = _both(_shadow_visibility)
 accumulate, accumulate_serial = _both(_accumulate)
 sort_hits = _jit()(_sort_hits)

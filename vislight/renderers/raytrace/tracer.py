@@ -622,11 +622,12 @@ class Tracer:
     def _visibility_compiled(self, p, n, ng, lights, casting, eye, views, bary, counts) -> list:
         """The shadow factors of :meth:`_visibility` for lights without a size, from the
         compiled passes of :mod:`._tracer_kernels`: where each light reaches a front face
-        (the light kernel's ``front``, in the frame it shades in), the rays written
-        straight into Embree's float32 buffers (terminator-corrected starts, ``eps``
-        off the face, stopping short of a point light), one ``OCCLUDED`` query for all
-        lights, and ``1 - s (1 - V)`` per light and point. Returns one ``(N,)`` factor
-        (or ``None``) per non-ambient light of ``lights``."""
+        (the light kernel's ``front``, in the frame it shades in), a ray from the
+        terminator-corrected start, ``eps`` off the face, stopping short of a point light,
+        cast into Embree as it is made (or, when the rays are recorded, written into
+        float32 buffers and cast in one ``occluded`` query), and ``1 - s (1 - V)`` per
+        light and point. Returns one ``(N,)`` factor (or ``None``) per non-ambient light
+        of ``lights``."""
         geo = self.geometry
         t0 = time.perf_counter()
         kern = _kernels()
@@ -643,53 +644,61 @@ class Tracer:
         two_sided = bool(self.lighting.two_sided)
         LP = pack_lights([lights[i] for i in casting])
         K = LP.shape[0]
-        front = np.empty((K, npts), np.bool_)
-        reach = np.empty((K, npts), np.bool_)
-        (kern.shadow_front if par else kern.shadow_front_serial)(
-            P, N, V, eye_mode, escale, two_sided, LP, front, reach
-        )
-        counts.shadow_skipped += int(np.count_nonzero(reach)) - int(np.count_nonzero(front))
-        pos = np.cumsum(front, dtype=np.int64).reshape(K, npts)
-        total = int(pos[-1, -1]) if npts else 0
-        pos -= 1
-        found: dict[int, NDArray] = {}
-        if total:
-            terminator = bary is not None and _TERMINATOR
-            if terminator:
-                prim = np.ascontiguousarray(bary[0], dtype=np.int64)
-                u = np.ascontiguousarray(np.reshape(bary[1], -1), dtype=np.float32)
-                v = np.ascontiguousarray(np.reshape(bary[2], -1), dtype=np.float32)
-            else:
-                prim = np.zeros(0, np.int64)
-                u = v = np.zeros(0, np.float32)
-            factor = np.array([lights[i].shadow_factor(0.0) for i in casting], np.float64)
-            vis = np.empty((K, npts))
-            # Cast from inside the pass (no ray buffers), unless the rays are recorded or
-            # the geometry is not an Embree scene of :mod:`.rtc`.
-            scene = getattr(geo.scene, "handle", 0) if counts.record is None else 0
-            n_buf = 0 if scene else total
-            orig = np.empty((n_buf, 3), np.float32)
-            dirs = np.empty((n_buf, 3), np.float32)
-            tfar = np.empty(n_buf, np.float32)
-            from . import rtc
+        from . import rtc
 
-            (kern.shadow_rays if par else kern.shadow_rays_serial)(
-                P, N, np.ascontiguousarray(ng, dtype=np.float64), V, eye_mode, escale,
-                two_sided, LP, front, pos, terminator, prim, u, v, geo.tris, geo.points,
-                geo.vnormals, geo.center, float(geo.eps), orig, dirs, tfar,
-                scene, rtc.query_arguments(False), factor, vis,
+        terminator = bary is not None and _TERMINATOR
+        if terminator:
+            prim = np.ascontiguousarray(bary[0], dtype=np.int64)
+            u = np.ascontiguousarray(np.reshape(bary[1], -1), dtype=np.float32)
+            v = np.ascontiguousarray(np.reshape(bary[2], -1), dtype=np.float32)
+        else:
+            prim = np.zeros(0, np.int64)
+            u = v = np.zeros(0, np.float32)
+        NG = np.ascontiguousarray(ng, dtype=np.float64)
+        factor = np.array([lights[i].shadow_factor(0.0) for i in casting], np.float64)
+        vis = np.empty((K, npts))
+        found: dict[int, NDArray] = {}
+        # Cast from inside one pass (no ray buffers), unless the rays are recorded or the
+        # geometry is not an Embree scene of :mod:`.rtc`.
+        scene = getattr(geo.scene, "handle", 0) if counts.record is None else 0
+        if scene:
+            tally = np.zeros((max(1, min((npts + 1023) // 1024, 16)), 2), np.int64)
+            (kern.shadow_cast if par else kern.shadow_cast_serial)(
+                P, N, NG, V, eye_mode, escale, two_sided, LP, terminator, prim, u, v,
+                geo.tris, geo.points, geo.vnormals, geo.center, float(geo.eps), scene,
+                rtc.query_arguments(False), factor, vis, tally,
             )  # fmt: skip
-            if not scene:
+            total = int(tally[:, 0].sum())
+            counts.shadow_skipped += int(tally[:, 1].sum())
+            if total:
+                found = {i: vis[k] for k, i in enumerate(casting)}
+        else:
+            front = np.empty((K, npts), np.bool_)
+            reach = np.empty((K, npts), np.bool_)
+            (kern.shadow_front if par else kern.shadow_front_serial)(
+                P, N, V, eye_mode, escale, two_sided, LP, front, reach
+            )
+            counts.shadow_skipped += int(np.count_nonzero(reach)) - int(np.count_nonzero(front))
+            pos = np.cumsum(front, dtype=np.int64).reshape(K, npts)
+            total = int(pos[-1, -1]) if npts else 0
+            pos -= 1
+            if total:
+                orig = np.empty((total, 3), np.float32)
+                dirs = np.empty((total, 3), np.float32)
+                tfar = np.empty(total, np.float32)
+                (kern.shadow_rays if par else kern.shadow_rays_serial)(
+                    P, N, NG, V, eye_mode, escale, two_sided, LP, front, pos, terminator, prim,
+                    u, v, geo.tris, geo.points, geo.vnormals, geo.center, float(geo.eps), orig,
+                    dirs, tfar,
+                )  # fmt: skip
                 blocked = self._occluded(orig, dirs, tfar)
                 if counts.record is not None:
                     counts.record.append(("occluded", orig + geo.center, dirs, tfar))
                 (kern.shadow_visibility if par else kern.shadow_visibility_serial)(
                     front, pos, blocked, factor, vis
                 )
-            counts.rays["shadow"] += total
-            for k, i in enumerate(casting):
-                if front[k].any():  # else no point faces the light: V is not needed
-                    found[i] = vis[k]
+                found = {i: vis[k] for k, i in enumerate(casting) if front[k].any()}
+        counts.rays["shadow"] += total
         dt = time.perf_counter() - t0
         counts.seconds["shadow"] += dt
         counts.pending_shadow = dt
