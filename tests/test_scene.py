@@ -115,3 +115,26 @@ def test_mixed_polydata_splits_into_triangles_points_and_lines():
     assert scene.points[0].n_points == 1
     assert scene.gl_props == ["mixed"]  # its plain line stays with GL
     assert scene.meshes[0].material.diffuse_coefficient == 0.5
+
+
+def test_compiled_face_normals_are_the_numpy_ones(monkeypatch):
+    """Large meshes take their face normals from a compiled pass: the same values (to an
+    ulp: numpy's einsum orders its sums by platform), degenerate triangles (zero normal)
+    included."""
+    import vislight.scene as scene_module
+
+    mesh = pv.Sphere(theta_resolution=30, phi_resolution=30)
+    faces = mesh.regular_faces.copy()
+    faces[5] = [faces[5, 0], faces[5, 0], faces[5, 1]]  # two corners the same: degenerate
+    mesh = pv.PolyData(mesh.points, np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
+    pl = pv.Plotter(off_screen=True)
+    pl.add_mesh(mesh)
+    monkeypatch.setattr(scene_module, "COMPILED_MIN", 1)
+    got = [vl.Scene.from_plotter(pl).meshes[0].face_normals]
+    monkeypatch.setenv("VISLIGHT_NO_NUMBA", "1")
+    got.append(vl.Scene.from_plotter(pl).meshes[0].face_normals)
+    pl.close()
+    assert got[0].shape == (len(faces), 3)
+    assert np.array_equal(got[0][5], np.zeros(3))
+    np.testing.assert_allclose(got[0], got[1], rtol=0, atol=4e-16)
+    np.testing.assert_allclose(np.linalg.norm(np.delete(got[0], 5, axis=0), axis=1), 1.0)

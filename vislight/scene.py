@@ -28,6 +28,7 @@ real spheres are (:meth:`Scene.pixel_size`).
 from __future__ import annotations
 
 import dataclasses
+import os
 import warnings
 from typing import Any
 
@@ -811,18 +812,7 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         tris = tris[keep]
     identity = bool(np.array_equal(M, np.eye(4)))  # the common case: skip the transforms
     pts = _world(surf.points, M)
-    corners = np.take(pts, tris.ravel(), axis=0).reshape(-1, 3, 3)  # one gather
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
-    del corners
-    # docs/model.md, "Interpolation": (p2 - p1) x (p3 - p1), faster than np.cross
-    fn = np.empty_like(e1)
-    fn[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-    fn[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-    fn[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    fl = np.sqrt(np.einsum("ij,ij->i", fn, fn))[:, None]
-    np.divide(fn, fl, out=fn, where=fl > 0)
-    fn[fl[:, 0] <= 0] = 0.0
+    fn = _face_normals(pts, tris)
     if interpolation == "flat" or surf.point_data.active_normals is None:
         normals = np.zeros_like(pts)  # unused with flat shading
         flat = True
@@ -859,6 +849,35 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         tcoords=tc,
         texture=tex,
     )
+
+
+#: Meshes of this many triangles or more get their face normals from the compiled pass of
+#: :mod:`vislight._scene_kernels` (the same values; numba's start is not worth it below).
+COMPILED_MIN = 65536
+
+
+def _face_normals(pts: NDArray, tris: NDArray) -> NDArray[np.float64]:
+    """Unit face normals ``(p2 - p1) x (p3 - p1)`` normalised, zero for a degenerate
+    triangle (docs/model.md, "Interpolation")."""
+    if tris.shape[0] >= COMPILED_MIN and os.environ.get("VISLIGHT_NO_NUMBA", "") in ("", "0"):
+        from ._scene_kernels import face_normals
+
+        fn = np.empty((tris.shape[0], 3))
+        face_normals(np.ascontiguousarray(pts), np.ascontiguousarray(tris), fn)
+        return fn
+    corners = np.take(pts, tris.ravel(), axis=0).reshape(-1, 3, 3)  # one gather
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    del corners
+    # faster than np.cross
+    fn = np.empty_like(e1)
+    fn[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    fn[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    fn[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    fl = np.sqrt(np.einsum("ij,ij->i", fn, fn))[:, None]
+    np.divide(fn, fl, out=fn, where=fl > 0)
+    fn[fl[:, 0] <= 0] = 0.0
+    return fn
 
 
 def _texture(actor: Any, surf: Any, name: str) -> tuple[Texture | None, NDArray | None]:

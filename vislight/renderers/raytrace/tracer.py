@@ -70,6 +70,8 @@ _TERMINATOR = True
 
 #: Layers a ray may pass through straight (opacity < 1) on one path.
 _MAX_LAYERS = 32
+#: The sub-pixel position of a single sample: the pixel's centre (:func:`sample_offsets`).
+_CENTRE = np.full((1, 2), 0.5)
 #: Empty arguments of the compiled accumulation (no values, no background).
 _NO_VALUES = np.zeros((0, 3))
 _NO_BG = np.zeros((0, 3))
@@ -260,7 +262,10 @@ class Tracer:
         w, h = as_size(self.scene.window_size if size is None else size, "size")
         check_image_memory(w, h, "raytrace")  # before any allocation
         t_start = time.perf_counter()
-        bg = self.scene.background_image(w, h).reshape(-1, 3)
+        if self.scene.background_top is None:  # one colour: a view, not an image
+            bg = np.broadcast_to(np.asarray(self.scene.background, np.float64), (w * h, 3))
+        else:
+            bg = self.scene.background_image(w, h).reshape(-1, 3)
         n_pix = w * h
         # One job per block of pixels, all its samples summed in a fixed order: the
         # image does not depend on how the threads interleave (deterministic).
@@ -284,7 +289,12 @@ class Tracer:
             stop = min(start + block, n_pix)
             counts = _Counts.new(record_rays)
             for s in range(samples):
-                off = sample_offsets(samples, s, stop - start, seed, start)
+                # one sample: every pixel's centre (sample_offsets' rows, as one row)
+                off = (
+                    _CENTRE
+                    if samples == 1
+                    else sample_offsets(samples, s, stop - start, seed, start)
+                )
                 o, d = self._primary(w, h, off, start, stop)
                 rgb, cov = self._trace(o, d, bg[start:stop], counts)
                 acc[start - first : stop - first] += rgb
@@ -355,8 +365,6 @@ class Tracer:
         right, up, fwd = cam.basis()
         o, d = np.empty((n, 3)), np.empty((n, 3))
         off = np.ascontiguousarray(offsets, dtype=np.float64).reshape(-1, 2)
-        if off.shape[0] > 1 and np.all(off == off[0]):
-            off = off[:1]
         kern = _kernels()
         fn = kern.camera_rays if self._parallel is None else kern.camera_rays_serial
         fn(np.asarray(cam.position, np.float64), right, up, np.asarray(fwd, np.float64),
