@@ -548,9 +548,10 @@ def test_light_map_frees_only_unoccluded_rays(kind):
         pos = np.zeros(3)
         d = np.broadcast_to(ldir, o.shape).copy()
         t = np.full(o.shape[0], 1e30)
+    maps = mp[None] if mp.ndim == 3 else mp
     free = np.array([
-        kern.map_free(mp, 1 if kind == "point" else 2, *p, pos, frame[0:3], frame[3:6],
-                      frame[6], frame[7], frame[8], size, np.uint64(0))
+        kern.map_free(maps, 0, 1 if kind == "point" else 2, *p, pos[None], frame[None],
+                      size, np.uint64(0))
         for p in o
     ])  # fmt: skip
     blocked = geo.occluded(o - geo.center, d, t)

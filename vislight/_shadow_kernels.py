@@ -78,28 +78,26 @@ def surface_at(t, uu, vv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, e
 
 
 @njit(cache=True, inline="always")
-def light_frame(p0, p1, p2, g0, g1, g2, distant, pos, ldir, radius, cos_sun):
-    """Per point and light: the axis ``l`` towards the light, the distance, the cone's
-    ``cos(theta_max)`` (``asin(r / d)`` of a spherical light, the sun's half-angle, 0),
-    Duff et al.'s orthonormal basis around ``l`` and the face normal turned to the
-    light's side. Returned as 16 floats."""
+def light_frame(a0, a1, a2, dist, g0, g1, g2, distant, radius, cos_sun, basis):
+    """Per point and light, from the light kernel's ``l = (a0, a1, a2)`` and distance
+    ``d`` (:func:`vislight._light_jit.one`: the one definition of both): the cone's
+    ``cos(theta_max)`` (``asin(r / d)`` of a spherical light, the sun's half-angle, 1 for
+    a point), Duff et al.'s orthonormal basis around ``l`` (``basis``: only samples off
+    the axis need it) and the face normal turned to the light's side. 16 floats."""
     if distant:
-        a0, a1, a2 = ldir[0], ldir[1], ldir[2]
-        dist = np.inf
         cmax = cos_sun
     else:
-        t0, t1, t2 = pos[0] - p0, pos[1] - p1, pos[2] - p2
-        dist = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-        a0, a1, a2 = t0 / dist, t1 / dist, t2 / dist
         cmax = 1.0
         if radius > 0.0:
             s = min(radius / dist, 1.0)
             cmax = np.sqrt(max(0.0, 1.0 - s * s))
-    sign = 1.0 if a2 >= 0.0 else -1.0
-    aa = -1.0 / (sign + a2)
-    bb = a0 * a1 * aa
-    e10, e11, e12 = 1.0 + sign * a0 * a0 * aa, sign * bb, -sign * a0
-    e20, e21, e22 = bb, sign + a1 * a1 * aa, -a1
+    e10 = e11 = e12 = e20 = e21 = e22 = 0.0
+    if basis:
+        sign = 1.0 if a2 >= 0.0 else -1.0
+        aa = -1.0 / (sign + a2)
+        bb = a0 * a1 * aa
+        e10, e11, e12 = 1.0 + sign * a0 * a0 * aa, sign * bb, -sign * a0
+        e20, e21, e22 = bb, sign + a1 * a1 * aa, -a1
     side = g0 * a0 + g1 * a1 + g2 * a2
     if side < 0.0:
         g0, g1, g2 = -g0, -g1, -g2
@@ -185,14 +183,15 @@ def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
 
 
 @njit(parallel=True, cache=True)
-def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, center, eps,
-               home, boxes, planar):  # fmt: skip
+def light_rays(idx, P, G, Og, lp, distant, radius, cos_sun, fr, phi, center, eps, home, boxes,
+               planar):  # fmt: skip
     """Shadow rays of one light from points ``idx``: ``samples = fr.size`` per point.
 
     Sample ``i`` of the cone towards the light (axis ``l``, half-angle ``theta_max``):
     ``cos(theta) = 1 - fr[i] (1 - cos(theta_max))``, azimuth ``phi[i]`` (the spiral of
     :func:`vislight.shadows.cone_directions`). ``theta_max``: ``asin(r / d)`` of a
-    spherical light (``radius``), the sun's half-angle (``cos_sun``), 0 for one sample.
+    spherical light (``radius``), the sun's half-angle (``cos_sun``), 0 for one sample;
+    ``l`` and the distance from the light kernel (``lp``: the light's packed row).
     Origins are ``eps`` off the face on the light's side (mostly along the ray),
     relative to ``center`` (Embree's frame), float32. Returns origins, directions,
     lengths, ``below`` (a sample behind the receiver's own plane: hidden by it) and
@@ -210,8 +209,11 @@ def light_rays(idx, P, G, Og, distant, pos, ldir, radius, cos_sun, fr, phi, cent
     need = np.zeros(n * S, np.bool_)
     for kk in prange(n):
         k = idx[kk]
-        F = light_frame(P[k, 0], P[k, 1], P[k, 2], G[k, 0], G[k, 1], G[k, 2], distant, pos,
-                        ldir, radius, cos_sun)  # fmt: skip
+        p0, p1, p2 = P[k, 0], P[k, 1], P[k, 2]
+        ps = max(max(abs(p0), abs(p1)), abs(p2))
+        lk = one(lp, p0, p1, p2, ps, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, False, 0.0, False)
+        F = light_frame(lk[0], lk[1], lk[2], lk[3], G[k, 0], G[k, 1], G[k, 2], distant, radius,
+                        cos_sun, S > 1)  # fmt: skip
         for i in range(S):
             r = kk * S + i
             ox, oy, oz, d0, d1, d2, reach, low = sample_ray(
@@ -261,7 +263,7 @@ def pixel_ray(inv, w, h, r):
 @njit(parallel=True, cache=True)
 def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                      mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
-                     distant, pos, ldir, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
+                     distant, pos, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
                      maps, map_kind, map_frame, need_facing, raster, vis, covered,
                      reached):  # fmt: skip
     """Visibility of the lights at the surface point under every pixel, in one pass.
@@ -324,8 +326,8 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                     reached[r, cols[k]] = ok
                     if not ok:
                         continue
-                    F = light_frame(p0, p1, p2, S[6], S[7], S[8], distant[k], pos[k],
-                                    ldir[k], radius[k], cos_sun[k])  # fmt: skip
+                    F = light_frame(lk[0], lk[1], lk[2], lk[3], S[6], S[7], S[8], distant[k],
+                                    radius[k], cos_sun[k], n_s[k] > 1)  # fmt: skip
                     seen = 0
                     for i in range(n_s[k]):
                         ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
@@ -334,9 +336,8 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                         )  # fmt: skip
                         if low:
                             continue
-                        mf = map_frame[k]
-                        if map_free(maps[k], map_kind[k], ox, oy, oz, pos[k], mf[0:3], mf[3:6],
-                                    mf[6], mf[7], mf[8], maps.shape[2], home_bit):  # fmt: skip
+                        if map_free(maps, k, map_kind[k], ox, oy, oz, pos, map_frame,
+                                    maps.shape[2], home_bit):  # fmt: skip
                             seen += 1
                             continue
                         if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar, home,
@@ -484,16 +485,19 @@ def distant_light_map(e1, e2, lox, loy, scale, pts, tris, mesh_of_tri, size, par
 
 
 @njit(cache=True, inline="always")
-def map_free(mp, kind, ox, oy, oz, pos, e1, e2, lox, loy, scale, size, home_bit):
+def map_free(maps, k, kind, ox, oy, oz, pos, frame, size, home_bit):
     """Whether a hard shadow ray from ``(ox, oy, oz)`` towards the light meets no caster
     for sure: its texel holds no bit but the receiver's own planar mesh's
     (``home_bit``). The segment to a point light lies along one direction from it, the
     ray to a distant light projects to one point: one texel holds every caster it can
-    meet. ``kind``: 0 no map, 1 point map, 2 distant map."""
+    meet. ``kind``: 0 no map, 1 point map, 2 distant map; ``maps[k]`` the light's map,
+    ``pos[k]`` its position, ``frame[k]`` a distant grid's ``e1``, ``e2``, ``lox``,
+    ``loy``, ``scale`` (indexed in place: no array views in the pixel loop, whose
+    reference counts the threads would contend for)."""
     if kind == 0:
         return False
     if kind == 1:
-        v0, v1, v2 = ox - pos[0], oy - pos[1], oz - pos[2]
+        v0, v1, v2 = ox - pos[k, 0], oy - pos[k, 1], oz - pos[k, 2]
         a0, a1, a2 = abs(v0), abs(v1), abs(v2)
         if a0 >= a1 and a0 >= a2:
             axis, z, x, y, neg = 0, a0, v1, v2, v0 < 0.0
@@ -506,14 +510,14 @@ def map_free(mp, kind, ox, oy, oz, pos, e1, e2, lox, loy, scale, size, home_bit)
         face = 2 * axis + (1 if neg else 0)
         i = min(size - 1, max(0, int(np.floor((x / z + 1.0) * (size / 2.0)))))
         j = min(size - 1, max(0, int(np.floor((y / z + 1.0) * (size / 2.0)))))
-        return (mp[face, j, i] & ~home_bit) == 0
-    x = ox * e1[0] + oy * e1[1] + oz * e1[2]
-    y = ox * e2[0] + oy * e2[1] + oz * e2[2]
-    i = int(np.floor((x - lox) * scale))
-    j = int(np.floor((y - loy) * scale))
+        return (maps[k, face, j, i] & ~home_bit) == 0
+    x = ox * frame[k, 0] + oy * frame[k, 1] + oz * frame[k, 2]
+    y = ox * frame[k, 3] + oy * frame[k, 4] + oz * frame[k, 5]
+    i = int(np.floor((x - frame[k, 6]) * frame[k, 8]))
+    j = int(np.floor((y - frame[k, 7]) * frame[k, 8]))
     if i < 0 or j < 0 or i >= size or j >= size:
         return True  # no caster projects out there
-    return (mp[0, j, i] & ~home_bit) == 0
+    return (maps[k, 0, j, i] & ~home_bit) == 0
 
 
 # --- the triangle under each pixel, by rasterisation --------------------------------

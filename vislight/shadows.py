@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .light_kernel import pack_lights
 from .lights import AmbientLight, DistantLight, Light
 
 __all__ = [
@@ -334,17 +335,14 @@ def sampled_visibility(
     half = _half_angle(light)
     radius = 0.0 if distant else float(getattr(light, "radius", 0.0) or 0.0)
     fr, phi = _spiral(n_s)
-    pos = np.zeros(3) if distant else np.asarray(light.position, dtype=np.float64)
-    ldir = -light.direction if distant else np.zeros(3)
     boxes, planar = _boxes(geometry)
     if home is None:
         home = np.full(p.shape[0], -1, dtype=np.int64)
     o, d, t, below, need = kern.light_rays(
         np.asarray(idx, dtype=np.int64), np.ascontiguousarray(p, dtype=np.float64),
         np.ascontiguousarray(face_normals, dtype=np.float64),
-        np.ascontiguousarray(origins, dtype=np.float64), distant, pos,
-        np.ascontiguousarray(ldir, dtype=np.float64), radius,
-        float(np.cos(half)) if half is not None else 1.0, fr, phi,
+        np.ascontiguousarray(origins, dtype=np.float64), pack_lights([light])[0], distant,
+        radius, float(np.cos(half)) if half is not None else 1.0, fr, phi,
         np.asarray(geometry.center, dtype=np.float64), float(geometry.eps),
         np.asarray(home, dtype=np.int64), boxes, planar,
     )  # fmt: skip
@@ -469,7 +467,6 @@ def pixel_visibility(
     import time
 
     from . import _shadow_kernels as kern
-    from .light_kernel import pack_lights
     from .renderers.raytrace import rtc
 
     t0 = time.perf_counter()
@@ -592,7 +589,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
 
 def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
     """Per shadow-casting light, what its shadow rays need (as :func:`sampled_visibility`
-    takes it): distant or not, position, direction towards a distant light, radius,
+    takes it): distant or not, position (the light maps' centre), radius,
     ``cos`` of a sun's half-angle, the spiral's fractions and azimuths (padded to the
     largest sample count) and the sample count."""
     k = len(lights)
@@ -600,7 +597,6 @@ def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
     top = max(counts, default=1)
     distant = np.zeros(k, dtype=bool)
     pos = np.zeros((k, 3))
-    ldir = np.zeros((k, 3))
     radius = np.zeros(k)
     cos_sun = np.ones(k)
     fr = np.zeros((k, top))
@@ -608,15 +604,13 @@ def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
     for i, light in enumerate(lights):
         distant[i] = isinstance(light, DistantLight)
         half = _half_angle(light)
-        if distant[i]:
-            ldir[i] = -light.direction
-        else:
+        if not distant[i]:
             pos[i] = light.position
             radius[i] = float(getattr(light, "radius", 0.0) or 0.0)
         if half is not None:
             cos_sun[i] = np.cos(half)
         fr[i, : counts[i]], phi[i, : counts[i]] = _spiral(counts[i])
-    return distant, pos, ldir, radius, cos_sun, fr, phi, np.array(counts, dtype=np.int64)
+    return distant, pos, radius, cos_sun, fr, phi, np.array(counts, dtype=np.int64)
 
 
 def _lighting_of(lighting: Any) -> Any:
