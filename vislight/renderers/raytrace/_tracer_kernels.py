@@ -46,6 +46,7 @@ __all__ = [
     "accumulate",
     "accumulate_repeated",
     "camera_rays",
+    "mesh_group",
     "mesh_hits",
     "nearest",
     "reflect_rays",
@@ -120,6 +121,31 @@ def _mesh_hits(prim, u, v, tris, points, vnormals, fnormals, smooth, P, N, NG): 
         uj = np.float64(u[j])
         vj = np.float64(v[j])
         for k in range(3):
+            p0 = points[a, k]
+            P[j, k] = p0 + uj * (points[b, k] - p0) + vj * (points[c, k] - p0)
+            NG[j, k] = fnormals[t, k]
+            if smooth:
+                n0 = vnormals[a, k]
+                N[j, k] = n0 + uj * (vnormals[b, k] - n0) + vj * (vnormals[c, k] - n0)
+            else:
+                N[j, k] = fnormals[t, k]
+
+
+def _mesh_group(idx, prim, u, v, d, tris, points, vnormals, fnormals, smooth,
+                PR, U, V, DS, P, N, NG):  # pragma: no cover  # fmt: skip
+    """The rows ``idx`` of a wavefront's hits on one mesh gathered (``PR``, ``U``, ``V``,
+    ``DS``) and their hit data (:func:`_mesh_hits`) in one pass."""
+    for j in prange(idx.shape[0]):
+        i = idx[j]
+        t = prim[i]
+        PR[j] = t
+        U[j] = u[i]
+        V[j] = v[i]
+        uj = np.float64(u[i])
+        vj = np.float64(v[i])
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        for k in range(3):
+            DS[j, k] = d[i, k]
             p0 = points[a, k]
             P[j, k] = p0 + uj * (points[b, k] - p0) + vj * (points[c, k] - p0)
             NG[j, k] = fnormals[t, k]
@@ -414,6 +440,7 @@ def _reflect_rays(p, d, n, ng, keep, pos, eps, O, R):  # noqa: E741  # pragma: n
 
 camera_rays, camera_rays_serial = _both(_camera_rays)
 mesh_hits, mesh_hits_serial = _both(_mesh_hits)
+mesh_group, mesh_group_serial = _both(_mesh_group)
 nearest, nearest_serial = _both(_nearest)
 shadow_front, shadow_front_serial = _both(_shadow_front)
 shadow_rays, shadow_rays_serial = _both(_shadow_rays)

@@ -453,11 +453,14 @@ class Tracer:
             depth += 1
             if not children:
                 break
-            o = np.concatenate([c[0] for c in children])
-            d = np.concatenate([c[1] for c in children])
-            pix = np.concatenate([c[2] for c in children])
-            weight = np.concatenate([c[3] for c in children])
-            layers = np.concatenate([c[4] for c in children])
+            if len(children) == 1:
+                o, d, pix, weight, layers = children[0][:5]
+            else:
+                o = np.concatenate([c[0] for c in children])
+                d = np.concatenate([c[1] for c in children])
+                pix = np.concatenate([c[2] for c in children])
+                weight = np.concatenate([c[3] for c in children])
+                layers = np.concatenate([c[4] for c in children])
             for c in children:
                 counts.rays[c[5]] += int(c[0].shape[0])
             counts.max_weight[depth] = max(counts.max_weight.get(depth, 0.0), float(weight.max()))
@@ -483,11 +486,16 @@ class Tracer:
         children: list[tuple] = []
         for mi, sel in groups:
             mesh = geo.meshes[mi]
-            pr, us, vs = prim[sel], u[sel, None], v[sel, None]
-            ds = d[sel]
-            if geo.kinds[mi] == "mesh":
-                flat = mesh.flat or flat_all
-                ps, ns, ngs = self._hit_data(pr, us, vs, smooth=not flat)
+            mesh_kind = geo.kinds[mi] == "mesh"
+            flat = mesh_kind and (mesh.flat or flat_all)
+            if mesh_kind and not isinstance(sel, slice) and not _numpy_form():
+                pr, us, vs, ds, ps, ns, ngs = self._mesh_group(sel, prim, u, v, d, not flat)
+            else:
+                pr, us, vs = prim[sel], u[sel, None], v[sel, None]
+                ds = d[sel]
+                if mesh_kind:
+                    ps, ns, ngs = self._hit_data(pr, us, vs, smooth=not flat)
+            if mesh_kind:
                 colors = self._colors(mesh, mi, pr, us, vs)
             else:  # spheres, discs, tubes: exact surfaces (docs/raytrace.md, "Points")
                 flat = True
@@ -542,6 +550,21 @@ class Tracer:
         fn(prim, np.reshape(u, -1), np.reshape(v, -1), geo.tris, geo.points, geo.vnormals,
            geo.fnormals, smooth, p, n, ng)  # fmt: skip
         return p, n, ng
+
+    def _mesh_group(self, idx: NDArray, prim, u, v, d, smooth: bool):
+        """Rows ``idx`` of a wavefront's hits on one mesh: ``prim``, ``u``, ``v`` (as
+        ``(M, 1)``), ``d`` and the hit data of :meth:`_hit_data`, in one compiled pass."""
+        geo = self.geometry
+        m = idx.shape[0]
+        pr = np.empty(m, np.int64)
+        us, vs = np.empty(m, np.float32), np.empty(m, np.float32)
+        ds, p, n, ng = (np.empty((m, 3)) for _ in range(4))
+        kern = _kernels()
+        fn = kern.mesh_group if self._parallel is None else kern.mesh_group_serial
+        fn(idx, prim, np.asarray(u, np.float32), np.asarray(v, np.float32),
+           np.ascontiguousarray(d, np.float64), geo.tris, geo.points, geo.vnormals,
+           geo.fnormals, smooth, pr, us, vs, ds, p, n, ng)  # fmt: skip
+        return pr, us[:, None], vs[:, None], ds, p, n, ng
 
     def _tcoords(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray:
         """Texture coordinates at the hit points, interpolated as VTK's rasteriser does
