@@ -401,6 +401,10 @@ class Tracer:
         layers = np.zeros(n, dtype=np.int64)
         coverage = np.zeros(n)
         primary = True
+        # No pixel twice in the wavefront: the camera rays, and the children of such a
+        # wavefront when they are of one kind (one ray per parent at most). Sums into such
+        # pixels need no per-pixel pre-sum (the same values).
+        unique = True
         while pix.size:
             if primary:
                 counts.rays["primary"] += int(pix.size)
@@ -436,7 +440,7 @@ class Tracer:
                     coverage[:] = prim >= 0
                 if starts[1]:  # the background colour (docs/model.md, "Depth")
                     kern.accumulate_repeated(out, pix, order[: starts[1]], 1.0, weight,
-                                             _NO_VALUES, bg, primary)  # fmt: skip
+                                             _NO_VALUES, bg, unique)  # fmt: skip
                 if starts[1] == prim.shape[0]:
                     break
                 groups = []
@@ -447,12 +451,13 @@ class Tracer:
                 children = self._shade_hits(
                     o, d, np.asarray(hit["tfar"]), prim, np.asarray(hit["u"]),
                     np.asarray(hit["v"]), pix, weight, layers, depth, primary, out, counts,
-                    groups=groups,
+                    groups=groups, unique=unique,
                 )  # fmt: skip
             primary = False
             depth += 1
             if not children:
                 break
+            unique = unique and len(children) == 1
             if len(children) == 1:
                 o, d, pix, weight, layers = children[0][:5]
             else:
@@ -468,12 +473,15 @@ class Tracer:
         return out, coverage
 
     def _shade_hits(
-        self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts, groups=None
-    ) -> list[tuple]:
+        self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts,
+        groups=None, unique=None,
+    ) -> list[tuple]:  # fmt: skip
         """Shade the hit points of one wavefront into ``out``; return the child rays.
 
         ``groups``: ``(object, rows)`` of the hits on each object; by default every row is
-        a hit, grouped here."""
+        a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``)."""
+        if unique is None:
+            unique = primary
         geo = self.geometry
         flat_all = self.lighting.interpolation == "flat"
         if groups is None:
@@ -522,7 +530,7 @@ class Tracer:
             counts.pending_shadow = 0.0
             w = weight[sel]
             px = pix[sel]
-            if primary and local.shape[0] == px.shape[0] and not _numpy_form():
+            if unique and local.shape[0] == px.shape[0] and not _numpy_form():
                 kern = _kernels()
                 fn = kern.accumulate if self._parallel is None else kern.accumulate_serial
                 fn(out, px, float(mesh.opacity), w, np.ascontiguousarray(local, np.float64))
