@@ -30,7 +30,7 @@ from .renderers.raytrace import rtc
 __all__ = ["frame_visibility", "light_rays"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def surface_at(t, uu, vv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel,
                v0, v1, v2, two_sided):  # fmt: skip
     """The point on triangle ``t`` at barycentrics ``(uu, vv)``: ``(P, N, G, O)``.
@@ -77,7 +77,7 @@ def surface_at(t, uu, vv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, e
     return p0, p1, p2, n0, n1, n2, g0, g1, g2, o0, o1, o2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def light_frame(a0, a1, a2, dist, g0, g1, g2, distant, radius, cos_sun, basis):
     """Per point and light, from the light kernel's ``l = (a0, a1, a2)`` and distance
     ``d`` (:func:`vislight._light_jit.one`: the one definition of both): the cone's
@@ -104,7 +104,7 @@ def light_frame(a0, a1, a2, dist, g0, g1, g2, distant, radius, cos_sun, basis):
     return a0, a1, a2, dist, cmax, e10, e11, e12, e20, e21, e22, g0, g1, g2, 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def sample_ray(fr_i, phi_i, S, F, p0, p1, p2, o0, o1, o2, distant, radius, eps):
     """Sample ``i`` of a light's cone from a point (``F``: :func:`light_frame`): origin
     ``eps`` off the face on the light's side (mostly along the ray), direction, length
@@ -153,7 +153,7 @@ def planar_of(planar, mesh):
     return mesh < planar.shape[0] and planar[mesh]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
     """Whether the segment meets the bounding box (grown by ``eps``) of a mesh that could
     hide the light; a planar mesh cannot hide a light from its own points (``home``)."""
@@ -521,7 +521,7 @@ def map_free(maps, k, kind, ox, oy, oz, pos, frame, size, home_bit):
 
 
 # --- the triangle under each pixel, by rasterisation --------------------------------
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri):
     """Scan-convert one screen-space triangle into rows ``row0 <= i < row1``: pixel
     centres inside it (edge functions; an edge's own centres go to one side only, the
@@ -712,7 +712,7 @@ def rasterize(mat, w, h, pts, tris, bands):
     return tri
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts):
     """Barycentrics ``(u, v)`` where the ray ``a + s d`` meets triangle ``t``'s plane
     (Moller-Trumbore in float64), moved onto the triangle (rasterised pixel centres on

@@ -2,7 +2,7 @@
 
 Intel Embree 4 through its C API (:mod:`.rtc`), with one acceleration structure built
 per render (``docs/raytrace.md``). :class:`Geometry` holds the merged triangles and
-their per-element attributes, intersects rays (16-ray packets on every core), and
+their per-element attributes, intersects rays (on every core), and
 gathers hit points and normals.
 """
 
@@ -18,7 +18,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...scene import SceneMesh
-from . import rtc
 
 __all__ = ["EPS_REL", "Geometry", "shared_geometry"]
 
@@ -113,6 +112,8 @@ class Geometry:
         self.curved = [not m.flat and not _planar(m, self.eps) for m in meshes] + [False] * (
             len(self.meshes) - len(meshes)
         )
+        from . import rtc  # numba and Embree load on the first geometry, not on import
+
         self.scene = rtc.RtcScene()
         base: list[int] = []  # global index of element 0 of each Embree geometry, by geomID
         if n_tri:
@@ -145,10 +146,12 @@ class Geometry:
 
     def intersect(self, o: NDArray, d: NDArray, *, coherent: bool = False) -> dict[str, NDArray]:
         """Nearest hits of world rays ``o + t d``: ``primID`` (-1 on a miss), ``geomID``,
-        barycentric ``u``, ``v``, ``tfar`` (16-ray packets on every core, :mod:`.rtc`).
+        barycentric ``u``, ``v``, ``tfar`` (every core, :mod:`.rtc`).
 
         ``primID`` is the global element index (triangles, then primitives).
         """
+        from . import rtc
+
         o32 = np.ascontiguousarray(o - self.center, dtype=np.float32)
         hits = rtc.nearest(self.scene, o32, d, np.inf, geom_base=self.geom_base,
                            coherent=coherent)  # fmt: skip
@@ -159,12 +162,16 @@ class Geometry:
         """Whether each segment ``o32 + t d32``, ``0 <= t <= t32``, meets an element.
 
         ``o32`` in Embree's frame (world minus :attr:`center`), like the rays the kernels
-        make; 16-ray packets on every core (:func:`.rtc.occluded`).
+        make; on every core (:func:`.rtc.occluded`).
         """
+        from . import rtc
+
         return rtc.occluded(self.scene, o32, d32, t32)
 
     def nearest32(self, o32: NDArray, d32: NDArray, t32: NDArray, *, coherent: bool = False):
         """:func:`.rtc.nearest` of rays in Embree's frame (global ``prim``)."""
+        from . import rtc
+
         return rtc.nearest(self.scene, o32, d32, t32, geom_base=self.geom_base,
                            coherent=coherent)  # fmt: skip
 
