@@ -12,15 +12,17 @@ of docs/model.md, "Global terms" and nothing the scene does not call for:
 - reflected and refracted rays only from materials with ``reflectivity`` or
   ``transmission`` above 0, up to ``max_depth`` and while the path weight
   stays above ``min_weight``;
-- rays are traced as wavefronts (all rays of one depth at once): shading is
-  vectorised numpy with no Python loop per ray;
+- rays are traced as wavefronts (all rays of one depth of a block of pixels at once),
+  each step one compiled pass over the rays (:mod:`._tracer_kernels`: camera rays,
+  Embree's queries, hit data, shadow rays, mirror rays, accumulation; numpy with
+  ``VISLIGHT_NO_NUMBA=1``), no Python loop per ray;
 - where a light or a material carries a spectrum, a mesh is shaded with the
   spectrally exact products of :func:`vislight.spectral.effective_lights`,
   computed once per material (issue 6).
 
-Intersection is Intel Embree 4 through ``embreex``, with one acceleration
-structure built per render (``MEASURED.md``: 6-12 M rays/s per thread, versus
-13k-350k rays/s for VTK's locators driven from Python).
+Intersection is Intel Embree 4 through its C API (:mod:`.rtc`), with one acceleration
+structure built per render, cast from the compiled passes on every core
+(docs/performance.md: the tracer against raw Embree and Mitsuba 3).
 """
 
 from __future__ import annotations
