@@ -352,6 +352,32 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
                     vis[r, cols[k]] = seen / n_s[k]
 
 
+@njit(cache=True)
+def clip_polygon(poly, nxt, k, a, b, sign):
+    """Clip the polygon ``poly[:k]`` (rows of coordinates) to the half-space
+    ``x_a + sign x_b >= 0`` (Sutherland-Hodgman), in place; returns its new corner count.
+    ``nxt`` is scratch of ``poly``'s shape (room for ``k + 1`` corners)."""
+    kk = 0
+    for e in range(k):
+        p0 = poly[e]
+        p1 = poly[(e + 1) % k]
+        d0 = p0[a] + sign * p0[b]
+        d1 = p1[a] + sign * p1[b]
+        if d0 >= 0.0:
+            for r in range(poly.shape[1]):
+                nxt[kk, r] = p0[r]
+            kk += 1
+        if (d0 >= 0.0) != (d1 >= 0.0):
+            s = d0 / (d0 - d1)
+            for r in range(poly.shape[1]):
+                nxt[kk, r] = p0[r] + s * (p1[r] - p0[r])
+            kk += 1
+    for e in range(kk):
+        for r in range(poly.shape[1]):
+            poly[e, r] = nxt[e, r]
+    return kk
+
+
 # --- light-space maps: which casters a direction from the light can meet -------------
 #: Texels along a side of a light map's face (a cube map around a point light, one
 #: orthographic grid across a distant light).
@@ -387,7 +413,7 @@ def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
 
     Face ``(a, s)`` holds the directions ``v`` with ``s v_a >= |v_b|, |v_c|``
     (``b = a + 1``, ``c = a + 2`` mod 3) at ``(v_b, v_c) / (s v_a)`` in ``[-1, 1]^2``.
-    Each triangle is clipped (Sutherland-Hodgman) to the four planes of each face's
+    Each triangle is clipped (:func:`clip_polygon`) to the four planes of each face's
     pyramid, and the box of its clipped corners marked: conservative, so that a texel
     without a bit has no caster along any of its directions. A triangle through the
     light marks the whole face. ``parts`` maps are filled in parallel, then OR-ed.
@@ -415,26 +441,8 @@ def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
                         poly[k, 2] = pts[v, c] - pos[c]  # y
                         k += 1
                     for plane in range(4):  # z - x >= 0, z + x >= 0, z - y >= 0, z + y >= 0
-                        coord = 1 if plane < 2 else 2
-                        sx = -1.0 if plane % 2 == 0 else 1.0
-                        kk = 0
-                        for e in range(k):
-                            p = poly[e]
-                            q2 = poly[(e + 1) % k]
-                            dp = p[0] + sx * p[coord]
-                            dq = q2[0] + sx * q2[coord]
-                            if dp >= 0.0:
-                                nxt[kk, 0], nxt[kk, 1], nxt[kk, 2] = p[0], p[1], p[2]
-                                kk += 1
-                            if (dp >= 0.0) != (dq >= 0.0):
-                                w = dp / (dp - dq)
-                                for j in range(3):
-                                    nxt[kk, j] = p[j] + w * (q2[j] - p[j])
-                                kk += 1
-                        k = kk
-                        for e in range(k):
-                            for j in range(3):
-                                poly[e, j] = nxt[e, j]
+                        k = clip_polygon(poly, nxt, k, 0, 1 if plane < 2 else 2,
+                                         -1.0 if plane % 2 == 0 else 1.0)  # fmt: skip
                         if k == 0:
                             break
                     if k == 0:
@@ -597,7 +605,7 @@ def rasterize(mat, w, h, pts, tris, bands):
     rows are filled in parallel, each with its own depth buffer and only the triangles
     that reach it: scan conversion with a depth test on ``z/w`` (:func:`_raster_triangle`);
     triangles crossing the near or far plane (``-w <= z <= w``) are clipped in clip space
-    first (Sutherland-Hodgman) and drawn as a fan. The same decision as GL's rasteriser
+    first (:func:`clip_polygon`) and drawn as a fan. The same decision as GL's rasteriser
     up to its depth precision and its tie rule: the triangle it shades at the pixel.
     """
     n_pts = pts.shape[0]
@@ -674,27 +682,8 @@ def rasterize(mat, w, h, pts, tris, bands):
                 v = tris[t, q]
                 for r in range(4):
                     poly[q, r] = clip[v, r]
-            for plane in range(2):
-                sgn = 1.0 if plane == 0 else -1.0  # w + z >= 0, then w - z >= 0
-                kk = 0
-                for e in range(k):
-                    p0 = poly[e]
-                    p1 = poly[(e + 1) % k]
-                    d0 = p0[3] + sgn * p0[2]
-                    d1 = p1[3] + sgn * p1[2]
-                    if d0 >= 0.0:
-                        for r in range(4):
-                            nxt[kk, r] = p0[r]
-                        kk += 1
-                    if (d0 >= 0.0) != (d1 >= 0.0):
-                        s = d0 / (d0 - d1)
-                        for r in range(4):
-                            nxt[kk, r] = p0[r] + s * (p1[r] - p0[r])
-                        kk += 1
-                k = kk
-                for e in range(k):
-                    for r in range(4):
-                        poly[e, r] = nxt[e, r]
+            for plane in range(2):  # w + z >= 0, then w - z >= 0
+                k = clip_polygon(poly, nxt, k, 3, 2, 1.0 if plane == 0 else -1.0)
                 if k == 0:
                     break
             for f in range(1, k - 1):
