@@ -517,6 +517,9 @@ def pixel_visibility(
 RASTER_BANDS = 4
 #: Light maps kept per geometry (least recently used dropped).
 _MAPS_KEPT = 16
+#: Hard lights of a frame that get a map (3 MiB each, and as much again for the frame's
+#: stack of them): the first ones; the others cast every ray the boxes leave.
+_MAPS_PER_FRAME = 8
 
 
 def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tuple:
@@ -537,7 +540,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
     keys, kinds = [], np.zeros(len(lights), np.int64)
     frames = np.zeros((len(lights), 9))
     for k, light in enumerate(lights):
-        if counts[k] != 1:
+        if counts[k] != 1 or k >= _MAPS_PER_FRAME:
             keys.append(None)
             continue
         distant = isinstance(light, DistantLight)
