@@ -30,7 +30,7 @@ from .renderers.raytrace import rtc
 __all__ = ["frame_visibility", "light_rays"]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_at(t, uu, vv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel,
                v0, v1, v2, two_sided):  # fmt: skip
     """The point on triangle ``t`` at barycentrics ``(uu, vv)``: ``(P, N, G, O)``.
@@ -529,7 +529,7 @@ def map_free(maps, k, kind, ox, oy, oz, pos, frame, size, home_bit):
 
 
 # --- the triangle under each pixel, by rasterisation --------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri):
     """Scan-convert one screen-space triangle into rows ``row0 <= i < row1``: pixel
     centres inside it (edge functions; an edge's own centres go to one side only, the
@@ -701,7 +701,7 @@ def rasterize(mat, w, h, pts, tris, bands):
     return tri
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts):
     """Barycentrics ``(u, v)`` where the ray ``a + s d`` meets triangle ``t``'s plane
     (Moller-Trumbore in float64), moved onto the triangle (rasterised pixel centres on
