@@ -560,7 +560,7 @@ def test_light_map_frees_only_unoccluded_rays(kind):
     assert free[~blocked].mean() > 0.8  # and frees most rays that nothing blocks
 
 
-@pytest.mark.parametrize("view", ["oblique", "head-on"])
+@pytest.mark.parametrize("view", ["oblique", "head-on", "inside"])
 def test_rasterised_triangles_are_the_ray_cast_ones(view):
     """The triangle under each pixel by rasterisation equals Embree's first hit of the
     pixel's ray but for pixel centres on an edge (where both meet the same point), and
@@ -578,6 +578,10 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
         pl.camera_position = [(0, 0, 6), (0, 0, 0), (0, 1, 0)]
         pl.enable_parallel_projection()
         pl.camera.parallel_scale = 1.5
+    elif view == "inside":  # in a room: walls behind the eye and across the near plane
+        pl.add_mesh(pv.Box(bounds=(-3, 3, -3, 3, -0.01, 3)).triangulate())
+        pl.camera_position = [(2.5, -2.5, 1.2), (0.0, 0.0, 0.8), (0, 0, 1)]
+        pl.camera.clipping_range = (0.05, 20.0)
     else:
         pl.camera_position = CAMERAS["oblique"]
     pl.render()
@@ -598,8 +602,8 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
     hits = geo.nearest32(near - geo.center, d, length)
     same = tri == hits.prim
     assert same.mean() > (0.97 if view == "head-on" else 0.995)  # head-on: centres on edges
-    if view == "head-on":
-        assert (tri >= 0).all()  # no hole along the diagonals
+    if view != "oblique":
+        assert (tri >= 0).all()  # no hole along the diagonals, none in the room
     # where they differ, both name a triangle through the same point of the ray
     for r in np.flatnonzero(~same):
         assert tri[r] >= 0 and hits.prim[r] >= 0, r
