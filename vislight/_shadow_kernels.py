@@ -17,6 +17,12 @@ and :func:`vislight.shadows.visibility`). The formulas are those of
 :func:`vislight.shadows.cone_directions` (docs/model.md, "Shadows", "Self-intersection",
 "Lights with a size"); ``tests/test_shadows.py`` holds the frame kernel to those numpy
 forms, pixel for pixel.
+
+numba caches each kernel next to this file, keyed on this file alone: the kernels inline
+the light kernel (``vislight/_light_jit.py``) and Embree's queries
+(``vislight/renderers/raytrace/rtc.py``), so after editing only those files in a working
+tree, delete ``vislight/__pycache__/_shadow_kernels.*`` (an install replaces every file
+and so every cache).
 """
 
 from __future__ import annotations
