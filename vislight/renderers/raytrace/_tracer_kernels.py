@@ -1,4 +1,5 @@
-"""The ray tracer's compiled passes: camera rays, hit data, shadow rays, mirror rays.
+"""The ray tracer's compiled passes: camera rays, Embree's queries, hit data, shadow
+rays, mirror rays, accumulation.
 
 Imported by :mod:`.tracer` on its first render (numba's import is paid then, not by
 ``import vislight``). Each pass replaces a chain of numpy operations of the wavefront
@@ -11,11 +12,16 @@ The physics of the light stays in the light kernel: the shadow-ray pass asks
 for ``l``, ``d`` and where the light reaches a front face (attenuation, the spot cone),
 the same compiled functions :func:`vislight.light_kernel.shade_sum` shades with.
 
-Every pass exists twice: ``NAME`` (``parallel=True``, for a caller on one thread) and
+Embree is called from inside the passes (:mod:`.rtc`'s ``rtcIntersect1`` and
+``rtcOccluded1``, no GIL): :func:`nearest` casts a wavefront's rays, :func:`shadow_cast`
+makes each shadow ray, casts it and keeps only the shadow factor.
+
+Most passes exist twice: ``NAME`` (``parallel=True``, for a caller on one thread) and
 ``NAME_serial`` (for the tracer's worker threads, which share the cores already), under
-their own names because numba's cache index does not tell the two compilations apart.
-Ray buffers are float32 in Embree's frame (world minus the scene's centre); points,
-normals and colours are float64.
+their own names because numba's cache index does not tell the two compilations apart;
+:func:`sort_hits` and :func:`accumulate_repeated` run on one thread only (their order is
+the result's). Ray buffers are float32 in Embree's frame (world minus the scene's
+centre); points, normals and colours are float64.
 
 prange indices are unsigned: ``i - i`` (not ``0``) keeps a row index of the same type.
 """
