@@ -298,12 +298,12 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
         f, u, addr = rtc.single()
         for blk in range(run, blocks, runs):
             for r in range(blk * rtc._BLOCK, min(n, (blk + 1) * rtc._BLOCK)):
+                if raster.shape[0] and raster[r] < 0:  # the background
+                    covered[r] = False
+                    continue
                 a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
                 if raster.shape[0]:
                     t = raster[r]
-                    if t < 0:
-                        covered[r] = False
-                        continue
                     bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
                 else:
                     rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2], d0,
