@@ -20,6 +20,15 @@ import os as _os
 if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
     _os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
+# GNU OpenMP (numba's threading layer here) keeps its threads spinning after a parallel
+# region by default; on a machine whose cores are shared (and around Embree's own
+# threads) the spinning threads take the cores the next pass needs: a 65k-point pass
+# measured 14 ms in parallel against 2 ms on one thread, 1.6 ms with passive waiting
+# (docs/performance.md). OpenMP reads it when numba first starts it, so it is set here,
+# before any of vislight's kernels (light kernel, shadow pass, ray tracer, Embree
+# queries) can run; a user's own setting wins.
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from . import batch as batch
 from .actors import clear_material, get_interpolation, get_material, set_material
 from .batch import render_many

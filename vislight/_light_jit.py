@@ -41,7 +41,7 @@ def _jit(**options: Any) -> Any:
             return numba.njit(cache=True, **_OPTIONS, **options)(fn)
         except RuntimeError as exc:  # numba: "cannot cache function ...: no locator"
             warnings.warn(
-                f"vislight: numba cannot cache the light kernel ({exc}); compiling in memory",
+                f"vislight: numba cannot cache its kernels ({exc}); compiling in memory",
                 RuntimeWarning,
                 stacklevel=2,
             )

@@ -28,25 +28,14 @@ prange indices are unsigned: ``i - i`` (not ``0``) keeps a row index of the same
 
 from __future__ import annotations
 
-import os
 import types
-import warnings
 from typing import Any
 
-# GNU OpenMP (numba's threading layer here) keeps its threads spinning after a parallel
-# region by default; on a machine whose cores are shared (and around Embree's own
-# threads) the spinning threads take the cores the next pass needs: a 65k-point pass
-# measured 14 ms in parallel against 2 ms on one thread. Passive waiting (the threads
-# sleep at once) gave 1.6 ms. Read when numba starts OpenMP, so set before any parallel
-# kernel runs; a user's own setting wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
-import numba  # noqa: E402
 import numpy as np
-from numba import prange  # noqa: E402
+from numba import prange  # OMP_WAIT_POLICY: set by vislight/__init__.py
 
-from ... import _light_jit as lj  # noqa: E402
-from . import rtc  # noqa: E402  (Embree's queries known to numba before a kernel compiles)
+from ... import _light_jit as lj
+from . import rtc  # (Embree's queries known to numba before a kernel compiles)
 
 __all__ = [
     "accumulate",
@@ -63,25 +52,7 @@ __all__ = [
     "sort_hits",
 ]
 
-_OPTIONS = dict(error_model="numpy", fastmath=False, nogil=True)
-
-
-def _jit(**options: Any) -> Any:
-    """``numba.njit(cache=True)`` where a cache folder can be written, else in memory."""
-
-    def decorate(fn: Any) -> Any:
-        try:
-            return numba.njit(cache=True, **_OPTIONS, **options)(fn)
-        except RuntimeError as exc:  # numba: "cannot cache function ...: no locator"
-            warnings.warn(
-                f"vislight: numba cannot cache the ray tracer's kernels ({exc}); "
-                "compiling in memory",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            return numba.njit(cache=False, **_OPTIONS, **options)(fn)
-
-    return decorate
+_jit = lj._jit  # the light kernel's options and its fallback where no cache can be written
 
 
 def _both(fn: Any) -> tuple[Any, Any]:
