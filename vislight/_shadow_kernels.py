@@ -606,55 +606,61 @@ def rasterize(mat, w, h, pts, tris, bands):
     bottom), -1 where none: the nearest of the triangles whose projection covers it.
 
     ``mat`` is the camera's composite projection matrix (world to clip space, what the
-    rasteriser uses). A first parallel pass projects every triangle to the screen (or
-    marks it for clipping, or drops it outside the view volume); then ``bands`` bands of
-    rows are filled in parallel, each with its own depth buffer and only the triangles
-    that reach it: scan conversion with a depth test on ``z/w`` (:func:`_raster_triangle`);
-    triangles crossing the near or far plane (``-w <= z <= w``) are clipped in clip space
+    rasteriser uses). A first parallel pass projects every point (clip space, outcodes,
+    screen position), a second sorts the triangles: outside one plane of the view volume
+    or between pixel centres (dropped), across the near or far plane (clipped), or the
+    bands of rows they reach; then ``bands`` bands are filled in parallel, each with its
+    own depth buffer and only its triangles: scan conversion with a depth test on ``z/w``
+    (:func:`_raster_triangle`); triangles crossing the near or far plane
+    (``-w <= z <= w``) are clipped in clip space
     first (:func:`clip_polygon`) and drawn as a fan. The same decision as GL's rasteriser
     up to its depth precision and its tie rule: the triangle it shades at the pixel.
     """
     n_pts = pts.shape[0]
     clip = np.empty((n_pts, 4))
+    scr = np.empty((n_pts, 3))  # x, y, z/w of the points inside the near and far planes
+    code = np.empty(n_pts, np.int64)  # outcodes: bit 2 r (+1) outside -w <= x_r (<= w)
     for p in prange(n_pts):
         for r in range(4):
             clip[p, r] = (mat[r, 0] * pts[p, 0] + mat[r, 1] * pts[p, 1] + mat[r, 2] * pts[p, 2]
                           + mat[r, 3])  # fmt: skip
+        cw = clip[p, 3]
+        oc = 0
+        for r in range(3):
+            if clip[p, r] < -cw:
+                oc |= 1 << (2 * r)
+            if clip[p, r] > cw:
+                oc |= 2 << (2 * r)
+        if cw <= 0.0:
+            oc |= 64
+        code[p] = oc
+        if oc & (48 | 64) == 0:  # in front of the eye, between the near and far planes
+            iw = 1.0 / cw
+            scr[p, 0] = (clip[p, 0] * iw + 1.0) * 0.5 * w
+            scr[p, 1] = (clip[p, 1] * iw + 1.0) * 0.5 * h
+            scr[p, 2] = clip[p, 2] * iw
     n = tris.shape[0]
     rows = (h + bands - 1) // bands
-    scr = np.empty((n, 9))  # x, y, z/w of the three corners
     first = np.empty(n, np.int64)  # the bands a triangle reaches (-1: none; -2: clip it)
     last = np.empty(n, np.int64)
     for t in prange(n):
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
         first[t] = -1
         last[t] = -2
-        out = False  # wholly outside one plane of the view volume
-        for r in range(3):
-            if clip[a, r] < -clip[a, 3] and clip[b, r] < -clip[b, 3] and clip[c, r] < -clip[c, 3]:
-                out = True
-            if clip[a, r] > clip[a, 3] and clip[b, r] > clip[b, 3] and clip[c, r] > clip[c, 3]:
-                out = True
-        if out:
+        if code[a] & code[b] & code[c] & 63:  # wholly outside one plane of the volume
             continue
-        inside_z = True
-        for q in range(3):
-            v = a if q == 0 else (b if q == 1 else c)
-            if clip[v, 3] <= 0.0 or not (-clip[v, 3] <= clip[v, 2] <= clip[v, 3]):
-                inside_z = False
-        if not inside_z:
+        if (code[a] | code[b] | code[c]) & (48 | 64):  # crosses the near or far plane
             first[t] = -2
             last[t] = bands - 1
             continue
-        lo, hi = np.inf, -np.inf
-        for q in range(3):
-            v = a if q == 0 else (b if q == 1 else c)
-            iw = 1.0 / clip[v, 3]
-            scr[t, 3 * q] = (clip[v, 0] * iw + 1.0) * 0.5 * w
-            y = (clip[v, 1] * iw + 1.0) * 0.5 * h
-            scr[t, 3 * q + 1] = y
-            scr[t, 3 * q + 2] = clip[v, 2] * iw
-            lo, hi = min(lo, y), max(hi, y)
+        xa, xb, xc = scr[a, 0], scr[b, 0], scr[c, 0]
+        ya, yb, yc = scr[a, 1], scr[b, 1], scr[c, 1]
+        lo, hi = min(ya, min(yb, yc)), max(ya, max(yb, yc))
+        # no pixel centre (j + 1/2, i + 1/2) in its box: a sub-pixel triangle between them
+        if np.ceil(lo - 0.5) > np.floor(hi - 0.5):
+            continue
+        if np.ceil(min(xa, min(xb, xc)) - 0.5) > np.floor(max(xa, max(xb, xc)) - 0.5):
+            continue
         b0 = max(0, int(np.floor(lo - 0.5)) // rows)
         b1 = min(bands - 1, int(np.floor(hi + 0.5)) // rows)
         if hi >= 0.0 and lo <= h and b0 <= b1:
@@ -677,9 +683,10 @@ def rasterize(mat, w, h, pts, tris, bands):
                 continue
             if first[t] >= 0:
                 for q in range(3):
-                    sx[q] = scr[t, 3 * q]
-                    sy[q] = scr[t, 3 * q + 1]
-                    sz[q] = scr[t, 3 * q + 2]
+                    v = tris[t, q]
+                    sx[q] = scr[v, 0]
+                    sy[q] = scr[v, 1]
+                    sz[q] = scr[v, 2]
                 _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri)
                 continue
             # clip against z >= -w and z <= w (Sutherland-Hodgman), then a fan
