@@ -419,8 +419,10 @@ def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
 
     Face ``(a, s)`` holds the directions ``v`` with ``s v_a >= |v_b|, |v_c|``
     (``b = a + 1``, ``c = a + 2`` mod 3) at ``(v_b, v_c) / (s v_a)`` in ``[-1, 1]^2``.
-    Each triangle is clipped (:func:`clip_polygon`) to the four planes of each face's
-    pyramid, and the box of its clipped corners marked: conservative, so that a texel
+    A triangle whose corners all lie strictly inside one face's pyramid marks the box of
+    its projected corners there (the pyramid is convex); any other is clipped
+    (:func:`clip_polygon`) to the four planes of each face's pyramid, and the box of its
+    clipped corners marked: conservative, so that a texel
     without a bit has no caster along any of its directions. A triangle through the
     light marks the whole face. ``parts`` maps are filled in parallel, then OR-ed.
     """
@@ -433,6 +435,39 @@ def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
         nxt = np.empty((8, 3))
         for t in range(part, n, parts):
             bit = _mask_bit(mesh_of_tri[t])
+            # Most triangles lie inside one face's pyramid (every corner strictly inside
+            # it, and the pyramid is convex): that face alone, no clipping.
+            v0 = tris[t, 0]
+            q0 = pts[v0, 0] - pos[0]
+            q1 = pts[v0, 1] - pos[1]
+            q2 = pts[v0, 2] - pos[2]
+            aq0, aq1, aq2 = abs(q0), abs(q1), abs(q2)
+            if aq0 >= aq1 and aq0 >= aq2:
+                axis = 0
+            elif aq1 >= aq2:
+                axis = 1
+            else:
+                axis = 2
+            b = (axis + 1) % 3
+            c = (axis + 2) % 3
+            s = 1.0 if pos[axis] <= pts[v0, axis] else -1.0
+            inside = True
+            x0, x1, y0, y1 = 1.0, -1.0, 1.0, -1.0
+            for q in range(3):
+                v = tris[t, q]
+                z = s * (pts[v, axis] - pos[axis])
+                x = pts[v, b] - pos[b]
+                y = pts[v, c] - pos[c]
+                if not (z > abs(x) and z > abs(y)):
+                    inside = False
+                    break
+                x, y = x / z, y / z
+                x0, x1 = min(x0, x), max(x1, x)
+                y0, y1 = min(y0, y), max(y1, y)
+            if inside:
+                face = 2 * axis + (0 if s > 0.0 else 1)
+                _mark(m, face, x0, x1, y0, y1, -1.0, -1.0, scale, size, bit)
+                continue
             for axis in range(3):
                 b = (axis + 1) % 3
                 c = (axis + 2) % 3
