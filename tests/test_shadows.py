@@ -266,6 +266,33 @@ def test_shader_shadows_equal_the_ray_tracer():
     pl.close()
 
 
+def test_shader_shadows_in_subplots_equal_the_ray_tracer():
+    """Two subplots with their own cameras (one parallel): each viewport's shadows come
+    from its own camera and tile (the rasterised triangles under its pixels), as the ray
+    tracer's whole-window image has them, within the tolerance above."""
+    pl = pv.Plotter(off_screen=True, window_size=(2 * SIZE[0], SIZE[1]), shape=(1, 2))
+    pl.ren_win.SetMultiSamples(0)
+    for index, camera in enumerate(("oblique", "low")):
+        pl.subplot(0, index)
+        pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=4, j_resolution=4), color="white")
+        ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=96, phi_resolution=96)
+        pl.add_mesh(ball, color="tan", smooth_shading=True)
+        pl.camera_position = CAMERAS[camera]
+        if index == 1:
+            pl.enable_parallel_projection()
+    lighting = vl.Lighting([vl.AmbientLight(0.15), vl.PointLight((1.0, 1.2, 4.0), intensity=0.8)])
+    lighting.apply(pl, backend="shader")
+    img = rendered_rgb(pl)
+    ref = vl.raytrace(pl, lighting, max_depth=0).image[..., :3]
+    err = np.abs(img - ref).max(-1)
+    for half in (err[:, : SIZE[0]], err[:, SIZE[0] :]):
+        assert np.percentile(half, 99) <= 2.0 / 255, np.percentile(half, 99) * 255
+        assert (half > 3.0 / 255).mean() < 0.005, int((half > 3.0 / 255).sum())
+    dark = np.asarray(img).mean(-1) < 0.5 * np.median(np.asarray(img).mean(-1))
+    assert dark[:, : SIZE[0]].any() and dark[:, SIZE[0] :].any()  # a shadow in each
+    pl.close()
+
+
 def test_gouraud_and_scalar_coloured_receivers_are_shadowed():
     pl = plotter()
     floor = pv.Plane(i_size=8, j_size=8, i_resolution=40, j_resolution=40)
