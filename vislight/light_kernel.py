@@ -52,6 +52,7 @@ __all__ = [
     "shade_sum",
     "specular_exponent",
     "surface_frame",
+    "surface_inputs",
     "unit_rows",
 ]
 
@@ -406,7 +407,7 @@ class _Geometry:
     ff: NDArray
 
 
-def _geometry(
+def surface_inputs(
     points: NDArray,
     normals: NDArray,
     eye: NDArray | None,
@@ -414,6 +415,18 @@ def _geometry(
     two_sided: bool,
     front_facing: NDArray | None,
 ) -> _Geometry:
+    """Points, normals and the viewer as the compiled kernels take them: float64 rows,
+    the view rows (``views``) or the eye (``eye_mode``, with ``escale = max(1, |eye|)``
+    for the ``d = 0`` test), the two-sided flag and the front-facing mask (``uint8``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = surface_inputs(np.zeros((2, 3)), np.ones((2, 3)), np.array([0.0, 0, 5]), None,
+    ...                    True, None)
+    >>> g.eye_mode, g.escale, g.V.shape
+    (True, 5.0, (1, 3))
+    """
     p = np.ascontiguousarray(points, dtype=np.float64)
     n = np.ascontiguousarray(normals, dtype=np.float64)
     if views is not None:
@@ -467,7 +480,7 @@ def surface_frame(
     >>> (n + 0.0).tolist(), v.tolist(), flip.tolist()
     ([[0.0, 0.0, 1.0]], [[0.0, 0.0, 1.0]], [True])
     """
-    return _frame_numpy(_geometry(points, normals, eye, views, two_sided, front_facing))
+    return _frame_numpy(surface_inputs(points, normals, eye, views, two_sided, front_facing))
 
 
 def _vis_array(visibility: Sequence[NDArray | None] | None, k: int, npts: int) -> NDArray:
@@ -520,7 +533,7 @@ def light_weights(
     >>> wd.tolist(), ws.tolist()
     ([[1.0]], [[1.0]])
     """
-    g = _geometry(points, normals, eye, views, two_sided, front_facing)
+    g = surface_inputs(points, normals, eye, views, two_sided, front_facing)
     lp = pack_lights(lights)
     npts, k = g.P.shape[0], lp.shape[0]
     vis = _vis_array(visibility, k, npts)
@@ -599,7 +612,7 @@ def shade_sum(
     ...           specular=np.full(3, 0.25), shininess=8.0).tolist()
     [[0.85, 0.85, 0.85]]
     """
-    g = _geometry(points, normals, eye, views, two_sided, front_facing)
+    g = surface_inputs(points, normals, eye, views, two_sided, front_facing)
     kept = [x for x in lights if not isinstance(x, AmbientLight)]
     lp = pack_lights(kept)
     npts, k = g.P.shape[0], lp.shape[0]

@@ -47,6 +47,7 @@ from ...light_kernel import (
     sample_light_compiled,
     shade_sum,
     surface_frame,
+    surface_inputs,
 )
 from ...lighting import Lighting
 from ...lights import AmbientLight, DistantLight, Light, resolve_lights
@@ -674,15 +675,9 @@ class Tracer:
         kern = _kernels()
         par = self._parallel is None
         npts = p.shape[0]
-        P = np.ascontiguousarray(p, dtype=np.float64)
-        N = np.ascontiguousarray(n, dtype=np.float64)
-        if views is not None:
-            V = np.ascontiguousarray(np.asarray(views, dtype=np.float64).reshape(-1, 3))
-            eye_mode, escale = False, 1.0
-        else:
-            V = np.asarray(eye, dtype=np.float64).reshape(1, 3)
-            eye_mode, escale = True, max(1.0, float(np.abs(V).max()))
         two_sided = bool(self.lighting.two_sided)
+        g = surface_inputs(p, n, eye, views, two_sided, None)  # as the light kernel takes them
+        P, N, V, eye_mode, escale = g.P, g.N, g.V, g.eye_mode, g.escale
         LP = pack_lights([lights[i] for i in casting])
         K = LP.shape[0]
         from . import rtc
