@@ -975,3 +975,68 @@ def test_compiled_passes_equal_their_numpy_form(monkeypatch, two_sided, parallel
                 np.testing.assert_allclose(got[3], want[3], rtol=1e-6, atol=1e-6)
     assert stats[0][0]["shadow"] > 0 and stats[0][0]["reflection"] > 0
     assert stats[0][0]["refraction"] > 0 and stats[0][0]["transparency"] > 0
+
+
+def _one_pass_scene(two_sided: bool, parallel: bool):
+    """What the one-pass frame traces: a smooth (curved: terminator-corrected) mirror
+    sphere, a flat box, a mirror floor (paths of two bounces), three shadow-casting light
+    kinds (one attenuated with shadow_strength < 1) and one that casts none."""
+    pl = plotter((64, 48), background=(0.1, 0.2, 0.3))
+    vl.set_material(
+        pl.add_mesh(pv.Sphere(theta_resolution=24, phi_resolution=24), smooth_shading=True),
+        vl.Material(0.1, 0.6, 0.4, 20, color=(0.2, 0.5, 0.9), reflectivity=0.3),
+    )
+    vl.set_material(pl.add_mesh(pv.Box().translate((1.5, 0, 0))), vl.Material(0.2, 0.5, 0.3, 8))
+    vl.set_material(
+        pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1))),
+        vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5),
+    )
+    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
+    if parallel:
+        pl.enable_parallel_projection()
+    lights = [
+        vl.AmbientLight(0.1),
+        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
+        vl.DistantLight((-1, -1, -1), shadows=True),
+        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
+        vl.PointLight((0, -4, 1), intensity=0.3, shadows=False),
+    ]
+    return pl, vl.Lighting(lights, two_sided=two_sided, model="blinn-phong")
+
+
+@pytest.mark.parametrize(
+    ("two_sided", "parallel", "samples"), [(False, False, 1), (True, False, 1), (False, True, 4)]
+)
+def test_one_pass_frame_is_the_wavefront_image(monkeypatch, two_sided, parallel, samples):
+    """The one-pass frame (camera ray, hit, shadow rays, shading and mirror rays per pixel,
+    no arrays between) gives the wavefront's image bit for bit, on one thread and two,
+    and its numpy form's to 1e-12, with the same ray counts."""
+    import vislight.renderers.raytrace.tracer as tracer_module
+
+    pl, lighting = _one_pass_scene(two_sided, parallel)
+    kw = dict(max_depth=2, alpha=True, samples=samples)
+    runs = {}
+    for name, fused, numpy_form, threads in [
+        ("fused_1", True, "0", 1), ("fused_2", True, "0", 2),
+        ("wavefront", False, "0", 2), ("numpy", True, "1", 2),
+    ]:  # fmt: skip
+        monkeypatch.setattr(tracer_module, "_FUSED", fused)
+        monkeypatch.setenv("VISLIGHT_NO_NUMBA", numpy_form)
+        runs[name] = vl.raytrace(pl, lighting, threads=threads, **kw)
+    assert "frame" in runs["fused_1"].stats["seconds"]  # the one pass traced it
+    assert "frame" not in runs["wavefront"].stats["seconds"]
+    want = runs["wavefront"]
+    assert want.linear[..., 3].mean() > 0.5 and want.stats["rays"]["reflection"] > 0
+    assert want.stats["rays"]["shadow"] > 0 and want.stats["shadow_skipped"] > 0
+    for name in ("fused_1", "fused_2"):
+        np.testing.assert_array_equal(runs[name].linear, want.linear)
+    np.testing.assert_allclose(runs["numpy"].linear, want.linear, rtol=0, atol=1e-12)
+    for res in runs.values():
+        for key in ("rays", "shadow_skipped", "max_weight"):
+            assert res.stats[key] == want.stats[key], key
+
+
+def test_scenes_the_one_pass_frame_does_not_trace_take_the_wavefront():
+    """Glass and translucency (several rays per path): the wavefront traces."""
+    pl, lighting = _kernel_scene(False, False)  # a glass and a translucent mesh
+    assert "frame" not in vl.raytrace(pl, lighting, max_depth=1).stats["seconds"]

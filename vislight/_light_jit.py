@@ -169,6 +169,39 @@ def frame(i, P, N, V, eye_mode, escale, two_sided, ff):  # pragma: no cover
     return px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz
 
 
+@_jit(inline="always")
+def ambient(amb, dif, c0, c1, c2, LA):  # pragma: no cover
+    """The ambient term ``R_a L_a`` (``R_a = amb c``) and the diffuse row ``R_d = dif c``
+    of a point of colour ``c`` (ones without scalar colours): where :func:`shade`'s sum
+    starts."""
+    r0 = amb[0] * c0 * LA[0]
+    g0 = amb[1] * c1 * LA[1]
+    b0 = amb[2] * c2 * LA[2]
+    return r0, g0, b0, dif[0] * c0, dif[1] * c1, dif[2] * c2
+
+
+@_jit(inline="always")
+def add_light(r, vk, dr, dg, db, spe, LDk, LSk, r0, g0, b0):  # pragma: no cover
+    """The colour ``(r0, g0, b0)`` plus one light's ``f V (R_d L_d max(n.l, 0) + R_s L_s S)``,
+    for :func:`one`'s result ``r`` where it reaches a front face (``r[8]``); ``vk`` the
+    shadow factor ``V``, ``LDk``, ``LSk`` the light's diffuse and specular rows."""
+    w = r[4] * r[5] * vk
+    wd = w * r[6]
+    ws = w * r[9]
+    r0 += wd * (dr * LDk[0]) + ws * (spe[0] * LSk[0])
+    g0 += wd * (dg * LDk[1]) + ws * (spe[1] * LSk[1])
+    b0 += wd * (db * LDk[2]) + ws * (spe[2] * LSk[2])
+    return r0, g0, b0
+
+
+@_jit(inline="always")
+def saturate(r0, g0, b0):  # pragma: no cover
+    """A colour past float64's range at its largest value (docs/model.md, "Hard cases"):
+    inf becomes the largest float, NaN stays NaN."""
+    top = _TOP
+    return (top if r0 > top else r0), (top if g0 > top else g0), (top if b0 > top else b0)
+
+
 def sample(lp, P, N, V, blinn, expo, L, D, F, R, out_reach, out_front):  # pragma: no cover
     """:func:`one` at every point; ``N``, ``V`` unit (or zero) rows; ``R``: f_spot, n.l, S."""
     for i in prange(P.shape[0]):
@@ -221,7 +254,6 @@ def shade(
     not in [0, 1]: the input checks in the same pass, for the caller to raise on.
     """
     K = LP.shape[0]
-    top = _TOP
     bad = 0
     for i in prange(P.shape[0]):
         z = (P[i, 0] - P[i, 0]) + (P[i, 1] - P[i, 1]) + (P[i, 2] - P[i, 2])
@@ -233,22 +265,13 @@ def shade(
         c0, c1, c2 = tint[t, 0], tint[t, 1], tint[t, 2]
         if z != 0.0 or not (0.0 <= c0 <= 1.0 and 0.0 <= c1 <= 1.0 and 0.0 <= c2 <= 1.0):
             bad += 1
-        r0 = amb[0] * c0 * LA[0]
-        g0 = amb[1] * c1 * LA[1]
-        b0 = amb[2] * c2 * LA[2]
-        dr, dg, db = dif[0] * c0, dif[1] * c1, dif[2] * c2
+        r0, g0, b0, dr, dg, db = ambient(amb, dif, c0, c1, c2, LA)
         for k in range(K):
             r = one(LP[k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, False)
             if r[8]:
-                w = r[4] * r[5] * vis[k, i if vis.shape[1] > 1 else i - i]
-                wd = w * r[6]
-                ws = w * r[9]
-                r0 += wd * (dr * LD[k, 0]) + ws * (spe[0] * LS[k, 0])
-                g0 += wd * (dg * LD[k, 1]) + ws * (spe[1] * LS[k, 1])
-                b0 += wd * (db * LD[k, 2]) + ws * (spe[2] * LS[k, 2])
-        out[i, 0] = top if r0 > top else r0  # inf -> the largest float; NaN stays NaN
-        out[i, 1] = top if g0 > top else g0
-        out[i, 2] = top if b0 > top else b0
+                vk = vis[k, i if vis.shape[1] > 1 else i - i]
+                r0, g0, b0 = add_light(r, vk, dr, dg, db, spe, LD[k], LS[k], r0, g0, b0)
+        out[i, 0], out[i, 1], out[i, 2] = saturate(r0, g0, b0)
     return bad
 
 

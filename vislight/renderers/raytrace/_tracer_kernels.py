@@ -41,6 +41,7 @@ __all__ = [
     "accumulate",
     "accumulate_repeated",
     "camera_rays",
+    "frame",
     "mesh_group",
     "mesh_hits",
     "nearest",
@@ -63,74 +64,89 @@ def _both(fn: Any) -> tuple[Any, Any]:
     return _jit(parallel=True)(fn), _jit(parallel=False)(copy)
 
 
+@_jit(inline="always")
+def _pixel_ray(
+    pos, right, up, fwd, w, h, pix, ox_, oy_, tan_half, parallel, pscale
+):  # pragma: no cover
+    """The ray through pixel ``pix`` (row-major) at sub-pixel ``(ox_, oy_)``: the formula
+    of :meth:`vislight.scene.Camera.pixel_rays` (origin, unit direction)."""
+    aspect = w / h
+    row = pix // w
+    col = pix - row * w
+    x = 2.0 * (col + ox_) / w - 1.0
+    y = 1.0 - 2.0 * (row + oy_) / h
+    if parallel:
+        a = x * pscale * aspect
+        b = y * pscale
+        o0 = pos[0] + a * right[0] + b * up[0]
+        o1 = pos[1] + a * right[1] + b * up[1]
+        o2 = pos[2] + a * right[2] + b * up[2]
+        return o0, o1, o2, fwd[0], fwd[1], fwd[2]
+    a = x * aspect * tan_half
+    b = y * tan_half
+    d0 = fwd[0] + a * right[0] + b * up[0]
+    d1 = fwd[1] + a * right[1] + b * up[1]
+    d2 = fwd[2] + a * right[2] + b * up[2]
+    norm = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    return pos[0], pos[1], pos[2], d0 / norm, d1 / norm, d2 / norm
+
+
 def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, pscale,
                  O, D):  # noqa: E741  # pragma: no cover  # fmt: skip
-    """Rays through pixels ``start ...`` (row-major), the formula of
-    :meth:`vislight.scene.Camera.pixel_rays`."""
-    aspect = w / h
+    """Rays through pixels ``start ...`` (row-major): :func:`_pixel_ray`."""
     one_off = off.shape[0] == 1
     for j in prange(O.shape[0]):
         k = j - j if one_off else j
-        pix = start + j
-        row = pix // w
-        col = pix - row * w
-        x = 2.0 * (col + off[k, 0]) / w - 1.0
-        y = 1.0 - 2.0 * (row + off[k, 1]) / h
-        for c in range(3):
-            if parallel:
-                O[j, c] = pos[c] + (x * pscale * aspect) * right[c] + (y * pscale) * up[c]
-                D[j, c] = fwd[c]
-            else:
-                O[j, c] = pos[c]
-                D[j, c] = fwd[c] + (x * aspect * tan_half) * right[c] + (y * tan_half) * up[c]
-        if not parallel:
-            norm = np.sqrt(D[j, 0] * D[j, 0] + D[j, 1] * D[j, 1] + D[j, 2] * D[j, 2])
-            for c in range(3):
-                D[j, c] = D[j, c] / norm
+        O[j, 0], O[j, 1], O[j, 2], D[j, 0], D[j, 1], D[j, 2] = _pixel_ray(
+            pos, right, up, fwd, w, h, start + j, off[k, 0], off[k, 1], tan_half, parallel,
+            pscale,
+        )  # fmt: skip
+
+
+@_jit(inline="always")
+def _surface(t, uj, vj, tris, points, vnormals, fnormals, smooth):  # pragma: no cover
+    """The hit on triangle ``t`` at barycentrics ``uj``, ``vj`` (float64):
+    ``p = p0 + u (p1 - p0) + v (p2 - p0)`` from the float64 vertices, the interpolated
+    vertex normal (``smooth``; else the face normal) and the face normal."""
+    a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+    p0, p1, p2 = points[a, 0], points[a, 1], points[a, 2]
+    px = p0 + uj * (points[b, 0] - p0) + vj * (points[c, 0] - p0)
+    py = p1 + uj * (points[b, 1] - p1) + vj * (points[c, 1] - p1)
+    pz = p2 + uj * (points[b, 2] - p2) + vj * (points[c, 2] - p2)
+    gx, gy, gz = fnormals[t, 0], fnormals[t, 1], fnormals[t, 2]
+    if smooth:
+        n0, n1, n2 = vnormals[a, 0], vnormals[a, 1], vnormals[a, 2]
+        nx = n0 + uj * (vnormals[b, 0] - n0) + vj * (vnormals[c, 0] - n0)
+        ny = n1 + uj * (vnormals[b, 1] - n1) + vj * (vnormals[c, 1] - n1)
+        nz = n2 + uj * (vnormals[b, 2] - n2) + vj * (vnormals[c, 2] - n2)
+    else:
+        nx, ny, nz = gx, gy, gz
+    return px, py, pz, nx, ny, nz, gx, gy, gz
 
 
 def _mesh_hits(prim, u, v, tris, points, vnormals, fnormals, smooth, P, N, NG):  # pragma: no cover
-    """Hit points ``p0 + u (p1 - p0) + v (p2 - p0)`` from the float64 vertices, the
-    interpolated vertex normals (``smooth``; else the face normal) and the face normals."""
+    """Hit points, shading normals and face normals of hits on meshes (:func:`_surface`)."""
     for j in prange(prim.shape[0]):
-        t = prim[j]
-        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-        uj = np.float64(u[j])
-        vj = np.float64(v[j])
-        for k in range(3):
-            p0 = points[a, k]
-            P[j, k] = p0 + uj * (points[b, k] - p0) + vj * (points[c, k] - p0)
-            NG[j, k] = fnormals[t, k]
-            if smooth:
-                n0 = vnormals[a, k]
-                N[j, k] = n0 + uj * (vnormals[b, k] - n0) + vj * (vnormals[c, k] - n0)
-            else:
-                N[j, k] = fnormals[t, k]
+        (P[j, 0], P[j, 1], P[j, 2], N[j, 0], N[j, 1], N[j, 2], NG[j, 0], NG[j, 1],
+         NG[j, 2]) = _surface(prim[j], np.float64(u[j]), np.float64(v[j]), tris, points,
+                              vnormals, fnormals, smooth)  # fmt: skip
 
 
 def _mesh_group(idx, prim, u, v, d, tris, points, vnormals, fnormals, smooth,
                 PR, U, V, DS, P, N, NG):  # pragma: no cover  # fmt: skip
     """The rows ``idx`` of a wavefront's hits on one mesh gathered (``PR``, ``U``, ``V``,
-    ``DS``) and their hit data (:func:`_mesh_hits`) in one pass."""
+    ``DS``) and their hit data (:func:`_surface`) in one pass."""
     for j in prange(idx.shape[0]):
         i = idx[j]
         t = prim[i]
         PR[j] = t
         U[j] = u[i]
         V[j] = v[i]
-        uj = np.float64(u[i])
-        vj = np.float64(v[i])
-        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
         for k in range(3):
             DS[j, k] = d[i, k]
-            p0 = points[a, k]
-            P[j, k] = p0 + uj * (points[b, k] - p0) + vj * (points[c, k] - p0)
-            NG[j, k] = fnormals[t, k]
-            if smooth:
-                n0 = vnormals[a, k]
-                N[j, k] = n0 + uj * (vnormals[b, k] - n0) + vj * (vnormals[c, k] - n0)
-            else:
-                N[j, k] = fnormals[t, k]
+        (P[j, 0], P[j, 1], P[j, 2], N[j, 0], N[j, 1], N[j, 2], NG[j, 0], NG[j, 1],
+         NG[j, 2]) = _surface(t, np.float64(u[i]), np.float64(v[i]), tris, points, vnormals,
+                              fnormals, smooth)  # fmt: skip
 
 
 def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pragma: no cover
@@ -152,31 +168,40 @@ def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pr
 def _start(
     i, px, py, pz, nx, ny, nz, N, terminator, prim, u, v, tris, points, vnormals
 ):  # pragma: no cover
-    """Where point ``i``'s shadow rays start: ``p``, or with ``terminator`` Hanika's
-    corrected point ``p - sum_X w_X min(0, (p - X).n_X) n_X``
-    (:meth:`Geometry.shadow_origins`; the corner normals turned where two-sided
-    lighting turned the shading normal ``n``, which :func:`vislight._light_jit.frame`
-    gave)."""
-    sx, sy, sz = px, py, pz
+    """Where point ``i``'s shadow rays start: :func:`_start_at` of row ``i``."""
     if terminator:
-        ux, uy, uz, _ = lj.unit(N[i, 0], N[i, 1], N[i, 2], 1e-12)
-        flip = ux != nx or uy != ny or uz != nz
-        t = prim[i]
-        w_one = np.float32(1.0)
-        wts = (w_one - u[i] - v[i], u[i], v[i])  # float32 weights, as numpy forms them
-        for c in range(3):
-            x = tris[t, c]
-            mx, my, mz = vnormals[x, 0], vnormals[x, 1], vnormals[x, 2]
-            hh = (px - points[x, 0]) * mx + (py - points[x, 1]) * my
-            hh = hh + (pz - points[x, 2]) * mz
-            if flip:
-                hh = max(hh, 0.0)
-            else:
-                hh = min(hh, 0.0)
-            hh = hh * np.float64(wts[c])
-            sx = sx - hh * mx
-            sy = sy - hh * my
-            sz = sz - hh * mz
+        return _start_at(px, py, pz, nx, ny, nz, N[i, 0], N[i, 1], N[i, 2], prim[i], u[i],
+                         v[i], tris, points, vnormals)  # fmt: skip
+    return px, py, pz
+
+
+@_jit(inline="always")
+def _start_at(
+    px, py, pz, nx, ny, nz, qx, qy, qz, t, ut, vt, tris, points, vnormals
+):  # pragma: no cover
+    """Hanika's terminator-corrected start of a point's shadow rays,
+    ``p - sum_X w_X min(0, (p - X).n_X) n_X`` (:meth:`Geometry.shadow_origins`) on
+    triangle ``t`` at float32 barycentrics ``ut``, ``vt``; the corner normals turned
+    where two-sided lighting turned the shading normal ``n`` (the unit of the
+    interpolated normal ``q``), which :func:`vislight._light_jit.frame` gave."""
+    sx, sy, sz = px, py, pz
+    ux, uy, uz, _ = lj.unit(qx, qy, qz, 1e-12)
+    flip = ux != nx or uy != ny or uz != nz
+    w_one = np.float32(1.0)
+    wts = (w_one - ut - vt, ut, vt)  # float32 weights, as numpy forms them
+    for c in range(3):
+        x = tris[t, c]
+        mx, my, mz = vnormals[x, 0], vnormals[x, 1], vnormals[x, 2]
+        hh = (px - points[x, 0]) * mx + (py - points[x, 1]) * my
+        hh = hh + (pz - points[x, 2]) * mz
+        if flip:
+            hh = max(hh, 0.0)
+        else:
+            hh = min(hh, 0.0)
+        hh = hh * np.float64(wts[c])
+        sx = sx - hh * mx
+        sy = sy - hh * my
+        sz = sz - hh * mz
     return sx, sy, sz
 
 
@@ -325,6 +350,153 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
                 TF[i] = f[rtc._TFAR]
 
 
+def _frame(
+    scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half,
+    parallel_cam, pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points,
+    vnormals, fnormals, mesh_of_tri, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR,
+    blinn, two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
+):  # pragma: no cover  # fmt: skip
+    """The whole wavefront loop of :meth:`Tracer._trace` for one sample per pixel, one
+    pixel at a time, with no arrays between the steps: the camera ray
+    (:func:`_pixel_ray`), Embree's nearest hit, the hit data (:func:`_surface`), the
+    light kernel's frame (:func:`vislight._light_jit.frame`) and, per light, its
+    :func:`vislight._light_jit.one`, the shadow ray of a casting light where it reaches a
+    front face (:func:`_start_at`, :func:`_ray`, ``rtcOccluded1``), the sum of
+    :func:`vislight._light_jit.shade` (its ``ambient``, ``add_light``, ``saturate``),
+    then the mirror ray (:func:`_reflect`) while the path weight stays above ``thr``, up
+    to ``max_depth``; a ray that meets nothing adds the background ``bg``. The same
+    arithmetic in the same order per pixel as the passes of the wavefront, so the same
+    image.
+
+    For pixels ``first + j`` of ``ACC`` (colour, added to) and ``COV`` (1 added where the
+    camera ray hits): objects (``mesh_of_tri``) are triangle meshes, opaque and lit, with
+    ``OBJ[m] = (smooth, terminator correction, mirror)``, ``OBJF[m] = (opacity,
+    reflectivity, specular exponent)``, the material rows ``AMB``, ``DIF``, ``SPE``, the
+    sum of the ambient rows ``LA`` and the packed lights ``LP`` with their rows ``LD``,
+    ``LS`` (docs/model.md, "The colour of a point"); ``CAST[k]``: light ``k`` casts
+    shadows, ``FACTOR[m, k]`` its ``1 - s``. ``TALLY`` ``(runs, 4)``: camera rays, shadow
+    rays, points a casting light reaches that face away, mirror rays; ``MAXW[run, d]``
+    the largest path weight at depth ``d`` (-1: none).
+    """
+    n = ACC.shape[0]
+    blocks = (n + 1023) // 1024
+    runs = TALLY.shape[0]
+    K = LP.shape[1]
+    ff = np.zeros(0, np.uint8)
+    one_off = off.shape[0] == 1
+    one_bg = bg.shape[0] == 1
+    inf = np.float32(np.inf)
+    for c in prange(runs):
+        f, fu, addr = rtc.single()
+        P1 = np.empty((1, 3))
+        N1 = np.empty((1, 3))
+        V1 = np.empty((1, 3))
+        n_cam = 0
+        n_shadow = 0
+        skipped = 0
+        n_mirror = 0
+        for b in range(c, blocks, runs):
+            for j in range(b * 1024, min(n, (b + 1) * 1024)):
+                k0 = 0 if one_off else j
+                ox, oy, oz, dx, dy, dz = _pixel_ray(
+                    pos, right, up, fwd, w, h, first + j, off[k0, 0], off[k0, 1], tan_half,
+                    parallel_cam, pscale,
+                )  # fmt: skip
+                n_cam += 1
+                kb = 0 if one_bg else j
+                cr, cg, cb = 0.0, 0.0, 0.0
+                wgt = 1.0
+                depth = 0
+                while True:
+                    rtc.set_single(
+                        f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
+                        np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
+                        np.float32(dz), inf,
+                    )  # fmt: skip
+                    rtc.intersect1(scene, addr, coherent if depth == 0 else incoherent)
+                    g = fu[rtc._GEOM]
+                    if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
+                        fw = 1.0 * wgt
+                        cr += fw * bg[kb, 0]
+                        cg += fw * bg[kb, 1]
+                        cb += fw * bg[kb, 2]
+                        break
+                    t = geom_base[g] + fu[rtc._PRIM]
+                    ut = f[rtc._U]
+                    vt = f[rtc._V]
+                    if depth == 0:
+                        COV[j] += 1.0
+                    m = mesh_of_tri[t]
+                    px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
+                        t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
+                        OBJ[m, 0] != 0,
+                    )  # fmt: skip
+                    P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
+                    N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
+                    if depth == 0:  # the eye (or the view direction), as the reference
+                        fr = lj.frame(0, P1, N1, V0, eye_mode0, escale0, two_sided, ff)
+                    else:  # the ray's own origin: v = -d
+                        V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
+                        fr = lj.frame(0, P1, N1, V1, False, 1.0, two_sided, ff)
+                    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = fr
+                    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], 1.0, 1.0, 1.0, LA[m])
+                    started = False
+                    sx, sy, sz = px, py, pz
+                    for k in range(K):
+                        r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn,
+                                   OBJF[m, 2], False)  # fmt: skip
+                        vk = 1.0
+                        if CAST[k]:
+                            if r[8]:
+                                if not started:
+                                    if OBJ[m, 1]:
+                                        sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx, qy,
+                                                               qz, t, ut, vt, tris, points,
+                                                               vnormals)  # fmt: skip
+                                    started = True
+                                s0, s1, s2, e0, e1, e2, tfar = _ray(
+                                    LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy, gz,
+                                    eps, OBJ[m, 1] != 0,
+                                )  # fmt: skip
+                                rtc.set_single(f, fu, s0, s1, s2, e0, e1, e2, tfar)
+                                rtc.occluded1(scene, addr, incoherent)
+                                if f[rtc._TFAR] < 0.0:  # -inf: occluded
+                                    vk = FACTOR[m, k]
+                                n_shadow += 1
+                            elif r[7]:  # reached before attenuation and the cone
+                                rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy,
+                                            vz, False, 0.0, True)  # fmt: skip
+                                if rf[7]:
+                                    skipped += 1
+                        if r[8]:
+                            r0, g0, b0 = lj.add_light(r, vk, dr, dg, db, SPE[m], LD[m, k],
+                                                      LS[m, k], r0, g0, b0)  # fmt: skip
+                    r0, g0, b0 = lj.saturate(r0, g0, b0)
+                    fw = OBJF[m, 0] * wgt
+                    cr += fw * r0
+                    cg += fw * g0
+                    cb += fw * b0
+                    if OBJ[m, 2] == 0 or depth >= max_depth:
+                        break
+                    refl_w = OBJF[m, 0] * wgt * OBJF[m, 1]
+                    if not refl_w > thr:
+                        break
+                    ox, oy, oz, dx, dy, dz = _reflect(px, py, pz, dx, dy, dz, qx, qy, qz, gx, gy,
+                                                      gz, eps)  # fmt: skip
+                    wgt = refl_w
+                    depth += 1
+                    n_mirror += 1
+                    if refl_w > MAXW[c, depth]:
+                        MAXW[c, depth] = refl_w
+                ACC[j, 0] += cr
+                ACC[j, 1] += cg
+                ACC[j, 2] += cb
+        TALLY[c, 0] += n_cam
+        TALLY[c, 1] += n_shadow
+        TALLY[c, 2] += skipped
+        TALLY[c, 3] += n_mirror
+
+
 def _accumulate(out, pix, scale, w, values):  # pragma: no cover
     """``out[pix] += (scale w)[:, None] values`` for pixels that do not repeat."""
     bcast = values.shape[0] == 1
@@ -373,46 +545,51 @@ def _accumulate_repeated(out, pix, idx, scale, w, values, bg, unique):  # pragma
             out[p, c] += tmp[p, c]
 
 
+@_jit(inline="always")
+def _reflect(px, py, pz, dx, dy, dz, mx, my, mz, gx, gy, gz, eps):  # pragma: no cover
+    """The mirror ray of :meth:`Tracer._spawn` at ``p`` for the incoming ``d``: ``d``
+    reflected about the unit shading normal (of ``m``) turned towards the incoming ray
+    (about the face ``g`` where that would send it below the surface), from ``p`` moved
+    ``eps`` off the face (:func:`.optics.offset_origins`)."""
+    nlen = np.sqrt(mx * mx + my * my + mz * mz)
+    if nlen > 1e-12:
+        mx, my, mz = mx / nlen, my / nlen, mz / nlen
+    else:
+        mx, my, mz = gx, gy, gz
+    dn = dx * mx + dy * my + dz * mz
+    if not dn < 0.0:
+        mx, my, mz = -mx, -my, -mz
+    dk = dx * mx + dy * my + dz * mz
+    rx, ry, rz = dx - 2.0 * dk * mx, dy - 2.0 * dk * my, dz - 2.0 * dk * mz
+    dg = dx * gx + dy * gy + dz * gz
+    side = -np.sign(dg)
+    if np.sign(rx * gx + ry * gy + rz * gz) != side:
+        rx, ry, rz = dx - 2.0 * dg * gx, dy - 2.0 * dg * gy, dz - 2.0 * dg * gz
+    rl = np.sqrt(rx * rx + ry * ry + rz * rz)
+    rx, ry, rz = rx / rl, ry / rl, rz / rl
+    cos = rx * gx + ry * gy + rz * gz
+    if cos == 0.0:
+        cos = 1e-12 * (1.0 if side == 0.0 else side)
+    ac = abs(cos)
+    tt = eps / max(ac, 0.05)
+    ox, oy, oz = px + tt * rx, py + tt * ry, pz + tt * rz
+    rest = eps - tt * ac
+    if rest > 0.0:
+        extra = rest * (-1.0 if cos < 0.0 else 1.0)
+        ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+    return ox, oy, oz, rx, ry, rz
+
+
 def _reflect_rays(p, d, n, ng, keep, pos, eps, O, R):  # noqa: E741  # pragma: no cover
-    """Mirror rays of :meth:`Tracer._spawn` where ``keep``, at row ``pos[i]``: ``d``
-    reflected about the unit shading normal turned towards the incoming ray (about the
-    face where that would send it below the surface), from ``p`` moved ``eps`` off
-    the face (:func:`.optics.offset_origins`)."""
+    """Mirror rays (:func:`_reflect`) where ``keep``, at row ``pos[i]``."""
     for i in prange(p.shape[0]):
         if not keep[i]:
             continue
-        dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
-        gx, gy, gz = ng[i, 0], ng[i, 1], ng[i, 2]
-        mx, my, mz = n[i, 0], n[i, 1], n[i, 2]
-        nlen = np.sqrt(mx * mx + my * my + mz * mz)
-        if nlen > 1e-12:
-            mx, my, mz = mx / nlen, my / nlen, mz / nlen
-        else:
-            mx, my, mz = gx, gy, gz
-        dn = dx * mx + dy * my + dz * mz
-        if not dn < 0.0:
-            mx, my, mz = -mx, -my, -mz
-        dk = dx * mx + dy * my + dz * mz
-        rx, ry, rz = dx - 2.0 * dk * mx, dy - 2.0 * dk * my, dz - 2.0 * dk * mz
-        dg = dx * gx + dy * gy + dz * gz
-        side = -np.sign(dg)
-        if np.sign(rx * gx + ry * gy + rz * gz) != side:
-            rx, ry, rz = dx - 2.0 * dg * gx, dy - 2.0 * dg * gy, dz - 2.0 * dg * gz
-        rl = np.sqrt(rx * rx + ry * ry + rz * rz)
-        rx, ry, rz = rx / rl, ry / rl, rz / rl
-        cos = rx * gx + ry * gy + rz * gz
-        if cos == 0.0:
-            cos = 1e-12 * (1.0 if side == 0.0 else side)
-        ac = abs(cos)
-        tt = eps / max(ac, 0.05)
-        ox, oy, oz = p[i, 0] + tt * rx, p[i, 1] + tt * ry, p[i, 2] + tt * rz
-        rest = eps - tt * ac
-        if rest > 0.0:
-            extra = rest * (-1.0 if cos < 0.0 else 1.0)
-            ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
         j = pos[i]
-        O[j, 0], O[j, 1], O[j, 2] = ox, oy, oz
-        R[j, 0], R[j, 1], R[j, 2] = rx, ry, rz
+        O[j, 0], O[j, 1], O[j, 2], R[j, 0], R[j, 1], R[j, 2] = _reflect(
+            p[i, 0], p[i, 1], p[i, 2], d[i, 0], d[i, 1], d[i, 2], n[i, 0], n[i, 1], n[i, 2],
+            ng[i, 0], ng[i, 1], ng[i, 2], eps,
+        )  # fmt: skip
 
 
 camera_rays, camera_rays_serial = _both(_camera_rays)
@@ -427,3 +604,4 @@ accumulate, accumulate_serial = _both(_accumulate)
 sort_hits = _jit()(_sort_hits)
 accumulate_repeated = _jit()(_accumulate_repeated)
 reflect_rays, reflect_rays_serial = _both(_reflect_rays)
+frame, frame_serial = _both(_frame)
