@@ -53,10 +53,17 @@ def nonfinite_points(mesh: Any) -> NDArray[np.bool_]:
         | pv.ExplicitStructuredGrid,
     ):
         return np.zeros(n, dtype=bool)
-    bad = ~np.isfinite(np.asarray(ds.points)).all(axis=1)
+    points = np.asarray(ds.points)
     normals = ds.point_data.active_normals
     if normals is not None:
-        bad |= ~np.isfinite(np.asarray(normals, dtype=np.float64)).all(axis=1)
+        normals = np.asarray(normals, dtype=np.float64)
+    # The common case first: all finite (one pass over each array; the row-wise test
+    # below costs ~10x as much: 2.4 ms for 159k points).
+    if np.isfinite(points).all() and (normals is None or np.isfinite(normals).all()):
+        return np.zeros(n, dtype=bool)
+    bad = ~np.isfinite(points).all(axis=1)
+    if normals is not None:
+        bad |= ~np.isfinite(normals).all(axis=1)
     return bad
 
 

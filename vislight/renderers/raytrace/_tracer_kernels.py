@@ -66,13 +66,12 @@ def _both(fn: Any) -> tuple[Any, Any]:
 
 @_jit(inline="always")
 def _pixel_ray(
-    pos, right, up, fwd, w, h, pix, ox_, oy_, tan_half, parallel, pscale
+    pos, right, up, fwd, w, h, row, col, ox_, oy_, tan_half, parallel, pscale
 ):  # pragma: no cover
-    """The ray through pixel ``pix`` (row-major) at sub-pixel ``(ox_, oy_)``: the formula
-    of :meth:`vislight.scene.Camera.pixel_rays` (origin, unit direction)."""
+    """The ray through the pixel in ``row``, ``col`` (from the top left) at sub-pixel
+    ``(ox_, oy_)``: the formula of :meth:`vislight.scene.Camera.pixel_rays` (origin,
+    unit direction)."""
     aspect = w / h
-    row = pix // w
-    col = pix - row * w
     x = 2.0 * (col + ox_) / w - 1.0
     y = 1.0 - 2.0 * (row + oy_) / h
     if parallel:
@@ -97,9 +96,11 @@ def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, psca
     one_off = off.shape[0] == 1
     for j in prange(O.shape[0]):
         k = j - j if one_off else j
+        pix = start + j
+        row = pix // w
         O[j, 0], O[j, 1], O[j, 2], D[j, 0], D[j, 1], D[j, 2] = _pixel_ray(
-            pos, right, up, fwd, w, h, start + j, off[k, 0], off[k, 1], tan_half, parallel,
-            pscale,
+            pos, right, up, fwd, w, h, row, pix - row * w, off[k, 0], off[k, 1], tan_half,
+            parallel, pscale,
         )  # fmt: skip
 
 
@@ -185,8 +186,8 @@ def _start_at(
     where two-sided lighting turned the shading normal ``n`` (the unit of the
     interpolated normal ``q``), which :func:`vislight._light_jit.frame` gave."""
     sx, sy, sz = px, py, pz
-    ux, uy, uz, _ = lj.unit(qx, qy, qz, 1e-12)
-    flip = ux != nx or uy != ny or uz != nz
+    # n is unit(q) or, turned, -unit(q) (0 where q is): turned exactly where q.n < 0
+    flip = qx * nx + qy * ny + qz * nz < 0.0
     w_one = np.float32(1.0)
     wts = (w_one - ut - vt, ut, vt)  # float32 weights, as numpy forms them
     for c in range(3):
@@ -396,12 +397,18 @@ def _frame(
         skipped = 0
         n_mirror = 0
         for b in range(c, blocks, runs):
+            row = (first + b * 1024) // w
+            col = first + b * 1024 - row * w
             for j in range(b * 1024, min(n, (b + 1) * 1024)):
                 k0 = 0 if one_off else j
                 ox, oy, oz, dx, dy, dz = _pixel_ray(
-                    pos, right, up, fwd, w, h, first + j, off[k0, 0], off[k0, 1], tan_half,
+                    pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
                     parallel_cam, pscale,
                 )  # fmt: skip
+                col += 1
+                if col == w:
+                    row += 1
+                    col = 0
                 n_cam += 1
                 kb = 0 if one_bg else j
                 cr, cg, cb = 0.0, 0.0, 0.0
@@ -433,12 +440,14 @@ def _frame(
                     )  # fmt: skip
                     P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
                     N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
-                    if depth == 0:  # the eye (or the view direction), as the reference
-                        fr = lj.frame(0, P1, N1, V0, eye_mode0, escale0, two_sided, ff)
-                    else:  # the ray's own origin: v = -d
+                    # the viewer: the eye (or the view direction) for camera rays, as the
+                    # reference; the ray's own origin (v = -d) for the others
+                    if depth > 0:
                         V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
-                        fr = lj.frame(0, P1, N1, V1, False, 1.0, two_sided, ff)
-                    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = fr
+                    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+                        0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
+                        escale0 if depth == 0 else 1.0, two_sided, ff,
+                    )  # fmt: skip
                     r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], 1.0, 1.0, 1.0, LA[m])
                     started = False
                     sx, sy, sz = px, py, pz

@@ -67,11 +67,11 @@ class Geometry:
         self.tri_offsets = tri_offsets
         self.point_offsets = offsets
         self.points = np.concatenate([m.points for m in meshes]) if meshes else np.zeros((0, 3))
-        self.tris = (
-            np.concatenate([m.triangles + o for m, o in zip(meshes, offsets, strict=False)])
-            if meshes
-            else np.zeros((0, 3), np.int64)
-        )
+        self.tris = np.empty((int(tri_offsets[-1]), 3), np.int64)
+        for m, o, a, b in zip(meshes, offsets, tri_offsets, tri_offsets[1:], strict=False):
+            self.tris[a:b] = m.triangles
+            if o:
+                self.tris[a:b] += o
         self.vnormals = np.concatenate([m.normals for m in meshes]) if meshes else np.zeros((0, 3))
         self.fnormals = (
             np.concatenate([m.face_normals for m in meshes]) if meshes else np.zeros((0, 3))
@@ -273,16 +273,23 @@ def _bounds(geo: Geometry) -> tuple[NDArray, NDArray]:
     """Lower and upper corner of every element of ``geo``."""
     lo, hi = [], []
     if geo.points.shape[0]:
-        lo.append(geo.points.min(0))
-        hi.append(geo.points.max(0))
+        lo.append(_columns(np.min, geo.points))
+        hi.append(_columns(np.max, geo.points))
     if geo.prim_center.shape[0]:
-        lo.append((geo.prim_center - geo.prim_radius[:, None]).min(0))
-        hi.append((geo.prim_center + geo.prim_radius[:, None]).max(0))
+        lo.append(_columns(np.min, geo.prim_center - geo.prim_radius[:, None]))
+        hi.append(_columns(np.max, geo.prim_center + geo.prim_radius[:, None]))
     for e in (geo.seg_a, geo.seg_b):
         if e.shape[0]:
-            lo.append((e - geo.seg_radius[:, None]).min(0))
-            hi.append((e + geo.seg_radius[:, None]).max(0))
+            lo.append(_columns(np.min, e - geo.seg_radius[:, None]))
+            hi.append(_columns(np.max, e + geo.seg_radius[:, None]))
     return np.min(lo, axis=0), np.max(hi, axis=0)
+
+
+def _columns(reduce: Any, a: NDArray) -> NDArray:
+    """``reduce(a, axis=0)`` of an ``(N, 3)`` array, column by column: the same values,
+    several times faster than numpy's reduction across rows of 3 (159k rows: 0.5 ms,
+    not 3.2 ms)."""
+    return np.array([reduce(a[:, k]) for k in range(a.shape[1])])
 
 
 #: Geometries kept by :func:`shared_geometry` (``None``: off, every tracer builds its own).
@@ -334,6 +341,6 @@ def _planar(mesh: SceneMesh, tol: float) -> bool:
     n = mesh.normals
     if n.shape[0] == 0:
         return True
-    if np.ptp(n, axis=0).max() > 1e-9:
+    if (_columns(np.max, n) - _columns(np.min, n)).max() > 1e-9:
         return False
     return bool(np.ptp(mesh.points @ n[0]) <= tol)
