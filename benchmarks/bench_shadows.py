@@ -119,7 +119,7 @@ def alternate(pls: dict, handles: dict, reps: int, warmup: int) -> dict:
                 )
                 # the primary rays alone (no light to test): the rest of "rays" is shadow rays
                 t0 = time.perf_counter()
-                pixel_visibility(occ, pl.renderer, [], size=SIZE)
+                pixel_visibility(occ, pl.renderer, [], size=SIZE, texels=1)
                 stages.setdefault("primary", []).append(time.perf_counter() - t0)
     out = {name: statistics.median(v) for name, v in times.items()}
     out["stages"] = {s: statistics.median(v) for s, v in stages.items()}

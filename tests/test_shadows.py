@@ -492,7 +492,7 @@ def _reference_pixel_visibility(occ, ren, lights, w, h, two_sided=True, need_fac
     return vis, covered, reached
 
 
-@pytest.mark.parametrize("primary", ["raster", "rays"])
+@pytest.mark.parametrize("primary", ["raster", "rays", "auto"])
 @pytest.mark.parametrize("projection", ["perspective", "parallel"])
 @pytest.mark.parametrize("need_facing", [True, False])
 def test_frame_kernel_equals_the_array_path(projection, need_facing, primary):
@@ -533,58 +533,138 @@ def test_frame_kernel_equals_the_array_path(projection, need_facing, primary):
         np.testing.assert_array_equal(got.reached.reshape(-1, len(lights)), reached)
         diff = np.abs(got.visibility.reshape(-1, len(lights)) - vis)
         assert np.count_nonzero(diff > 1e-6) == 0, (frame, np.argwhere(diff > 1e-6))
-    kinds = [e[1] for e in occ.geometry._vislight_light_maps.values()
+    kinds = [e[0] for e in occ.geometry._vislight_light_maps.values()
              if isinstance(e, tuple) and len(e) == 3]  # fmt: skip
     assert sorted(kinds) == [1, 1, 2]  # the point, the spot and the hard sun: mapped
     pl.close()
 
 
+@pytest.mark.parametrize("projection", ["perspective", "parallel"])
+@pytest.mark.parametrize("need_facing", [True, False])
+def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_facing):
+    """A renderer's call (``texels=``: tiles settled by the light maps, the convex ball
+    not its own caster, a fine mesh cast for rather than rasterised) gives the texture
+    bytes of the full pass's visibility wherever the light reaches the shaded side
+    (Gouraud: wherever it reaches), and 255 where nothing is drawn."""
+    from vislight.shadows import Occluders, pixel_visibility
+
+    w, h = 160, 120
+    pl = plotter((w, h))
+    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=3, j_resolution=3), color="white")
+    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=48, phi_resolution=48)
+    pl.add_mesh(ball, color="tan", smooth_shading=True)
+    fine = pv.Sphere(radius=0.25, center=(1.6, -1.2, 0.4), theta_resolution=90, phi_resolution=90)
+    pl.add_mesh(fine, smooth_shading=True)  # more triangles than pixels in its box
+    pl.add_mesh(pv.Cube(center=(1.4, 0.6, 0.3), x_length=0.6, y_length=0.6, z_length=0.6))
+    pl.camera_position = CAMERAS["oblique"]
+    if projection == "parallel":
+        pl.enable_parallel_projection()
+    pl.render()
+    lights = [
+        vl.PointLight((2.0, -1.0, 4.0)),
+        vl.SpotLight((-2.0, 1.0, 4.0), (2.0, -1.0, -3.5), cutoff=30),
+        vl.DistantLight((-0.3, 0.5, -1.0)),
+        vl.PointLight((1.0, 2.0, 3.0), radius=0.4, samples=8),
+        vl.DistantLight((0.5, 0.2, -1.0)),
+    ]
+    occ = Occluders.from_renderer(pl.renderer)
+    for frame in range(3):  # frames 2 and 3: the hard lights' maps settle tiles
+        full = pixel_visibility(occ, pl.renderer, lights, size=(w, h), need_facing=need_facing)
+        got = pixel_visibility(
+            occ, pl.renderer, lights, size=(w, h), need_facing=need_facing, texels=2
+        )
+        assert got.texels.shape == (h, 2, w, 4) and got.visibility is None
+        want = np.rint(full.visibility * np.float32(255.0)).astype(np.uint8)
+        for m in range(len(lights)):
+            tex = got.texels[:, m // 4, :, m % 4]
+            where = full.reached[..., m]
+            np.testing.assert_array_equal(tex[where], want[..., m][where], err_msg=f"{frame} {m}")
+            if not need_facing:
+                np.testing.assert_array_equal(tex, want[..., m])
+            assert (tex[~full.covered] == 255).all()
+        assert (got.texels[:, 1, :, 1:] == 255).all()  # no light there
+    assert (want < 255).any() and (want == 255).any()
+    pl.close()
+
+
+def test_convex_meshes_are_told_from_the_others():
+    """Only closed, connected, convex meshes may skip themselves as casters: a sphere,
+    a cube and a cone are; a sphere with one point pushed in, a torus, two spheres in
+    one mesh and an open plane are not."""
+    from vislight.shadows import Occluders, _convex
+
+    dented = pv.Sphere(center=(6, 0, 0), theta_resolution=30, phi_resolution=30)
+    k = int(np.argmin(np.abs(dented.points[:, 2])))  # a point on the equator
+    dented.points[k] = (dented.points[k] - (6, 0, 0)) * 0.9 + (6, 0, 0)
+    meshes = {
+        "sphere": (pv.Sphere(center=(0, 0, 1)), True),
+        "cube": (pv.Cube(center=(2, 0, 0)).triangulate(), True),
+        "cone": (pv.Cone(center=(0, 3, 0)), True),
+        "dented": (dented, False),
+        "torus": (pv.ParametricTorus().translate((0, -3, 0)), False),
+        "two": (pv.Sphere(center=(4, 4, 0)).merge(pv.Sphere(center=(4, 6, 0))), False),
+        "plane": (pv.Plane(center=(0, 0, -1)), False),
+    }
+    pl = plotter()
+    for mesh, _ in meshes.values():
+        pl.add_mesh(mesh)
+    convex, _ = _convex(Occluders.from_renderer(pl.renderer).geometry)
+    assert convex.tolist() == [want for _, want in meshes.values()]
+    pl.close()
+
+
 @pytest.mark.parametrize("kind", ["point", "distant"])
-def test_light_map_frees_only_unoccluded_rays(kind):
-    """A texel of a light map without a caster's bit is a direction no triangle meets:
-    every ray the map frees is unoccluded (Embree agrees), and the map frees most of
-    the rays that miss a small caster."""
+def test_light_maps_decide_only_what_embree_agrees_with(kind):
+    """The light maps settle a shadow ray only where Embree agrees: a ray they call free
+    meets no triangle, one they call hidden meets one; they free most of the rays that
+    miss the casters and settle most of those that a caster hides well above them. The
+    casters: a closed sphere, a cone, a torus (closed, not convex) and an open, bent
+    sheet (its open edges bound what it covers)."""
     from vislight import _shadow_kernels as kern
-    from vislight.shadows import Occluders, _basis
+    from vislight.shadows import Occluders, _light_maps
 
     pl = plotter()
     ball = pv.Sphere(radius=0.3, center=(0.2, -0.1, 1.0), theta_resolution=24, phi_resolution=24)
     pl.add_mesh(ball)
     pl.add_mesh(pv.Cone(center=(-0.8, 0.5, 0.8), direction=(1, 1, 0.3), height=0.6, radius=0.2))
+    pl.add_mesh(
+        pv.ParametricTorus(ringradius=0.3, crosssectionradius=0.08).translate((0.7, 0.6, 0.9))
+    )
+    sheet = pv.Plane(
+        center=(-0.5, -0.6, 1.1), i_size=0.6, j_size=0.4, i_resolution=6, j_resolution=4
+    )
+    sheet.points[:, 2] += 0.2 * sheet.points[:, 0] ** 2
+    pl.add_mesh(sheet.triangulate())
     geo = Occluders.from_renderer(pl.renderer).geometry
     rng = np.random.default_rng(4)
-    o = rng.uniform([-1.2, -1.2, -0.5], [1.2, 1.2, 0.3], size=(40_000, 3))
-    size = kern.MAP_SIZE
+    o = rng.uniform([-1.2, -1.2, -0.5], [1.2, 1.2, 1.3], size=(40_000, 3))
     if kind == "point":
-        pos = np.array([0.3, 0.2, 3.0])
-        mp = kern.point_light_map(pos, geo.points, geo.tris, geo.mesh_of_tri, size, 2)
-        frame = np.zeros(9)
-        d = pos - o
+        light = vl.PointLight((0.3, 0.2, 3.0))
+        d = light.position - o
         t = np.linalg.norm(d, axis=1)
         d /= t[:, None]
+        code = 1
     else:
-        ldir = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
-        e1, e2 = (b[0] for b in _basis(ldir[None, :]))
-        x, y = geo.points @ e1, geo.points @ e2
-        span = max(np.ptp(x), np.ptp(y)) * 1.01
-        lox, loy, scale = x.min() - 0.001, y.min() - 0.001, size / span
-        mp = kern.distant_light_map(e1, e2, lox, loy, scale, geo.points, geo.tris,
-                                    geo.mesh_of_tri, size, 2)  # fmt: skip
-        mp = np.concatenate([mp, np.zeros((5, size, size), np.uint64)])
-        frame = np.concatenate([e1, e2, [lox, loy, scale]])
-        pos = np.zeros(3)
-        d = np.broadcast_to(ldir, o.shape).copy()
+        light = vl.DistantLight((-0.3, 0.2, -1.0))
+        d = np.broadcast_to(-light.direction, o.shape).copy()
         t = np.full(o.shape[0], 1e30)
-    maps = mp[None] if mp.ndim == 3 else mp
-    free = np.array([
-        kern.map_free(maps, 0, 1 if kind == "point" else 2, *p, pos[None], frame[None],
-                      size, np.uint64(0))
+        code = 2
+    for _ in range(2):  # the maps come on the light's second frame
+        depths, kinds, frames = _light_maps(geo, [light], np.array([1]))
+    assert kinds.tolist() == [code]
+    pos = np.asarray(getattr(light, "position", np.zeros(3)), dtype=float)[None]
+    margin = 32 * geo.eps
+    verdict = np.array([
+        kern.map_verdict(depths, 0, code, *p, pos, frames, depths.shape[3], -1, margin)
         for p in o
     ])  # fmt: skip
     blocked = geo.occluded(o - geo.center, d, t)
     assert 0.05 < blocked.mean() < 0.9
-    assert not (free & blocked).any()  # conservative: never frees a blocked ray
-    assert free[~blocked].mean() > 0.8  # and frees most rays that nothing blocks
+    assert not (verdict == 1)[blocked].any()  # never frees a hidden ray
+    assert not (verdict == 2)[~blocked].any()  # never hides a free one
+    assert (verdict == 1)[~blocked].mean() > 0.8
+    low = blocked & (o[:, 2] < 0.3)  # well below every caster
+    assert (verdict == 2)[low].mean() > 0.5
 
 
 @pytest.mark.parametrize("view", ["oblique", "head-on", "inside"])
@@ -618,7 +698,7 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
         ren.GetTiledAspectRatio(), -1, 1
     )
     mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
-    tri = kern.rasterize(mat, w, h, geo.points, geo.tris, 4)
+    tri = kern.rasterize(mat, w, h, geo.points, geo.tris, 4, np.zeros(0, np.int64), np.zeros(0))
     inv = np.linalg.inv(mat)
     i, j = np.divmod(np.arange(w * h), w)
     ndc = np.stack([2 * (j + 0.5) / w - 1, 2 * (i + 0.5) / h - 1], axis=1)

@@ -266,96 +266,253 @@ def pixel_ray(inv, w, h, r):
     return a0, a1, a2, s0 / length, s1 / length, s2 / length, length
 
 
+#: Pixels along a side of a tile: the unit the frame kernel classifies (and hands out).
+TILE = 8
+
+
+@njit(cache=True, inline="always")
+def _unproject(inv, x, y, z, C, q):
+    """Row ``q`` of ``C``: the world point at normalised device coordinates ``(x, y, z)``;
+    whether it lies in front of the eye (``w > 0``)."""
+    hw = inv[3, 0] * x + inv[3, 1] * y + inv[3, 2] * z + inv[3, 3]
+    if not hw > 0.0:
+        return False
+    for r in range(3):
+        C[q, r] = (inv[r, 0] * x + inv[r, 1] * y + inv[r, 2] * z + inv[r, 3]) / hw
+    return True
+
+
+@njit(cache=True, inline="always")
+def _put(vis, tex, r, w, col, blocks, value):
+    """The visibility of light column ``col`` at pixel ``r``: into ``vis`` ``(W H, L)``
+    (float32) or, where ``tex`` is given, as the texture's byte (``(H, blocks, W, 4)``:
+    column ``col`` in block ``col // 4``, component ``col % 4``; ``rint(255 V)`` in
+    float32, as :meth:`vislight.renderers.shader.ShaderHandle` quantises)."""
+    if tex.shape[0]:
+        i = r // w
+        j = r - i * w
+        q = np.rint(np.float32(value) * np.float32(255.0))
+        tex[((i * blocks + col // 4) * w + j) * 4 + col % 4] = np.uint8(q)
+    else:
+        vis[r, col] = value
+
+
 @njit(parallel=True, cache=True)
 def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                      mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
-                     distant, pos, radius, cos_sun, fr, phi, n_s, eps, boxes, planar,
-                     maps, map_kind, map_frame, need_facing, raster, vis, covered,
-                     reached):  # fmt: skip
+                     distant, pos, radius, cos_sun, fr, phi, n_s, eps, boxes, planar, convex,
+                     centroid, depths, map_kind, map_frame, need_facing, raster, zbuf, ray_boxes,
+                     tiles, vis, covered, reached, tex, blocks):  # fmt: skip
     """Visibility of the lights at the surface point under every pixel, in one pass.
 
     Per pixel: the ray through its centre (:func:`pixel_ray`) and the triangle under it
     (``raster``, :func:`rasterize`'s triangle per pixel, met by the ray at
-    :func:`ray_triangle`; or, when ``raster`` is empty, Embree's first hit,
-    ``rtcIntersect1``), the point, normals and terminator-corrected origin
-    (:func:`surface_at`); per shadow-casting light ``k`` (column ``cols[k]``): the light
-    kernel's ``reach``/``front`` (:func:`vislight._light_jit.one`, the packed row
-    ``LP[k]``) and, where the light reaches the shaded side, ``n_s[k]`` shadow rays
-    (:func:`light_frame`, :func:`sample_ray`), culled by the occluders' boxes
-    (:func:`meets_boxes`) and by the light's map where it has one (``map_kind[k]``,
-    :func:`map_free`; ``map_frame[k]``: ``e1``, ``e2``, ``lox``, ``loy``, ``scale`` of a
-    distant light's grid), and cast with ``rtcOccluded1``. Writes ``vis`` (``(W H, L)``,
-    the fraction of unhidden samples; left as it is where no ray is needed), ``covered``
-    and ``reached``. The same arithmetic as :func:`pixel_rays`, :func:`surface` and
+    :func:`ray_triangle`; or Embree's first hit, ``rtcIntersect1``, where ``raster`` is
+    empty or the pixel lies in one of ``ray_boxes``, ``(x0, x1, y0, y1)`` inclusive), the
+    point, normals and terminator-corrected origin (:func:`surface_at`); per
+    shadow-casting light ``k`` (column ``cols[k]``): the light kernel's ``reach``/``front``
+    (:func:`vislight._light_jit.one`, the packed row ``LP[k]``) and, where the light
+    reaches the shaded side, ``n_s[k]`` shadow rays (:func:`light_frame`,
+    :func:`sample_ray`), each decided by the light's maps where it has them
+    (``map_kind[k]``, :func:`map_verdict`: free, or covered by nearer casters) or
+    culled by the occluders' boxes (:func:`meets_boxes`), the rest cast with
+    ``rtcOccluded1``. Writes ``vis`` (``(W H, L)``, the fraction of unhidden samples;
+    left as it is where no ray is needed) or the texture bytes ``tex`` (:func:`_put`),
+    ``covered`` and ``reached``.
+
+    With ``tiles``, only what a renderer needs is computed: the visibility where the
+    light reaches the shaded side (``covered`` and ``reached`` are not written). The
+    pixels go by tiles of :data:`TILE` x :data:`TILE`; a tile of rasterised pixels on
+    meshes without a terminator-corrected origin is bounded by the hull of its corner
+    pixel rays between its least and greatest depth (``zbuf``), and a light whose maps
+    decide every ray from that hull (:func:`tile_verdict`) is settled for the whole
+    tile: nothing to do where every ray is free, 0 at its pixels where every ray is
+    blocked. The same arithmetic as :func:`pixel_rays`, :func:`surface` and
     :func:`light_rays` with Embree's queries between them (docs/model.md, "Shadows",
     "Self-intersection", "Lights with a size").
     """
-    n = w * h
-    blocks = (n + rtc._BLOCK - 1) // rtc._BLOCK
-    runs = min(blocks, rtc._RUNS)
     K = LP.shape[0]
+    tw = (w + TILE - 1) // TILE
+    th = (h + TILE - 1) // TILE
+    nt = tw * th
+    runs = min(nt, rtc._RUNS)
+    margin = 32.0 * eps
+    has_raster = raster.shape[0] > 0
     for run in prange(runs):
         f, u, addr = rtc.single()
-        for blk in range(run, blocks, runs):
-            for r in range(blk * rtc._BLOCK, min(n, (blk + 1) * rtc._BLOCK)):
-                if raster.shape[0] and raster[r] < 0:  # the background
-                    covered[r] = False
-                    continue
-                a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
-                if raster.shape[0]:
-                    t = raster[r]
-                    bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
-                else:
-                    rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2], d0,
-                                   d1, d2, length)  # fmt: skip
-                    rtc.intersect1(scene, addr, args)
-                    g = u[rtc._GEOM]
-                    if g == rtc._INVALID:
-                        covered[r] = False
+        C = np.empty((8, 3))
+        state = np.zeros(max(K, 1), np.int64)
+        for tile in range(run, nt, runs):
+            ti = tile // tw
+            tj = tile - ti * tw
+            i0 = ti * TILE
+            i1 = min(h, i0 + TILE)
+            j0 = tj * TILE
+            j1 = min(w, j0 + TILE)
+            rays_here = not has_raster
+            for b in range(ray_boxes.shape[0]):
+                if (ray_boxes[b, 0] < j1 and ray_boxes[b, 1] >= j0 and ray_boxes[b, 2] < i1
+                        and ray_boxes[b, 3] >= i0):  # fmt: skip
+                    rays_here = True
+            for k in range(K):
+                state[k] = 0
+            if tiles and not rays_here:
+                any_cov = False
+                plain = True
+                home = -2
+                zlo = np.inf
+                zhi = -np.inf
+                last = -1
+                for i in range(i0, i1):
+                    for j in range(j0, j1):
+                        t = raster[i * w + j]
+                        if t < 0:
+                            continue
+                        z = zbuf[i * w + j]
+                        zlo = min(zlo, z)
+                        zhi = max(zhi, z)
+                        if t == last:
+                            continue
+                        last = t
+                        any_cov = True
+                        m = mesh_of_tri[t]
+                        if smooth_mesh[m] and curved[m]:
+                            plain = False
+                        home = m if home == -2 or home == m else -1
+                if not any_cov:
+                    continue  # the background: nothing to shade
+                if plain:
+                    own = home >= 0 and home < 63 and planar_of(planar, home)
+                    tile_skip = home if own else -1
+                    xa = 2.0 * (j0 + 0.5) / w - 1.0
+                    xb = 2.0 * (j1 - 0.5) / w - 1.0
+                    ya = 2.0 * (i0 + 0.5) / h - 1.0
+                    yb = 2.0 * (i1 - 0.5) / h - 1.0
+                    dz = 1e-9 + 1e-9 * (zhi - zlo)
+                    front = True
+                    for q in range(8):
+                        x = xa if q & 1 == 0 else xb
+                        y = ya if q & 2 == 0 else yb
+                        z = zlo - dz if q & 4 == 0 else zhi + dz
+                        front = front and _unproject(inv, x, y, z, C, q)
+                    settled = front
+                    for k in range(K):
+                        # where the pixels themselves are not asked (Gouraud), a blocked
+                        # tile is left to them: 1 stays outside the light's reach there
+                        if front and n_s[k] == 1:
+                            state[k] = tile_verdict(depths, k, map_kind[k], C, pos,
+                                                    map_frame, depths.shape[3], tile_skip,
+                                                    margin, 32.0 * eps)  # fmt: skip
+                            if state[k] == 2 and not need_facing:
+                                state[k] = 0
+                        if state[k] == 0:
+                            settled = False
+                        elif state[k] == 2:
+                            for i in range(i0, i1):
+                                for j in range(j0, j1):
+                                    if raster[i * w + j] >= 0:
+                                        _put(vis, tex, i * w + j, w, cols[k], blocks, 0.0)
+                    if settled:
                         continue
-                    t = geom_base[g] + u[rtc._PRIM]
-                    bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
-                covered[r] = True
-                S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved,
-                               eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
-                p0, p1, p2 = S[0], S[1], S[2]
-                nx, ny, nz = S[3], S[4], S[5]
-                ps = max(max(abs(p0), abs(p1)), abs(p2))
-                n_ok = nx * nx + ny * ny + nz * nz > 0.25
-                home = mesh_of_tri[t]
-                own = home < 63 and planar_of(planar, home)  # a plane: not its own caster
-                home_bit = _mask_bit(home) if own else np.uint64(0)
-                for k in range(K):
-                    lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
-                             0.0, not need_facing)  # fmt: skip
-                    ok = lk[8] if need_facing else lk[7]
-                    reached[r, cols[k]] = ok
-                    if not ok:
-                        continue
-                    F = light_frame(lk[0], lk[1], lk[2], lk[3], S[6], S[7], S[8], distant[k],
-                                    radius[k], cos_sun[k], n_s[k] > 1)  # fmt: skip
-                    seen = 0
-                    for i in range(n_s[k]):
-                        ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
-                            fr[k, i], phi[k, i], n_s[k], F, p0, p1, p2, S[9], S[10], S[11],
-                            distant[k], radius[k], eps,
-                        )  # fmt: skip
-                        if low:
+            for i in range(i0, i1):
+                for j in range(j0, j1):
+                    r = i * w + j
+                    a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
+                    in_box = not has_raster
+                    for b in range(ray_boxes.shape[0]):
+                        if (ray_boxes[b, 0] <= j <= ray_boxes[b, 1]
+                                and ray_boxes[b, 2] <= i <= ray_boxes[b, 3]):  # fmt: skip
+                            in_box = True
+                    if not in_box:
+                        t = raster[r]
+                        if t < 0:  # the background
+                            if covered.shape[0]:
+                                covered[r] = False
                             continue
-                        if map_free(maps, k, map_kind[k], ox, oy, oz, pos, map_frame,
-                                    maps.shape[2], home_bit):  # fmt: skip
-                            seen += 1
+                        bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
+                    else:
+                        rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2],
+                                       d0, d1, d2, length)  # fmt: skip
+                        rtc.intersect1(scene, addr, args)
+                        g = u[rtc._GEOM]
+                        if g == rtc._INVALID:
+                            if covered.shape[0]:
+                                covered[r] = False
                             continue
-                        if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar, home,
-                                           eps):  # fmt: skip
-                            seen += 1
+                        t = geom_base[g] + u[rtc._PRIM]
+                        bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
+                    if covered.shape[0]:
+                        covered[r] = True
+                    S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh,
+                                   curved, eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
+                    p0, p1, p2 = S[0], S[1], S[2]
+                    nx, ny, nz = S[3], S[4], S[5]
+                    ps = max(max(abs(p0), abs(p1)), abs(p2))
+                    n_ok = nx * nx + ny * ny + nz * nz > 0.25
+                    home = mesh_of_tri[t]
+                    own = planar_of(planar, home)  # a plane: not its own caster
+                    # a convex mesh: not its own caster for rays leaving its outer side
+                    hull = not own and convex[home]
+                    if hull:
+                        ta = tris[t, 0]
+                        g0, g1, g2 = fn[t, 0], fn[t, 1], fn[t, 2]
+                        side = ((centroid[home, 0] - pts[ta, 0]) * g0
+                                + (centroid[home, 1] - pts[ta, 1]) * g1
+                                + (centroid[home, 2] - pts[ta, 2]) * g2)  # fmt: skip
+                        if side > 0.0:
+                            g0, g1, g2 = -g0, -g1, -g2
+                    for k in range(K):
+                        if state[k] != 0:
                             continue
-                        rtc.set_single(f, u, ox - center[0], oy - center[1], oz - center[2],
-                                       e0, e1, e2, reach)  # fmt: skip
-                        rtc.occluded1(scene, addr, args)
-                        if f[rtc._TFAR] >= 0.0:
-                            seen += 1
-                    vis[r, cols[k]] = seen / n_s[k]
+                        lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
+                                 0.0, not need_facing)  # fmt: skip
+                        ok = lk[8] if need_facing else lk[7]
+                        if reached.shape[0]:
+                            reached[r, cols[k]] = ok
+                        if not ok:
+                            continue
+                        F = light_frame(lk[0], lk[1], lk[2], lk[3], S[6], S[7], S[8],
+                                        distant[k], radius[k], cos_sun[k], n_s[k] > 1)  # fmt: skip
+                        seen = 0
+                        for q in range(n_s[k]):
+                            ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
+                                fr[k, q], phi[k, q], n_s[k], F, p0, p1, p2, S[9], S[10],
+                                S[11], distant[k], radius[k], eps,
+                            )  # fmt: skip
+                            if low:
+                                continue
+                            skip = home if own else -1
+                            if hull and map_kind[k] != 0:
+                                above = ((ox - pts[ta, 0]) * g0 + (oy - pts[ta, 1]) * g1
+                                         + (oz - pts[ta, 2]) * g2)  # fmt: skip
+                                # the ray leaves the plane at an angle (sin > 1e-3) and, to a
+                                # point light, ends beyond it
+                                lit = e0 * g0 + e1 * g1 + e2 * g2 > 1e-3
+                                if not distant[k]:
+                                    up = ((pos[k, 0] - pts[ta, 0]) * g0
+                                          + (pos[k, 1] - pts[ta, 1]) * g1
+                                          + (pos[k, 2] - pts[ta, 2]) * g2)  # fmt: skip
+                                    lit = lit and up > eps
+                                if above > 0.0 and lit:
+                                    skip = home
+                            verdict = map_verdict(depths, k, map_kind[k], ox, oy, oz, pos,
+                                                  map_frame, depths.shape[3], skip,
+                                                  margin)  # fmt: skip
+                            if verdict == 1:
+                                seen += 1
+                                continue
+                            if verdict == 2:
+                                continue
+                            if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar,
+                                               home, eps):  # fmt: skip
+                                seen += 1
+                                continue
+                            rtc.set_single(f, u, ox - center[0], oy - center[1], oz - center[2],
+                                           e0, e1, e2, reach)  # fmt: skip
+                            rtc.occluded1(scene, addr, args)
+                            if f[rtc._TFAR] >= 0.0:
+                                seen += 1
+                        _put(vis, tex, r, w, cols[k], blocks, seen / n_s[k])
 
 
 @njit(cache=True)
@@ -391,160 +548,17 @@ MAP_SIZE = 256
 
 
 @njit(cache=True, inline="always")
-def _mask_bit(mesh):
-    """The bit of a caster mesh in a map texel (meshes past 63 share bit 63)."""
-    return np.uint64(1) << np.uint64(min(mesh, 63))
+def map_texel(k, kind, ox, oy, oz, pos, frame, size):
+    """The texel of light ``k``'s map that holds the ray from ``(ox, oy, oz)`` towards
+    the light, and the point's depth from the light there: ``(face, j, i, depth)``.
 
-
-@njit(cache=True, inline="always")
-def _mark(m, face, x0, x1, y0, y1, lox, loy, scale, size, bit):
-    """OR ``bit`` into the texels of ``m[face]`` covering ``[x0, x1] x [y0, y1]`` (grid
-    coordinates ``(x - lox) * scale``, ``(y - loy) * scale``), grown by one texel each
-    way (rounding)."""
-    if x1 < x0 or y1 < y0:
-        return
-    i0 = max(0, int(np.floor((x0 - lox) * scale)) - 1)
-    i1 = min(size - 1, int(np.floor((x1 - lox) * scale)) + 1)
-    j0 = max(0, int(np.floor((y0 - loy) * scale)) - 1)
-    j1 = min(size - 1, int(np.floor((y1 - loy) * scale)) + 1)
-    for j in range(j0, j1 + 1):
-        for i in range(i0, i1 + 1):
-            m[face, j, i] |= bit
-
-
-@njit(parallel=True, cache=True)
-def point_light_map(pos, pts, tris, mesh_of_tri, size, parts):
-    """A cube map around a point light at ``pos``: per face (``2 axis + (sign < 0)``)
-    and texel, the bits of the caster meshes with a triangle in that texel's directions.
-
-    Face ``(a, s)`` holds the directions ``v`` with ``s v_a >= |v_b|, |v_c|``
-    (``b = a + 1``, ``c = a + 2`` mod 3) at ``(v_b, v_c) / (s v_a)`` in ``[-1, 1]^2``.
-    A triangle whose corners all lie strictly inside one face's pyramid marks the box of
-    its projected corners there (the pyramid is convex); any other is clipped
-    (:func:`clip_polygon`) to the four planes of each face's pyramid, and the box of its
-    clipped corners marked: conservative, so that a texel
-    without a bit has no caster along any of its directions. A triangle through the
-    light marks the whole face. ``parts`` maps are filled in parallel, then OR-ed.
+    Point maps: the cube face and texel of the direction from the light, and ``z``, the
+    coordinate along the face's axis (``s v_a``). Distant maps: the grid texel of the
+    point's projection (face 0; face -1 outside the grid: no caster projects there) and
+    ``p . w`` (``w``: the direction the light travels, ``frame[k, 9:12]``). Face -2:
+    no texel (the point at the light). Larger depths lie farther from the light along
+    the same ray.
     """
-    n = tris.shape[0]
-    maps = np.zeros((parts, 6, size, size), np.uint64)
-    scale = size / 2.0
-    for part in prange(parts):
-        m = maps[part]
-        poly = np.empty((8, 3))
-        nxt = np.empty((8, 3))
-        for t in range(part, n, parts):
-            bit = _mask_bit(mesh_of_tri[t])
-            # Most triangles lie inside one face's pyramid (every corner strictly inside
-            # it, and the pyramid is convex): that face alone, no clipping.
-            v0 = tris[t, 0]
-            q0 = pts[v0, 0] - pos[0]
-            q1 = pts[v0, 1] - pos[1]
-            q2 = pts[v0, 2] - pos[2]
-            aq0, aq1, aq2 = abs(q0), abs(q1), abs(q2)
-            if aq0 >= aq1 and aq0 >= aq2:
-                axis = 0
-            elif aq1 >= aq2:
-                axis = 1
-            else:
-                axis = 2
-            b = (axis + 1) % 3
-            c = (axis + 2) % 3
-            s = 1.0 if pos[axis] <= pts[v0, axis] else -1.0
-            inside = True
-            x0, x1, y0, y1 = 1.0, -1.0, 1.0, -1.0
-            for q in range(3):
-                v = tris[t, q]
-                z = s * (pts[v, axis] - pos[axis])
-                x = pts[v, b] - pos[b]
-                y = pts[v, c] - pos[c]
-                if not (z > abs(x) and z > abs(y)):
-                    inside = False
-                    break
-                x, y = x / z, y / z
-                x0, x1 = min(x0, x), max(x1, x)
-                y0, y1 = min(y0, y), max(y1, y)
-            if inside:
-                face = 2 * axis + (0 if s > 0.0 else 1)
-                _mark(m, face, x0, x1, y0, y1, -1.0, -1.0, scale, size, bit)
-                continue
-            for axis in range(3):
-                b = (axis + 1) % 3
-                c = (axis + 2) % 3
-                for sgn in range(2):
-                    s = 1.0 if sgn == 0 else -1.0
-                    face = 2 * axis + sgn
-                    k = 0
-                    for q in range(3):
-                        v = tris[t, q]
-                        poly[k, 0] = s * (pts[v, axis] - pos[axis])  # z
-                        poly[k, 1] = pts[v, b] - pos[b]  # x
-                        poly[k, 2] = pts[v, c] - pos[c]  # y
-                        k += 1
-                    for plane in range(4):  # z - x >= 0, z + x >= 0, z - y >= 0, z + y >= 0
-                        k = clip_polygon(poly, nxt, k, 0, 1 if plane < 2 else 2,
-                                         -1.0 if plane % 2 == 0 else 1.0)  # fmt: skip
-                        if k == 0:
-                            break
-                    if k == 0:
-                        continue
-                    x0, x1, y0, y1 = 1.0, -1.0, 1.0, -1.0
-                    whole = False
-                    for e in range(k):
-                        z = poly[e, 0]
-                        if z <= 1e-300:  # the triangle passes through the light
-                            whole = True
-                            break
-                        x = poly[e, 1] / z
-                        y = poly[e, 2] / z
-                        x0, x1 = min(x0, x), max(x1, x)
-                        y0, y1 = min(y0, y), max(y1, y)
-                    if whole:
-                        x0, x1, y0, y1 = -1.0, 1.0, -1.0, 1.0
-                    _mark(m, face, x0, x1, y0, y1, -1.0, -1.0, scale, size, bit)
-    out = maps[0]
-    for part in range(1, parts):
-        out |= maps[part]
-    return out
-
-
-@njit(parallel=True, cache=True)
-def distant_light_map(e1, e2, lox, loy, scale, pts, tris, mesh_of_tri, size, parts):
-    """An orthographic map across a distant light: per texel of the plane spanned by
-    ``e1``, ``e2`` (both normal to the light's direction; grid coordinates
-    ``(x - lox) * scale``, ``(y - loy) * scale``), the bits of the caster meshes whose
-    triangles project into it (each triangle's projected box, grown by a texel)."""
-    n = tris.shape[0]
-    maps = np.zeros((parts, 1, size, size), np.uint64)
-    for part in prange(parts):
-        m = maps[part]
-        for t in range(part, n, parts):
-            x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
-            for q in range(3):
-                v = tris[t, q]
-                x = pts[v, 0] * e1[0] + pts[v, 1] * e1[1] + pts[v, 2] * e1[2]
-                y = pts[v, 0] * e2[0] + pts[v, 1] * e2[1] + pts[v, 2] * e2[2]
-                x0, x1 = min(x0, x), max(x1, x)
-                y0, y1 = min(y0, y), max(y1, y)
-            _mark(m, 0, x0, x1, y0, y1, lox, loy, scale, size, _mask_bit(mesh_of_tri[t]))
-    out = maps[0]
-    for part in range(1, parts):
-        out |= maps[part]
-    return out
-
-
-@njit(cache=True, inline="always")
-def map_free(maps, k, kind, ox, oy, oz, pos, frame, size, home_bit):
-    """Whether a hard shadow ray from ``(ox, oy, oz)`` towards the light meets no caster
-    for sure: its texel holds no bit but the receiver's own planar mesh's
-    (``home_bit``). The segment to a point light lies along one direction from it, the
-    ray to a distant light projects to one point: one texel holds every caster it can
-    meet. ``kind``: 0 no map, 1 point map, 2 distant map; ``maps[k]`` the light's map,
-    ``pos[k]`` its position, ``frame[k]`` a distant grid's ``e1``, ``e2``, ``lox``,
-    ``loy``, ``scale`` (indexed in place: no array views in the pixel loop, whose
-    reference counts the threads would contend for)."""
-    if kind == 0:
-        return False
     if kind == 1:
         v0, v1, v2 = ox - pos[k, 0], oy - pos[k, 1], oz - pos[k, 2]
         a0, a1, a2 = abs(v0), abs(v1), abs(v2)
@@ -554,24 +568,426 @@ def map_free(maps, k, kind, ox, oy, oz, pos, frame, size, home_bit):
             axis, z, x, y, neg = 1, a1, v2, v0, v1 < 0.0
         else:
             axis, z, x, y, neg = 2, a2, v0, v1, v2 < 0.0
-        if z <= 0.0:
-            return False
+        if not z > 0.0:
+            return -2, 0, 0, 0.0
         face = 2 * axis + (1 if neg else 0)
         i = min(size - 1, max(0, int(np.floor((x / z + 1.0) * (size / 2.0)))))
         j = min(size - 1, max(0, int(np.floor((y / z + 1.0) * (size / 2.0)))))
-        return (maps[k, face, j, i] & ~home_bit) == 0
+        return face, j, i, z
     x = ox * frame[k, 0] + oy * frame[k, 1] + oz * frame[k, 2]
     y = ox * frame[k, 3] + oy * frame[k, 4] + oz * frame[k, 5]
+    depth = ox * frame[k, 9] + oy * frame[k, 10] + oz * frame[k, 11]
     i = int(np.floor((x - frame[k, 6]) * frame[k, 8]))
     j = int(np.floor((y - frame[k, 7]) * frame[k, 8]))
     if i < 0 or j < 0 or i >= size or j >= size:
-        return True  # no caster projects out there
-    return (maps[k, 0, j, i] & ~home_bit) == 0
+        return -1, 0, 0, depth
+    return 0, j, i, depth
+
+
+@njit(cache=True, inline="always")
+def nearest_other(depths, k, face, j, i, skip):
+    """The least depth of a caster in texel ``(face, j, i)`` of light ``k``'s maps but
+    mesh ``skip``'s (:func:`light_depths`: the nearest mesh, and the next one)."""
+    if depths[k, 2, face, j, i] == skip:
+        return depths[k, 3, face, j, i]
+    return depths[k, 1, face, j, i]
+
+
+@njit(cache=True, inline="always")
+def map_verdict(depths, k, kind, ox, oy, oz, pos, frame, size, skip, margin):
+    """A hard shadow ray from ``(ox, oy, oz)`` towards light ``k`` by its maps alone
+    (:func:`light_depths`): 1 unoccluded for sure (every caster in its texel but mesh
+    ``skip``, the receiver's own planar or convex mesh, lies deeper than the origin by
+    more than ``margin``: the segment to the light is nearer than all of them), 2
+    occluded for sure (the texel is covered by casters whose every point there lies
+    nearer the light than the origin by more than ``margin``), 0 unknown (Embree must
+    answer)."""
+    if kind == 0:
+        return 0
+    face, j, i, depth = map_texel(k, kind, ox, oy, oz, pos, frame, size)
+    if face == -1:
+        return 1
+    if face < 0:
+        return 0
+    if depth < nearest_other(depths, k, face, j, i, skip) - margin:
+        return 1
+    if depth > depths[k, 0, face, j, i] + margin:
+        return 2
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _grid_of(kind, q0, q1, q2, pos, k, frame, size):
+    """Grid coordinates (texel units) and depth of a point in light ``k``'s map, with
+    its face; face -1 where the point is not strictly inside one pyramid of a point
+    map (or at the light). ``_grid_of`` of a point and :func:`map_texel` agree."""
+    if kind == 1:
+        v0, v1, v2 = q0 - pos[k, 0], q1 - pos[k, 1], q2 - pos[k, 2]
+        a0, a1, a2 = abs(v0), abs(v1), abs(v2)
+        if a0 >= a1 and a0 >= a2:
+            axis, z, x, y, neg = 0, a0, v1, v2, v0 < 0.0
+        elif a1 >= a2:
+            axis, z, x, y, neg = 1, a1, v2, v0, v1 < 0.0
+        else:
+            axis, z, x, y, neg = 2, a2, v0, v1, v2 < 0.0
+        if not (z > abs(x) and z > abs(y)):
+            return -1, 0.0, 0.0, z
+        return (2 * axis + (1 if neg else 0), (x / z + 1.0) * (size / 2.0),
+                (y / z + 1.0) * (size / 2.0), z)  # fmt: skip
+    x = q0 * frame[k, 0] + q1 * frame[k, 1] + q2 * frame[k, 2]
+    y = q0 * frame[k, 3] + q1 * frame[k, 4] + q2 * frame[k, 5]
+    depth = q0 * frame[k, 9] + q1 * frame[k, 10] + q2 * frame[k, 11]
+    return 0, (x - frame[k, 6]) * frame[k, 8], (y - frame[k, 7]) * frame[k, 8], depth
+
+
+#: Most texels a tile's box may span before the tile is left to its pixels.
+TILE_TEXELS = 400
+
+
+@njit(cache=True)
+def tile_verdict(depths, k, kind, C, pos, frame, size, skip, margin, shift):
+    """Light ``k`` at every point of a convex region (the hull of the 8 corners ``C``):
+    1 unoccluded for every ray from it (or from within ``shift`` of it), 2 occluded for
+    every such ray, 0 unknown.
+
+    The region's directions from a point light lie in the box of its corners' grid
+    coordinates when every corner is strictly inside one face's pyramid (the pyramid
+    and the region are convex, and the light's projection keeps segments straight); a
+    distant light projects it into the box of its corners' projections. That box is
+    grown by one texel and by ``shift`` (in texels at the region's nearest depth), so
+    that it holds every origin's texel of :func:`map_verdict`. Depth is linear, so the
+    region's depths lie between those of its corners (widened by ``shift``): if every
+    caster in those texels (but mesh ``skip``, the region's own planar mesh) lies deeper
+    than the region's deepest point by ``margin``, every ray is free; if every texel is
+    covered (:func:`light_depths`) by casters nearer than its nearest point by
+    ``margin``, every ray is blocked.
+    """
+    if kind == 0:
+        return 0
+    face, x, y, dmin = _grid_of(kind, C[0, 0], C[0, 1], C[0, 2], pos, k, frame, size)
+    if face < 0:
+        return 0
+    x0 = x1 = x
+    y0 = y1 = y
+    dmax = dmin
+    for q in range(1, 8):
+        f, x, y, d = _grid_of(kind, C[q, 0], C[q, 1], C[q, 2], pos, k, frame, size)
+        if f != face:
+            return 0
+        x0, x1 = min(x0, x), max(x1, x)
+        y0, y1 = min(y0, y), max(y1, y)
+        dmin = min(dmin, d)
+        dmax = max(dmax, d)
+    if kind == 1:
+        if not dmin > 0.0:
+            return 0
+        grow = 1.0 + shift * (size / 2.0) * 2.0 / dmin
+    else:
+        grow = 1.0 + shift * frame[k, 8]
+    i0 = int(np.floor(x0 - grow))
+    i1 = int(np.floor(x1 + grow))
+    j0 = int(np.floor(y0 - grow))
+    j1 = int(np.floor(y1 + grow))
+    if kind == 1 and (i0 < 0 or j0 < 0 or i1 >= size or j1 >= size):
+        return 0  # an origin could fall in the next face: left to the pixels
+    if kind == 2 and (i1 < 0 or j1 < 0 or i0 >= size or j0 >= size):
+        return 1  # wholly off the grid: no caster projects there
+    i0, i1 = max(i0, 0), min(i1, size - 1)
+    j0, j1 = max(j0, 0), min(j1, size - 1)
+    if (i1 - i0 + 1) * (j1 - j0 + 1) > TILE_TEXELS:
+        return 0
+    nearest = np.inf
+    deepest = -np.inf
+    for j in range(j0, j1 + 1):
+        for i in range(i0, i1 + 1):
+            nearest = min(nearest, nearest_other(depths, k, face, j, i, skip))
+            deepest = max(deepest, depths[k, 0, face, j, i])
+    if dmax + 2.0 * shift < nearest - margin:
+        return 1
+    if dmin - 2.0 * shift > deepest + margin:
+        return 2
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _project_face(kind, face, q0, q1, q2, pos, frame, size):
+    """A point in face ``face``'s grid of a map (point maps: any point in front of the
+    face's plane through the light, ``z > 0``): grid ``x``, ``y`` and depth."""
+    if kind == 1:
+        axis = face // 2
+        s = 1.0 if face % 2 == 0 else -1.0
+        b = (axis + 1) % 3
+        c = (axis + 2) % 3
+        qa = q0 if axis == 0 else (q1 if axis == 1 else q2)
+        qb = q0 if b == 0 else (q1 if b == 1 else q2)
+        qc = q0 if c == 0 else (q1 if c == 1 else q2)
+        z = s * (qa - pos[axis])
+        return (
+            ((qb - pos[b]) / z + 1.0) * (size / 2.0),
+            ((qc - pos[c]) / z + 1.0) * (size / 2.0),
+            z,
+        )
+    x = q0 * frame[0] + q1 * frame[1] + q2 * frame[2]
+    y = q0 * frame[3] + q1 * frame[4] + q2 * frame[5]
+    return (
+        (x - frame[6]) * frame[8],
+        (y - frame[7]) * frame[8],
+        q0 * frame[9] + q1 * frame[10] + q2 * frame[11],
+    )
+
+
+@njit(cache=True)
+def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
+    """The pieces of a triangle (``corners`` 3, or a segment: 2) in each face of a map:
+    world-space corners clipped to the face's pyramid (point maps; a distant map has one
+    face, nothing clipped). Writes faces to ``out_face`` and corners (up to 7) to
+    ``out[piece]``; returns the piece count and whether one piece reaches the light."""
+    if kind == 2:
+        out_face[0] = 0
+        for q in range(corners):
+            v = a if q == 0 else (b if q == 1 else c)
+            for r in range(3):
+                out[0, q, r] = v[r]
+        out[0, 7, 0] = corners
+        return 1, False
+    # most pieces lie strictly inside one face's pyramid (convex): that face, unclipped
+    q0, q1, q2 = a[0] - pos[0], a[1] - pos[1], a[2] - pos[2]
+    aq0, aq1, aq2 = abs(q0), abs(q1), abs(q2)
+    axis = 0 if (aq0 >= aq1 and aq0 >= aq2) else (1 if aq1 >= aq2 else 2)
+    bb = (axis + 1) % 3
+    cc = (axis + 2) % 3
+    s = 1.0 if pos[axis] <= a[axis] else -1.0
+    inside = True
+    for q in range(corners):
+        v = a if q == 0 else (b if q == 1 else c)
+        z = s * (v[axis] - pos[axis])
+        if not (z > abs(v[bb] - pos[bb]) and z > abs(v[cc] - pos[cc])):
+            inside = False
+    if inside:
+        out_face[0] = 2 * axis + (0 if s > 0.0 else 1)
+        for q in range(corners):
+            v = a if q == 0 else (b if q == 1 else c)
+            for r in range(3):
+                out[0, q, r] = v[r]
+        out[0, 7, 0] = corners
+        return 1, False
+    count = 0
+    through = False
+    for axis in range(3):
+        bb = (axis + 1) % 3
+        cc = (axis + 2) % 3
+        for sgn in range(2):
+            s = 1.0 if sgn == 0 else -1.0
+            k = 0
+            for q in range(corners):
+                v = a if q == 0 else (b if q == 1 else c)
+                poly[k, 0] = s * (v[axis] - pos[axis])
+                poly[k, 1] = v[bb] - pos[bb]
+                poly[k, 2] = v[cc] - pos[cc]
+                k += 1
+            for plane in range(4):
+                k = clip_polygon(poly, nxt, k, 0, 1 if plane < 2 else 2,
+                                 -1.0 if plane % 2 == 0 else 1.0)  # fmt: skip
+                if k == 0:
+                    break
+            if k == 0:
+                continue
+            f = 2 * axis + sgn
+            out_face[count] = f
+            for e in range(k):
+                if poly[e, 0] <= 1e-300:
+                    through = True
+                r = 0
+                out[count, e, axis] = s * poly[e, 0] + pos[axis]
+                out[count, e, bb] = poly[e, 1] + pos[bb]
+                out[count, e, cc] = poly[e, 2] + pos[cc]
+            out[count, 7, 0] = k
+            count += 1
+    return count, through
+
+
+@njit(parallel=True, cache=True)
+def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, edge_lo,
+                 edge_hi, size, near, parts):  # fmt: skip
+    """Per texel of a light's map, a depth beyond which every ray in the texel is
+    occluded: ``+inf`` where that is not known. ``(6, size, size)`` (a distant map: face
+    0 alone is filled).
+
+    Per caster mesh ``m`` (triangles ``mesh_lo[m]:mesh_hi[m]``, edges
+    ``edge_lo[m]:edge_hi[m]``): a texel is *covered* by the mesh when its centre lies in
+    the projection of one of the mesh's triangles and no edge of the mesh that can
+    bound the union of those projections passes within a texel of it; an edge bounds
+    it only where it is open (``c2 = -1``), shared by more than two triangles
+    (``c2 = -2``) or where its two triangles' third corners (``c1``, ``c2``) lie on the
+    same side of the plane through the edge and the light (or on it, to rounding):
+    elsewhere the two triangles' projections lie on either side of the edge's. The
+    union of projections is then the whole texel, so every ray in its directions meets a
+    triangle of the mesh, at a point no deeper than the deepest corner of the triangles
+    marked there (depth is linear on a triangle: ``z`` along the face's axis from a
+    point light, ``p . w`` along a distant light's direction). A texel marked by a
+    triangle that comes within ``near`` of a point light is left unknown (the shadow
+    ray stops short of the light). The texel's depth is the least such bound over the
+    meshes covering it.
+    """
+    faces = 6 if kind == 1 else 1
+    out = np.full((4, 6, size, size), np.inf)
+    out[2] = -1.0
+    D = out[0]
+    n_meshes = mesh_lo.shape[0]
+    Z = np.empty((parts, faces, size, size))
+    Zn = np.empty((parts, faces, size, size))
+    C = np.empty((parts, faces, size, size), np.bool_)
+    B = np.empty((parts, faces, size, size), np.bool_)
+    for m in range(n_meshes):
+        Z[:] = -np.inf
+        Zn[:] = np.inf
+        C[:] = False
+        B[:] = False
+        for part in prange(parts):
+            poly = np.empty((8, 3))
+            nxt = np.empty((8, 3))
+            pf = np.empty(6, np.int64)
+            piece = np.empty((6, 8, 3))
+            a = np.empty(3)
+            b = np.empty(3)
+            c = np.empty(3)
+            gx = np.empty(8)
+            gy = np.empty(8)
+            for t in range(mesh_lo[m] + part, mesh_hi[m], parts):
+                for r in range(3):
+                    a[r] = pts[tris[t, 0], r]
+                    b[r] = pts[tris[t, 1], r]
+                    c[r] = pts[tris[t, 2], r]
+                count, through = _face_pieces(kind, pos, a, b, c, 3, poly, nxt, pf, piece)
+                for e in range(count):
+                    f = pf[e]
+                    k = int(piece[e, 7, 0])
+                    zmax = -np.inf
+                    zmin = np.inf
+                    x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+                    for q in range(k):
+                        x, y, z = _project_face(kind, f, piece[e, q, 0], piece[e, q, 1],
+                                                piece[e, q, 2], pos, frame, size)  # fmt: skip
+                        gx[q], gy[q] = x, y
+                        zmax, zmin = max(zmax, z), min(zmin, z)
+                        x0, x1 = min(x0, x), max(x1, x)
+                        y0, y1 = min(y0, y), max(y1, y)
+                    if through:
+                        zmin = -np.inf
+                    if through or (kind == 1 and not zmin > near):
+                        zmax = np.inf  # too near the light: no bound here
+                        x0, x1, y0, y1 = (0.0, size, 0.0, size) if through else (x0, x1, y0, y1)
+                    i0 = max(0, int(np.floor(x0)) - 1)
+                    i1 = min(size - 1, int(np.floor(x1)) + 1)
+                    j0 = max(0, int(np.floor(y0)) - 1)
+                    j1 = min(size - 1, int(np.floor(y1)) + 1)
+                    for j in range(j0, j1 + 1):
+                        for i in range(i0, i1 + 1):
+                            if zmax > Z[part, f, j, i]:
+                                Z[part, f, j, i] = zmax
+                            if zmin < Zn[part, f, j, i]:
+                                Zn[part, f, j, i] = zmin
+                    if through:
+                        continue
+                    # texel centres inside the piece (a fan of its corners)
+                    for q in range(1, k - 1):
+                        ax, ay = gx[0], gy[0]
+                        bx, by = gx[q], gy[q]
+                        cx, cy = gx[q + 1], gy[q + 1]
+                        area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+                        if not abs(area) > 1e-9:
+                            continue
+                        sg = 1.0 if area > 0.0 else -1.0
+                        lo_i = max(0, int(np.ceil(min(ax, min(bx, cx)) - 0.5)))
+                        hi_i = min(size - 1, int(np.floor(max(ax, max(bx, cx)) - 0.5)))
+                        lo_j = max(0, int(np.ceil(min(ay, min(by, cy)) - 0.5)))
+                        hi_j = min(size - 1, int(np.floor(max(ay, max(by, cy)) - 0.5)))
+                        for j in range(lo_j, hi_j + 1):
+                            py = j + 0.5
+                            for i in range(lo_i, hi_i + 1):
+                                px = i + 0.5
+                                e0 = sg * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+                                e1 = sg * ((cx - bx) * (py - by) - (cy - by) * (px - bx))
+                                e2 = sg * ((ax - cx) * (py - cy) - (ay - cy) * (px - cx))
+                                if e0 >= 0.0 and e1 >= 0.0 and e2 >= 0.0:
+                                    C[part, f, j, i] = True
+            for e in range(edge_lo[m] + part, edge_hi[m], parts):
+                for r in range(3):
+                    a[r] = pts[ea[e], r]
+                    b[r] = pts[eb[e], r]
+                bound = c2[e] < 0
+                if not bound:
+                    if kind == 1:
+                        u0, u1, u2 = a[0] - pos[0], a[1] - pos[1], a[2] - pos[2]
+                        v0, v1, v2 = b[0] - pos[0], b[1] - pos[1], b[2] - pos[2]
+                        o0, o1, o2 = pos[0], pos[1], pos[2]
+                    else:
+                        u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+                        v0, v1, v2 = frame[9], frame[10], frame[11]
+                        o0, o1, o2 = a[0], a[1], a[2]
+                    n0 = u1 * v2 - u2 * v1
+                    n1 = u2 * v0 - u0 * v2
+                    n2 = u0 * v1 - u1 * v0
+                    w0 = pts[c1[e], 0] - o0
+                    w1 = pts[c1[e], 1] - o1
+                    w2 = pts[c1[e], 2] - o2
+                    s1 = n0 * w0 + n1 * w1 + n2 * w2
+                    l1 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+                    w0 = pts[c2[e], 0] - o0
+                    w1 = pts[c2[e], 1] - o1
+                    w2 = pts[c2[e], 2] - o2
+                    s2 = n0 * w0 + n1 * w1 + n2 * w2
+                    l2 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+                    tol = 1e-9 * np.sqrt(n0 * n0 + n1 * n1 + n2 * n2) * max(l1, l2)
+                    bound = not ((s1 > tol and s2 < -tol) or (s1 < -tol and s2 > tol))
+                if not bound:
+                    continue
+                count, through = _face_pieces(kind, pos, a, b, a, 2, poly, nxt, pf, piece)
+                for q in range(count):
+                    f = pf[q]
+                    k = int(piece[q, 7, 0])
+                    x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+                    if through:
+                        x0, x1, y0, y1 = 0.0, size, 0.0, size
+                    else:
+                        for r in range(k):
+                            x, y, z = _project_face(kind, f, piece[q, r, 0], piece[q, r, 1],
+                                                    piece[q, r, 2], pos, frame, size)  # fmt: skip
+                            x0, x1 = min(x0, x), max(x1, x)
+                            y0, y1 = min(y0, y), max(y1, y)
+                    i0 = max(0, int(np.floor(x0)) - 1)
+                    i1 = min(size - 1, int(np.floor(x1)) + 1)
+                    j0 = max(0, int(np.floor(y0)) - 1)
+                    j1 = min(size - 1, int(np.floor(y1)) + 1)
+                    for j in range(j0, j1 + 1):
+                        for i in range(i0, i1 + 1):
+                            B[part, f, j, i] = True
+        for f in prange(faces):
+            for j in range(size):
+                for i in range(size):
+                    z = -np.inf
+                    zn = np.inf
+                    cov = False
+                    bnd = False
+                    for part in range(parts):
+                        z = max(z, Z[part, f, j, i])
+                        zn = min(zn, Zn[part, f, j, i])
+                        cov = cov or C[part, f, j, i]
+                        bnd = bnd or B[part, f, j, i]
+                    if cov and not bnd and z < D[f, j, i]:
+                        D[f, j, i] = z
+                    if zn < out[1, f, j, i]:  # the nearest mesh so far
+                        out[3, f, j, i] = out[1, f, j, i]
+                        out[1, f, j, i] = zn
+                        out[2, f, j, i] = m
+                    elif zn < out[3, f, j, i]:
+                        out[3, f, j, i] = zn
+    return out
 
 
 # --- the triangle under each pixel, by rasterisation --------------------------------
 @njit(cache=True, inline="always")
-def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri):
+def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
     """Scan-convert one screen-space triangle into rows ``row0 <= i < row1``: pixel
     centres inside it (edge functions; an edge's own centres go to one side only, the
     top-left rule, so that two triangles sharing an edge never both or neither take a
@@ -633,10 +1049,12 @@ def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri):
             if z < depth[k]:
                 depth[k] = z
                 tri[i * w + j] = t
+                if zbuf.shape[0]:
+                    zbuf[i * w + j] = z
 
 
 @njit(parallel=True, cache=True)
-def rasterize(mat, w, h, pts, tris, bands):
+def rasterize(mat, w, h, pts, tris, bands, ids, zbuf):
     """The triangle drawn at every pixel centre of a ``w`` x ``h`` viewport (row 0 at the
     bottom), -1 where none: the nearest of the triangles whose projection covers it.
 
@@ -650,6 +1068,11 @@ def rasterize(mat, w, h, pts, tris, bands):
     (``-w <= z <= w``) are clipped in clip space
     first (:func:`clip_polygon`) and drawn as a fan. The same decision as GL's rasteriser
     up to its depth precision and its tie rule: the triangle it shades at the pixel.
+
+    ``ids`` names the triangles in what is written (``ids[t]`` for row ``t`` of ``tris``;
+    empty: ``t`` itself), so that a subset of a scene's triangles can be drawn; ``zbuf``
+    (``w h`` floats, or empty) receives the depth ``z/w`` of the triangle drawn at each
+    pixel centre (left as it is at the background).
     """
     n_pts = pts.shape[0]
     clip = np.empty((n_pts, 4))
@@ -716,13 +1139,14 @@ def rasterize(mat, w, h, pts, tris, bands):
         for t in range(n):
             if last[t] < band or first[t] > band:
                 continue
+            tid = ids[t] if ids.shape[0] else t
             if first[t] >= 0:
                 for q in range(3):
                     v = tris[t, q]
                     sx[q] = scr[v, 0]
                     sy[q] = scr[v, 1]
                     sz[q] = scr[v, 2]
-                _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri)
+                _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
                 continue
             # clip against z >= -w and z <= w (Sutherland-Hodgman), then a fan
             k = 3
@@ -745,7 +1169,7 @@ def rasterize(mat, w, h, pts, tris, bands):
                     sy[q] = (poly[e, 1] * iw + 1.0) * 0.5 * h
                     sz[q] = poly[e, 2] * iw
                 if ok:
-                    _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri)
+                    _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
     return tri
 
 

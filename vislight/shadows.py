@@ -418,18 +418,28 @@ class PixelShadows:
     reached : ndarray, shape (H, W, L), bool
         Points the light reaches on their shaded side: ``d > 0``, inside a spot's cone
         and, unless every point was asked for, facing it (``n.l > 0``).
+    texels : ndarray, shape (H, blocks, W, 4), uint8, or None
+        A renderer's call (``texels=blocks``): ``rint(255 V)`` as the shader's texture
+        (light ``m`` in block ``m // 4``, component ``m % 4``), 255 elsewhere; the
+        three arrays above are then ``None``.
     seconds : dict
         Wall time: ``rays`` (the one compiled pass: the point under each pixel, its
         normals and offsets, the shadow rays).
     """
 
     def __init__(
-        self, visibility: NDArray, covered: NDArray, reached: NDArray, seconds: dict
+        self,
+        visibility: NDArray | None,
+        covered: NDArray | None,
+        reached: NDArray | None,
+        seconds: dict,
+        texels: NDArray | None = None,
     ) -> None:
         self.visibility = visibility
         self.covered = covered
         self.reached = reached
         self.seconds = seconds
+        self.texels = texels
 
 
 def pixel_visibility(
@@ -442,6 +452,7 @@ def pixel_visibility(
     samples: int | None = None,
     need_facing: bool = True,
     primary: str = "auto",
+    texels: int = 0,
 ) -> PixelShadows:
     """``V`` per pixel of ``renderer``'s current view and per light of ``lights``.
 
@@ -453,16 +464,21 @@ def pixel_visibility(
     occluders with the camera's matrix (a depth test per pixel centre, as GL does;
     :func:`vislight._shadow_kernels.rasterize`), ``"rays"`` by Embree's first hit of the
     pixel's ray; they differ only where a pixel centre lies on an edge or two surfaces
-    are within rounding of each other; ``"auto"`` rasterises up to as many triangles as
-    pixels and casts rays past that (docs/shader.md, "Shadows": at 1024x768 one light,
-    100k triangles: 52 ms against 95 ms for the points under the pixels on one core;
-    1M: 132 against 129 ms). Its shading normal (interpolated point normal or
+    are within rounding of each other; ``"auto"`` rasterises the meshes with fewer
+    triangles than pixels in their screen box and casts rays inside the boxes of the
+    others (docs/shader.md, "Shadows"). Its shading normal (interpolated point normal or
     face normal, flipped on back faces when ``two_sided``) decides which lights
     it faces (``n.l > 0``; elsewhere no ray is needed: the diffuse and specular
     terms are 0); smooth meshes start their shadow rays from Hanika's
     terminator-corrected point (docs/model.md, "Self-intersection").
     ``need_facing=False`` casts rays for every covered pixel (Gouraud, whose
     interpolated terms need ``V`` where the pixel's own ``n.l <= 0``).
+
+    ``texels=blocks`` (a renderer's call) computes only what a renderer draws with:
+    ``V`` where each light reaches the shaded side, settled tile by tile where the
+    lights' maps allow (:func:`vislight._shadow_kernels.frame_visibility`), returned as
+    the RGBA8 texture of ``blocks`` blocks of 4 lights (``PixelShadows.texels``,
+    ``(H, blocks, W, 4)``; ``visibility``, ``covered`` and ``reached`` are ``None``).
     """
     import time
 
@@ -477,7 +493,8 @@ def pixel_visibility(
     cam = renderer.GetActiveCamera()
     aspect = renderer.GetTiledAspectRatio()
     mat = cam.GetCompositeProjectionTransformMatrix(aspect, -1, 1)
-    inv = np.linalg.inv(np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)]))
+    composite = np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)])
+    inv = np.linalg.inv(composite)
     geo = occluders.geometry
     n_l = len(lights)
     cast = [j for j, light in enumerate(lights) if casts_shadows(light)]
@@ -485,29 +502,55 @@ def pixel_visibility(
     smooth_mesh = np.array([not getattr(m, "flat", True) for m in geo.meshes], dtype=bool)
     curved = np.array(geo.curved, dtype=bool) & smooth_mesh
     boxes, planar = _boxes(geo)
-    maps, map_kind, map_frame = _light_maps(geo, [lights[j] for j in cast], rays[-1])
+    depths, map_kind, map_frame = _light_maps(geo, [lights[j] for j in cast], rays[-1])
+    if map_kind.any():  # only maps use it: from a light's second frame on
+        convex, centroid = _convex(geo)
+    else:
+        convex, centroid = np.zeros(len(geo.meshes), dtype=bool), np.zeros((len(geo.meshes), 3))
+    tiles = texels > 0
+    zbuf = np.zeros(0)
+    ray_boxes = np.zeros((0, 4), np.int64)
     if primary == "auto":  # measured: rasterising costs per triangle, rays per pixel
-        primary = "raster" if geo.tris.shape[0] <= w * h else "rays"
-    if primary == "raster":
-        composite = np.array([[mat.GetElement(i, j) for j in range(4)] for i in range(4)])
-        raster = kern.rasterize(composite, int(w), int(h), geo.points, geo.tris, RASTER_BANDS)
+        heavy, ray_boxes = _heavy_meshes(geo, composite, int(w), int(h))
+        if heavy.all():
+            raster = np.zeros(0, np.int64)
+            ray_boxes = np.zeros((0, 4), np.int64)
+        else:
+            sub_pts, sub_tris, ids = _raster_subset(geo, ~heavy)
+            zbuf = np.empty(w * h) if tiles else zbuf
+            raster = kern.rasterize(composite, int(w), int(h), sub_pts, sub_tris, RASTER_BANDS,
+                                    ids, zbuf)  # fmt: skip
+    elif primary == "raster":
+        zbuf = np.empty(w * h) if tiles else zbuf
+        raster = kern.rasterize(composite, int(w), int(h), geo.points, geo.tris, RASTER_BANDS,
+                                np.zeros(0, np.int64), zbuf)  # fmt: skip
     elif primary == "rays":
         raster = np.zeros(0, np.int64)
     else:
         raise ValueError(f"primary must be 'auto', 'raster' or 'rays', got {primary!r}")
-    vis = np.ones((h * w, n_l), np.float32)
-    reached = np.zeros((h * w, n_l), dtype=bool)
-    covered = np.empty(h * w, dtype=bool)
+    if tiles:
+        tex = np.full(h * texels * w * 4, 255, np.uint8)
+        vis = np.zeros((0, max(n_l, 1)), np.float32)
+        reached = np.zeros((0, max(n_l, 1)), dtype=bool)
+        covered = np.zeros(0, dtype=bool)
+    else:
+        tex = np.zeros(0, np.uint8)
+        vis = np.ones((h * w, n_l), np.float32)
+        reached = np.zeros((h * w, n_l), dtype=bool)
+        covered = np.empty(h * w, dtype=bool)
     kern.frame_visibility(
         geo.scene.handle, rtc.query_arguments(True), inv, int(w), int(h),
         np.asarray(geo.center, dtype=np.float64), geo.geom_base, geo.tris, geo.points,
         geo.vnormals, geo.fnormals, geo.mesh_of_tri, smooth_mesh, curved,
         np.asarray(cam.GetPosition(), dtype=np.float64), bool(cam.GetParallelProjection()),
         bool(two_sided), pack_lights([lights[j] for j in cast]).reshape(-1, 14),
-        np.array(cast, dtype=np.int64), *rays, float(geo.eps), boxes, planar,
-        maps, map_kind, map_frame, bool(need_facing), raster, vis, covered, reached,
+        np.array(cast, dtype=np.int64), *rays, float(geo.eps), boxes, planar, convex, centroid,
+        depths, map_kind, map_frame, bool(need_facing), raster, zbuf, ray_boxes,
+        tiles, vis, covered, reached, tex, int(texels),
     )  # fmt: skip
     seconds = {"rays": time.perf_counter() - t0}
+    if tiles:
+        return PixelShadows(None, None, None, seconds, tex.reshape(h, texels, w, 4))
     return PixelShadows(
         vis.reshape(h, w, n_l), covered.reshape(h, w), reached.reshape(h, w, n_l), seconds
     )
@@ -515,6 +558,9 @@ def pixel_visibility(
 
 #: Bands of rows rasterised in parallel (each with its own depth buffer).
 RASTER_BANDS = 4
+#: A mesh is cast for (not rasterised) when it has more triangles than this many times
+#: the pixels of its screen box (measured, docs/shader.md "Shadows").
+RAYS_PER_TRIANGLE = 1.0
 #: Light maps kept per geometry (least recently used dropped).
 _MAPS_KEPT = 16
 #: Hard lights of a frame that get a map (3 MiB each, and as much again for the frame's
@@ -522,15 +568,204 @@ _MAPS_KEPT = 16
 _MAPS_PER_FRAME = 8
 
 
-def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tuple:
-    """Per shadow-casting light, its light-space map of the casters
-    (:func:`vislight._shadow_kernels.point_light_map`, ``distant_light_map``), or none.
+def _heavy_meshes(geometry: Any, composite: NDArray, w: int, h: int) -> tuple[NDArray, NDArray]:
+    """Which triangle meshes to cast rays for rather than rasterise (more triangles than
+    pixels in their screen box, by :data:`RAYS_PER_TRIANGLE`), and those boxes
+    ``(x0, x1, y0, y1)`` (inclusive pixel bounds, grown by a pixel): the projection of
+    each mesh's bounding box, the whole viewport where a corner lies behind the eye."""
+    boxes = _mesh_boxes(geometry)
+    counts = np.diff(geometry.tri_offsets)
+    corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+    heavy = np.zeros(len(counts), dtype=bool)
+    out = []
+    for m, (lo, hi) in enumerate(boxes):
+        if counts[m] == 0:
+            continue
+        c = np.where(corners == 0, lo, hi)
+        q = np.column_stack([c, np.ones(8)]) @ composite.T
+        if (q[:, 3] <= 0).any():
+            box = (0, w - 1, 0, h - 1)
+        else:
+            x = (q[:, 0] / q[:, 3] + 1) * 0.5 * w
+            y = (q[:, 1] / q[:, 3] + 1) * 0.5 * h
+            box = (
+                max(0, int(np.floor(x.min())) - 1),
+                min(w - 1, int(np.ceil(x.max())) + 1),
+                max(0, int(np.floor(y.min())) - 1),
+                min(h - 1, int(np.ceil(y.max())) + 1),
+            )
+        if box[0] > box[1] or box[2] > box[3]:
+            continue  # off screen: drawn nowhere (either way)
+        area = (box[1] - box[0] + 1) * (box[3] - box[2] + 1)
+        if counts[m] > RAYS_PER_TRIANGLE * area:
+            heavy[m] = True
+            out.append(box)
+    return heavy, np.array(out, dtype=np.int64).reshape(-1, 4)
 
-    A hard light (one sample) gets a map on the second frame that shows it unchanged
-    (position or direction), and keeps it while the geometry and the light stay: a light
-    that moves every frame (a camera light) never pays for one. Returns the maps
-    ``(K, 6, n, n)``, their kinds (0 none, 1 point, 2 distant) and the distant grids'
-    frames ``(K, 9)``: ``e1``, ``e2``, ``lox``, ``loy``, ``scale``.
+
+def _mesh_boxes(geometry: Any) -> NDArray:
+    """Bounding boxes ``(M, 2, 3)`` of every triangle mesh (cached on the geometry)."""
+    cached = geometry.__dict__.get("_vislight_mesh_boxes")
+    if cached is None:
+        off = geometry.point_offsets
+        cached = np.array([
+            [geometry.points[off[m]:off[m + 1]].min(0), geometry.points[off[m]:off[m + 1]].max(0)]
+            if off[m + 1] > off[m] else [np.zeros(3), np.zeros(3)]
+            for m in range(len(off) - 1)
+        ]).reshape(-1, 2, 3)  # fmt: skip
+        geometry._vislight_mesh_boxes = cached
+    return cached
+
+
+def _raster_subset(geometry: Any, use: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """The points, triangles (renumbered) and triangle ids of the meshes ``use`` picks,
+    for :func:`vislight._shadow_kernels.rasterize` (cached per choice on the geometry)."""
+    if use.all():
+        return geometry.points, geometry.tris, np.zeros(0, np.int64)
+    cache = geometry.__dict__.setdefault("_vislight_raster_subsets", {})
+    key = tuple(np.flatnonzero(use).tolist())
+    if key not in cache:
+        toff, poff = geometry.tri_offsets, geometry.point_offsets
+        pts, tris, ids = [], [], []
+        base = 0
+        for m in key:
+            pts.append(geometry.points[poff[m] : poff[m + 1]])
+            tris.append(geometry.tris[toff[m] : toff[m + 1]] - poff[m] + base)
+            ids.append(np.arange(toff[m], toff[m + 1]))
+            base += poff[m + 1] - poff[m]
+        cache.clear()  # one choice kept: it changes only with the view's scale
+        cache[key] = (
+            np.concatenate(pts) if pts else np.zeros((0, 3)),
+            np.concatenate(tris).astype(geometry.tris.dtype) if tris else geometry.tris[:0],
+            np.concatenate(ids).astype(np.int64) if ids else np.zeros(0, np.int64),
+        )
+    return cache[key]
+
+
+def _edges(geometry: Any) -> tuple[NDArray, ...]:
+    """Every triangle mesh's edges, once each: ends ``ea``, ``eb``, the third corners of
+    its triangles ``c1``, ``c2`` (``c2 = -1``: an open edge, ``-2``: shared by more than
+    two triangles) and each mesh's range ``lo``, ``hi`` (cached on the geometry)."""
+    cached = geometry.__dict__.get("_vislight_edges")
+    if cached is not None:
+        return cached
+    toff = geometry.tri_offsets
+    parts = []
+    lo, hi = [], []
+    count = 0
+    for m in range(len(toff) - 1):
+        t = geometry.tris[toff[m] : toff[m + 1]].astype(np.int64)
+        ends = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        third = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
+        a, b = ends.min(1), ends.max(1)
+        key = a * (int(geometry.points.shape[0]) + 1) + b
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]]) if ks.size else np.zeros(0, int)
+        counts = np.diff(np.r_[starts, ks.size])
+        first = order[starts]
+        second = order[np.minimum(starts + 1, max(ks.size - 1, 0))]
+        c2 = np.where(counts == 2, third[second], -1)
+        c2[counts > 2] = -2
+        parts.append((a[first], b[first], third[first], c2))
+        lo.append(count)
+        count += first.size
+        hi.append(count)
+    cat = [
+        np.concatenate([p[i] for p in parts]).astype(np.int64) if parts else np.zeros(0, np.int64)
+        for i in range(4)
+    ]
+    cached = (*cat, np.array(lo, np.int64), np.array(hi, np.int64))
+    geometry._vislight_edges = cached
+    return cached
+
+
+#: The most points of a mesh that :func:`_convex` tests.
+CONVEX_POINTS = 100_000
+
+
+def _convex(geometry: Any) -> tuple[NDArray, NDArray]:
+    """Which triangle meshes bound a convex body, and each mesh's vertex centroid
+    (cached on the geometry).
+
+    A mesh is taken as convex when it is closed (every edge shared by exactly two
+    triangles), connected, every triangle's plane has the centroid strictly on one
+    side, at every edge each triangle's third corner lies on the centroid's side of
+    the other triangle's plane (no dihedral angle past 180 degrees; to ``1e-7`` of the
+    scene's diagonal in height, the rounding of float32 vertices: a lat-long sphere's
+    planar quads), and the volume of the cones from the centroid over its triangles
+    equals that of the points' convex hull (to ``1e-6``): a dent too gentle for the
+    local test still shows there. A closed, connected, locally convex surface bounds a
+    convex body, so the plane of each of its triangles holds the mesh on its inner side:
+    a segment whose ends lie outside that plane (by the shadow ray's offset, leaving it
+    at an angle) cannot meet the mesh. Meshes of more than :data:`CONVEX_POINTS` points
+    are not tested (the hull's cost: 0.2 s for 50k points, 4 s for 500k).
+    """
+    cached = geometry.__dict__.get("_vislight_convex")
+    if cached is not None:
+        return cached
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    ea, eb, c1, c2, lo, hi = _edges(geometry)
+    poff = geometry.point_offsets
+    pts = geometry.points
+    n_m = len(lo)
+    convex = np.zeros(n_m, dtype=bool)
+    centroid = np.zeros((n_m, 3))
+    for m in range(n_m):
+        e = slice(int(lo[m]), int(hi[m]))
+        if hi[m] == lo[m] or (c2[e] < 0).any() or poff[m + 1] - poff[m] > CONVEX_POINTS:
+            continue
+        used = np.unique(np.concatenate([ea[e], eb[e]]))
+        cen = pts[used].mean(0)
+        centroid[m] = cen
+        size = int(poff[m + 1] - poff[m])
+        graph = coo_matrix(
+            (np.ones(hi[m] - lo[m]), (ea[e] - poff[m], eb[e] - poff[m])), shape=(size, size)
+        )
+        _, labels = connected_components(graph, directed=False)
+        if np.unique(labels[used - poff[m]]).size != 1:
+            continue
+        a, b = pts[ea[e]], pts[eb[e]]
+        ok = True
+        for own, other in ((c1[e], c2[e]), (c2[e], c1[e])):
+            n = np.cross(b - a, pts[own] - a)
+            length = np.linalg.norm(n, axis=1)
+            inner = np.einsum("ij,ij->i", n, cen - a)
+            far = np.einsum("ij,ij->i", n, pts[other] - a)
+            tol = 1e-7 * geometry.diagonal * length
+            if not (np.abs(inner) > tol).all() or (far * np.sign(inner) < -tol).any():
+                ok = False
+                break
+        if ok:
+            from scipy.spatial import ConvexHull
+
+            tri = geometry.tris[geometry.tri_offsets[m] : geometry.tri_offsets[m + 1]]
+            q = pts[tri] - cen
+            cones = np.abs(np.einsum("ij,ij->i", q[:, 0], np.cross(q[:, 1], q[:, 2]))).sum() / 6
+            try:
+                hull = ConvexHull(pts[used]).volume
+            except Exception:  # noqa: BLE001 - qhull: flat or degenerate point sets
+                hull = np.inf
+            ok = abs(hull - cones) <= 1e-6 * hull
+        convex[m] = ok
+    cached = (convex, centroid)
+    geometry._vislight_convex = cached
+    return cached
+
+
+def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tuple:
+    """Per shadow-casting light, its light-space maps of the casters, or none
+    (:func:`vislight._shadow_kernels.light_depths`: per texel, the nearest caster
+    meshes' depths and a depth beyond which a caster surely hides the light).
+
+    A hard light (one sample) gets maps on the second frame that shows it unchanged
+    (position or direction), and keeps them while the geometry and the light stay: a
+    light that moves every frame (a camera light) never pays for them. Returns the maps
+    ``(K, 4, 6, n, n)``, their kinds (0 none, 1 point, 2 distant) and the frames
+    ``(K, 12)``: a distant grid's ``e1``, ``e2``, ``lox``, ``loy``, ``scale`` and the
+    light's direction ``w``.
     """
     from . import _shadow_kernels as kern
     from .renderers.raytrace.threads import default_threads
@@ -538,7 +773,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
     size = kern.MAP_SIZE
     cache = geometry.__dict__.setdefault("_vislight_light_maps", {})
     keys, kinds = [], np.zeros(len(lights), np.int64)
-    frames = np.zeros((len(lights), 9))
+    frames = np.zeros((len(lights), 12))
     for k, light in enumerate(lights):
         if counts[k] != 1 or k >= _MAPS_PER_FRAME:
             keys.append(None)
@@ -548,46 +783,48 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
         key = ("distant" if distant else "point", *np.asarray(vec, dtype=np.float64).tolist())
         keys.append(key)
         if key not in cache:
-            cache[key] = None  # seen once: a map from the next frame on, if it stays
+            cache[key] = None  # seen once: maps from the next frame on, if it stays
             while len(cache) > _MAPS_KEPT:
                 cache.pop(next(iter(cache)))
             continue
         entry = cache.pop(key)  # re-insert: most recently used last
         if entry is None:
             parts = default_threads()
+            edges = _edges(geometry)
+            toff = geometry.tri_offsets
+            lo, hi = np.asarray(toff[:-1], np.int64), np.asarray(toff[1:], np.int64)
+            near = 64.0 * float(geometry.eps)
             if distant:
-                e1, e2 = (b[0] for b in _basis(-light.direction[None, :]))
+                wdir = np.asarray(light.direction, dtype=np.float64)
+                wdir = wdir / np.linalg.norm(wdir)
+                e1, e2 = (b[0] for b in _basis(-wdir[None, :]))
                 x, y = geometry.points @ e1, geometry.points @ e2
                 span = max(float(np.ptp(x)), float(np.ptp(y)), 1e-300) * (1.0 + 1e-6)
                 lox, loy = float(x.min()) - 1e-6 * span, float(y.min()) - 1e-6 * span
                 scale = size / (span * (1.0 + 4e-6))
-                grid = kern.distant_light_map(
-                    e1, e2, lox, loy, scale, geometry.points, geometry.tris,
-                    geometry.mesh_of_tri, size, parts,
-                )  # fmt: skip
-                full = np.zeros((6, size, size), np.uint64)
-                full[0] = grid[0]
-                entry = (full, 2, np.concatenate([e1, e2, [lox, loy, scale]]))
+                frame = np.concatenate([e1, e2, [lox, loy, scale], wdir])
+                depth = kern.light_depths(2, np.zeros(3), frame, geometry.points, geometry.tris,
+                                          lo, hi, *edges, size, near, parts)  # fmt: skip
+                entry = (2, frame, depth)
             else:
                 pos = np.asarray(light.position, dtype=np.float64)
-                cube = kern.point_light_map(
-                    pos, geometry.points, geometry.tris, geometry.mesh_of_tri, size, parts
-                )
-                entry = (cube, 1, np.zeros(9))
+                depth = kern.light_depths(1, pos, np.zeros(12), geometry.points, geometry.tris,
+                                          lo, hi, *edges, size, near, parts)  # fmt: skip
+                entry = (1, np.zeros(12), depth)
         cache[key] = entry
-        kinds[k] = entry[1]
-        frames[k] = entry[2]
+        kinds[k] = entry[0]
+        frames[k] = entry[1]
     stack_key = ("stack", *keys, *kinds.tolist())
-    maps = cache.get(stack_key) if kinds.any() else None
-    if maps is None:
-        maps = np.zeros((len(lights), 6, size, size) if kinds.any() else (len(lights), 1, 1, 1),
-                        np.uint64)  # fmt: skip
+    stack = cache.get(stack_key) if kinds.any() else None
+    if stack is None:
+        shape = (len(lights), 4, 6, size, size) if kinds.any() else (len(lights), 4, 1, 1, 1)
+        stack = np.full(shape, np.inf)
         for k, key in enumerate(keys):
             if kinds[k]:
-                maps[k] = cache[key][0]
+                stack[k] = cache[key][2]
         if kinds.any():
-            cache[stack_key] = maps
-    return maps, kinds, frames
+            cache[stack_key] = stack
+    return stack, kinds, frames
 
 
 def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:

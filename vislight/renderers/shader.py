@@ -350,7 +350,7 @@ class ShaderHandle(PlotterHandle):
             index = sorted(self._channels, key=self._channels.get)
             chosen = [lights[i] for i in index]
             if view.occluders is None or not chosen:
-                vis = np.ones((h, w, len(chosen)), np.float32)
+                texels = np.full((h, blocks, w, 4), 255, np.uint8)
             else:
                 gouraud = self.lighting.interpolation == "gouraud"
                 res = pixel_visibility(
@@ -360,12 +360,13 @@ class ShaderHandle(PlotterHandle):
                     two_sided=bool(self.lighting.two_sided),
                     size=(w, h),
                     need_facing=not gouraud,
+                    texels=blocks,
                 )
-                vis = res.visibility
+                texels = res.texels
                 view.visibility = res
                 seconds["rays"] = res.seconds["rays"]
             t1 = time.perf_counter()
-            self._upload(ren, view, vis, blocks)
+            self._upload(ren, view, texels)
             seconds["upload"] = time.perf_counter() - t1
             view.view_token = vtoken
             view.seconds = seconds
@@ -377,19 +378,14 @@ class ShaderHandle(PlotterHandle):
         return view.origin
 
     @staticmethod
-    def _upload(ren: Any, view: _ViewShadows, vis: Any, blocks: int) -> None:
-        """Visibility ``(H, W, L)`` in [0, 1] to one RGBA8 texture: ``blocks`` blocks of
-        ``W x H`` side by side, 4 lights each (channel ``m``: block ``m // 4``, component
-        ``m % 4``)."""
-        h, w = vis.shape[:2]
+    def _upload(ren: Any, view: _ViewShadows, texels: Any) -> None:
+        """The visibility texture ``(H, blocks, W, 4)`` (RGBA8: ``blocks`` blocks of
+        ``W x H`` side by side, 4 lights each; channel ``m``: block ``m // 4``,
+        component ``m % 4``; :func:`vislight.shadows.pixel_visibility` writes it)."""
+        h, blocks, w = texels.shape[:3]
         if view.texture is None:
             view.texture = vtk.vtkTextureObject()
             view.texture.SetContext(ren.GetRenderWindow())
-        texels = np.full((h, blocks, w, 4), 255, np.uint8)
-        if vis.shape[2]:
-            q = np.rint(vis * 255.0).astype(np.uint8)  # (h, w, L)
-            for m in range(vis.shape[2]):
-                texels[:, m // 4, :, m % 4] = q[..., m]
         tex = view.texture
         tex.Create2DFromRaw(w * blocks, h, 4, vtk.VTK_UNSIGNED_CHAR, texels.reshape(h, -1, 4))
         tex.SetMinificationFilter(vtk.vtkTextureObject.Nearest)
