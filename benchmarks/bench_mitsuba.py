@@ -144,6 +144,38 @@ def mitsuba_dict(mi, scene: vl.Scene, lighting: vl.Lighting, mirror: bool) -> di
     return d
 
 
+def build_and_rays(tracer, record: list):
+    """Embree's own work on the figure: a new Embree scene of the tracer's triangles
+    (:class:`~vislight.renderers.raytrace.rtc.RtcScene`, its buffers filled and its BVH
+    built: ``commit``) and then the very rays the tracer cast (:func:`replayer`'s
+    casts, on that scene). The float32 vertices and uint32 indices are made before
+    (untimed), as the rays are."""
+    from vislight.renderers.raytrace import rtc
+
+    geo = tracer.geometry
+    vertices = np.ascontiguousarray(geo.points - geo.center, dtype=np.float32)
+    triangles = np.ascontiguousarray(geo.tris, dtype=np.uint32)
+    kinds: dict[str, list] = {}
+    for kind, o, d, tfar in record:
+        n = o.shape[0]
+        t32 = np.full(n, np.inf, np.float32) if tfar is None else np.maximum(tfar, 0)
+        rays = (o - geo.center, d, t32)
+        kinds.setdefault(kind, []).append([np.asarray(x, np.float32) for x in rays])
+    joined = {k: [np.ascontiguousarray(np.concatenate([b[i] for b in v])) for i in range(3)]
+              for k, v in kinds.items()}  # fmt: skip
+
+    def run() -> None:
+        scene = rtc.RtcScene()
+        scene.add_triangles(vertices, triangles)
+        scene.commit()
+        if "intersect" in joined:
+            rtc.nearest(scene, *joined["intersect"], coherent=True)
+        if "occluded" in joined:
+            rtc.occluded(scene, *joined["occluded"])
+
+    return run
+
+
 def bench_scene(mirror: bool, repeats: int) -> dict:
     depth = 2 if mirror else 0
     pl = figure_plotter(mirror=mirror)
@@ -151,33 +183,49 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     rec = vl.raytrace(pl, lighting, max_depth=depth, progress=False, record_rays=True)
     tracer = vl.renderers.raytrace.Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=depth)
     last: dict = {}
+    traced: list[float] = []  # vislight's tracing phase (stats "trace") per timed run
+    mi_parts: dict[str, list[float]] = {"load": [], "render": []}
 
     def run_vislight():
         last["vl"] = vl.raytrace(pl, lighting, max_depth=depth, progress=False)
+        traced.append(last["vl"].stats["seconds"]["trace"])
 
-    fns = {"vislight": run_vislight, "raw_embree": replayer(tracer, rec.rays)}
+    fns = {
+        "vislight": run_vislight,
+        "raw_embree": replayer(tracer, rec.rays),
+        "embree_build_and_rays": build_and_rays(tracer, rec.rays),
+    }
     mi, why = _mitsuba()
     if mi is not None:
         scene = vl.Scene.from_plotter(pl)
 
         def run_mitsuba():
-            sc = mi.load_dict(mitsuba_dict(mi, scene, lighting, mirror))
+            t0 = time.perf_counter()
+            sc = mi.load_dict(mitsuba_dict(mi, scene, lighting, mirror))  # incl. its BVH
+            t1 = time.perf_counter()
             last["mi"] = np.asarray(mi.render(sc, spp=1))
+            mi_parts["load"].append(t1 - t0)
+            mi_parts["render"].append(time.perf_counter() - t1)
 
         fns["mitsuba"] = run_mitsuba
     times = _alternate(fns, repeats)
     med = {k: statistics.median(v) for k, v in times.items()}
+    trace = statistics.median(traced[-repeats:])
     out = {
         "scene": "mirror floor, 2 bounces" if mirror else "direct light + shadows",
         "triangles": last["vl"].stats["triangles"],
         "rays": last["vl"].stats["rays"],
         "median_s": med,
+        "vislight_trace_s": trace,
         "phases": last["vl"].stats["seconds"],
         "vislight_threads": last["vl"].stats["threads"],
         "vislight_over_raw_embree": med["vislight"] / med["raw_embree"],
+        "vislight_over_embree_build_and_rays": med["vislight"] / med["embree_build_and_rays"],
+        "trace_over_raw_embree": trace / med["raw_embree"],
     }
     if mi is not None:
         out["vislight_over_mitsuba"] = med["vislight"] / med["mitsuba"]
+        out["mitsuba_s"] = {k: statistics.median(v[-repeats:]) for k, v in mi_parts.items()}
     else:
         out["mitsuba_skipped"] = why
     pl.close()
@@ -229,15 +277,23 @@ def main() -> None:
     }
     for s in res["scenes"]:
         m = s["median_s"]
-        line = (f"{s['scene']}: vislight {m['vislight']:.2f} s, raw Embree "
-                f"{m['raw_embree']:.2f} s (x{s['vislight_over_raw_embree']:.2f})")  # fmt: skip
+        print(f"{s['scene']}: vislight {m['vislight']:.3f} s "
+              f"(tracing {s['vislight_trace_s']:.3f})")  # fmt: skip
+        print(
+            f"  raw Embree, the same rays: {m['raw_embree']:.3f} s; vislight total "
+            f"x{s['vislight_over_raw_embree']:.2f}, tracing x{s['trace_over_raw_embree']:.2f}"
+        )
+        print(f"  Embree's own work, BVH build + the same rays: "
+              f"{m['embree_build_and_rays']:.3f} s; vislight total "
+              f"x{s['vislight_over_embree_build_and_rays']:.2f}")  # fmt: skip
         if "mitsuba" in m:
-            line += (
-                f", Mitsuba llvm_ad_rgb {m['mitsuba']:.2f} s (x{s['vislight_over_mitsuba']:.2f})"
+            ms = s["mitsuba_s"]
+            print(
+                f"  Mitsuba llvm_ad_rgb {m['mitsuba']:.3f} s (load_dict {ms['load']:.3f}, "
+                f"render {ms['render']:.3f}); vislight x{s['vislight_over_mitsuba']:.2f}"
             )
         else:
-            line += f"; Mitsuba skipped ({s['mitsuba_skipped']})"
-        print(line)
+            print(f"  Mitsuba skipped ({s['mitsuba_skipped']})")
         print("  phases:", {k: round(v, 3) for k, v in s["phases"].items()},
               f"threads {s['vislight_threads']}")  # fmt: skip
     g = res["growth"]

@@ -1040,3 +1040,22 @@ def test_scenes_the_one_pass_frame_does_not_trace_take_the_wavefront():
     """Glass and translucency (several rays per path): the wavefront traces."""
     pl, lighting = _kernel_scene(False, False)  # a glass and a translucent mesh
     assert "frame" not in vl.raytrace(pl, lighting, max_depth=1).stats["seconds"]
+
+
+def test_one_pass_frame_of_a_tile_or_in_steps_is_that_of_the_whole_image():
+    """The one-pass frame traces square tiles clipped to the pixels asked for: a tile of
+    the image (``tile=``) and the image traced in steps (with a progress bar) are the
+    whole image's pixels bit for bit."""
+    pl, lighting = _one_pass_scene(False, False)
+    pl.window_size = [100, 70]  # rows that tiles and steps cut in the middle
+    tracer = Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=2)
+    whole = tracer.render(alpha=True, progress=False)
+    assert "frame" in whole.stats["seconds"]
+    flat = whole.linear.reshape(-1, 4)
+    for k in range(3):
+        part = tracer.render(alpha=True, progress=False, tile=(k, 3), chunk=1024)
+        a, b = part.stats["tile"]
+        assert 0 < a < 7000 or k == 0
+        np.testing.assert_array_equal(part.linear, flat[a:b])
+    stepped = tracer.render(alpha=True, progress=True)
+    np.testing.assert_array_equal(stepped.linear, whole.linear)
