@@ -674,7 +674,7 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
     leaves no hole: a plane seen head-on with pixel centres on its triangles' diagonals
     is covered at every pixel."""
     from vislight import _shadow_kernels as kern
-    from vislight.shadows import Occluders
+    from vislight.shadows import Occluders, _heavy_meshes
 
     w, h = 160, 120
     pl = plotter((w, h))
@@ -698,7 +698,11 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
         ren.GetTiledAspectRatio(), -1, 1
     )
     mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
-    tri = kern.rasterize(mat, w, h, geo.points, geo.tris, 4, np.zeros(0, np.int64), np.zeros(0))
+    cull = _heavy_meshes(geo, mat, w, h)[2]
+    if view != "inside":
+        assert cull[1] != 0  # the closed ball's back faces are dropped before filling
+    tri = kern.rasterize(mat, w, h, geo.points, geo.tris, 4, np.zeros(0, np.int64), np.zeros(0),
+                         geo.mesh_of_tri, cull)  # fmt: skip
     inv = np.linalg.inv(mat)
     i, j = np.divmod(np.arange(w * h), w)
     ndc = np.stack([2 * (j + 0.5) / w - 1, 2 * (i + 0.5) / h - 1], axis=1)

@@ -987,6 +987,26 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
 
 # --- the triangle under each pixel, by rasterisation --------------------------------
 @njit(cache=True, inline="always")
+def _edge_setup(ax, ay, bx, by):
+    """An edge from ``a`` to ``b``: whether it is evaluated from ``a`` (its
+    lexicographically smaller end, so that the two triangles of a shared edge round it
+    identically: watertight) and whether centres on it are its triangle's (the
+    top-left rule: ``dy < 0``, or ``dy == 0`` and ``dx < 0``)."""
+    dx = bx - ax
+    dy = by - ay
+    return (ax < bx or (ax == bx and ay <= by)), (dy < 0.0 or (dy == 0.0 and dx < 0.0))
+
+
+@njit(cache=True, inline="always")
+def _edge_value(ax, ay, bx, by, from_a, px, py):
+    """The edge function of ``a -> b`` at ``(px, py)``, evaluated from the end
+    :func:`_edge_setup` chose (positive inside a counter-clockwise triangle)."""
+    if from_a:
+        return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    return -((ax - bx) * (py - by) - (ay - by) * (px - bx))
+
+
+@njit(cache=True, inline="always")
 def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
     """Scan-convert one screen-space triangle into rows ``row0 <= i < row1``: pixel
     centres inside it (edge functions; an edge's own centres go to one side only, the
@@ -1013,36 +1033,22 @@ def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
         return
     # edge e runs from vertex e+1 to e+2 (opposite vertex e); top-left: dy < 0, or
     # dy == 0 and dx < 0 (a shared edge runs opposite ways in its two triangles)
-    ax = (x1, x2, x0)
-    ay = (y1, y2, y0)
-    bx = (x2, x0, x1)
-    by = (y2, y0, y1)
+    f0, t0 = _edge_setup(x1, y1, x2, y2)
+    f1, t1 = _edge_setup(x2, y2, x0, y0)
+    f2, t2 = _edge_setup(x0, y0, x1, y1)
     inv = 1.0 / area
     for i in range(lo_y, hi_y + 1):
         py = i + 0.5
         for j in range(lo_x, hi_x + 1):
             px = j + 0.5
-            inside = True
-            lam0 = lam1 = lam2 = 0.0
-            for e in range(3):
-                dx = bx[e] - ax[e]
-                dy = by[e] - ay[e]
-                # evaluated from the edge's lexicographically smaller end, so that the two
-                # triangles of a shared edge round it identically (watertight)
-                if ax[e] < bx[e] or (ax[e] == bx[e] and ay[e] <= by[e]):
-                    ef = dx * (py - ay[e]) - dy * (px - ax[e])
-                else:
-                    ef = -((ax[e] - bx[e]) * (py - by[e]) - (ay[e] - by[e]) * (px - bx[e]))
-                if ef < 0.0 or (ef == 0.0 and not (dy < 0.0 or (dy == 0.0 and dx < 0.0))):
-                    inside = False
-                    break
-                if e == 0:
-                    lam0 = ef
-                elif e == 1:
-                    lam1 = ef
-                else:
-                    lam2 = ef
-            if not inside:
+            lam0 = _edge_value(x1, y1, x2, y2, f0, px, py)
+            if lam0 < 0.0 or (lam0 == 0.0 and not t0):
+                continue
+            lam1 = _edge_value(x2, y2, x0, y0, f1, px, py)
+            if lam1 < 0.0 or (lam1 == 0.0 and not t1):
+                continue
+            lam2 = _edge_value(x0, y0, x1, y1, f2, px, py)
+            if lam2 < 0.0 or (lam2 == 0.0 and not t2):
                 continue
             z = (lam0 * z0 + lam1 * z1 + lam2 * z2) * inv
             k = (i - row0) * w + j
@@ -1054,7 +1060,7 @@ def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
 
 
 @njit(parallel=True, cache=True)
-def rasterize(mat, w, h, pts, tris, bands, ids, zbuf):
+def rasterize(mat, w, h, pts, tris, bands, ids, zbuf, tri_mesh, cull):
     """The triangle drawn at every pixel centre of a ``w`` x ``h`` viewport (row 0 at the
     bottom), -1 where none: the nearest of the triangles whose projection covers it.
 
@@ -1072,7 +1078,10 @@ def rasterize(mat, w, h, pts, tris, bands, ids, zbuf):
     ``ids`` names the triangles in what is written (``ids[t]`` for row ``t`` of ``tris``;
     empty: ``t`` itself), so that a subset of a scene's triangles can be drawn; ``zbuf``
     (``w h`` floats, or empty) receives the depth ``z/w`` of the triangle drawn at each
-    pixel centre (left as it is at the background).
+    pixel centre (left as it is at the background). ``cull[tri_mesh[t]]`` (or nothing,
+    where ``cull`` is empty) drops a triangle facing away: +1 keeps those counter-clockwise
+    on the screen, -1 the clockwise ones, 0 both (the caller's choice: a closed,
+    consistently wound mesh wholly beyond the near plane shows only its outer faces).
     """
     n_pts = pts.shape[0]
     clip = np.empty((n_pts, 4))
@@ -1113,6 +1122,10 @@ def rasterize(mat, w, h, pts, tris, bands, ids, zbuf):
             continue
         xa, xb, xc = scr[a, 0], scr[b, 0], scr[c, 0]
         ya, yb, yc = scr[a, 1], scr[b, 1], scr[c, 1]
+        if cull.shape[0]:
+            keep = cull[tri_mesh[t]]
+            if keep != 0 and keep * ((xb - xa) * (yc - ya) - (xc - xa) * (yb - ya)) < 0.0:
+                continue  # a back face of a closed mesh: behind its front faces
         lo, hi = min(ya, min(yb, yc)), max(ya, max(yb, yc))
         # no pixel centre (j + 1/2, i + 1/2) in its box: a sub-pixel triangle between them
         if np.ceil(lo - 0.5) > np.floor(hi - 0.5):

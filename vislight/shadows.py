@@ -510,20 +510,20 @@ def pixel_visibility(
     tiles = texels > 0
     zbuf = np.zeros(0)
     ray_boxes = np.zeros((0, 4), np.int64)
+    heavy, boxes_px, cull = _heavy_meshes(geo, composite, int(w), int(h))
     if primary == "auto":  # measured: rasterising costs per triangle, rays per pixel
-        heavy, ray_boxes = _heavy_meshes(geo, composite, int(w), int(h))
-        if heavy.all():
-            raster = np.zeros(0, np.int64)
-            ray_boxes = np.zeros((0, 4), np.int64)
-        else:
-            sub_pts, sub_tris, ids = _raster_subset(geo, ~heavy)
-            zbuf = np.empty(w * h) if tiles else zbuf
-            raster = kern.rasterize(composite, int(w), int(h), sub_pts, sub_tris, RASTER_BANDS,
-                                    ids, zbuf)  # fmt: skip
-    elif primary == "raster":
+        use = ~heavy
+        ray_boxes = boxes_px
+    else:
+        use = np.ones(len(heavy), dtype=bool)
+    if primary == "auto" and heavy.all():
+        raster = np.zeros(0, np.int64)
+        ray_boxes = np.zeros((0, 4), np.int64)
+    elif primary in ("auto", "raster"):
+        sub_pts, sub_tris, ids, tri_mesh = _raster_subset(geo, use)
         zbuf = np.empty(w * h) if tiles else zbuf
-        raster = kern.rasterize(composite, int(w), int(h), geo.points, geo.tris, RASTER_BANDS,
-                                np.zeros(0, np.int64), zbuf)  # fmt: skip
+        raster = kern.rasterize(composite, int(w), int(h), sub_pts, sub_tris, RASTER_BANDS,
+                                ids, zbuf, tri_mesh, cull)  # fmt: skip
     elif primary == "rays":
         raster = np.zeros(0, np.int64)
     else:
@@ -568,21 +568,26 @@ _MAPS_KEPT = 16
 _MAPS_PER_FRAME = 8
 
 
-def _heavy_meshes(geometry: Any, composite: NDArray, w: int, h: int) -> tuple[NDArray, NDArray]:
+def _heavy_meshes(geometry: Any, composite: NDArray, w: int, h: int) -> tuple:
     """Which triangle meshes to cast rays for rather than rasterise (more triangles than
-    pixels in their screen box, by :data:`RAYS_PER_TRIANGLE`), and those boxes
-    ``(x0, x1, y0, y1)`` (inclusive pixel bounds, grown by a pixel): the projection of
-    each mesh's bounding box, the whole viewport where a corner lies behind the eye."""
+    pixels in their screen box, by :data:`RAYS_PER_TRIANGLE`), those boxes
+    ``(x0, x1, y0, y1)`` (inclusive pixel bounds, grown by a pixel: the projection of
+    each mesh's bounding box, the whole viewport where a corner lies behind the eye),
+    and per mesh the winding whose back faces the rasteriser may drop (:func:`_winding`,
+    0 for a mesh whose box reaches the near plane: from inside, back faces show)."""
     boxes = _mesh_boxes(geometry)
     counts = np.diff(geometry.tri_offsets)
     corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
     heavy = np.zeros(len(counts), dtype=bool)
+    cull = _winding(geometry).copy()
     out = []
     for m, (lo, hi) in enumerate(boxes):
         if counts[m] == 0:
             continue
         c = np.where(corners == 0, lo, hi)
         q = np.column_stack([c, np.ones(8)]) @ composite.T
+        if not ((q[:, 3] > 0) & (q[:, 2] > -q[:, 3])).all():
+            cull[m] = 0  # across the near plane: its inner faces may show
         if (q[:, 3] <= 0).any():
             box = (0, w - 1, 0, h - 1)
         else:
@@ -600,7 +605,7 @@ def _heavy_meshes(geometry: Any, composite: NDArray, w: int, h: int) -> tuple[ND
         if counts[m] > RAYS_PER_TRIANGLE * area:
             heavy[m] = True
             out.append(box)
-    return heavy, np.array(out, dtype=np.int64).reshape(-1, 4)
+    return heavy, np.array(out, dtype=np.int64).reshape(-1, 4), cull
 
 
 def _mesh_boxes(geometry: Any) -> NDArray:
@@ -617,11 +622,12 @@ def _mesh_boxes(geometry: Any) -> NDArray:
     return cached
 
 
-def _raster_subset(geometry: Any, use: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    """The points, triangles (renumbered) and triangle ids of the meshes ``use`` picks,
-    for :func:`vislight._shadow_kernels.rasterize` (cached per choice on the geometry)."""
+def _raster_subset(geometry: Any, use: NDArray) -> tuple[NDArray, ...]:
+    """The points, triangles (renumbered), triangle ids and each triangle's mesh of the
+    meshes ``use`` picks, for :func:`vislight._shadow_kernels.rasterize` (cached per
+    choice on the geometry)."""
     if use.all():
-        return geometry.points, geometry.tris, np.zeros(0, np.int64)
+        return geometry.points, geometry.tris, np.zeros(0, np.int64), geometry.mesh_of_tri
     cache = geometry.__dict__.setdefault("_vislight_raster_subsets", {})
     key = tuple(np.flatnonzero(use).tolist())
     if key not in cache:
@@ -634,10 +640,12 @@ def _raster_subset(geometry: Any, use: NDArray) -> tuple[NDArray, NDArray, NDArr
             ids.append(np.arange(toff[m], toff[m + 1]))
             base += poff[m + 1] - poff[m]
         cache.clear()  # one choice kept: it changes only with the view's scale
+        all_ids = np.concatenate(ids).astype(np.int64) if ids else np.zeros(0, np.int64)
         cache[key] = (
             np.concatenate(pts) if pts else np.zeros((0, 3)),
             np.concatenate(tris).astype(geometry.tris.dtype) if tris else geometry.tris[:0],
-            np.concatenate(ids).astype(np.int64) if ids else np.zeros(0, np.int64),
+            all_ids,
+            np.asarray(geometry.mesh_of_tri)[all_ids],
         )
     return cache[key]
 
@@ -753,6 +761,33 @@ def _convex(geometry: Any) -> tuple[NDArray, NDArray]:
     cached = (convex, centroid)
     geometry._vislight_convex = cached
     return cached
+
+
+def _winding(geometry: Any) -> NDArray:
+    """Per triangle mesh: +1 when it is closed and wound counter-clockwise seen from
+    outside (every edge shared by two triangles that run it in opposite directions, a
+    positive signed volume), -1 when wound the other way, 0 otherwise (cached)."""
+    cached = geometry.__dict__.get("_vislight_winding")
+    if cached is not None:
+        return cached
+    toff = geometry.tri_offsets
+    out = np.zeros(len(toff) - 1, np.int64)
+    for m in range(len(toff) - 1):
+        t = geometry.tris[toff[m] : toff[m + 1]].astype(np.int64)
+        if t.shape[0] < 4:
+            continue
+        u = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
+        v = np.concatenate([t[:, 1], t[:, 2], t[:, 0]])
+        fwd = np.sort(u * (int(geometry.points.shape[0]) + 1) + v)
+        back = np.sort(v * (int(geometry.points.shape[0]) + 1) + u)
+        # closed and consistently wound: each directed edge once, its reverse once
+        if (fwd[1:] == fwd[:-1]).any() or not np.array_equal(fwd, back):
+            continue
+        p = geometry.points
+        vol = np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum()
+        out[m] = 1 if vol > 0 else (-1 if vol < 0 else 0)
+    geometry._vislight_winding = out
+    return out
 
 
 def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tuple:
