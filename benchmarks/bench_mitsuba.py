@@ -6,22 +6,28 @@ scenes: **direct** light with shadows (``max_depth=0``), and a **mirror floor** 
 ``reflectivity=0.3``) with 2 bounces (``max_depth=2``).
 
 - **vislight**: the whole ``vl.raytrace(plotter, ...)`` call: scene extraction from the
-  plotter, Embree BVH build, tracing and shading.
+  plotter, Embree BVH build, tracing and shading (for these scenes the tracer's one-pass
+  frame, :func:`vislight.renderers.raytrace._tracer_kernels.frame`).
 - **raw Embree**: every ray that render cast, recorded and replayed through the same
   Embree scene's compiled queries on every core (``bench_raytrace.replayer``:
   :mod:`vislight.renderers.raytrace.rtc`'s ``nearest32`` for camera and mirror rays,
-  ``occluded`` for shadow rays, each kind joined into one call; casting the rays to
-  float32 is not timed): the fastest way this machine casts those rays, so that
-  vislight's time over it is the tracer's own overhead (scene extraction, BVH build,
-  ray set-up, shading). The tracer itself casts the same queries, from its compiled
-  passes.
+  ``occluded`` for shadow rays, each kind joined into one call and ordered along a
+  Morton curve; casting the rays to float32 and ordering them is not timed): the
+  fastest way this machine casts those rays. Two ratios against it: vislight's whole
+  figure over the rays, and vislight's **tracing phase** (``stats["seconds"]["trace"]``:
+  the pixels traced, shaded and summed, after the scene and the BVH) over the rays.
+- **Embree's own work**: a new Embree scene of the same triangles (buffers filled,
+  BVH built: ``commit``) plus the same rays (:func:`build_and_rays`): the honest
+  baseline of a whole figure, which must build its BVH too. Ratio: vislight's whole
+  figure over it.
 - **Mitsuba 3** ``llvm_ad_rgb``: ``mi.load_dict`` of the same triangles (vertex
   normals included), camera and lights (which builds its BVH), then ``mi.render`` at
   1 sample per pixel: the ``direct`` integrator (one emitter sample, no BSDF sample) for
   the first scene, the ``path`` integrator with ``max_depth=3`` (2 bounces) and a
   diffuse/conductor ``blendbsdf`` floor for the second. Mitsuba's LLVM variant needs
   ``DRJIT_LIBLLVM_PATH`` (set here to Debian's ``libLLVM.so.19.1`` when not set); where
-  Mitsuba or LLVM is missing, its rows are skipped with a message.
+  Mitsuba or LLVM is missing, its rows are skipped with a message. Its ``load_dict``
+  (scene and BVH) and ``render`` are also timed apart.
 
 All timed interleaved (vislight, Mitsuba, vislight, ...), after a warm-up of each
 (numba's and Dr.Jit's kernels compiled and cached), median of repeats, in one process.
@@ -50,7 +56,7 @@ import pyvista as pv
 import vislight as vl
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_raytrace import replayer  # noqa: E402
+from bench_raytrace import coherent_order, replayer  # noqa: E402
 
 SIZE = (1024, 768)
 LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
@@ -149,7 +155,7 @@ def build_and_rays(tracer, record: list):
     (:class:`~vislight.renderers.raytrace.rtc.RtcScene`, its buffers filled and its BVH
     built: ``commit``) and then the very rays the tracer cast (:func:`replayer`'s
     casts, on that scene). The float32 vertices and uint32 indices are made before
-    (untimed), as the rays are."""
+    (untimed), as the rays are (in :func:`coherent_order`)."""
     from vislight.renderers.raytrace import rtc
 
     geo = tracer.geometry
@@ -161,8 +167,11 @@ def build_and_rays(tracer, record: list):
         t32 = np.full(n, np.inf, np.float32) if tfar is None else np.maximum(tfar, 0)
         rays = (o - geo.center, d, t32)
         kinds.setdefault(kind, []).append([np.asarray(x, np.float32) for x in rays])
-    joined = {k: [np.ascontiguousarray(np.concatenate([b[i] for b in v])) for i in range(3)]
-              for k, v in kinds.items()}  # fmt: skip
+    joined = {}
+    for k, v in kinds.items():
+        o32, d32, t32 = (np.concatenate([b[i] for b in v]) for i in range(3))
+        idx = coherent_order(o32, d32, geo.diagonal)  # as replayer() orders them
+        joined[k] = [np.ascontiguousarray(x[idx]) for x in (o32, d32, t32)]
 
     def run() -> None:
         scene = rtc.RtcScene()

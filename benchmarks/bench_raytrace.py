@@ -60,15 +60,39 @@ def _median(fn, repeats: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def replayer(tracer: Tracer, record: list):
+def _spread_bits(x: np.ndarray) -> np.ndarray:
+    """The bits of 10-bit integers spread to every third bit (a Morton code's part)."""
+    x = x.astype(np.uint32) & 0x3FF
+    x = (x | (x << 16)) & 0x030000FF
+    x = (x | (x << 8)) & 0x0300F00F
+    x = (x | (x << 4)) & 0x030C30C3
+    return (x | (x << 2)) & 0x09249249
+
+
+def coherent_order(o: np.ndarray, d: np.ndarray, scale: float) -> np.ndarray:
+    """An order of rays along a Morton (Z-order) curve through ``o + scale d``: camera
+    rays (one origin) by direction, shadow and mirror rays mostly by origin, so that
+    rays cast one after the other meet the same parts of the BVH."""
+    key = np.asarray(o, np.float64) + scale * np.asarray(d, np.float64)
+    lo, hi = key.min(axis=0), key.max(axis=0)
+    q = ((key - lo) / np.maximum(hi - lo, 1e-30) * 1023.0).astype(np.int64)
+    code = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << 1) | (_spread_bits(q[:, 2]) << 2)
+    return np.argsort(code, kind="stable")
+
+
+def replayer(tracer: Tracer, record: list, *, reorder: bool = True):
     """The raw Embree baseline: a function casting the recorded rays, and nothing else.
 
     Every recorded batch in the tracer's float32 frame (world minus the scene's centre),
-    the batches of each kind joined (one call per kind: the fewest launches), cast
-    through the compiled queries of :mod:`vislight.renderers.raytrace.rtc` on every core:
-    ``nearest32`` (coherent traversal, the hint the tracer gives its camera rays) for
-    camera and secondary rays, ``occluded`` for shadow rays. The fastest way this
-    machine casts those rays, so that the tracer's time over it is its own overhead.
+    the batches of each kind joined (one call per kind: the fewest launches) and, with
+    ``reorder``, put in :func:`coherent_order` (neighbouring rays one after the other:
+    the rays of bench_mitsuba's figures cast ~10% faster so than in the order
+    recorded), cast through the compiled queries of
+    :mod:`vislight.renderers.raytrace.rtc` on every core: ``nearest32`` (coherent
+    traversal, the hint the tracer gives its camera rays) for camera and secondary rays,
+    ``occluded`` for shadow rays. The fastest way this machine casts those rays, so
+    that the tracer's time over it is its own overhead.
+    The preparation (casts to float32, joining, ordering) is not timed.
     """
     geo = tracer.geometry
     kinds: dict[str, list] = {}
@@ -79,6 +103,10 @@ def replayer(tracer: Tracer, record: list):
         t32 = np.full(n, np.inf, np.float32) if tfar is None else np.maximum(tfar, 0)
         kinds.setdefault(kind, []).append((o32, d32, np.ascontiguousarray(t32, np.float32)))
     joined = {k: [np.concatenate([b[i] for b in v]) for i in range(3)] for k, v in kinds.items()}
+    if reorder:
+        for k, (o32, d32, t32) in joined.items():
+            idx = coherent_order(o32, d32, geo.diagonal)
+            joined[k] = [np.ascontiguousarray(x[idx]) for x in (o32, d32, t32)]
 
     def cast() -> None:
         if "intersect" in joined:

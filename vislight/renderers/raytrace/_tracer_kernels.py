@@ -10,18 +10,24 @@ rounding where an operation's order differs: ``tests/test_raytrace.py``).
 The physics of the light stays in the light kernel: the shadow-ray pass asks
 :func:`vislight._light_jit.frame` for the surface frame and :func:`vislight._light_jit.one`
 for ``l``, ``d`` and where the light reaches a front face (attenuation, the spot cone),
-the same compiled functions :func:`vislight.light_kernel.shade_sum` shades with.
+the same compiled functions :func:`vislight.light_kernel.shade_sum` shades with; the
+one-pass frame sums the colour with that kernel's own per-light terms
+(:func:`vislight._light_jit.ambient`, ``add_light``, ``saturate``).
 
 Embree is called from inside the passes (:mod:`.rtc`'s ``rtcIntersect1`` and
 ``rtcOccluded1``, no GIL): :func:`nearest` casts a wavefront's rays, :func:`shadow_cast`
-makes each shadow ray, casts it and keeps only the shadow factor.
+makes each shadow ray, casts it and keeps only the shadow factor, and :func:`frame`
+traces whole paths pixel by pixel (camera ray, hit, shadow rays, shading, mirror rays)
+with no arrays between the steps, for the scenes :meth:`.Tracer._fused_inputs` accepts.
 
-Most passes exist twice: ``NAME`` (``parallel=True``, for a caller on one thread) and
-``NAME_serial`` (for the tracer's worker threads, which share the cores already), under
-their own names because numba's cache index does not tell the two compilations apart;
-:func:`sort_hits` and :func:`accumulate_repeated` run on one thread only (their order is
-the result's). Ray buffers are float32 in Embree's frame (world minus the scene's
-centre); points, normals and colours are float64.
+Most passes of the wavefront exist twice: ``NAME`` (``parallel=True``, for a caller on
+one thread) and ``NAME_serial`` (for the tracer's worker threads, which share the cores
+already), under their own names because numba's cache index does not tell the two
+compilations apart; :func:`sort_hits` and :func:`accumulate_repeated` run on one thread
+only (their order is the result's). :func:`frame`, the whole image in one pass, is
+compiled in parallel only (the tracer calls it once, from one thread). Ray buffers are
+float32 in Embree's frame (world minus the scene's centre); points, normals and colours
+are float64.
 
 prange indices are unsigned: ``i - i`` (not ``0``) keeps a row index of the same type.
 """
@@ -624,4 +630,4 @@ accumulate, accumulate_serial = _both(_accumulate)
 sort_hits = _jit()(_sort_hits)
 accumulate_repeated = _jit()(_accumulate_repeated)
 reflect_rays, reflect_rays_serial = _both(_reflect_rays)
-frame, frame_serial = _both(_frame)
+frame = _jit(parallel=True)(_frame)  # one pass over the image: always on every core

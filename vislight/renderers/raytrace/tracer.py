@@ -442,7 +442,7 @@ class Tracer:
         geo = self.geometry
         cam = self.scene.camera
         kern = _kernels()
-        fn = kern.frame if threads > 1 else kern.frame_serial
+        fn = kern.frame  # on every core, whatever ``threads`` (as the wavefront's passes)
         right, up, fwd = cam.basis()
         eye, views = None, None
         if cam.parallel_projection:
