@@ -363,7 +363,7 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
 def _frame(
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half,
     parallel_cam, pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points,
-    vnormals, fnormals, mesh_of_tri, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR,
+    vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR,
     blinn, two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """The whole wavefront loop of :meth:`Tracer._trace` for one sample per pixel, one
@@ -379,7 +379,9 @@ def _frame(
     image.
 
     For pixels ``first + j`` of ``ACC`` (colour, added to) and ``COV`` (1 added where the
-    camera ray hits): objects (``mesh_of_tri``) are triangle meshes, opaque and lit, with
+    camera ray hits): objects (mesh ``m`` ends before triangle ``tri_ends[m]``: a search
+    in a few numbers, not a gather from a table per triangle) are triangle meshes, opaque
+    and lit, with
     ``OBJ[m] = (smooth, terminator correction, mirror)``, ``OBJF[m] = (opacity,
     reflectivity, specular exponent)``, the material rows ``AMB``, ``DIF``, ``SPE``, the
     sum of the ambient rows ``LA`` and the packed lights ``LP`` with their rows ``LD``,
@@ -449,7 +451,7 @@ def _frame(
                         vt = f[rtc._V]
                         if depth == 0:
                             COV[j] += 1.0
-                        m = mesh_of_tri[t]
+                        m = np.searchsorted(tri_ends, t, side="right")
                         px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
                             t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
                             OBJ[m, 0] != 0,

@@ -15,7 +15,10 @@ of docs/model.md, "Global terms" and nothing the scene does not call for:
 - rays are traced as wavefronts (all rays of one depth of a block of pixels at once),
   each step one compiled pass over the rays (:mod:`._tracer_kernels`: camera rays,
   Embree's queries, hit data, shadow rays, mirror rays, accumulation; numpy with
-  ``VISLIGHT_NO_NUMBA=1``), no Python loop per ray;
+  ``VISLIGHT_NO_NUMBA=1``), no Python loop per ray; scenes of opaque, lit triangle
+  meshes without textures, scalar colours or glass, under lights without a size, in one
+  compiled pass per image instead (:func:`._tracer_kernels.frame`, each pixel's whole
+  path with no arrays between the steps; the wavefront's image bit for bit);
 - where a light or a material carries a spectrum, a mesh is shaded with the
   spectrally exact products of :func:`vislight.spectral.effective_lights`,
   computed once per material (issue 6).
@@ -479,7 +482,7 @@ class Tracer:
                    bool(cam.parallel_projection), float(cam.parallel_scale), g.V, g.eye_mode,
                    g.escale, rows if rows.shape[0] == 1 else rows[a:b], geo.center,
                    geo.geom_base, geo.tris, geo.points, geo.vnormals, geo.fnormals,
-                   geo.mesh_of_tri, obj, objf, amb, dif, spe, la, lp, ld, ls, cast, factor,
+                   geo.tri_offsets[1:], obj, objf, amb, dif, spe, la, lp, ld, ls, cast, factor,
                    self.lighting.model == "blinn-phong", bool(self.lighting.two_sided),
                    float(geo.eps), self.min_weight, self.max_depth, acc[a:b], acc_cov[a:b],
                    tally, maxw)  # fmt: skip
