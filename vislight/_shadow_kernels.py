@@ -297,6 +297,196 @@ def _put(vis, tex, r, w, col, blocks, value):
         vis[r, col] = value
 
 
+@njit(cache=True)
+def _frame_run(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
+               mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
+               distant, pos, radius, cos_sun, fr, phi, n_s, eps, boxes, planar, convex,
+               centroid, depths, map_kind, map_frame, need_facing, raster, zbuf, ray_boxes,
+               tiles, vis, covered, reached, tex, blocks):  # fmt: skip
+    """The rows of tiles ``run``, ``run + runs``, ... of :func:`frame_visibility` (its
+    parallel loop calls this compiled function: the loop's own compilation stays
+    small)."""
+    K = LP.shape[0]
+    tw = (w + TILE - 1) // TILE
+    th = (h + TILE - 1) // TILE
+    margin = 32.0 * eps
+    has_raster = raster.shape[0] > 0
+    f, u, addr = rtc.single()
+    C = np.empty((8, 3))
+    state = np.zeros(max(K, 1), np.int64)
+    for tile in range(tw * ((th - run + runs - 1) // runs)):  # tile rows run, run + runs...
+        ti = run + (tile // tw) * runs
+        tj = tile % tw
+        i0 = ti * TILE
+        i1 = min(h, i0 + TILE)
+        j0 = tj * TILE
+        j1 = min(w, j0 + TILE)
+        rays_here = not has_raster
+        for b in range(ray_boxes.shape[0]):
+            if (ray_boxes[b, 0] < j1 and ray_boxes[b, 1] >= j0 and ray_boxes[b, 2] < i1
+                    and ray_boxes[b, 3] >= i0):  # fmt: skip
+                rays_here = True
+        for k in range(K):
+            state[k] = 0
+        if tiles and not rays_here:
+            any_cov = False
+            plain = True
+            home = -2
+            zlo = np.inf
+            zhi = -np.inf
+            last = -1
+            for i in range(i0, i1):
+                for j in range(j0, j1):
+                    t = raster[i * w + j]
+                    if t < 0:
+                        continue
+                    z = zbuf[i * w + j]
+                    zlo = min(zlo, z)
+                    zhi = max(zhi, z)
+                    if t == last:
+                        continue
+                    last = t
+                    any_cov = True
+                    m = mesh_of_tri[t]
+                    if smooth_mesh[m] and curved[m]:
+                        plain = False
+                    home = m if home == -2 or home == m else -1
+            if not any_cov:
+                continue  # the background: nothing to shade
+            if plain:
+                own = home >= 0 and home < 63 and planar_of(planar, home)
+                tile_skip = home if own else -1
+                xa = 2.0 * (j0 + 0.5) / w - 1.0
+                xb = 2.0 * (j1 - 0.5) / w - 1.0
+                ya = 2.0 * (i0 + 0.5) / h - 1.0
+                yb = 2.0 * (i1 - 0.5) / h - 1.0
+                dz = 1e-9 + 1e-9 * (zhi - zlo)
+                front = True
+                for q in range(8):
+                    x = xa if q & 1 == 0 else xb
+                    y = ya if q & 2 == 0 else yb
+                    z = zlo - dz if q & 4 == 0 else zhi + dz
+                    front = front and _unproject(inv, x, y, z, C, q)
+                settled = front
+                for k in range(K):
+                    # where the pixels themselves are not asked (Gouraud), a blocked
+                    # tile is left to them: 1 stays outside the light's reach there
+                    if front and n_s[k] == 1:
+                        state[k] = tile_verdict(depths, k, map_kind[k], C, pos,
+                                                map_frame, depths.shape[3], tile_skip,
+                                                margin, 32.0 * eps)  # fmt: skip
+                        if state[k] == 2 and not need_facing:
+                            state[k] = 0
+                    if state[k] == 0:
+                        settled = False
+                    elif state[k] == 2:
+                        for i in range(i0, i1):
+                            for j in range(j0, j1):
+                                if raster[i * w + j] >= 0:
+                                    _put(vis, tex, i * w + j, w, cols[k], blocks, 0.0)
+                if settled:
+                    continue
+        for i in range(i0, i1):
+            for j in range(j0, j1):
+                r = i * w + j
+                a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
+                in_box = not has_raster
+                for b in range(ray_boxes.shape[0]):
+                    if (ray_boxes[b, 0] <= j <= ray_boxes[b, 1]
+                            and ray_boxes[b, 2] <= i <= ray_boxes[b, 3]):  # fmt: skip
+                        in_box = True
+                if not in_box:
+                    t = raster[r]
+                    if t < 0:  # the background
+                        if covered.shape[0]:
+                            covered[r] = False
+                        continue
+                    bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
+                else:
+                    rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2],
+                                   d0, d1, d2, length)  # fmt: skip
+                    rtc.intersect1(scene, addr, args)
+                    g = u[rtc._GEOM]
+                    if g == rtc._INVALID:
+                        if covered.shape[0]:
+                            covered[r] = False
+                        continue
+                    t = geom_base[g] + u[rtc._PRIM]
+                    bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
+                if covered.shape[0]:
+                    covered[r] = True
+                S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh,
+                               curved, eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
+                p0, p1, p2 = S[0], S[1], S[2]
+                nx, ny, nz = S[3], S[4], S[5]
+                ps = max(max(abs(p0), abs(p1)), abs(p2))
+                n_ok = nx * nx + ny * ny + nz * nz > 0.25
+                home = mesh_of_tri[t]
+                own = planar_of(planar, home)  # a plane: not its own caster
+                # a convex mesh: not its own caster for rays leaving its outer side
+                hull = not own and convex[home]
+                if hull:
+                    ta = tris[t, 0]
+                    g0, g1, g2 = fn[t, 0], fn[t, 1], fn[t, 2]
+                    side = ((centroid[home, 0] - pts[ta, 0]) * g0
+                            + (centroid[home, 1] - pts[ta, 1]) * g1
+                            + (centroid[home, 2] - pts[ta, 2]) * g2)  # fmt: skip
+                    if side > 0.0:
+                        g0, g1, g2 = -g0, -g1, -g2
+                for k in range(K):
+                    if state[k] != 0:
+                        continue
+                    lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
+                             0.0, not need_facing)  # fmt: skip
+                    ok = lk[8] if need_facing else lk[7]
+                    if reached.shape[0]:
+                        reached[r, cols[k]] = ok
+                    if not ok:
+                        continue
+                    F = light_frame(lk[0], lk[1], lk[2], lk[3], S[6], S[7], S[8],
+                                    distant[k], radius[k], cos_sun[k], n_s[k] > 1)  # fmt: skip
+                    seen = 0
+                    for q in range(n_s[k]):
+                        ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
+                            fr[k, q], phi[k, q], n_s[k], F, p0, p1, p2, S[9], S[10],
+                            S[11], distant[k], radius[k], eps,
+                        )  # fmt: skip
+                        if low:
+                            continue
+                        skip = home if own else -1
+                        if hull and map_kind[k] != 0:
+                            above = ((ox - pts[ta, 0]) * g0 + (oy - pts[ta, 1]) * g1
+                                     + (oz - pts[ta, 2]) * g2)  # fmt: skip
+                            # the ray leaves the plane at an angle (sin > 1e-3) and, to a
+                            # point light, ends beyond it
+                            lit = e0 * g0 + e1 * g1 + e2 * g2 > 1e-3
+                            if not distant[k]:
+                                up = ((pos[k, 0] - pts[ta, 0]) * g0
+                                      + (pos[k, 1] - pts[ta, 1]) * g1
+                                      + (pos[k, 2] - pts[ta, 2]) * g2)  # fmt: skip
+                                lit = lit and up > eps
+                            if above > 0.0 and lit:
+                                skip = home
+                        verdict = map_verdict(depths, k, map_kind[k], ox, oy, oz, pos,
+                                              map_frame, depths.shape[3], skip,
+                                              margin)  # fmt: skip
+                        if verdict == 1:
+                            seen += 1
+                            continue
+                        if verdict == 2:
+                            continue
+                        if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar,
+                                           home, eps):  # fmt: skip
+                            seen += 1
+                            continue
+                        rtc.set_single(f, u, ox - center[0], oy - center[1], oz - center[2],
+                                       e0, e1, e2, reach)  # fmt: skip
+                        rtc.occluded1(scene, addr, args)
+                        if f[rtc._TFAR] >= 0.0:
+                            seen += 1
+                    _put(vis, tex, r, w, cols[k], blocks, seen / n_s[k])
+
+
 @njit(parallel=True, cache=True)
 def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                      mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
@@ -331,188 +521,15 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
     :func:`light_rays` with Embree's queries between them (docs/model.md, "Shadows",
     "Self-intersection", "Lights with a size").
     """
-    K = LP.shape[0]
-    tw = (w + TILE - 1) // TILE
-    th = (h + TILE - 1) // TILE
-    nt = tw * th
-    runs = min(nt, rtc._RUNS)
-    margin = 32.0 * eps
-    has_raster = raster.shape[0] > 0
+    runs = min((h + TILE - 1) // TILE, rtc._RUNS)
     for run in prange(runs):
-        f, u, addr = rtc.single()
-        C = np.empty((8, 3))
-        state = np.zeros(max(K, 1), np.int64)
-        for tile in range(run, nt, runs):
-            ti = tile // tw
-            tj = tile - ti * tw
-            i0 = ti * TILE
-            i1 = min(h, i0 + TILE)
-            j0 = tj * TILE
-            j1 = min(w, j0 + TILE)
-            rays_here = not has_raster
-            for b in range(ray_boxes.shape[0]):
-                if (ray_boxes[b, 0] < j1 and ray_boxes[b, 1] >= j0 and ray_boxes[b, 2] < i1
-                        and ray_boxes[b, 3] >= i0):  # fmt: skip
-                    rays_here = True
-            for k in range(K):
-                state[k] = 0
-            if tiles and not rays_here:
-                any_cov = False
-                plain = True
-                home = -2
-                zlo = np.inf
-                zhi = -np.inf
-                last = -1
-                for i in range(i0, i1):
-                    for j in range(j0, j1):
-                        t = raster[i * w + j]
-                        if t < 0:
-                            continue
-                        z = zbuf[i * w + j]
-                        zlo = min(zlo, z)
-                        zhi = max(zhi, z)
-                        if t == last:
-                            continue
-                        last = t
-                        any_cov = True
-                        m = mesh_of_tri[t]
-                        if smooth_mesh[m] and curved[m]:
-                            plain = False
-                        home = m if home == -2 or home == m else -1
-                if not any_cov:
-                    continue  # the background: nothing to shade
-                if plain:
-                    own = home >= 0 and home < 63 and planar_of(planar, home)
-                    tile_skip = home if own else -1
-                    xa = 2.0 * (j0 + 0.5) / w - 1.0
-                    xb = 2.0 * (j1 - 0.5) / w - 1.0
-                    ya = 2.0 * (i0 + 0.5) / h - 1.0
-                    yb = 2.0 * (i1 - 0.5) / h - 1.0
-                    dz = 1e-9 + 1e-9 * (zhi - zlo)
-                    front = True
-                    for q in range(8):
-                        x = xa if q & 1 == 0 else xb
-                        y = ya if q & 2 == 0 else yb
-                        z = zlo - dz if q & 4 == 0 else zhi + dz
-                        front = front and _unproject(inv, x, y, z, C, q)
-                    settled = front
-                    for k in range(K):
-                        # where the pixels themselves are not asked (Gouraud), a blocked
-                        # tile is left to them: 1 stays outside the light's reach there
-                        if front and n_s[k] == 1:
-                            state[k] = tile_verdict(depths, k, map_kind[k], C, pos,
-                                                    map_frame, depths.shape[3], tile_skip,
-                                                    margin, 32.0 * eps)  # fmt: skip
-                            if state[k] == 2 and not need_facing:
-                                state[k] = 0
-                        if state[k] == 0:
-                            settled = False
-                        elif state[k] == 2:
-                            for i in range(i0, i1):
-                                for j in range(j0, j1):
-                                    if raster[i * w + j] >= 0:
-                                        _put(vis, tex, i * w + j, w, cols[k], blocks, 0.0)
-                    if settled:
-                        continue
-            for i in range(i0, i1):
-                for j in range(j0, j1):
-                    r = i * w + j
-                    a0, a1, a2, d0, d1, d2, length = pixel_ray(inv, w, h, r)
-                    in_box = not has_raster
-                    for b in range(ray_boxes.shape[0]):
-                        if (ray_boxes[b, 0] <= j <= ray_boxes[b, 1]
-                                and ray_boxes[b, 2] <= i <= ray_boxes[b, 3]):  # fmt: skip
-                            in_box = True
-                    if not in_box:
-                        t = raster[r]
-                        if t < 0:  # the background
-                            if covered.shape[0]:
-                                covered[r] = False
-                            continue
-                        bu, bv = ray_triangle(a0, a1, a2, d0, d1, d2, t, tris, pts)
-                    else:
-                        rtc.set_single(f, u, a0 - center[0], a1 - center[1], a2 - center[2],
-                                       d0, d1, d2, length)  # fmt: skip
-                        rtc.intersect1(scene, addr, args)
-                        g = u[rtc._GEOM]
-                        if g == rtc._INVALID:
-                            if covered.shape[0]:
-                                covered[r] = False
-                            continue
-                        t = geom_base[g] + u[rtc._PRIM]
-                        bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
-                    if covered.shape[0]:
-                        covered[r] = True
-                    S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh,
-                                   curved, eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
-                    p0, p1, p2 = S[0], S[1], S[2]
-                    nx, ny, nz = S[3], S[4], S[5]
-                    ps = max(max(abs(p0), abs(p1)), abs(p2))
-                    n_ok = nx * nx + ny * ny + nz * nz > 0.25
-                    home = mesh_of_tri[t]
-                    own = planar_of(planar, home)  # a plane: not its own caster
-                    # a convex mesh: not its own caster for rays leaving its outer side
-                    hull = not own and convex[home]
-                    if hull:
-                        ta = tris[t, 0]
-                        g0, g1, g2 = fn[t, 0], fn[t, 1], fn[t, 2]
-                        side = ((centroid[home, 0] - pts[ta, 0]) * g0
-                                + (centroid[home, 1] - pts[ta, 1]) * g1
-                                + (centroid[home, 2] - pts[ta, 2]) * g2)  # fmt: skip
-                        if side > 0.0:
-                            g0, g1, g2 = -g0, -g1, -g2
-                    for k in range(K):
-                        if state[k] != 0:
-                            continue
-                        lk = one(LP[k], p0, p1, p2, ps, nx, ny, nz, n_ok, 0.0, 0.0, 0.0, False,
-                                 0.0, not need_facing)  # fmt: skip
-                        ok = lk[8] if need_facing else lk[7]
-                        if reached.shape[0]:
-                            reached[r, cols[k]] = ok
-                        if not ok:
-                            continue
-                        F = light_frame(lk[0], lk[1], lk[2], lk[3], S[6], S[7], S[8],
-                                        distant[k], radius[k], cos_sun[k], n_s[k] > 1)  # fmt: skip
-                        seen = 0
-                        for q in range(n_s[k]):
-                            ox, oy, oz, e0, e1, e2, reach, low = sample_ray(
-                                fr[k, q], phi[k, q], n_s[k], F, p0, p1, p2, S[9], S[10],
-                                S[11], distant[k], radius[k], eps,
-                            )  # fmt: skip
-                            if low:
-                                continue
-                            skip = home if own else -1
-                            if hull and map_kind[k] != 0:
-                                above = ((ox - pts[ta, 0]) * g0 + (oy - pts[ta, 1]) * g1
-                                         + (oz - pts[ta, 2]) * g2)  # fmt: skip
-                                # the ray leaves the plane at an angle (sin > 1e-3) and, to a
-                                # point light, ends beyond it
-                                lit = e0 * g0 + e1 * g1 + e2 * g2 > 1e-3
-                                if not distant[k]:
-                                    up = ((pos[k, 0] - pts[ta, 0]) * g0
-                                          + (pos[k, 1] - pts[ta, 1]) * g1
-                                          + (pos[k, 2] - pts[ta, 2]) * g2)  # fmt: skip
-                                    lit = lit and up > eps
-                                if above > 0.0 and lit:
-                                    skip = home
-                            verdict = map_verdict(depths, k, map_kind[k], ox, oy, oz, pos,
-                                                  map_frame, depths.shape[3], skip,
-                                                  margin)  # fmt: skip
-                            if verdict == 1:
-                                seen += 1
-                                continue
-                            if verdict == 2:
-                                continue
-                            if not meets_boxes(ox, oy, oz, e0, e1, e2, reach, boxes, planar,
-                                               home, eps):  # fmt: skip
-                                seen += 1
-                                continue
-                            rtc.set_single(f, u, ox - center[0], oy - center[1], oz - center[2],
-                                           e0, e1, e2, reach)  # fmt: skip
-                            rtc.occluded1(scene, addr, args)
-                            if f[rtc._TFAR] >= 0.0:
-                                seen += 1
-                        _put(vis, tex, r, w, cols[k], blocks, seen / n_s[k])
+        # np.int64: the loop index is typed unsigned in one of numba's passes, and a
+        # second signature would compile the whole pass twice
+        _frame_run(np.int64(run), runs, scene, args, inv, w, h, center, geom_base, tris, pts,
+                   vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, LP, cols,
+                   distant, pos, radius, cos_sun, fr, phi, n_s, eps, boxes, planar, convex,
+                   centroid, depths, map_kind, map_frame, need_facing, raster, zbuf, ray_boxes,
+                   tiles, vis, covered, reached, tex, blocks)  # fmt: skip
 
 
 @njit(cache=True)
@@ -1059,6 +1076,57 @@ def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
                     zbuf[i * w + j] = z
 
 
+@njit(cache=True)
+def _raster_band(band, rows, w, h, n, first, last, tris, clip, scr, ids, zbuf, tri):
+    """Band ``band`` of :func:`rasterize` (rows ``band rows`` on): its own depth buffer,
+    its triangles scan-converted, those across the near or far plane clipped first
+    (a compiled function of its own: the parallel loop's compilation stays small)."""
+    row0 = band * rows
+    row1 = min(h, row0 + rows)
+    if row0 >= row1:
+        return
+    depth = np.full((row1 - row0) * w, np.inf)
+    poly = np.empty((6, 4))
+    nxt = np.empty((6, 4))
+    sx = np.empty(3)
+    sy = np.empty(3)
+    sz = np.empty(3)
+    for t in range(n):
+        if last[t] < band or first[t] > band:
+            continue
+        tid = ids[t] if ids.shape[0] else t
+        if first[t] >= 0:
+            for q in range(3):
+                v = tris[t, q]
+                sx[q] = scr[v, 0]
+                sy[q] = scr[v, 1]
+                sz[q] = scr[v, 2]
+            _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
+            continue
+        # clip against z >= -w and z <= w (Sutherland-Hodgman), then a fan
+        k = 3
+        for q in range(3):
+            v = tris[t, q]
+            for r in range(4):
+                poly[q, r] = clip[v, r]
+        for plane in range(2):  # w + z >= 0, then w - z >= 0
+            k = clip_polygon(poly, nxt, k, 3, 2, 1.0 if plane == 0 else -1.0)
+            if k == 0:
+                break
+        for f in range(1, k - 1):
+            ok = True
+            for q in range(3):
+                e = 0 if q == 0 else f + q - 1
+                if poly[e, 3] <= 0.0:
+                    ok = False
+                iw = 1.0 / poly[e, 3] if poly[e, 3] > 0.0 else 0.0
+                sx[q] = (poly[e, 0] * iw + 1.0) * 0.5 * w
+                sy[q] = (poly[e, 1] * iw + 1.0) * 0.5 * h
+                sz[q] = poly[e, 2] * iw
+            if ok:
+                _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
+
+
 @njit(parallel=True, cache=True)
 def rasterize(mat, w, h, pts, tris, bands, ids, zbuf, tri_mesh, cull):
     """The triangle drawn at every pixel centre of a ``w`` x ``h`` viewport (row 0 at the
@@ -1139,50 +1207,7 @@ def rasterize(mat, w, h, pts, tris, bands, ids, zbuf, tri_mesh, cull):
             last[t] = b1
     tri = np.full(w * h, -1, np.int64)
     for band in prange(bands):
-        row0 = band * rows
-        row1 = min(h, row0 + rows)
-        if row0 >= row1:
-            continue
-        depth = np.full((row1 - row0) * w, np.inf)
-        poly = np.empty((6, 4))
-        nxt = np.empty((6, 4))
-        sx = np.empty(3)
-        sy = np.empty(3)
-        sz = np.empty(3)
-        for t in range(n):
-            if last[t] < band or first[t] > band:
-                continue
-            tid = ids[t] if ids.shape[0] else t
-            if first[t] >= 0:
-                for q in range(3):
-                    v = tris[t, q]
-                    sx[q] = scr[v, 0]
-                    sy[q] = scr[v, 1]
-                    sz[q] = scr[v, 2]
-                _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
-                continue
-            # clip against z >= -w and z <= w (Sutherland-Hodgman), then a fan
-            k = 3
-            for q in range(3):
-                v = tris[t, q]
-                for r in range(4):
-                    poly[q, r] = clip[v, r]
-            for plane in range(2):  # w + z >= 0, then w - z >= 0
-                k = clip_polygon(poly, nxt, k, 3, 2, 1.0 if plane == 0 else -1.0)
-                if k == 0:
-                    break
-            for f in range(1, k - 1):
-                ok = True
-                for q in range(3):
-                    e = 0 if q == 0 else f + q - 1
-                    if poly[e, 3] <= 0.0:
-                        ok = False
-                    iw = 1.0 / poly[e, 3] if poly[e, 3] > 0.0 else 0.0
-                    sx[q] = (poly[e, 0] * iw + 1.0) * 0.5 * w
-                    sy[q] = (poly[e, 1] * iw + 1.0) * 0.5 * h
-                    sz[q] = poly[e, 2] * iw
-                if ok:
-                    _raster_triangle(sx, sy, sz, tid, w, row0, row1, depth, tri, zbuf)
+        _raster_band(np.int64(band), rows, w, h, n, first, last, tris, clip, scr, ids, zbuf, tri)
     return tri
 
 
