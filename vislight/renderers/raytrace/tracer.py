@@ -396,7 +396,7 @@ class Tracer:
             ):
                 return None
             lights, material, _ = self.shading[mi]
-            if material.transmission != 0:
+            if mesh.material.transmission != 0:  # the global terms: the mesh's own, as _spawn
                 return None
             kept = [i for i, x in enumerate(lights) if not isinstance(x, AmbientLight)]
             c = tuple(i in self.shadow_set for i in kept)
@@ -410,8 +410,8 @@ class Tracer:
             for light in lights:  # as light_kernel.shade_sum sums them
                 la = la + light.matrix[0]
             objs.append((
-                (not flat, (not flat) and geo.curved[mi] and _TERMINATOR, material.is_global),
-                (float(mesh.opacity), float(material.reflectivity),
+                (not flat, (not flat) and geo.curved[mi] and _TERMINATOR, mesh.material.is_global),
+                (float(mesh.opacity), float(mesh.material.reflectivity),
                  specular_exponent(self.lighting.model, material.shininess,
                                    self.lighting.blinn_scale)),
                 material.ambient, material.diffuse, material.specular, la,
