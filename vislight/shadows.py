@@ -464,9 +464,9 @@ def pixel_visibility(
     occluders with the camera's matrix (a depth test per pixel centre, as GL does;
     :func:`vislight._shadow_kernels.rasterize`), ``"rays"`` by Embree's first hit of the
     pixel's ray; they differ only where a pixel centre lies on an edge or two surfaces
-    are within rounding of each other; ``"auto"`` rasterises the meshes with fewer
-    triangles than pixels in their screen box and casts rays inside the boxes of the
-    others (docs/shader.md, "Shadows"). Its shading normal (interpolated point normal or
+    are within rounding of each other; ``"auto"`` rasterises the meshes with fewer than
+    :data:`RAYS_PER_TRIANGLE` triangles per pixel of their screen box and casts rays
+    inside the boxes of the others (docs/shader.md, "Shadows"). Its shading normal (interpolated point normal or
     face normal, flipped on back faces when ``two_sided``) decides which lights
     it faces (``n.l > 0``; elsewhere no ray is needed: the diffuse and specular
     terms are 0); smooth meshes start their shadow rays from Hanika's
@@ -559,8 +559,9 @@ def pixel_visibility(
 #: Bands of rows rasterised in parallel (each with its own depth buffer).
 RASTER_BANDS = 4
 #: A mesh is cast for (not rasterised) when it has more triangles than this many times
-#: the pixels of its screen box (measured, docs/shader.md "Shadows").
-RAYS_PER_TRIANGLE = 1.0
+#: the pixels of its screen box (measured, docs/shader.md "Shadows": rasterising costs
+#: about 60 ns per front triangle on one core, a first-hit ray about 330 ns per pixel).
+RAYS_PER_TRIANGLE = 8.0
 #: Light maps kept per geometry (least recently used dropped).
 _MAPS_KEPT = 16
 #: Hard lights of a frame that get a map (3 MiB each, and as much again for the frame's
