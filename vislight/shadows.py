@@ -466,8 +466,9 @@ def pixel_visibility(
     pixel's ray; they differ only where a pixel centre lies on an edge or two surfaces
     are within rounding of each other; ``"auto"`` rasterises the meshes with fewer than
     :data:`RAYS_PER_TRIANGLE` triangles per pixel of their screen box and casts rays
-    inside the boxes of the others (docs/shader.md, "Shadows"). Its shading normal (interpolated point normal or
-    face normal, flipped on back faces when ``two_sided``) decides which lights
+    inside the boxes of the others (docs/shader.md, "Shadows"). Its shading normal
+    (interpolated point normal or face normal, flipped on back faces when
+    ``two_sided``) decides which lights
     it faces (``n.l > 0``; elsewhere no ray is needed: the diffuse and specular
     terms are 0); smooth meshes start their shadow rays from Hanika's
     terminator-corrected point (docs/model.md, "Self-intersection").
