@@ -360,6 +360,136 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
                 TF[i] = f[rtc._TFAR]
 
 
+@_jit()
+def _frame_run(
+    c, n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
+    scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half, parallel_cam,
+    pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points, vnormals, fnormals,
+    tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps,
+    thr, max_depth, ACC, COV, TALLY, MAXW,
+):  # pragma: no cover  # fmt: skip
+    """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``."""
+    f, fu, addr = rtc.single()
+    P1 = np.empty((1, 3))
+    N1 = np.empty((1, 3))
+    V1 = np.empty((1, 3))
+    n_cam = 0
+    n_shadow = 0
+    skipped = 0
+    n_mirror = 0
+    for b in range(c, tiles, runs):
+        tr = b // t_cols
+        col0 = (b - tr * t_cols) * _TILE
+        row0 = r_first + tr * _TILE
+        for row in range(row0, min(row0 + _TILE, r_last + 1)):
+            lo = max(row * w + col0, first)
+            hi = min(row * w + min(col0 + _TILE, w), first + n)
+            for pix in range(lo, hi):
+                j = pix - first
+                col = pix - row * w
+                k0 = 0 if one_off else j
+                ox, oy, oz, dx, dy, dz = _pixel_ray(
+                    pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
+                    parallel_cam, pscale,
+                )  # fmt: skip
+                n_cam += 1
+                kb = 0 if one_bg else j
+                cr, cg, cb = 0.0, 0.0, 0.0
+                wgt = 1.0
+                depth = 0
+                while True:
+                    rtc.set_single(
+                        f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
+                        np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
+                        np.float32(dz), inf,
+                    )  # fmt: skip
+                    rtc.intersect1(scene, addr, coherent if depth == 0 else incoherent)
+                    g = fu[rtc._GEOM]
+                    if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
+                        fw = 1.0 * wgt
+                        cr += fw * bg[kb, 0]
+                        cg += fw * bg[kb, 1]
+                        cb += fw * bg[kb, 2]
+                        break
+                    t = geom_base[g] + fu[rtc._PRIM]
+                    ut = f[rtc._U]
+                    vt = f[rtc._V]
+                    if depth == 0:
+                        COV[j] += 1.0
+                    m = np.searchsorted(tri_ends, t, side="right")
+                    px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
+                        t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
+                        OBJ[m, 0] != 0,
+                    )  # fmt: skip
+                    P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
+                    N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
+                    # the viewer: the eye (or the view direction) for camera rays, as the
+                    # reference; the ray's own origin (v = -d) for the others
+                    if depth > 0:
+                        V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
+                    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+                        0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
+                        escale0 if depth == 0 else 1.0, two_sided, ff,
+                    )  # fmt: skip
+                    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], 1.0, 1.0, 1.0, LA[m])
+                    started = False
+                    sx, sy, sz = px, py, pz
+                    for k in range(K):
+                        r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz,
+                                   blinn, OBJF[m, 2], False)  # fmt: skip
+                        vk = 1.0
+                        if CAST[k]:
+                            if r[8]:
+                                if not started:
+                                    if OBJ[m, 1]:
+                                        sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx, qy,
+                                                               qz, t, ut, vt, tris, points,
+                                                               vnormals)  # fmt: skip
+                                    started = True
+                                s0, s1, s2, e0, e1, e2, tfar = _ray(
+                                    LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy, gz,
+                                    eps, OBJ[m, 1] != 0,
+                                )  # fmt: skip
+                                rtc.set_single(f, fu, s0, s1, s2, e0, e1, e2, tfar)
+                                rtc.occluded1(scene, addr, incoherent)
+                                if f[rtc._TFAR] < 0.0:  # -inf: occluded
+                                    vk = FACTOR[m, k]
+                                n_shadow += 1
+                            elif r[7]:  # reached before attenuation and the cone
+                                rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy,
+                                            vz, False, 0.0, True)  # fmt: skip
+                                if rf[7]:
+                                    skipped += 1
+                        if r[8]:
+                            r0, g0, b0 = lj.add_light(r, vk, dr, dg, db, SPE[m], LD[m, k],
+                                                      LS[m, k], r0, g0, b0)  # fmt: skip
+                    r0, g0, b0 = lj.saturate(r0, g0, b0)
+                    fw = OBJF[m, 0] * wgt
+                    cr += fw * r0
+                    cg += fw * g0
+                    cb += fw * b0
+                    if OBJ[m, 2] == 0 or depth >= max_depth:
+                        break
+                    refl_w = OBJF[m, 0] * wgt * OBJF[m, 1]
+                    if not refl_w > thr:
+                        break
+                    ox, oy, oz, dx, dy, dz = _reflect(
+                        px, py, pz, dx, dy, dz, qx, qy, qz, gx, gy, gz, eps
+                    )
+                    wgt = refl_w
+                    depth += 1
+                    n_mirror += 1
+                    if refl_w > MAXW[c, depth]:
+                        MAXW[c, depth] = refl_w
+                ACC[j, 0] += cr
+                ACC[j, 1] += cg
+                ACC[j, 2] += cb
+    TALLY[c, 0] += n_cam
+    TALLY[c, 1] += n_shadow
+    TALLY[c, 2] += skipped
+    TALLY[c, 3] += n_mirror
+
+
 def _frame(
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half,
     parallel_cam, pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points,
@@ -403,126 +533,15 @@ def _frame(
     r_last = (first + n - 1) // w
     t_cols = (w + _TILE - 1) // _TILE
     tiles = ((r_last - r_first) // _TILE + 1) * t_cols
-    for c in prange(runs):
-        f, fu, addr = rtc.single()
-        P1 = np.empty((1, 3))
-        N1 = np.empty((1, 3))
-        V1 = np.empty((1, 3))
-        n_cam = 0
-        n_shadow = 0
-        skipped = 0
-        n_mirror = 0
-        for b in range(c, tiles, runs):
-            tr = b // t_cols
-            col0 = (b - tr * t_cols) * _TILE
-            row0 = r_first + tr * _TILE
-            for row in range(row0, min(row0 + _TILE, r_last + 1)):
-                lo = max(row * w + col0, first)
-                hi = min(row * w + min(col0 + _TILE, w), first + n)
-                for pix in range(lo, hi):
-                    j = pix - first
-                    col = pix - row * w
-                    k0 = 0 if one_off else j
-                    ox, oy, oz, dx, dy, dz = _pixel_ray(
-                        pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
-                        parallel_cam, pscale,
-                    )  # fmt: skip
-                    n_cam += 1
-                    kb = 0 if one_bg else j
-                    cr, cg, cb = 0.0, 0.0, 0.0
-                    wgt = 1.0
-                    depth = 0
-                    while True:
-                        rtc.set_single(
-                            f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
-                            np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
-                            np.float32(dz), inf,
-                        )  # fmt: skip
-                        rtc.intersect1(scene, addr, coherent if depth == 0 else incoherent)
-                        g = fu[rtc._GEOM]
-                        if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
-                            fw = 1.0 * wgt
-                            cr += fw * bg[kb, 0]
-                            cg += fw * bg[kb, 1]
-                            cb += fw * bg[kb, 2]
-                            break
-                        t = geom_base[g] + fu[rtc._PRIM]
-                        ut = f[rtc._U]
-                        vt = f[rtc._V]
-                        if depth == 0:
-                            COV[j] += 1.0
-                        m = np.searchsorted(tri_ends, t, side="right")
-                        px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
-                            t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
-                            OBJ[m, 0] != 0,
-                        )  # fmt: skip
-                        P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
-                        N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
-                        # the viewer: the eye (or the view direction) for camera rays, as the
-                        # reference; the ray's own origin (v = -d) for the others
-                        if depth > 0:
-                            V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
-                        _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
-                            0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
-                            escale0 if depth == 0 else 1.0, two_sided, ff,
-                        )  # fmt: skip
-                        r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], 1.0, 1.0, 1.0, LA[m])
-                        started = False
-                        sx, sy, sz = px, py, pz
-                        for k in range(K):
-                            r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz,
-                                       blinn, OBJF[m, 2], False)  # fmt: skip
-                            vk = 1.0
-                            if CAST[k]:
-                                if r[8]:
-                                    if not started:
-                                        if OBJ[m, 1]:
-                                            sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx, qy,
-                                                                   qz, t, ut, vt, tris, points,
-                                                                   vnormals)  # fmt: skip
-                                        started = True
-                                    s0, s1, s2, e0, e1, e2, tfar = _ray(
-                                        LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy, gz,
-                                        eps, OBJ[m, 1] != 0,
-                                    )  # fmt: skip
-                                    rtc.set_single(f, fu, s0, s1, s2, e0, e1, e2, tfar)
-                                    rtc.occluded1(scene, addr, incoherent)
-                                    if f[rtc._TFAR] < 0.0:  # -inf: occluded
-                                        vk = FACTOR[m, k]
-                                    n_shadow += 1
-                                elif r[7]:  # reached before attenuation and the cone
-                                    rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy,
-                                                vz, False, 0.0, True)  # fmt: skip
-                                    if rf[7]:
-                                        skipped += 1
-                            if r[8]:
-                                r0, g0, b0 = lj.add_light(r, vk, dr, dg, db, SPE[m], LD[m, k],
-                                                          LS[m, k], r0, g0, b0)  # fmt: skip
-                        r0, g0, b0 = lj.saturate(r0, g0, b0)
-                        fw = OBJF[m, 0] * wgt
-                        cr += fw * r0
-                        cg += fw * g0
-                        cb += fw * b0
-                        if OBJ[m, 2] == 0 or depth >= max_depth:
-                            break
-                        refl_w = OBJF[m, 0] * wgt * OBJF[m, 1]
-                        if not refl_w > thr:
-                            break
-                        ox, oy, oz, dx, dy, dz = _reflect(
-                            px, py, pz, dx, dy, dz, qx, qy, qz, gx, gy, gz, eps
-                        )
-                        wgt = refl_w
-                        depth += 1
-                        n_mirror += 1
-                        if refl_w > MAXW[c, depth]:
-                            MAXW[c, depth] = refl_w
-                    ACC[j, 0] += cr
-                    ACC[j, 1] += cg
-                    ACC[j, 2] += cb
-        TALLY[c, 0] += n_cam
-        TALLY[c, 1] += n_shadow
-        TALLY[c, 2] += skipped
-        TALLY[c, 3] += n_mirror
+    for c in prange(runs):  # one call per run, its index an int64 (one compilation)
+        _frame_run(
+            np.int64(c), n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
+            scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off,
+            tan_half, parallel_cam, pscale, V0, eye_mode0, escale0, bg, center,
+            geom_base, tris, points, vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF,
+            SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps, thr, max_depth,
+            ACC, COV, TALLY, MAXW,
+        )  # fmt: skip
 
 
 def _accumulate(out, pix, scale, w, values):  # pragma: no cover
