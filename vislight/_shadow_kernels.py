@@ -618,7 +618,7 @@ def map_verdict(depths, k, kind, ox, oy, oz, pos, frame, size, skip, margin):
     more than ``margin``: the segment to the light is nearer than all of them), 2
     occluded for sure (the texel is covered by casters whose every point there lies
     nearer the light than the origin by more than ``margin``), 0 unknown (Embree must
-    answer)."""
+    answer). The margin grows by ``1e-6`` of the depth: the maps' float32 rounding."""
     if kind == 0:
         return 0
     face, j, i, depth = map_texel(k, kind, ox, oy, oz, pos, frame, size)
@@ -626,9 +626,10 @@ def map_verdict(depths, k, kind, ox, oy, oz, pos, frame, size, skip, margin):
         return 1
     if face < 0:
         return 0
-    if depth < nearest_other(depths, k, face, j, i, skip) - margin:
+    tol = margin + 1e-6 * abs(depth)  # the maps hold float32 depths
+    if depth < nearest_other(depths, k, face, j, i, skip) - tol:
         return 1
-    if depth > depths[k, 0, face, j, i] + margin:
+    if depth > depths[k, 0, face, j, i] + tol:
         return 2
     return 0
 
@@ -719,9 +720,10 @@ def tile_verdict(depths, k, kind, C, pos, frame, size, skip, margin, shift):
         for i in range(i0, i1 + 1):
             nearest = min(nearest, nearest_other(depths, k, face, j, i, skip))
             deepest = max(deepest, depths[k, 0, face, j, i])
-    if dmax + 2.0 * shift < nearest - margin:
+    tol = margin + 1e-6 * max(abs(dmin), abs(dmax))  # the maps hold float32 depths
+    if dmax + 2.0 * shift < nearest - tol:
         return 1
-    if dmin - 2.0 * shift > deepest + margin:
+    if dmin - 2.0 * shift > deepest + tol:
         return 2
     return 0
 
@@ -847,7 +849,7 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
     meshes covering it.
     """
     faces = 6 if kind == 1 else 1
-    out = np.full((4, 6, size, size), np.inf)
+    out = np.full((4, 6, size, size), np.inf, np.float32)  # float32: rounding < margin
     out[2] = -1.0
     D = out[0]
     n_meshes = mesh_lo.shape[0]

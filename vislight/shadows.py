@@ -855,7 +855,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
     stack = cache.get(stack_key) if kinds.any() else None
     if stack is None:
         shape = (len(lights), 4, 6, size, size) if kinds.any() else (len(lights), 4, 1, 1, 1)
-        stack = np.full(shape, np.inf)
+        stack = np.full(shape, np.inf, np.float32)
         for k, key in enumerate(keys):
             if kinds[k]:
                 stack[k] = cache[key][2]
