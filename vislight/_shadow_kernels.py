@@ -354,7 +354,7 @@ def _frame_run(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts, 
             if not any_cov:
                 continue  # the background: nothing to shade
             if plain:
-                own = home >= 0 and home < 63 and planar_of(planar, home)
+                own = home >= 0 and planar_of(planar, home)
                 tile_skip = home if own else -1
                 xa = 2.0 * (j0 + 0.5) / w - 1.0
                 xb = 2.0 * (j1 - 0.5) / w - 1.0
