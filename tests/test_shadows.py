@@ -492,6 +492,25 @@ def _reference_pixel_visibility(occ, ren, lights, w, h, two_sided=True, need_fac
     return vis, covered, reached
 
 
+def _kernel_scene(size, projection, fine=False):
+    """A floor, a smooth ball and a cube (and, with ``fine``, a small sphere of more
+    triangles per pixel of its screen box than the rasteriser takes), seen obliquely."""
+    pl = plotter(size)
+    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=3, j_resolution=3), color="white")
+    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=48, phi_resolution=48)
+    pl.add_mesh(ball, color="tan", smooth_shading=True)
+    if fine:
+        small = pv.Sphere(radius=0.25, center=(1.6, -1.2, 0.4), theta_resolution=90,
+                          phi_resolution=90)  # fmt: skip
+        pl.add_mesh(small, smooth_shading=True)
+    pl.add_mesh(pv.Cube(center=(1.4, 0.6, 0.3), x_length=0.6, y_length=0.6, z_length=0.6))
+    pl.camera_position = CAMERAS["oblique"]
+    if projection == "parallel":
+        pl.enable_parallel_projection()
+    pl.render()
+    return pl
+
+
 @pytest.mark.parametrize("primary", ["raster", "rays", "auto"])
 @pytest.mark.parametrize("projection", ["perspective", "parallel"])
 @pytest.mark.parametrize("need_facing", [True, False])
@@ -501,15 +520,7 @@ def test_frame_kernel_equals_the_array_path(projection, need_facing, primary):
     covered pixels, the same reach, the same visibility (hard, soft, spot, distant)."""
     from vislight.shadows import Occluders, pixel_visibility
 
-    pl = plotter((96, 72))
-    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=3, j_resolution=3), color="white")
-    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=48, phi_resolution=48)
-    pl.add_mesh(ball, color="tan", smooth_shading=True)
-    pl.add_mesh(pv.Cube(center=(1.4, 0.6, 0.3), x_length=0.6, y_length=0.6, z_length=0.6))
-    pl.camera_position = CAMERAS["oblique"]
-    if projection == "parallel":
-        pl.enable_parallel_projection()
-    pl.render()
+    pl = _kernel_scene((96, 72), projection)
     lights = [
         vl.AmbientLight(0.2),
         vl.PointLight((2.0, -1.0, 4.0)),
@@ -549,17 +560,7 @@ def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_fac
     from vislight.shadows import Occluders, pixel_visibility
 
     w, h = 160, 120
-    pl = plotter((w, h))
-    pl.add_mesh(pv.Plane(i_size=8, j_size=8, i_resolution=3, j_resolution=3), color="white")
-    ball = pv.Sphere(radius=RADIUS, center=CENTER, theta_resolution=48, phi_resolution=48)
-    pl.add_mesh(ball, color="tan", smooth_shading=True)
-    fine = pv.Sphere(radius=0.25, center=(1.6, -1.2, 0.4), theta_resolution=90, phi_resolution=90)
-    pl.add_mesh(fine, smooth_shading=True)  # more triangles than pixels in its box
-    pl.add_mesh(pv.Cube(center=(1.4, 0.6, 0.3), x_length=0.6, y_length=0.6, z_length=0.6))
-    pl.camera_position = CAMERAS["oblique"]
-    if projection == "parallel":
-        pl.enable_parallel_projection()
-    pl.render()
+    pl = _kernel_scene((w, h), projection, fine=True)
     lights = [
         vl.PointLight((2.0, -1.0, 4.0)),
         vl.SpotLight((-2.0, 1.0, 4.0), (2.0, -1.0, -3.5), cutoff=30),

@@ -19,7 +19,8 @@ and :func:`vislight.shadows.visibility`). The formulas are those of
 forms, pixel for pixel.
 
 numba caches each kernel next to this file, keyed on this file alone: the kernels inline
-the light kernel (``vislight/_light_jit.py``) and Embree's queries
+the light kernel (``vislight/_light_jit.py``), the ray-origin offset
+(``vislight/renderers/raytrace/_optics_jit.py``) and Embree's queries
 (``vislight/renderers/raytrace/rtc.py``), so after editing only those files in a working
 tree, delete ``vislight/__pycache__/_shadow_kernels.*`` (an install replaces every file
 and so every cache).
@@ -32,6 +33,7 @@ from numba import njit, prange
 
 from ._light_jit import one
 from .renderers.raytrace import rtc
+from .renderers.raytrace._optics_jit import offset_origin
 
 __all__ = ["frame_visibility", "light_rays"]
 
@@ -129,17 +131,7 @@ def sample_ray(fr_i, phi_i, S, F, p0, p1, p2, o0, o1, o2, distant, radius, eps):
         d2 = cx * F[7] + cy * F[10] + ct * a2
     cos = d0 * g0 + d1 * g1 + d2 * g2
     below = S > 1 and cos <= 0.0
-    ac = abs(cos)
-    t = eps / max(ac, 0.05)
-    rest = eps - t * ac
-    sg = 1.0 if cos >= 0.0 else -1.0
-    ox = o0 + t * d0
-    oy = o1 + t * d1
-    oz = o2 + t * d2
-    if rest > 0.0:
-        ox += rest * sg * g0
-        oy += rest * sg * g1
-        oz += rest * sg * g2
+    ox, oy, oz, t = offset_origin(o0, o1, o2, d0, d1, d2, g0, g1, g2, cos, eps)
     if distant:
         reach = 1e30
     elif radius > 0.0:
@@ -565,19 +557,19 @@ MAP_SIZE = 256
 
 
 @njit(cache=True, inline="always")
-def map_texel(k, kind, ox, oy, oz, pos, frame, size):
-    """The texel of light ``k``'s map that holds the ray from ``(ox, oy, oz)`` towards
-    the light, and the point's depth from the light there: ``(face, j, i, depth)``.
+def _light_coords(kind, q0, q1, q2, pos, k, frame, size):
+    """A point in light ``k``'s map: face, grid coordinates (texel units), depth, and
+    whether it lies strictly inside its face's pyramid (a distant grid: always).
 
-    Point maps: the cube face and texel of the direction from the light, and ``z``, the
-    coordinate along the face's axis (``s v_a``). Distant maps: the grid texel of the
-    point's projection (face 0; face -1 outside the grid: no caster projects there) and
-    ``p . w`` (``w``: the direction the light travels, ``frame[k, 9:12]``). Face -2:
-    no texel (the point at the light). Larger depths lie farther from the light along
-    the same ray.
+    Point maps: the cube face of the direction from the light (its largest component;
+    ties to the lower axis), ``(v_b / z + 1) size / 2`` and ``(v_c / z + 1) size / 2``,
+    and ``z``, the coordinate along the face's axis (``s v_a``); face -2 at the light.
+    Distant maps: face 0, ``(x - lox) scale`` and ``(y - loy) scale`` of the point's
+    projection on ``e1``, ``e2``, and ``p . w`` (``w``: the direction the light travels,
+    ``frame[k, 9:12]``). Larger depths lie farther from the light along the same ray.
     """
     if kind == 1:
-        v0, v1, v2 = ox - pos[k, 0], oy - pos[k, 1], oz - pos[k, 2]
+        v0, v1, v2 = q0 - pos[k, 0], q1 - pos[k, 1], q2 - pos[k, 2]
         a0, a1, a2 = abs(v0), abs(v1), abs(v2)
         if a0 >= a1 and a0 >= a2:
             axis, z, x, y, neg = 0, a0, v1, v2, v0 < 0.0
@@ -586,16 +578,29 @@ def map_texel(k, kind, ox, oy, oz, pos, frame, size):
         else:
             axis, z, x, y, neg = 2, a2, v0, v1, v2 < 0.0
         if not z > 0.0:
-            return -2, 0, 0, 0.0
-        face = 2 * axis + (1 if neg else 0)
-        i = min(size - 1, max(0, int(np.floor((x / z + 1.0) * (size / 2.0)))))
-        j = min(size - 1, max(0, int(np.floor((y / z + 1.0) * (size / 2.0)))))
-        return face, j, i, z
-    x = ox * frame[k, 0] + oy * frame[k, 1] + oz * frame[k, 2]
-    y = ox * frame[k, 3] + oy * frame[k, 4] + oz * frame[k, 5]
-    depth = ox * frame[k, 9] + oy * frame[k, 10] + oz * frame[k, 11]
-    i = int(np.floor((x - frame[k, 6]) * frame[k, 8]))
-    j = int(np.floor((y - frame[k, 7]) * frame[k, 8]))
+            return -2, 0.0, 0.0, 0.0, False
+        return (2 * axis + (1 if neg else 0), (x / z + 1.0) * (size / 2.0),
+                (y / z + 1.0) * (size / 2.0), z, z > abs(x) and z > abs(y))  # fmt: skip
+    x = q0 * frame[k, 0] + q1 * frame[k, 1] + q2 * frame[k, 2]
+    y = q0 * frame[k, 3] + q1 * frame[k, 4] + q2 * frame[k, 5]
+    depth = q0 * frame[k, 9] + q1 * frame[k, 10] + q2 * frame[k, 11]
+    return 0, (x - frame[k, 6]) * frame[k, 8], (y - frame[k, 7]) * frame[k, 8], depth, True
+
+
+@njit(cache=True, inline="always")
+def map_texel(k, kind, ox, oy, oz, pos, frame, size):
+    """The texel of light ``k``'s map that holds the ray from ``(ox, oy, oz)`` towards
+    the light, and the point's depth from the light there: ``(face, j, i, depth)``
+    (:func:`_light_coords`; a point map's texel clamped to its face, face -1 outside a
+    distant grid: no caster projects there; face -2: no texel, the point at the light).
+    """
+    face, gx, gy, depth, _ = _light_coords(kind, ox, oy, oz, pos, k, frame, size)
+    if face < 0:
+        return -2, 0, 0, 0.0
+    i = int(np.floor(gx))
+    j = int(np.floor(gy))
+    if kind == 1:
+        return face, min(size - 1, max(0, j)), min(size - 1, max(0, i)), depth
     if i < 0 or j < 0 or i >= size or j >= size:
         return -1, 0, 0, depth
     return 0, j, i, depth
@@ -636,26 +641,13 @@ def map_verdict(depths, k, kind, ox, oy, oz, pos, frame, size, skip, margin):
 
 @njit(cache=True, inline="always")
 def _grid_of(kind, q0, q1, q2, pos, k, frame, size):
-    """Grid coordinates (texel units) and depth of a point in light ``k``'s map, with
-    its face; face -1 where the point is not strictly inside one pyramid of a point
-    map (or at the light). ``_grid_of`` of a point and :func:`map_texel` agree."""
-    if kind == 1:
-        v0, v1, v2 = q0 - pos[k, 0], q1 - pos[k, 1], q2 - pos[k, 2]
-        a0, a1, a2 = abs(v0), abs(v1), abs(v2)
-        if a0 >= a1 and a0 >= a2:
-            axis, z, x, y, neg = 0, a0, v1, v2, v0 < 0.0
-        elif a1 >= a2:
-            axis, z, x, y, neg = 1, a1, v2, v0, v1 < 0.0
-        else:
-            axis, z, x, y, neg = 2, a2, v0, v1, v2 < 0.0
-        if not (z > abs(x) and z > abs(y)):
-            return -1, 0.0, 0.0, z
-        return (2 * axis + (1 if neg else 0), (x / z + 1.0) * (size / 2.0),
-                (y / z + 1.0) * (size / 2.0), z)  # fmt: skip
-    x = q0 * frame[k, 0] + q1 * frame[k, 1] + q2 * frame[k, 2]
-    y = q0 * frame[k, 3] + q1 * frame[k, 4] + q2 * frame[k, 5]
-    depth = q0 * frame[k, 9] + q1 * frame[k, 10] + q2 * frame[k, 11]
-    return 0, (x - frame[k, 6]) * frame[k, 8], (y - frame[k, 7]) * frame[k, 8], depth
+    """Face, grid coordinates and depth of a point in light ``k``'s map
+    (:func:`_light_coords`); face -1 where the point is not strictly inside one pyramid
+    of a point map (or at the light)."""
+    face, gx, gy, depth, strict = _light_coords(kind, q0, q1, q2, pos, k, frame, size)
+    if face < 0 or not strict:
+        return -1, 0.0, 0.0, depth
+    return face, gx, gy, depth
 
 
 #: Most texels a tile's box may span before the tile is left to its pixels.
@@ -755,6 +747,30 @@ def _project_face(kind, face, q0, q1, q2, pos, frame, size):
     )
 
 
+@njit(cache=True, inline="always")
+def _whole_piece(face, a, b, c, corners, out_face, out):
+    """The whole triangle (or segment) as the one piece of :func:`_face_pieces`, in
+    ``face``; returns 1."""
+    out_face[0] = face
+    for q in range(corners):
+        v = a if q == 0 else (b if q == 1 else c)
+        for r in range(3):
+            out[0, q, r] = v[r]
+    out[0, 7, 0] = corners
+    return 1
+
+
+@njit(cache=True, inline="always")
+def _texel_box(x0, x1, y0, y1, size):
+    """The texels of a map's face that hold ``[x0, x1] x [y0, y1]`` (grid coordinates),
+    grown by one each way (rounding): ``i0, i1, j0, j1``, inclusive."""
+    i0 = max(0, int(np.floor(x0)) - 1)
+    i1 = min(size - 1, int(np.floor(x1)) + 1)
+    j0 = max(0, int(np.floor(y0)) - 1)
+    j1 = min(size - 1, int(np.floor(y1)) + 1)
+    return i0, i1, j0, j1
+
+
 @njit(cache=True)
 def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
     """The pieces of a triangle (``corners`` 3, or a segment: 2) in each face of a map:
@@ -762,13 +778,7 @@ def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
     face, nothing clipped). Writes faces to ``out_face`` and corners (up to 7) to
     ``out[piece]``; returns the piece count and whether one piece reaches the light."""
     if kind == 2:
-        out_face[0] = 0
-        for q in range(corners):
-            v = a if q == 0 else (b if q == 1 else c)
-            for r in range(3):
-                out[0, q, r] = v[r]
-        out[0, 7, 0] = corners
-        return 1, False
+        return _whole_piece(0, a, b, c, corners, out_face, out), False
     # most pieces lie strictly inside one face's pyramid (convex): that face, unclipped
     q0, q1, q2 = a[0] - pos[0], a[1] - pos[1], a[2] - pos[2]
     aq0, aq1, aq2 = abs(q0), abs(q1), abs(q2)
@@ -783,13 +793,8 @@ def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
         if not (z > abs(v[bb] - pos[bb]) and z > abs(v[cc] - pos[cc])):
             inside = False
     if inside:
-        out_face[0] = 2 * axis + (0 if s > 0.0 else 1)
-        for q in range(corners):
-            v = a if q == 0 else (b if q == 1 else c)
-            for r in range(3):
-                out[0, q, r] = v[r]
-        out[0, 7, 0] = corners
-        return 1, False
+        return _whole_piece(2 * axis + (0 if s > 0.0 else 1), a, b, c, corners, out_face,
+                            out), False  # fmt: skip
     count = 0
     through = False
     for axis in range(3):
@@ -816,7 +821,6 @@ def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
             for e in range(k):
                 if poly[e, 0] <= 1e-300:
                     through = True
-                r = 0
                 out[count, e, axis] = s * poly[e, 0] + pos[axis]
                 out[count, e, bb] = poly[e, 1] + pos[bb]
                 out[count, e, cc] = poly[e, 2] + pos[cc]
@@ -896,10 +900,7 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
                     if through or (kind == 1 and not zmin > near):
                         zmax = np.inf  # too near the light: no bound here
                         x0, x1, y0, y1 = (0.0, size, 0.0, size) if through else (x0, x1, y0, y1)
-                    i0 = max(0, int(np.floor(x0)) - 1)
-                    i1 = min(size - 1, int(np.floor(x1)) + 1)
-                    j0 = max(0, int(np.floor(y0)) - 1)
-                    j1 = min(size - 1, int(np.floor(y1)) + 1)
+                    i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
                     for j in range(j0, j1 + 1):
                         for i in range(i0, i1 + 1):
                             if zmax > Z[part, f, j, i]:
@@ -974,10 +975,7 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
                                                     piece[q, r, 2], pos, frame, size)  # fmt: skip
                             x0, x1 = min(x0, x), max(x1, x)
                             y0, y1 = min(y0, y), max(y1, y)
-                    i0 = max(0, int(np.floor(x0)) - 1)
-                    i1 = min(size - 1, int(np.floor(x1)) + 1)
-                    j0 = max(0, int(np.floor(y0)) - 1)
-                    j1 = min(size - 1, int(np.floor(y1)) + 1)
+                    i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
                     for j in range(j0, j1 + 1):
                         for i in range(i0, i1 + 1):
                             B[part, f, j, i] = True

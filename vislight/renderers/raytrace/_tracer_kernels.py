@@ -42,6 +42,7 @@ from numba import prange  # OMP_WAIT_POLICY: set by vislight/__init__.py
 
 from ... import _light_jit as lj
 from . import rtc  # (Embree's queries known to numba before a kernel compiles)
+from ._optics_jit import offset_origin
 
 __all__ = [
     "accumulate",
@@ -224,13 +225,7 @@ def _ray(kind, r, sx, sy, sz, px, py, pz, center, gx, gy, gz, eps, terminator): 
     lx, ly, lz, dist = r[0], r[1], r[2], r[3]
     cx, cy, cz = sx - center[0], sy - center[1], sz - center[2]
     cos = gx * lx + gy * ly + gz * lz
-    ac = abs(cos)
-    tt = eps / max(ac, 0.05)
-    ox, oy, oz = cx + tt * lx, cy + tt * ly, cz + tt * lz
-    rest = eps - tt * ac
-    if rest > 0.0:
-        extra = rest * (-1.0 if cos < 0.0 else 1.0)
-        ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+    ox, oy, oz, tt = offset_origin(cx, cy, cz, lx, ly, lz, gx, gy, gz, cos, eps)
     if kind == 0.0:  # distant
         tfar = np.float32(1e30)
     else:  # stop short of the light itself (its nearest point on the ray)
@@ -617,13 +612,7 @@ def _reflect(px, py, pz, dx, dy, dz, mx, my, mz, gx, gy, gz, eps):  # pragma: no
     cos = rx * gx + ry * gy + rz * gz
     if cos == 0.0:
         cos = 1e-12 * (1.0 if side == 0.0 else side)
-    ac = abs(cos)
-    tt = eps / max(ac, 0.05)
-    ox, oy, oz = px + tt * rx, py + tt * ry, pz + tt * rz
-    rest = eps - tt * ac
-    if rest > 0.0:
-        extra = rest * (-1.0 if cos < 0.0 else 1.0)
-        ox, oy, oz = ox + extra * gx, oy + extra * gy, oz + extra * gz
+    ox, oy, oz, _ = offset_origin(px, py, pz, rx, ry, rz, gx, gy, gz, cos, eps)
     return ox, oy, oz, rx, ry, rz
 
 
