@@ -914,6 +914,24 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
     assert interior[False] > 20
 
 
+def _floor_and_lights(pl, parallel: bool) -> list:
+    """A mirror floor and the camera of the kernel scenes, and their three shadow-casting
+    light kinds (one attenuated with shadow_strength < 1) with an ambient light."""
+    vl.set_material(
+        pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1))),
+        vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5),
+    )
+    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
+    if parallel:
+        pl.enable_parallel_projection()
+    return [
+        vl.AmbientLight(0.1),
+        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
+        vl.DistantLight((-1, -1, -1), shadows=True),
+        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
+    ]
+
+
 def _kernel_scene(two_sided: bool, parallel: bool):
     """Smooth and flat meshes, a glass and a translucent one, a mirror floor, three
     shadow-casting light kinds (one with shadow_strength < 1): every compiled pass."""
@@ -927,20 +945,7 @@ def _kernel_scene(two_sided: bool, parallel: bool):
         pl.add_mesh(pv.Sphere(theta_resolution=16, phi_resolution=16).translate((-1.5, 0, 0))),
         vl.Material(0.2, 0.6, 0.3, 10, reflectivity=0.3),
     )
-    vl.set_material(
-        pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1))),
-        vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5),
-    )
-    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
-    if parallel:
-        pl.enable_parallel_projection()
-    lights = [
-        vl.AmbientLight(0.1),
-        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
-        vl.DistantLight((-1, -1, -1), shadows=True),
-        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
-    ]
-    return pl, vl.Lighting(lights, two_sided=two_sided)
+    return pl, vl.Lighting(_floor_and_lights(pl, parallel), two_sided=two_sided)
 
 
 @pytest.mark.parametrize(("two_sided", "parallel"), [(False, False), (True, False), (False, True)])
@@ -987,20 +992,8 @@ def _one_pass_scene(two_sided: bool, parallel: bool):
         vl.Material(0.1, 0.6, 0.4, 20, color=(0.2, 0.5, 0.9), reflectivity=0.3),
     )
     vl.set_material(pl.add_mesh(pv.Box().translate((1.5, 0, 0))), vl.Material(0.2, 0.5, 0.3, 8))
-    vl.set_material(
-        pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1))),
-        vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5),
-    )
-    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
-    if parallel:
-        pl.enable_parallel_projection()
-    lights = [
-        vl.AmbientLight(0.1),
-        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
-        vl.DistantLight((-1, -1, -1), shadows=True),
-        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
-        vl.PointLight((0, -4, 1), intensity=0.3, shadows=False),
-    ]
+    lights = [*_floor_and_lights(pl, parallel), vl.PointLight((0, -4, 1), intensity=0.3,
+                                                              shadows=False)]  # fmt: skip
     return pl, vl.Lighting(lights, two_sided=two_sided, model="blinn-phong")
 
 
