@@ -588,6 +588,46 @@ def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_fac
     pl.close()
 
 
+def test_edge_table_and_winding():
+    """Each mesh's edges once, with the third corners of their triangles (open edges
+    and edges of three triangles told apart), as a dictionary of every triangle's edges
+    gives them; closed, consistently wound meshes get the sign of their volume."""
+    from vislight.shadows import Occluders, _edges, _winding
+
+    fan = pv.PolyData(
+        np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1.0]]),
+        faces=[3, 0, 1, 2, 3, 0, 1, 3, 3, 0, 1, 4],
+    )  # one edge, three triangles
+    flipped = pv.Sphere(center=(4, 0, 0)).triangulate()
+    flipped.faces = flipped.faces.reshape(-1, 4)[:, [0, 1, 3, 2]].ravel()  # wound inwards
+    meshes = [pv.Plane(), pv.Sphere(center=(0, 0, 2)), pv.ParametricTorus().translate((3, 3, 0)),
+              flipped, fan]  # fmt: skip
+    pl = plotter()
+    for mesh in meshes:
+        pl.add_mesh(mesh)
+    geo = Occluders.from_renderer(pl.renderer).geometry
+    ea, eb, c1, c2, lo, hi = _edges(geo)
+    toff = geo.tri_offsets
+    for m in range(len(meshes)):
+        want = {}
+        for tri in geo.tris[toff[m] : toff[m + 1]]:
+            for e in range(3):
+                u, v = sorted((int(tri[e]), int(tri[(e + 1) % 3])))
+                want.setdefault((u, v), []).append(int(tri[(e + 2) % 3]))
+        got = {(int(ea[q]), int(eb[q])): (int(c1[q]), int(c2[q])) for q in range(lo[m], hi[m])}
+        assert set(got) == set(want)
+        for k, thirds in want.items():
+            a, b = got[k]
+            if len(thirds) == 1:
+                assert (a, b) == (thirds[0], -1)
+            elif len(thirds) == 2:
+                assert sorted((a, b)) == sorted(thirds)
+            else:
+                assert b == -2 and a in thirds
+    assert _winding(geo).tolist() == [0, 1, 1, -1, 0]
+    pl.close()
+
+
 def test_convex_meshes_are_told_from_the_others():
     """Only closed, connected, convex meshes may skip themselves as casters: a sphere,
     a cube and a cone are; a sphere with one point pushed in, a torus, two spheres in

@@ -1002,6 +1002,79 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
     return out
 
 
+# --- the casters' topology: edges, winding -----------------------------------------
+@njit(cache=True)
+def edge_keys(tris, n_points):
+    """Per edge of each triangle (``3 T``: edges 01, 12, 20 of every triangle in turn):
+    a key of its two ends, smaller first (``a (n + 1) + b``), its triangle's third
+    corner, and whether the triangle runs it from the smaller end."""
+    n = tris.shape[0]
+    key = np.empty(3 * n, np.int64)
+    third = np.empty(3 * n, np.int64)
+    forward = np.empty(3 * n, np.bool_)
+    for e in range(3):
+        for t in range(n):
+            u = np.int64(tris[t, e])
+            v = np.int64(tris[t, (e + 1) % 3])
+            r = e * n + t
+            key[r] = min(u, v) * (n_points + 1) + max(u, v)
+            third[r] = tris[t, (e + 2) % 3]
+            forward[r] = u < v
+    return key, third, forward
+
+
+@njit(cache=True)
+def edge_groups(key, order, third, forward, n_points):
+    """The edges once each from :func:`edge_keys` sorted (``order``): ends, third
+    corners ``c1``, ``c2`` (-1 open, -2 shared by more than two triangles) and whether
+    every edge has two triangles running it in opposite directions."""
+    m = key.shape[0]
+    groups = 0
+    for q in range(m):
+        if q == 0 or key[order[q]] != key[order[q - 1]]:
+            groups += 1
+    ea = np.empty(groups, np.int64)
+    eb = np.empty(groups, np.int64)
+    c1 = np.empty(groups, np.int64)
+    c2 = np.empty(groups, np.int64)
+    wound = m > 0
+    g = -1
+    size = 0
+    for q in range(m + 1):
+        if q == m or q == 0 or key[order[q]] != key[order[q - 1]]:
+            if g >= 0:  # close group g
+                if size == 2:
+                    c2[g] = third[order[q - 1]]
+                    if forward[order[q - 1]] == forward[order[q - 2]]:
+                        wound = False
+                else:
+                    c2[g] = -1 if size == 1 else -2
+                    wound = False
+            if q == m:
+                break
+            g += 1
+            size = 0
+            k = key[order[q]]
+            ea[g] = k // (n_points + 1)
+            eb[g] = k - ea[g] * (n_points + 1)
+            c1[g] = third[order[q]]
+        size += 1
+    return ea, eb, c1, c2, wound
+
+
+@njit(cache=True)
+def signed_volume(pts, tris):
+    """Six times the signed volume a mesh's triangles bound (``sum a . (b x c)``)."""
+    vol = 0.0
+    for t in range(tris.shape[0]):
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        cx = pts[b, 1] * pts[c, 2] - pts[b, 2] * pts[c, 1]
+        cy = pts[b, 2] * pts[c, 0] - pts[b, 0] * pts[c, 2]
+        cz = pts[b, 0] * pts[c, 1] - pts[b, 1] * pts[c, 0]
+        vol += pts[a, 0] * cx + pts[a, 1] * cy + pts[a, 2] * cz
+    return vol
+
+
 # --- the triangle under each pixel, by rasterisation --------------------------------
 @njit(cache=True, inline="always")
 def _edge_setup(ax, ay, bx, by):

@@ -655,31 +655,26 @@ def _raster_subset(geometry: Any, use: NDArray) -> tuple[NDArray, ...]:
 def _edges(geometry: Any) -> tuple[NDArray, ...]:
     """Every triangle mesh's edges, once each: ends ``ea``, ``eb``, the third corners of
     its triangles ``c1``, ``c2`` (``c2 = -1``: an open edge, ``-2``: shared by more than
-    two triangles) and each mesh's range ``lo``, ``hi`` (cached on the geometry)."""
+    two triangles) and each mesh's range ``lo``, ``hi`` (cached on the geometry, with
+    ``geometry._vislight_wound``: per mesh, whether it is closed and its two triangles
+    at every edge run it in opposite directions)."""
     cached = geometry.__dict__.get("_vislight_edges")
     if cached is not None:
         return cached
+    from . import _shadow_kernels as kern
+
     toff = geometry.tri_offsets
+    n_points = int(geometry.points.shape[0])
     parts = []
-    lo, hi = [], []
+    lo, hi, wound = [], [], []
     count = 0
     for m in range(len(toff) - 1):
-        t = geometry.tris[toff[m] : toff[m + 1]].astype(np.int64)
-        ends = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        third = np.concatenate([t[:, 2], t[:, 0], t[:, 1]])
-        a, b = ends.min(1), ends.max(1)
-        key = a * (int(geometry.points.shape[0]) + 1) + b
-        order = np.argsort(key, kind="stable")
-        ks = key[order]
-        starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]]) if ks.size else np.zeros(0, int)
-        counts = np.diff(np.r_[starts, ks.size])
-        first = order[starts]
-        second = order[np.minimum(starts + 1, max(ks.size - 1, 0))]
-        c2 = np.where(counts == 2, third[second], -1)
-        c2[counts > 2] = -2
-        parts.append((a[first], b[first], third[first], c2))
+        key, third, forward = kern.edge_keys(geometry.tris[toff[m] : toff[m + 1]], n_points)
+        ea, eb, c1, c2, ok = kern.edge_groups(key, np.argsort(key), third, forward, n_points)
+        wound.append(bool(ok))
+        parts.append((ea, eb, c1, c2))
         lo.append(count)
-        count += first.size
+        count += ea.size
         hi.append(count)
     cat = [
         np.concatenate([p[i] for p in parts]).astype(np.int64) if parts else np.zeros(0, np.int64)
@@ -687,6 +682,7 @@ def _edges(geometry: Any) -> tuple[NDArray, ...]:
     ]
     cached = (*cat, np.array(lo, np.int64), np.array(hi, np.int64))
     geometry._vislight_edges = cached
+    geometry._vislight_wound = np.array(wound, dtype=bool)
     return cached
 
 
@@ -767,26 +763,23 @@ def _convex(geometry: Any) -> tuple[NDArray, NDArray]:
 
 def _winding(geometry: Any) -> NDArray:
     """Per triangle mesh: +1 when it is closed and wound counter-clockwise seen from
-    outside (every edge shared by two triangles that run it in opposite directions, a
-    positive signed volume), -1 when wound the other way, 0 otherwise (cached)."""
+    outside (every edge shared by two triangles that run it in opposite directions,
+    :func:`_edges`, and a positive signed volume), -1 when wound the other way, 0
+    otherwise (cached)."""
     cached = geometry.__dict__.get("_vislight_winding")
     if cached is not None:
         return cached
+    from . import _shadow_kernels as kern
+
+    _edges(geometry)
     toff = geometry.tri_offsets
     out = np.zeros(len(toff) - 1, np.int64)
-    for m in range(len(toff) - 1):
-        t = geometry.tris[toff[m] : toff[m + 1]].astype(np.int64)
+    p = geometry.points
+    for m in np.flatnonzero(geometry._vislight_wound):
+        t = geometry.tris[toff[m] : toff[m + 1]]
         if t.shape[0] < 4:
             continue
-        u = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
-        v = np.concatenate([t[:, 1], t[:, 2], t[:, 0]])
-        fwd = np.sort(u * (int(geometry.points.shape[0]) + 1) + v)
-        back = np.sort(v * (int(geometry.points.shape[0]) + 1) + u)
-        # closed and consistently wound: each directed edge once, its reverse once
-        if (fwd[1:] == fwd[:-1]).any() or not np.array_equal(fwd, back):
-            continue
-        p = geometry.points
-        vol = np.einsum("ij,ij->i", p[t[:, 0]], np.cross(p[t[:, 1]], p[t[:, 2]])).sum()
+        vol = kern.signed_volume(p, t)
         out[m] = 1 if vol > 0 else (-1 if vol < 0 else 0)
     geometry._vislight_winding = out
     return out
