@@ -829,6 +829,165 @@ def _face_pieces(kind, pos, a, b, c, corners, poly, nxt, out_face, out):
     return count, through
 
 
+@njit(cache=True)
+def _depth_part(m, part, parts, kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1,
+                c2, edge_lo, edge_hi, size, near, Z, Zn, C, B, span):  # fmt: skip
+    """Part ``part`` of mesh ``m``'s triangles and edges for :func:`light_depths`: its
+    marks in the part's scratch (a compiled function of its own, called with an
+    ``int64`` index: the parallel loop's compilation stays small)."""
+    poly = np.empty((8, 3))
+    nxt = np.empty((8, 3))
+    pf = np.empty(6, np.int64)
+    piece = np.empty((6, 8, 3))
+    a = np.empty(3)
+    b = np.empty(3)
+    c = np.empty(3)
+    gx = np.empty(8)
+    gy = np.empty(8)
+    for t in range(mesh_lo[m] + part, mesh_hi[m], parts):
+        for r in range(3):
+            a[r] = pts[tris[t, 0], r]
+            b[r] = pts[tris[t, 1], r]
+            c[r] = pts[tris[t, 2], r]
+        count, through = _face_pieces(kind, pos, a, b, c, 3, poly, nxt, pf, piece)
+        for e in range(count):
+            f = pf[e]
+            k = int(piece[e, 7, 0])
+            zmax = -np.inf
+            zmin = np.inf
+            x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+            for q in range(k):
+                x, y, z = _project_face(kind, f, piece[e, q, 0], piece[e, q, 1],
+                                        piece[e, q, 2], pos, frame, size)  # fmt: skip
+                gx[q], gy[q] = x, y
+                zmax, zmin = max(zmax, z), min(zmin, z)
+                x0, x1 = min(x0, x), max(x1, x)
+                y0, y1 = min(y0, y), max(y1, y)
+            if through:
+                zmin = -np.inf
+            if through or (kind == 1 and not zmin > near):
+                zmax = np.inf  # too near the light: no bound here
+                x0, x1, y0, y1 = (0.0, size, 0.0, size) if through else (x0, x1, y0, y1)
+            i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
+            span[part, f, 0] = min(span[part, f, 0], i0)
+            span[part, f, 1] = max(span[part, f, 1], i1)
+            span[part, f, 2] = min(span[part, f, 2], j0)
+            span[part, f, 3] = max(span[part, f, 3], j1)
+            for j in range(j0, j1 + 1):
+                for i in range(i0, i1 + 1):
+                    if zmax > Z[part, f, j, i]:
+                        Z[part, f, j, i] = zmax
+                    if zmin < Zn[part, f, j, i]:
+                        Zn[part, f, j, i] = zmin
+            if through:
+                continue
+            # texel centres inside the piece (a fan of its corners)
+            for q in range(1, k - 1):
+                ax, ay = gx[0], gy[0]
+                bx, by = gx[q], gy[q]
+                cx, cy = gx[q + 1], gy[q + 1]
+                area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+                if not abs(area) > 1e-9:
+                    continue
+                sg = 1.0 if area > 0.0 else -1.0
+                lo_i = max(0, int(np.ceil(min(ax, min(bx, cx)) - 0.5)))
+                hi_i = min(size - 1, int(np.floor(max(ax, max(bx, cx)) - 0.5)))
+                lo_j = max(0, int(np.ceil(min(ay, min(by, cy)) - 0.5)))
+                hi_j = min(size - 1, int(np.floor(max(ay, max(by, cy)) - 0.5)))
+                for j in range(lo_j, hi_j + 1):
+                    py = j + 0.5
+                    for i in range(lo_i, hi_i + 1):
+                        px = i + 0.5
+                        e0 = sg * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+                        e1 = sg * ((cx - bx) * (py - by) - (cy - by) * (px - bx))
+                        e2 = sg * ((ax - cx) * (py - cy) - (ay - cy) * (px - cx))
+                        if e0 >= 0.0 and e1 >= 0.0 and e2 >= 0.0:
+                            C[part, f, j, i] = True
+    for e in range(edge_lo[m] + part, edge_hi[m], parts):
+        for r in range(3):
+            a[r] = pts[ea[e], r]
+            b[r] = pts[eb[e], r]
+        bound = c2[e] < 0
+        if not bound:
+            if kind == 1:
+                u0, u1, u2 = a[0] - pos[0], a[1] - pos[1], a[2] - pos[2]
+                v0, v1, v2 = b[0] - pos[0], b[1] - pos[1], b[2] - pos[2]
+                o0, o1, o2 = pos[0], pos[1], pos[2]
+            else:
+                u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+                v0, v1, v2 = frame[9], frame[10], frame[11]
+                o0, o1, o2 = a[0], a[1], a[2]
+            n0 = u1 * v2 - u2 * v1
+            n1 = u2 * v0 - u0 * v2
+            n2 = u0 * v1 - u1 * v0
+            w0 = pts[c1[e], 0] - o0
+            w1 = pts[c1[e], 1] - o1
+            w2 = pts[c1[e], 2] - o2
+            s1 = n0 * w0 + n1 * w1 + n2 * w2
+            l1 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+            w0 = pts[c2[e], 0] - o0
+            w1 = pts[c2[e], 1] - o1
+            w2 = pts[c2[e], 2] - o2
+            s2 = n0 * w0 + n1 * w1 + n2 * w2
+            l2 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+            tol = 1e-9 * np.sqrt(n0 * n0 + n1 * n1 + n2 * n2) * max(l1, l2)
+            bound = not ((s1 > tol and s2 < -tol) or (s1 < -tol and s2 > tol))
+        if not bound:
+            continue
+        count, through = _face_pieces(kind, pos, a, b, a, 2, poly, nxt, pf, piece)
+        for q in range(count):
+            f = pf[q]
+            k = int(piece[q, 7, 0])
+            x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+            if through:
+                x0, x1, y0, y1 = 0.0, size, 0.0, size
+            else:
+                for r in range(k):
+                    x, y, z = _project_face(kind, f, piece[q, r, 0], piece[q, r, 1],
+                                            piece[q, r, 2], pos, frame, size)  # fmt: skip
+                    x0, x1 = min(x0, x), max(x1, x)
+                    y0, y1 = min(y0, y), max(y1, y)
+            i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
+            for j in range(j0, j1 + 1):
+                for i in range(i0, i1 + 1):
+                    B[part, f, j, i] = True
+
+
+@njit(cache=True)
+def _depth_fold(m, f, parts, size, Z, Zn, C, B, span, out):
+    """Face ``f`` of mesh ``m``'s marks folded into :func:`light_depths`'s maps, and the
+    scratch reset where it was marked."""
+    D = out[0]
+    i0, i1, j0, j1 = size, -1, size, -1
+    for part in range(parts):
+        i0, i1 = min(i0, span[part, f, 0]), max(i1, span[part, f, 1])
+        j0, j1 = min(j0, span[part, f, 2]), max(j1, span[part, f, 3])
+    for j in range(j0, j1 + 1):
+        for i in range(i0, i1 + 1):
+            z = -np.inf
+            zn = np.inf
+            cov = False
+            bnd = False
+            for part in range(parts):
+                z = max(z, Z[part, f, j, i])
+                zn = min(zn, Zn[part, f, j, i])
+                cov = cov or C[part, f, j, i]
+                bnd = bnd or B[part, f, j, i]
+            if cov and not bnd and z < D[f, j, i]:
+                D[f, j, i] = z
+            if zn < out[1, f, j, i]:  # the nearest mesh so far
+                out[3, f, j, i] = out[1, f, j, i]
+                out[1, f, j, i] = zn
+                out[2, f, j, i] = m
+            elif zn < out[3, f, j, i]:
+                out[3, f, j, i] = zn
+            for part in range(parts):  # back to the initial scratch
+                Z[part, f, j, i] = -np.inf
+                Zn[part, f, j, i] = np.inf
+                C[part, f, j, i] = False
+                B[part, f, j, i] = False
+
+
 @njit(parallel=True, cache=True)
 def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, edge_lo,
                  edge_hi, size, near, parts):  # fmt: skip
@@ -855,150 +1014,29 @@ def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, 
     faces = 6 if kind == 1 else 1
     out = np.full((4, 6, size, size), np.inf, np.float32)  # float32: rounding < margin
     out[2] = -1.0
-    D = out[0]
     n_meshes = mesh_lo.shape[0]
     Z = np.empty((parts, faces, size, size))
     Zn = np.empty((parts, faces, size, size))
     C = np.empty((parts, faces, size, size), np.bool_)
     B = np.empty((parts, faces, size, size), np.bool_)
+    Z[:] = -np.inf
+    Zn[:] = np.inf
+    C[:] = False
+    B[:] = False
+    # the texels each mesh marks, per part and face (i0, i1, j0, j1): a mesh's fold and
+    # the scratch's reset stay within them (many small meshes cost what they mark)
+    span = np.empty((parts, faces, 4), np.int64)
     for m in range(n_meshes):
-        Z[:] = -np.inf
-        Zn[:] = np.inf
-        C[:] = False
-        B[:] = False
+        span[:, :, 0] = size
+        span[:, :, 1] = -1
+        span[:, :, 2] = size
+        span[:, :, 3] = -1
         for part in prange(parts):
-            poly = np.empty((8, 3))
-            nxt = np.empty((8, 3))
-            pf = np.empty(6, np.int64)
-            piece = np.empty((6, 8, 3))
-            a = np.empty(3)
-            b = np.empty(3)
-            c = np.empty(3)
-            gx = np.empty(8)
-            gy = np.empty(8)
-            for t in range(mesh_lo[m] + part, mesh_hi[m], parts):
-                for r in range(3):
-                    a[r] = pts[tris[t, 0], r]
-                    b[r] = pts[tris[t, 1], r]
-                    c[r] = pts[tris[t, 2], r]
-                count, through = _face_pieces(kind, pos, a, b, c, 3, poly, nxt, pf, piece)
-                for e in range(count):
-                    f = pf[e]
-                    k = int(piece[e, 7, 0])
-                    zmax = -np.inf
-                    zmin = np.inf
-                    x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
-                    for q in range(k):
-                        x, y, z = _project_face(kind, f, piece[e, q, 0], piece[e, q, 1],
-                                                piece[e, q, 2], pos, frame, size)  # fmt: skip
-                        gx[q], gy[q] = x, y
-                        zmax, zmin = max(zmax, z), min(zmin, z)
-                        x0, x1 = min(x0, x), max(x1, x)
-                        y0, y1 = min(y0, y), max(y1, y)
-                    if through:
-                        zmin = -np.inf
-                    if through or (kind == 1 and not zmin > near):
-                        zmax = np.inf  # too near the light: no bound here
-                        x0, x1, y0, y1 = (0.0, size, 0.0, size) if through else (x0, x1, y0, y1)
-                    i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
-                    for j in range(j0, j1 + 1):
-                        for i in range(i0, i1 + 1):
-                            if zmax > Z[part, f, j, i]:
-                                Z[part, f, j, i] = zmax
-                            if zmin < Zn[part, f, j, i]:
-                                Zn[part, f, j, i] = zmin
-                    if through:
-                        continue
-                    # texel centres inside the piece (a fan of its corners)
-                    for q in range(1, k - 1):
-                        ax, ay = gx[0], gy[0]
-                        bx, by = gx[q], gy[q]
-                        cx, cy = gx[q + 1], gy[q + 1]
-                        area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
-                        if not abs(area) > 1e-9:
-                            continue
-                        sg = 1.0 if area > 0.0 else -1.0
-                        lo_i = max(0, int(np.ceil(min(ax, min(bx, cx)) - 0.5)))
-                        hi_i = min(size - 1, int(np.floor(max(ax, max(bx, cx)) - 0.5)))
-                        lo_j = max(0, int(np.ceil(min(ay, min(by, cy)) - 0.5)))
-                        hi_j = min(size - 1, int(np.floor(max(ay, max(by, cy)) - 0.5)))
-                        for j in range(lo_j, hi_j + 1):
-                            py = j + 0.5
-                            for i in range(lo_i, hi_i + 1):
-                                px = i + 0.5
-                                e0 = sg * ((bx - ax) * (py - ay) - (by - ay) * (px - ax))
-                                e1 = sg * ((cx - bx) * (py - by) - (cy - by) * (px - bx))
-                                e2 = sg * ((ax - cx) * (py - cy) - (ay - cy) * (px - cx))
-                                if e0 >= 0.0 and e1 >= 0.0 and e2 >= 0.0:
-                                    C[part, f, j, i] = True
-            for e in range(edge_lo[m] + part, edge_hi[m], parts):
-                for r in range(3):
-                    a[r] = pts[ea[e], r]
-                    b[r] = pts[eb[e], r]
-                bound = c2[e] < 0
-                if not bound:
-                    if kind == 1:
-                        u0, u1, u2 = a[0] - pos[0], a[1] - pos[1], a[2] - pos[2]
-                        v0, v1, v2 = b[0] - pos[0], b[1] - pos[1], b[2] - pos[2]
-                        o0, o1, o2 = pos[0], pos[1], pos[2]
-                    else:
-                        u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-                        v0, v1, v2 = frame[9], frame[10], frame[11]
-                        o0, o1, o2 = a[0], a[1], a[2]
-                    n0 = u1 * v2 - u2 * v1
-                    n1 = u2 * v0 - u0 * v2
-                    n2 = u0 * v1 - u1 * v0
-                    w0 = pts[c1[e], 0] - o0
-                    w1 = pts[c1[e], 1] - o1
-                    w2 = pts[c1[e], 2] - o2
-                    s1 = n0 * w0 + n1 * w1 + n2 * w2
-                    l1 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-                    w0 = pts[c2[e], 0] - o0
-                    w1 = pts[c2[e], 1] - o1
-                    w2 = pts[c2[e], 2] - o2
-                    s2 = n0 * w0 + n1 * w1 + n2 * w2
-                    l2 = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-                    tol = 1e-9 * np.sqrt(n0 * n0 + n1 * n1 + n2 * n2) * max(l1, l2)
-                    bound = not ((s1 > tol and s2 < -tol) or (s1 < -tol and s2 > tol))
-                if not bound:
-                    continue
-                count, through = _face_pieces(kind, pos, a, b, a, 2, poly, nxt, pf, piece)
-                for q in range(count):
-                    f = pf[q]
-                    k = int(piece[q, 7, 0])
-                    x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
-                    if through:
-                        x0, x1, y0, y1 = 0.0, size, 0.0, size
-                    else:
-                        for r in range(k):
-                            x, y, z = _project_face(kind, f, piece[q, r, 0], piece[q, r, 1],
-                                                    piece[q, r, 2], pos, frame, size)  # fmt: skip
-                            x0, x1 = min(x0, x), max(x1, x)
-                            y0, y1 = min(y0, y), max(y1, y)
-                    i0, i1, j0, j1 = _texel_box(x0, x1, y0, y1, size)
-                    for j in range(j0, j1 + 1):
-                        for i in range(i0, i1 + 1):
-                            B[part, f, j, i] = True
+            _depth_part(m, np.int64(part), parts, kind, pos, frame, pts, tris, mesh_lo,
+                        mesh_hi, ea, eb, c1, c2, edge_lo, edge_hi, size, near, Z, Zn, C, B,
+                        span)  # fmt: skip
         for f in prange(faces):
-            for j in range(size):
-                for i in range(size):
-                    z = -np.inf
-                    zn = np.inf
-                    cov = False
-                    bnd = False
-                    for part in range(parts):
-                        z = max(z, Z[part, f, j, i])
-                        zn = min(zn, Zn[part, f, j, i])
-                        cov = cov or C[part, f, j, i]
-                        bnd = bnd or B[part, f, j, i]
-                    if cov and not bnd and z < D[f, j, i]:
-                        D[f, j, i] = z
-                    if zn < out[1, f, j, i]:  # the nearest mesh so far
-                        out[3, f, j, i] = out[1, f, j, i]
-                        out[1, f, j, i] = zn
-                        out[2, f, j, i] = m
-                    elif zn < out[3, f, j, i]:
-                        out[3, f, j, i] = zn
+            _depth_fold(m, np.int64(f), parts, size, Z, Zn, C, B, span, out)
     return out
 
 

@@ -837,7 +837,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
                                           lo, hi, *edges, size, near, parts)  # fmt: skip
                 entry = (2, frame, depth)
             else:
-                pos = np.asarray(light.position, dtype=np.float64)
+                pos = np.array(light.position, dtype=np.float64)  # writable: one signature
                 depth = kern.light_depths(1, pos, np.zeros(12), geometry.points, geometry.tris,
                                           lo, hi, *edges, size, near, parts)  # fmt: skip
                 entry = (1, np.zeros(12), depth)
