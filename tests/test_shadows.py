@@ -588,6 +588,18 @@ def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_fac
     pl.close()
 
 
+@pytest.mark.parametrize("bad", [-1, 1.5, float("nan"), True, "2"])
+def test_texels_must_be_a_count_of_blocks(bad):
+    """``texels=`` names itself and the value when it is not a whole number >= 0."""
+    from vislight.shadows import Occluders, pixel_visibility
+
+    pl = _kernel_scene((32, 24), "perspective")
+    occ = Occluders.from_renderer(pl.renderer)
+    with pytest.raises(ValueError, match=r"texels must be a whole number.*got"):
+        pixel_visibility(occ, pl.renderer, [vl.PointLight((0, 0, 5))], texels=bad)
+    pl.close()
+
+
 def test_edge_table_and_winding():
     """Each mesh's edges once, with the third corners of their triangles (open edges
     and edges of three triangles told apart), as a dictionary of every triangle's edges

@@ -487,6 +487,9 @@ def pixel_visibility(
     from .renderers.raytrace import rtc
 
     t0 = time.perf_counter()
+    if isinstance(texels, bool) or not isinstance(texels, (int, np.integer)) or texels < 0:
+        raise ValueError(f"texels must be a whole number of blocks, 0 or more, got {texels!r}")
+    texels = int(texels)
     if size is None:
         w, h = (int(v) for v in renderer.GetSize())
     else:
@@ -561,7 +564,7 @@ def pixel_visibility(
 RASTER_BANDS = 4
 #: A mesh is cast for (not rasterised) when it has more triangles than this many times
 #: the pixels of its screen box (measured, docs/shader.md "Shadows": rasterising costs
-#: about 60 ns per front triangle on one core, a first-hit ray about 330 ns per pixel).
+#: about 60 ns per triangle on one core, a first-hit ray about 330 ns per pixel).
 RAYS_PER_TRIANGLE = 8.0
 #: Light maps kept per geometry (least recently used dropped).
 _MAPS_KEPT = 16

@@ -327,7 +327,10 @@ def set_single(f, u, ox, oy, oz, dx, dy, dz, tfar):  # noqa: ANN001, ANN201
 
 
 @njit(parallel=True, cache=True)
-def _nearest1(scene, args, o, d, t, geom_base, prim, geom, uu, vv, tf):  # noqa: ANN001, ANN202
+def _cast(scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out):  # noqa: ANN001, ANN202
+    """Every ray ``i`` on every core (blocks of :data:`_BLOCK` rays dealt out in turn):
+    ``any_hit``, Embree's occlusion query into ``out``; else its first hit into ``prim``
+    (``geom_base[g]`` plus the primitive), ``geom`` (-1: none), ``uu``, ``vv``, ``tf``."""
     n = o.shape[0]
     blocks = (n + _BLOCK - 1) // _BLOCK
     runs = min(blocks, _RUNS)
@@ -336,6 +339,10 @@ def _nearest1(scene, args, o, d, t, geom_base, prim, geom, uu, vv, tf):  # noqa:
         for b in range(c, blocks, runs):
             for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
                 set_single(f, u, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2], t[i])
+                if any_hit:
+                    occluded1(scene, addr, args)
+                    out[i] = f[_TFAR] < 0.0  # Embree sets tfar = -inf when occluded
+                    continue
                 intersect1(scene, addr, args)
                 g = u[_GEOM]
                 if g == _INVALID:
@@ -349,18 +356,10 @@ def _nearest1(scene, args, o, d, t, geom_base, prim, geom, uu, vv, tf):  # noqa:
                 tf[i] = f[_TFAR]
 
 
-@njit(parallel=True, cache=True)
-def _occluded1(scene, args, o, d, t, out):  # noqa: ANN001, ANN202
-    n = o.shape[0]
-    blocks = (n + _BLOCK - 1) // _BLOCK
-    runs = min(blocks, _RUNS)
-    for c in prange(runs):
-        f, u, addr = single()
-        for b in range(c, blocks, runs):
-            for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-                set_single(f, u, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2], t[i])
-                occluded1(scene, addr, args)
-                out[i] = f[_TFAR] < 0.0  # Embree sets tfar = -inf when occluded
+#: Empty outputs of the query :func:`_cast` is not asked for.
+_NO_BASE = np.zeros(0, np.int64)
+_NO_FLOATS = np.zeros(0, np.float32)
+_NO_FLAGS = np.zeros(0, np.bool_)
 
 
 def _rays(o: NDArray, d: NDArray, tfar: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -397,8 +396,8 @@ def nearest(
         np.empty(n, np.float32), np.empty(n, np.float32),
     )  # fmt: skip
     if n:
-        _nearest1(scene.handle, query_arguments(coherent), o32, d32, t32,
-               np.ascontiguousarray(base, dtype=np.int64), *out)  # fmt: skip
+        _cast(scene.handle, query_arguments(coherent), o32, d32, t32, False,
+              np.ascontiguousarray(base, dtype=np.int64), *out, _NO_FLAGS)  # fmt: skip
     return out
 
 
@@ -409,7 +408,9 @@ def occluded(scene: RtcScene, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[
     o32, d32, t32 = _rays(o, d, tfar)
     out = np.empty(o32.shape[0], dtype=np.bool_)
     if out.size:
-        _occluded1(scene.handle, query_arguments(False), o32, d32, t32, out)
+        none = np.empty(0, np.int32)
+        _cast(scene.handle, query_arguments(False), o32, d32, t32, True, _NO_BASE,
+              np.empty(0, np.int64), none, _NO_FLOATS, _NO_FLOATS, _NO_FLOATS, out)  # fmt: skip
     return out
 
 
