@@ -509,7 +509,7 @@ def frame_visibility(scene, args, inv, w, h, center, geom_base, tris, pts, vn, f
     pixel rays between its least and greatest depth (``zbuf``), and a light whose maps
     decide every ray from that hull (:func:`tile_verdict`) is settled for the whole
     tile: nothing to do where every ray is free, 0 at its pixels where every ray is
-    blocked. The same arithmetic as :func:`pixel_rays`, :func:`surface` and
+    blocked. The same arithmetic as :func:`pixel_ray`, :func:`surface_at` and
     :func:`light_rays` with Embree's queries between them (docs/model.md, "Shadows",
     "Self-intersection", "Lights with a size").
     """
@@ -991,9 +991,12 @@ def _depth_fold(m, f, parts, size, Z, Zn, C, B, span, out):
 @njit(parallel=True, cache=True)
 def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, edge_lo,
                  edge_hi, size, near, parts):  # fmt: skip
-    """Per texel of a light's map, a depth beyond which every ray in the texel is
-    occluded: ``+inf`` where that is not known. ``(6, size, size)`` (a distant map: face
-    0 alone is filled).
+    """A light's maps, ``(4, 6, size, size)`` float32 (a distant map: face 0 alone is
+    filled). Per texel: ``[0]`` a depth beyond which every ray in the texel is occluded
+    (``+inf`` where that is not known); ``[1]`` the least depth of the nearest caster
+    mesh there (each triangle's pieces mark their projected box, grown by a texel, with
+    their least corner depth), ``[2]`` that mesh (-1: none), ``[3]`` the least depth of
+    the next mesh (:func:`nearest_other`).
 
     Per caster mesh ``m`` (triangles ``mesh_lo[m]:mesh_hi[m]``, edges
     ``edge_lo[m]:edge_hi[m]``): a texel is *covered* by the mesh when its centre lies in
