@@ -39,8 +39,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl  # noqa: I001  (sets the headless EGL window first)
-from vislight import batch
-from vislight.output import write_text
+from vislight.apps import batch
+from vislight.io.output import write_text
 
 
 def _series(folder: Path, n: int, res: int) -> list[str]:
@@ -133,7 +133,7 @@ def bvh_reuse(folder: Path, repeats: int, size) -> dict:
         '[[meshes]]\npath = "ball.vtk"\n[sweep]\ncamera.azimuth = [0, 30, 60, 90, 120, 150]\n'
     )
     on, off = [], []
-    from vislight.renderers.raytrace import embree
+    from vislight.rays import embree
 
     for r in range(repeats):
         for kept, store in ((True, on), (False, off)):

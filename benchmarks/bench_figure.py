@@ -5,7 +5,7 @@ shared and noisy (2 cores, Mesa llvmpipe): what counts are ratios taken in the s
 and the things compared are timed interleaved (a, b, a, b, ...), so that a change of load
 hits them alike.
 
-1. **The figure.** :func:`vislight.figure.report_plotter` (two subplots: a textured
+1. **The figure.** :func:`vislight.apps.figure.report_plotter` (two subplots: a textured
    sphere, a point cloud drawn as spheres, tubes, a floor, a title; a scalar-coloured
    surface with its scalar bar) at 1600x1200: ``vl.raytrace`` (shadows, 1 bounce,
    1 sample) against the shader backend's GL screenshot of the same plotter.
@@ -31,8 +31,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight.figure import report_plotter
-from vislight.output import write_image, write_text
+from vislight.apps.figure import report_plotter
+from vislight.io.output import write_image, write_text
 
 
 def _interleaved(fns: dict, repeats: int) -> dict[str, float]:
@@ -91,7 +91,7 @@ def figure(size, repeats: int, image: Path | None) -> dict:
     # The texture lookup itself, per million hits (nearest, as the figure's checker, and
     # linear), and the overlay passes as the tracer timed them inside the same runs.
     st = np.random.default_rng(0).random((1_000_000, 2))
-    tex = vl.scene.Scene.from_plotter(pl, renderer=0).meshes[1].texture
+    tex = vl.Scene.from_plotter(pl, renderer=0).meshes[1].texture
     lookup = {}
     for interp in (False, True):
         tex.interpolate = interp

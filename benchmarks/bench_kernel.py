@@ -1,6 +1,6 @@
 """What ``vl.shade`` costs against a hand-written numba kernel of the same model.
 
-``vl.shade`` runs on the light kernel (:mod:`vislight.light_kernel`); the baseline is
+``vl.shade`` runs on the light kernel (:mod:`vislight.kernel.specification`); the baseline is
 the shortest numba kernel a user would write for the same model and the same inputs
 (one fused loop over points and lights, ``parallel=True``, float64), without any of
 ``vl.shade``'s input checks. Both are compiled before timing. Timed interleaved
@@ -34,7 +34,7 @@ import numpy as np
 from numba import prange
 
 import vislight as vl
-from vislight.light_kernel import shade_sum
+from vislight.kernel.specification import shade_sum
 
 N_FRAME = 1024 * 768  # a 1024x768 frame's worth of points: 786k
 
@@ -213,7 +213,7 @@ def main() -> None:
     print(f"growth: time ~ points^{g['exponent_points']:.2f}, ~ lights^{g['exponent_lights']:.2f}")
     print(res["machine"])
     if args.json:
-        from vislight.output import write_text
+        from vislight.io.output import write_text
 
         write_text(args.json, json.dumps(res, indent=1))
 

@@ -144,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
-    from vislight.lab.state import LabState
+    from vislight.apps.lab.state import LabState
 
     chromium = shutil.which("chromium") or "/usr/bin/chromium"
     rounds = 3 if args.quick else 12
@@ -216,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, mb in out["rss_mb"].items():
         print(f"| {name} | {mb:.0f} |")
     if args.json:
-        from vislight.output import write_text
+        from vislight.io.output import write_text
 
         print("wrote", write_text(args.json, json.dumps(out, indent=2) + "\n"))
     return 0

@@ -7,10 +7,10 @@ scenes: **direct** light with shadows (``max_depth=0``), and a **mirror floor** 
 
 - **vislight**: the whole ``vl.raytrace(plotter, ...)`` call: scene extraction from the
   plotter, Embree BVH build, tracing and shading (for these scenes the tracer's one-pass
-  frame, :func:`vislight.renderers.raytrace._tracer_kernels.frame`).
+  frame, :func:`vislight.renderers.raytrace._kernels.frame`).
 - **raw Embree**: every ray that render cast, recorded and replayed through the same
   Embree scene's compiled queries on every core (``bench_raytrace.replayer``:
-  :mod:`vislight.renderers.raytrace.rtc`'s ``nearest32`` for camera and mirror rays,
+  :mod:`vislight.rays.rtc`'s ``nearest32`` for camera and mirror rays,
   ``occluded`` for shadow rays, each kind joined into one call and ordered along a
   Morton curve; casting the rays to float32 and ordering them is not timed): the
   fastest way this machine casts those rays. Two ratios against it: vislight's whole
@@ -54,6 +54,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
+from vislight.renderers.raytrace import Tracer
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_raytrace import coherent_order, replayer  # noqa: E402
@@ -152,11 +153,11 @@ def mitsuba_dict(mi, scene: vl.Scene, lighting: vl.Lighting, mirror: bool) -> di
 
 def build_and_rays(tracer, record: list):
     """Embree's own work on the figure: a new Embree scene of the tracer's triangles
-    (:class:`~vislight.renderers.raytrace.rtc.RtcScene`, its buffers filled and its BVH
+    (:class:`~vislight.rays.rtc.RtcScene`, its buffers filled and its BVH
     built: ``commit``) and then the very rays the tracer cast (:func:`replayer`'s
     casts, on that scene). The float32 vertices and uint32 indices are made before
     (untimed), as the rays are (in :func:`coherent_order`)."""
-    from vislight.renderers.raytrace import rtc
+    from vislight.rays import rtc
 
     geo = tracer.geometry
     vertices = np.ascontiguousarray(geo.points - geo.center, dtype=np.float32)
@@ -190,7 +191,7 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     pl = figure_plotter(mirror=mirror)
     lighting = vl.Lighting(LIGHTS)
     rec = vl.raytrace(pl, lighting, max_depth=depth, progress=False, record_rays=True)
-    tracer = vl.renderers.raytrace.Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=depth)
+    tracer = Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=depth)
     last: dict = {}
     traced: list[float] = []  # vislight's tracing phase (stats "trace") per timed run
     mi_parts: dict[str, list[float]] = {"load": [], "render": []}
@@ -309,7 +310,7 @@ def main() -> None:
     print(f"growth: time ~ triangles^{g['exponent']:.2f} ({g['triangles']})")
     print(res["machine"])
     if args.json:
-        from vislight.output import write_text
+        from vislight.io.output import write_text
 
         write_text(args.json, json.dumps(res, indent=1, default=float))
 

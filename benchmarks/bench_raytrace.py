@@ -8,7 +8,7 @@ change of load hits them alike):
 1. **Shading overhead.** The demo scene (46k triangles, 4 lights, a reflective
    floor) traced at 1024x768 with shadows and 2 bounces; every batch of rays it
    casts is recorded and replayed through raw Embree queries on every core
-   (:func:`replayer`: :mod:`vislight.renderers.raytrace.rtc`'s nearest hits for camera
+   (:func:`replayer`: :mod:`vislight.rays.rtc`'s nearest hits for camera
    and secondary rays, occlusion for shadow rays, each kind in one call, the
    preparation not timed). Rays per second of the tracer against raw intersection
    throughput on the same rays, and the tracer with 1 thread against 2.
@@ -43,8 +43,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight.demo import demo_lighting, demo_plotter
-from vislight.output import save_figure, write_image, write_text
+from vislight.apps.demo import demo_lighting, demo_plotter
+from vislight.io.output import save_figure, write_image, write_text
 from vislight.renderers.raytrace import Tracer
 
 SIZE = (1024, 768)
@@ -88,7 +88,7 @@ def replayer(tracer: Tracer, record: list, *, reorder: bool = True):
     ``reorder``, put in :func:`coherent_order` (neighbouring rays one after the other:
     the rays of bench_mitsuba's figures cast ~10% faster so than in the order
     recorded), cast through the compiled queries of
-    :mod:`vislight.renderers.raytrace.rtc` on every core: ``nearest32`` (coherent
+    :mod:`vislight.rays.rtc` on every core: ``nearest32`` (coherent
     traversal, the hint the tracer gives its camera rays) for camera and secondary rays,
     ``occluded`` for shadow rays. The fastest way this machine casts those rays, so
     that the tracer's time over it is its own overhead.
@@ -206,7 +206,7 @@ def bench_million(repeats: int, size=SIZE, resolution: int = 708) -> dict:
     """The 1M-triangle figure: the whole ``vl.raytrace`` call (1 and 2 threads) and the
     raw Embree replay of its rays, interleaved; the BVH build through the one-copy
     mesh path against embreex's ``TriangleMesh``, interleaved too."""
-    import vislight.renderers.raytrace.embree as rt
+    import vislight.rays.embree as rt
 
     pl = million_plotter(size, resolution)
     lighting = vl.Lighting(MILLION_LIGHTS)

@@ -37,7 +37,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl  # noqa: I001  (sets the headless EGL window first)
-from vislight.output import write_image, write_text
+from vislight.io.output import write_image, write_text
 from vislight.renderers.shader import ShaderHandle
 
 SIZE = (1024, 768)

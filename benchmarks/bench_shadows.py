@@ -43,8 +43,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl  # noqa: I001  (sets the headless EGL window first)
-from vislight.output import write_text
-from vislight.readback import rendered_rgb, world_points
+from vislight.io.output import write_text
+from vislight.plots.readback import rendered_rgb, world_points
 from vislight.renderers import shader as shader_backend
 
 SIZE = (1024, 768)
@@ -99,7 +99,7 @@ def setups(res: int, lighting: vl.Lighting) -> tuple[dict, dict]:
 
 def alternate(pls: dict, handles: dict, reps: int, warmup: int) -> dict:
     """Median frame time per plotter, and the median shadow stages of the shadowed one."""
-    from vislight.shadows import Occluders, pixel_visibility
+    from vislight.shadows.visibility import Occluders, pixel_visibility
 
     times: dict[str, list[float]] = {name: [] for name in pls}
     stages: dict[str, list[float]] = {}

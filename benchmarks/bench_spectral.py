@@ -18,7 +18,7 @@ displayable. Modes:
 The last rows ("raytrace / <mode>") do the same for the ray tracer
 (:func:`raytrace_rows`).
 
-CIEDE2000 (vislight.color.delta_e, linear values clamped to [0, 1]) of each
+CIEDE2000 (vislight.core.color.delta_e, linear values clamped to [0, 1]) of each
 mode's image against the reference. Times: median of ``repeats`` runs after
 one warm-up for rgb/exact modes; spectral modes run once per light (their cost
 does not depend on the light).
@@ -37,7 +37,8 @@ from collections.abc import Callable
 import numpy as np
 
 import vislight as vl
-from vislight.color import delta_e_stats
+from vislight.core import color
+from vislight.core.color import delta_e_stats
 
 LIGHTS: dict[str, Callable[[], vl.SpectralColor]] = {
     "A": lambda: vl.illuminant("A"),
@@ -236,7 +237,7 @@ def product_errors() -> list[dict]:
             rgb = m.diffuse * light.matrix[1]
             table.append({
                 "light": name, "patch": patch,
-                "delta_e": float(vl.color.delta_e(rgb, exact)),
+                "delta_e": float(color.delta_e(rgb, exact)),
             })  # fmt: skip
     return table
 

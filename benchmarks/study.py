@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 
-from vislight.study import main
+from vislight.apps.study import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -16,8 +16,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight.color import delta_e
-from vislight.readback import rendered_rgb, world_points
+from vislight.core.color import delta_e
+from vislight.plots.readback import rendered_rgb, world_points
 
 SIZE = (320, 240)
 warnings.simplefilter("ignore", vl.ApproximationWarning)

@@ -58,8 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
-    from vislight.lab.state import LabState
-    from vislight.output import write_bytes
+    from vislight.apps.lab.state import LabState
+    from vislight.io.output import write_bytes
 
     Path(args.out).mkdir(parents=True, exist_ok=True)
     port = free_port()

@@ -1,4 +1,4 @@
-"""``vislight.batch``: many figures, serially and on a Dask cluster, byte for byte the same."""
+"""``vislight.apps.batch``: many figures, serially and on Dask, byte for byte the same."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ import pyvista as pv
 from PIL import Image
 
 import vislight as vl
-from vislight.batch import MANIFEST, plan, read_pvd
-from vislight.cli import main
+from vislight.apps.batch import MANIFEST, plan, read_pvd
+from vislight.apps.cli import main
+from vislight.renderers.raytrace import Tracer
 
 SIZE = (64, 48)
 FIELDS = ("input", "output", "settings", "backend", "seconds", "rays", "status", "hash")
@@ -246,10 +247,10 @@ def test_tiles_stitch_bit_for_bit(tiled):
     assert fig["status"] == "ok" and fig["tiles"] == 3 and fig["backend"] == "raytrace"
     assert (tiled / "tiles" / "poster.png").read_bytes() == (tiled / "whole.png").read_bytes()
     # 128 x 96 pixels at 16 samples are 3 blocks of 4096 pixels: each tile one block
-    from vislight.scenefile import build_plotter, load_scene
+    from vislight.apps.scenefile import build_plotter, load_scene
 
     pl, lighting = build_plotter(load_scene(tiled / "poster.toml").settings)
-    tracer = vl.renderers.raytrace.Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=2)
+    tracer = Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=2)
     pl.close()
     parts = [tracer.render(samples=16, tile=(k, 3)) for k in range(3)]
     assert [p.stats["tile"] for p in parts] == [(0, 4096), (4096, 8192), (8192, 12288)]
@@ -270,7 +271,7 @@ def test_tiles_on_two_workers(tiled, cluster):
 
 
 def test_a_sweep_builds_its_bvh_once_per_process(tiled):
-    from vislight.renderers.raytrace import embree
+    from vislight.rays import embree
 
     scene = TILED + "[sweep]\ncamera.azimuth = [0, 20, 40]\n"
     (tiled / "turn.toml").write_text(scene.replace("samples = 16", "samples = 1"))
@@ -293,8 +294,8 @@ def test_a_sweep_builds_its_bvh_once_per_process(tiled):
 def test_study_on_a_cluster_times_alone_on_one_worker(cluster, tmp_path, monkeypatch):
     from distributed import Client
 
-    import vislight.study as study
-    import vislight.study.report as report
+    import vislight.apps.study as study
+    import vislight.apps.study.report as report
 
     names = ["err1", "err2", "err3", "time1", "time2"]
     monkeypatch.setattr(study, "EXPERIMENTS", {n: "_study_fake" for n in names})

@@ -8,7 +8,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.readback import rendered_rgb, world_points
+from vislight.plots.readback import rendered_rgb, world_points
 from vislight.renderers.builtin import to_vtk_light
 
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vislight.cli import main
-from vislight.demo import parse_size
+from vislight.apps.cli import main
+from vislight.apps.demo import parse_size
 
 
 @pytest.mark.parametrize("backend", [None, "vtk", "shader"])

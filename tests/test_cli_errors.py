@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from vislight.cli import main
+from vislight.apps.cli import main
 
 
 @pytest.fixture(scope="module")

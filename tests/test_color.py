@@ -1,4 +1,4 @@
-"""vislight.color: the encodings, tone mapping and CIEDE2000 differences, against published values.
+"""vislight.core.color: encodings, tone mapping and CIEDE2000 differences, against published data.
 
 CIEDE2000 is checked against the test pairs of Sharma, Wu and Dalal, "The CIEDE2000
 color-difference formula: implementation notes, supplementary test data, and
@@ -14,7 +14,7 @@ import colour
 import numpy as np
 import pytest
 
-from vislight.color import delta_e, delta_e_stats, encode, to_uint8, tonemap
+from vislight.core.color import delta_e, delta_e_stats, encode, to_uint8, tonemap
 
 # (L1, a1, b1, L2, a2, b2, dE00): Sharma, Wu and Dalal (2005), table 1.
 SHARMA = [

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vislight.demo import _surface, demo_lighting, demo_plotter
+from vislight.apps.demo import _surface, demo_lighting, demo_plotter
 
 
 def test_wave_surface_has_smooth_varying_normals():

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import vislight as vl
-from vislight.cli import main
-from vislight.demo import demo_lighting, demo_plotter
+from vislight.apps.cli import main
+from vislight.apps.demo import demo_lighting, demo_plotter
 
 
 def _gl_png(backend: str, path) -> bytes:

@@ -46,7 +46,7 @@ def test_every_public_name_has_an_api_entry():
 
 def test_the_public_modules_are_documented():
     rst = (DOCS / "api.rst").read_text()
-    for module in ("vislight.teach", "vislight.study", "vislight.renderers"):
+    for module in ("vislight.apps.teach", "vislight.apps.study", "vislight.renderers"):
         assert f".. automodule:: {module}" in rst, module
 
 

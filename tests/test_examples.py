@@ -17,7 +17,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 NAMES = [

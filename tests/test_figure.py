@@ -7,8 +7,8 @@ import pytest
 import pyvista as pv
 from PIL import Image
 
-from vislight.cli import main
-from vislight.figure import render_file, studio_lighting
+from vislight.apps.cli import main
+from vislight.apps.figure import render_file, studio_lighting
 
 
 @pytest.fixture

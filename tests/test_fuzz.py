@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import array_shapes, arrays
 
 import vislight as vl
-from vislight.demo import parse_size
+from vislight.apps.demo import parse_size
 
 FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -187,7 +187,7 @@ def test_cli_size_text(text):
     "size", ["100000x100000", "0x0", "-5x10", "2.5x3", "x", "", "64", "64x48x2", "1e3x10"]
 )
 def test_cli_bad_sizes_one_line(size, capsys, tmp_path):
-    from vislight.cli import main
+    from vislight.apps.cli import main
 
     assert main(["demo", "--size", size, "-o", str(tmp_path / "d.png")]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -119,7 +119,7 @@ class Page:
         self.page.goto(url + ("?" + query if query else ""), timeout=30_000)
         self.page.wait_for_selector("#view-left img", state="attached", timeout=30_000)
         if query:  # the page's URL sets the shared state: wait until the server shows it
-            from vislight.lab.state import parse_query
+            from vislight.apps.lab.state import parse_query
 
             want = parse_query(query)[0].to_query()
             self.wait(lambda: self.state("lab_query") == want, f"the state of ?{query}")

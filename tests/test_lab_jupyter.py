@@ -23,7 +23,7 @@ def test_lab_inside_a_running_event_loop_as_in_jupyter(monkeypatch):
     from PIL import Image
     from playwright.async_api import async_playwright
 
-    from vislight.lab.app import Lab
+    from vislight.apps.lab.app import Lab
 
     monkeypatch.setattr(sys, "argv", ["ipykernel_launcher"])  # trame reads the command line
 

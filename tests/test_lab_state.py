@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import vislight as vl
-from vislight.lab.state import PARAMETERS, LabError, LabState, parse_query
+from vislight.apps.lab.state import PARAMETERS, LabError, LabState, parse_query
 
 
 def test_issue_example_opens_phong_at_alpha_4():
@@ -216,7 +216,7 @@ def test_page_values_are_validated_too():
 def test_docs_table_is_the_parameter_table():
     from pathlib import Path
 
-    from vislight.lab.state import parameter_table
+    from vislight.apps.lab.state import parameter_table
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "lab.md").read_text()
     begin, end = "<!-- parameter table: begin -->\n", "<!-- parameter table: end -->"

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vislight.cli import main
-from vislight.lab.app import Lab
-from vislight.lab.state import SCENES, LabState
-from vislight.lab.terms import pick
-from vislight.lab.views import ExactSurface, View, make_mesh, reference_image
+from vislight.apps.cli import main
+from vislight.apps.lab.app import Lab
+from vislight.apps.lab.state import SCENES, LabState
+from vislight.apps.lab.terms import pick
+from vislight.apps.lab.views import ExactSurface, View, make_mesh, reference_image
 
 SIZE = (160, 120)
 CAMERA = [(0.0, -0.5, 6.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)]

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import vislight as vl
-from vislight import light_kernel as lk
+from vislight.kernel import specification as lk
 
 FIELDS = ("l", "distance", "f_att", "f_spot", "n_dot_l", "specular")
 TOL = dict(rtol=1e-12, atol=1e-12)
@@ -242,7 +242,7 @@ def test_numpy_blocks_equal_one_compiled_pass():
 def test_cache_fallback_when_no_folder_can_be_written(monkeypatch):
     import numba
 
-    from vislight import _light_jit
+    from vislight.kernel import compiled as _light_jit
 
     real = numba.njit
 
@@ -264,7 +264,7 @@ def test_cache_fallback_when_no_folder_can_be_written(monkeypatch):
 
 
 def test_teach_point_vectors_come_from_the_kernel():
-    from vislight import teach
+    from vislight.apps import teach
 
     spot = vl.SpotLight((0.3, 0.2, 2.0), (0, 0, -1), cutoff=35, exponent=4,
                         attenuation=(0.5, 0.2, 0.1))  # fmt: skip

@@ -1,4 +1,4 @@
-"""vislight.limits: what cannot work is refused early, with the numbers."""
+"""vislight.core.limits: what cannot work is refused early, with the numbers."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight import limits
-from vislight.limits import ResourceLimitError
+from vislight.core import limits
+from vislight.core.limits import ResourceLimitError
 
 
 def test_huge_raytrace_refused_before_allocating():

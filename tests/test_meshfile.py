@@ -1,4 +1,4 @@
-"""vislight.meshfile: a bad mesh file is one named error (API and CLI)."""
+"""vislight.io.meshfile: a bad mesh file is one named error (API and CLI)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from vislight.cli import main
-from vislight.meshfile import MeshFileError, check_binary_stl, read_mesh
+from vislight.apps.cli import main
+from vislight.io.meshfile import MeshFileError, check_binary_stl, read_mesh
 
 
 def _files(tmp_path):

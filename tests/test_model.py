@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import vislight as vl
+from vislight.kernel import specification
 
 UP = [[0.0, 0.0, 1.0]]
 ORIGIN = [[0.0, 0.0, 0.0]]
@@ -291,7 +292,7 @@ def test_eye_or_view_direction_required():
 
 # --- the finiteness check in the kernel's pass (float64 arrays past NUMPY_MAX) ------------
 
-N_COMPILED = 2 * vl.light_kernel.NUMPY_MAX  # shade runs the compiled pass
+N_COMPILED = 2 * specification.NUMPY_MAX  # shade runs the compiled pass
 
 
 def _compiled_inputs():
@@ -304,7 +305,7 @@ def _compiled_inputs():
     [("points", np.nan, 5000), ("normals", np.inf, N_COMPILED - 1), ("points", -np.inf, 0)],
 )
 def test_a_nonfinite_input_found_in_the_compiled_pass_names_the_field_and_value(field, value, row):
-    from vislight._validate import as_finite
+    from vislight.core.validate import as_finite
 
     p, nrm = _compiled_inputs()
     bad = p if field == "points" else nrm

@@ -7,7 +7,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.nonfinite import nonfinite_points, without_nonfinite
+from vislight.plots.nonfinite import nonfinite_points, without_nonfinite
 
 LIGHTING = vl.Lighting([vl.AmbientLight(0.1), vl.PointLight((1, 2, 5))])
 

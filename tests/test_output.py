@@ -1,4 +1,4 @@
-"""Atomic outputs (vislight.output): no partial file, errors that name the path."""
+"""Atomic outputs (vislight.io.output): no partial file, errors that name the path."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vislight.output import (
+from vislight.io.output import (
     OutputError,
     OutputPathError,
     UnsupportedOutputError,
@@ -109,7 +109,7 @@ def test_file_size_limit_leaves_nothing(tmp_path):
     (tmp_path / "big.png").write_bytes(b"old")
     code = textwrap.dedent(f"""
         import resource, sys, numpy as np
-        from vislight.output import write_image, OutputError
+        from vislight.io.output import write_image, OutputError
         resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
         rng = np.random.default_rng(0)
         try:

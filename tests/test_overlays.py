@@ -1,4 +1,4 @@
-"""GL layers of a figure (vislight.overlays): premultiplied, exact where opaque, restored."""
+"""GL layers of a figure (vislight.plots.overlays): premultiplied, exact where opaque, restored."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.overlays import Layer, gl_layer, overlay_layer, read_window
-from vislight.scene import Window
+from vislight.plots.overlays import Layer, gl_layer, overlay_layer, read_window
+from vislight.plots.scene import Window
 
 
 def _figure() -> pv.Plotter:

@@ -13,7 +13,7 @@ import pyvista as pv
 from scipy.ndimage import binary_dilation, binary_erosion
 
 import vislight as vl
-from vislight.color import delta_e_stats
+from vislight.core.color import delta_e_stats
 from vislight.renderers.raytrace import Tracer, schlick, specular_per_view
 
 W, H = 160, 120
@@ -773,7 +773,7 @@ def test_local_shading_equals_reference_terms_for_every_light_kind(model):
         kw = dict(model=model, two_sided=True)
         view = {"view_direction": cam.direction} if parallel else {}
         eye = None if parallel else cam.position
-        counts = vl.renderers.raytrace.tracer._Counts.new(False)
+        counts = tracer._Counts.new(False)
         for c in (None, colors):
             got = tracer._local(p, n.copy(), n, d, tracer.lights, mat, c, True, counts)
             ref = vl.shade(p, n, eye, lights, mat, colors=c, **view, **kw)

@@ -1,4 +1,4 @@
-"""vislight.readback: the world point under every pixel, read from the depth buffer.
+"""vislight.plots.readback: the world point under every pixel, read from the depth buffer.
 
 Against planes whose equation is known: every covered pixel's point lies on the plane
 (to the depth buffer's precision), inside the plane's bounds, and on its pixel's ray;
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from vislight.readback import rendered_rgb, unproject, world_points
+from vislight.plots.readback import rendered_rgb, unproject, world_points
 
 
 def _plotter(size=(64, 48), parallel=False):
@@ -84,7 +84,7 @@ def test_an_empty_scene_covers_nothing():
 
 def test_the_tracers_camera_rays_are_the_depth_buffers_rays():
     """Scene.camera (what the ray tracer shoots) and readback.unproject agree per pixel."""
-    from vislight.scene import Scene
+    from vislight.plots.scene import Scene
 
     pl = _plotter(size=(40, 30))
     pl.add_mesh(pv.Sphere())

@@ -11,8 +11,8 @@ import pyvista as pv
 
 import vislight as vl
 
-# The module of vl.render (vislight.dispatch).
-render_module = importlib.import_module("vislight.dispatch")
+# The module of vl.render (vislight.renderers.dispatch).
+render_module = importlib.import_module("vislight.renderers.dispatch")
 
 
 def scene(reflective: bool = False, glass: bool = False) -> pv.Plotter:
@@ -128,7 +128,7 @@ def test_render_bad_input():
 
 
 def test_demo_ray_traced_with_shadows_and_a_reflective_floor(tmp_path):
-    from vislight.demo import render_demo
+    from vislight.apps.demo import render_demo
 
     info = render_demo(tmp_path / "demo.png", size=(64, 48), backend="auto")
     assert info["backend"] == "raytrace"
@@ -136,7 +136,7 @@ def test_demo_ray_traced_with_shadows_and_a_reflective_floor(tmp_path):
     assert info["rays"]["shadow"] > 0 and info["rays"]["reflection"] > 0
     assert (tmp_path / "demo.png").stat().st_size > 0
     # The vtk demo is unchanged: no reflective floor there.
-    from vislight.demo import demo_plotter
+    from vislight.apps.demo import demo_plotter
 
     pl = demo_plotter((32, 24))
     floor = next(a for a in pl.renderer.actors.values() if a.name == "floor")

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import vislight as vl
-from vislight.figure import report_plotter
-from vislight.overlays import overlay_layer
-from vislight.scene import Window
+from vislight.apps.figure import report_plotter
+from vislight.plots.overlays import overlay_layer
+from vislight.plots.scene import Window
 
 SIZE = (240, 120)
 

@@ -1,4 +1,4 @@
-"""Embree through its C API (vislight.renderers.raytrace.rtc): scenes and packet queries."""
+"""Embree through its C API (vislight.rays.rtc): scenes and packet queries."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from vislight.renderers.raytrace import rtc
+from vislight.rays import rtc
 
 
 def _sphere_and_floor():

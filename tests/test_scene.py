@@ -7,7 +7,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.scene import Scene, Window
+from vislight.plots.scene import Scene, Window
 
 
 def _plotter(**kw) -> pv.Plotter:
@@ -121,7 +121,7 @@ def test_compiled_face_normals_are_the_numpy_ones(monkeypatch):
     """Large meshes take their face normals from a compiled pass: the same values (to an
     ulp: numpy's einsum orders its sums by platform), degenerate triangles (zero normal)
     included."""
-    import vislight.scene as scene_module
+    import vislight.plots.scene as scene_module
 
     mesh = pv.Sphere(theta_resolution=30, phi_resolution=30)
     faces = mesh.regular_faces.copy()

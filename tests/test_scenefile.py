@@ -1,4 +1,4 @@
-"""Scene files (``vislight.scenefile``): read, validate with named errors, render, write."""
+"""Scene files (``vislight.apps.scenefile``): read, validate with named errors, render, write."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import pyvista as pv
 from PIL import Image
 
 import vislight as vl
-from vislight.cli import main
-from vislight.scenefile import (
+from vislight.apps.cli import main
+from vislight.apps.scenefile import (
     SceneFileError,
     build_plotter,
     dumps_toml,
@@ -19,6 +19,7 @@ from vislight.scenefile import (
     loads_scene,
     render_settings,
 )
+from vislight.core import color
 
 GOOD = """\
 # a figure
@@ -207,7 +208,7 @@ def test_save_scene_round_trips_a_live_plot(folder, tmp_path):
     # The saved scene renders the same picture as the live plot.
     live = vl.render(pl, lighting, backend="raytrace", samples=1, max_depth=2)
     img, _ = render_settings(s)
-    assert np.array_equal(img, vl.color.to_uint8(live.linear, "linear"))
+    assert np.array_equal(img, color.to_uint8(live.linear, "linear"))
     pl.close()
 
 

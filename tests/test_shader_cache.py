@@ -17,7 +17,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.color import delta_e_stats
+from vislight.core.color import delta_e_stats
 
 SIZE = (160, 120)
 
@@ -165,7 +165,7 @@ def inexpressible() -> dict[str, tuple[str, vl.Lighting, vl.Material]]:
     }
 
 
-@pytest.mark.filterwarnings("ignore::vislight.diagnostics.ApproximationWarning")
+@pytest.mark.filterwarnings("ignore::vislight.core.diagnostics.ApproximationWarning")
 @pytest.mark.parametrize("key", ["blinn", "gouraud", "ambient_row", "one_sided"])
 def test_shader_cache_pinned_difference(cache, key):
     name, lighting, material = inexpressible()[key]

@@ -4,7 +4,7 @@ Each test renders a flat quad (160x120, MSAA off) and compares every covered
 pixel with the spectrally exact reference, :func:`vislight.shade_exact` (the
 products desaturated into gamut, as the shader gets them from
 :func:`vislight.exact_lights`), evaluated at the exact world point under the
-pixel (:func:`vislight.readback.world_points`, from the depth buffer). VTK
+pixel (:func:`vislight.plots.readback.world_points`, from the depth buffer). VTK
 writes linear values, so the screenshot compares directly: the 99th percentile
 of the error must be within 2/255.
 """
@@ -19,8 +19,9 @@ from vtkmodules.util import vtkConstants
 from vtkmodules.util.misc import calldata_type
 
 import vislight as vl
-from vislight.readback import rendered_rgb, world_points
-from vislight.renderers import glsl
+from vislight.core import color
+from vislight.plots.readback import rendered_rgb, world_points
+from vislight.renderers import glsl, shader
 
 W, H = 160, 120
 TOL = 2.0 / 255.0
@@ -154,8 +155,8 @@ def test_fl2_on_saturated_patches_follows_the_spectral_answer():
     assert np.median(off_rgb) > 15.0 / 255  # the picture is not the RGB one
     assert np.percentile(err.max(axis=1), 99) < 0.1 * np.percentile(off_rgb, 50)
     # in CIEDE2000 too: the shader is close to exact, far from RGB
-    to_exact = vl.color.delta_e_stats(img, exact)["delta_e_mean"]
-    to_rgb = vl.color.delta_e_stats(img, rgb)["delta_e_mean"]
+    to_exact = color.delta_e_stats(img, exact)["delta_e_mean"]
+    to_rgb = color.delta_e_stats(img, rgb)["delta_e_mean"]
     assert to_exact < 1.0 < 5.0 < to_rgb, (to_exact, to_rgb)
     pl.close()
 
@@ -200,7 +201,7 @@ def test_interpolations_and_the_general_shader(variant):
     actor = pl.add_mesh(mesh, color="white")
     vl.set_material(actor, material)
     pl.camera_position = CAMERA
-    handle = vl.renderers.shader.apply(pl, lighting, specialize=variant != "general")
+    handle = shader.apply(pl, lighting, specialize=variant != "general")
     pl.show(auto_close=False)
     pts, mask = points(pl)
     img = rendered_rgb(pl)[mask]

@@ -1,4 +1,4 @@
-"""Shadows: vislight.shadows (visibility, shadow_mask, light sampling) and the shader's shadows.
+"""Shadows: vislight.shadows.visibility (visibility, shadow_mask, sampling); the shader's shadows.
 
 Small windows (160x120, MSAA off). The analytic references: a sphere of radius ``R``
 at ``C`` hides a light from a floor point ``p`` exactly when the ray (distant light) or
@@ -12,10 +12,10 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.readback import rendered_rgb, world_points
+from vislight.plots.readback import rendered_rgb, world_points
 from vislight.renderers import glsl
 from vislight.renderers import shader as shader_backend
-from vislight.shadows import cone_directions
+from vislight.shadows.visibility import cone_directions
 
 SIZE = (160, 120)
 CENTER = np.array([0.0, 0.0, 0.8])
@@ -441,8 +441,8 @@ def _reference_pixel_visibility(occ, ren, lights, w, h, two_sided=True, need_fac
     """The visibility per pixel through numpy and separate Embree calls: pixel rays from
     the inverse projection, Geometry.intersect, hit_data and shadow_origins (numpy), the
     light kernel's numpy specification, sampled_visibility."""
-    from vislight.light_kernel import sample_light
-    from vislight.shadows import casts_shadows, light_samples, sampled_visibility
+    from vislight.kernel.specification import sample_light
+    from vislight.shadows.visibility import casts_shadows, light_samples, sampled_visibility
 
     geo = occ.geometry
     cam = ren.GetActiveCamera()
@@ -518,7 +518,7 @@ def test_frame_kernel_equals_the_array_path(projection, need_facing, primary):
     """pixel_visibility's one compiled pass (primary ray, surface, light kernel, culling,
     shadow rays per pixel) gives what the separate numpy/Embree steps give: the same
     covered pixels, the same reach, the same visibility (hard, soft, spot, distant)."""
-    from vislight.shadows import Occluders, pixel_visibility
+    from vislight.shadows.visibility import Occluders, pixel_visibility
 
     pl = _kernel_scene((96, 72), projection)
     lights = [
@@ -557,7 +557,7 @@ def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_fac
     not its own caster, a fine mesh cast for rather than rasterised) gives the texture
     bytes of the full pass's visibility wherever the light reaches the shaded side
     (Gouraud: wherever it reaches), and 255 where nothing is drawn."""
-    from vislight.shadows import Occluders, pixel_visibility
+    from vislight.shadows.visibility import Occluders, pixel_visibility
 
     w, h = 160, 120
     pl = _kernel_scene((w, h), projection, fine=True)
@@ -591,7 +591,7 @@ def test_renderer_texels_are_the_visibility_where_it_counts(projection, need_fac
 @pytest.mark.parametrize("bad", [-1, 1.5, float("nan"), True, "2"])
 def test_texels_must_be_a_count_of_blocks(bad):
     """``texels=`` names itself and the value when it is not a whole number >= 0."""
-    from vislight.shadows import Occluders, pixel_visibility
+    from vislight.shadows.visibility import Occluders, pixel_visibility
 
     pl = _kernel_scene((32, 24), "perspective")
     occ = Occluders.from_renderer(pl.renderer)
@@ -604,7 +604,7 @@ def test_edge_table_and_winding():
     """Each mesh's edges once, with the third corners of their triangles (open edges
     and edges of three triangles told apart), as a dictionary of every triangle's edges
     gives them; closed, consistently wound meshes get the sign of their volume."""
-    from vislight.shadows import Occluders, _edges, _winding
+    from vislight.shadows.visibility import Occluders, _edges, _winding
 
     fan = pv.PolyData(
         np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1.0]]),
@@ -644,7 +644,7 @@ def test_convex_meshes_are_told_from_the_others():
     """Only closed, connected, convex meshes may skip themselves as casters: a sphere,
     a cube and a cone are; a sphere with one point pushed in, a torus, two spheres in
     one mesh and an open plane are not."""
-    from vislight.shadows import Occluders, _convex
+    from vislight.shadows.visibility import Occluders, _convex
 
     dented = pv.Sphere(center=(6, 0, 0), theta_resolution=30, phi_resolution=30)
     k = int(np.argmin(np.abs(dented.points[:, 2])))  # a point on the equator
@@ -673,8 +673,8 @@ def test_light_maps_decide_only_what_embree_agrees_with(kind):
     miss the casters and settle most of those that a caster hides well above them. The
     casters: a closed sphere, a cone, a torus (closed, not convex) and an open, bent
     sheet (its open edges bound what it covers)."""
-    from vislight import _shadow_kernels as kern
-    from vislight.shadows import Occluders, _light_maps
+    from vislight.shadows import _kernels as kern
+    from vislight.shadows.visibility import Occluders, _light_maps
 
     pl = plotter()
     ball = pv.Sphere(radius=0.3, center=(0.2, -0.1, 1.0), theta_resolution=24, phi_resolution=24)
@@ -726,8 +726,8 @@ def test_rasterised_triangles_are_the_ray_cast_ones(view):
     pixel's ray but for pixel centres on an edge (where both meet the same point), and
     leaves no hole: a plane seen head-on with pixel centres on its triangles' diagonals
     is covered at every pixel."""
-    from vislight import _shadow_kernels as kern
-    from vislight.shadows import Occluders, _heavy_meshes
+    from vislight.shadows import _kernels as kern
+    from vislight.shadows.visibility import Occluders, _heavy_meshes
 
     w, h = 160, 120
     pl = plotter((w, h))

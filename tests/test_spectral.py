@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import vislight as vl
 from vislight import spectral
-from vislight.color import ENCODINGS, delta_e, encode, to_uint8, tonemap
+from vislight.core.color import ENCODINGS, delta_e, encode, to_uint8, tonemap
 
 CMFS = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
 SRGB = colour.RGB_COLOURSPACES["sRGB"]

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 import vislight as vl
-from vislight.cli import main
-from vislight.study import COLUMNS, REQUIRED, run_study
-from vislight.study import colour as colour_study
-from vislight.study.common import image_error
-from vislight.study.exact import camera_rays, exact_image, sphere_scene
-from vislight.study.precision import local_phong
+from vislight.apps.cli import main
+from vislight.apps.study import COLUMNS, REQUIRED, run_study
+from vislight.apps.study import colour as colour_study
+from vislight.apps.study.common import image_error
+from vislight.apps.study.exact import camera_rays, exact_image, sphere_scene
+from vislight.apps.study.precision import local_phong
 
 ISSUE_COLUMNS = ("experiment", "variant", "triangles", "time_ms", "delta_e_mean",
                  "delta_e_p95", "max_abs_255")  # fmt: skip
@@ -157,7 +157,7 @@ def test_unknown_experiment_is_rejected(tmp_path):
 def test_partial_run_keeps_the_other_experiments_and_replot_rebuilds(quick, tmp_path):
     import shutil
 
-    from vislight.study import replot
+    from vislight.apps.study import replot
 
     out = tmp_path / "study"
     shutil.copytree(quick["out"], out)

@@ -17,8 +17,8 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.conversion import from_pyvista, has_shadows
-from vislight.lights import camera_light_matrix
+from vislight.core.lights import camera_light_matrix
+from vislight.plots.conversion import from_pyvista, has_shadows
 
 SIZE = (200, 150)
 TOL = 2.0  # 8-bit steps

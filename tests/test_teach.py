@@ -1,8 +1,8 @@
-"""vislight.teach: the maths of the teaching helpers, their panels and figures.
+"""vislight.apps.teach: the maths of the teaching helpers, their panels and figures.
 
 ``point_vectors`` and ``term_bars`` against the reference (``shade_terms``); the panels
 of ``render_panel`` and ``compare`` against the exact colours; the backends through the
-one registry (:mod:`vislight.backends`), the reference drawn by
+one registry (:mod:`vislight.renderers.registry`), the reference drawn by
 :mod:`vislight.renderers.reference`.
 """
 
@@ -15,7 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import vislight as vl
-from vislight import backends, teach
+from vislight.apps import teach
+from vislight.renderers import registry as backends
 
 
 def test_teach_backends_are_the_registrys():

@@ -1,4 +1,4 @@
-"""Texture lookup as VTK's OpenGL pipeline samples it (vislight.textures)."""
+"""Texture lookup as VTK's OpenGL pipeline samples it (vislight.plots.textures)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.textures import Texture, modulate
+from vislight.plots.textures import Texture, modulate
 
 
 def _uv_map(w: int = 8, h: int = 6) -> Texture:

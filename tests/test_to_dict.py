@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import vislight as vl
-from vislight.scenefile import dumps_toml
+from vislight.apps.scenefile import dumps_toml
 
 finite = st.floats(-50, 50, allow_nan=False, allow_infinity=False)
 positive = st.floats(0, 5, allow_nan=False, allow_infinity=False)

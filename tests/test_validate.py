@@ -1,4 +1,4 @@
-"""Bad input named, extreme valid input accepted (issue 17; vislight._validate)."""
+"""Bad input named, extreme valid input accepted (issue 17; vislight.core.validate)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight._validate import as_direction, as_finite, as_size, unit_rows
+from vislight.core.validate import as_direction, as_finite, as_size, unit_rows
 
 P, N, EYE = [[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]], (0.0, 0.0, 5.0)
 

@@ -13,7 +13,9 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 import os as _os
+from typing import TYPE_CHECKING, Any
 
 # Headless by default: with no display, ask VTK for its EGL window directly
 # (Mesa's llvmpipe here) instead of failing on X first. Never needs a window.
@@ -29,35 +31,120 @@ if not (_os.environ.get("DISPLAY") or _os.environ.get("WAYLAND_DISPLAY")):
 # queries) can run; a user's own setting wins.
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from . import batch as batch
-from .actors import clear_material, get_interpolation, get_material, set_material
-from .batch import render_many
-from .conversion import from_pyvista
-from .diagnostics import ApproximationWarning, NonFiniteGeometryWarning
-from .dispatch import render
-from .effects import Effects, effects
-from .geometry import face_normals, normal_matrix, transform_normals
-from .lighting import INTERPOLATIONS, Lighting
-from .lights import AmbientLight, DistantLight, Light, PointLight, SpotLight, resolve_lights
-from .materials import PRESETS, Material
-from .model import MODELS, Terms, shade, shade_terms
-from .renderers.raytrace import raytrace, raytrace_spectral
-from .result import RaytraceResult, RenderResult
-from .scene import Scene
-from .scenefile import SceneFileError, load_scene, save_scene
-from .shadows import shadow_mask, visibility
-from .spectral import (
-    SpectralColor,
-    blackbody,
-    exact_lights,
-    illuminant,
-    reflectance,
-    shade_exact,
-    shade_spectral,
-    spectral_bands,
-    spectral_products,
-    spectrum,
-)
+# Every public name, and the module that defines it. They load on first use (PEP 562), so
+# `import vislight` imports no renderer, no numba and no Embree: a plot pays for a backend
+# only when it uses one (docs/performance.md, start-up).
+_PUBLIC: dict[str, str] = {
+    "AmbientLight": "vislight.core.lights",
+    "ApproximationWarning": "vislight.core.diagnostics",
+    "blackbody": "vislight.spectral",
+    "clear_material": "vislight.plots.actors",
+    "DistantLight": "vislight.core.lights",
+    "Effects": "vislight.plots.effects",
+    "effects": "vislight.plots.effects",
+    "exact_lights": "vislight.spectral",
+    "face_normals": "vislight.core.geometry",
+    "from_pyvista": "vislight.plots.conversion",
+    "get_interpolation": "vislight.plots.actors",
+    "get_material": "vislight.plots.actors",
+    "illuminant": "vislight.spectral",
+    "INTERPOLATIONS": "vislight.renderers.lighting",
+    "Light": "vislight.core.lights",
+    "Lighting": "vislight.renderers.lighting",
+    "load_scene": "vislight.apps.scenefile",
+    "Material": "vislight.core.materials",
+    "MODELS": "vislight.kernel.model",
+    "NonFiniteGeometryWarning": "vislight.core.diagnostics",
+    "normal_matrix": "vislight.core.geometry",
+    "PointLight": "vislight.core.lights",
+    "PRESETS": "vislight.core.materials",
+    "raytrace": "vislight.renderers.raytrace",
+    "raytrace_spectral": "vislight.renderers.raytrace",
+    "RaytraceResult": "vislight.renderers.result",
+    "reflectance": "vislight.spectral",
+    "render": "vislight.renderers.dispatch",
+    "render_many": "vislight.apps.batch",
+    "RenderResult": "vislight.renderers.result",
+    "resolve_lights": "vislight.core.lights",
+    "save_scene": "vislight.apps.scenefile",
+    "Scene": "vislight.plots.scene",
+    "SceneFileError": "vislight.apps.scenefile",
+    "set_material": "vislight.plots.actors",
+    "shade": "vislight.kernel.model",
+    "shade_exact": "vislight.spectral",
+    "shade_spectral": "vislight.spectral",
+    "shade_terms": "vislight.kernel.model",
+    "shadow_mask": "vislight.shadows.visibility",
+    "spectral_bands": "vislight.spectral",
+    "spectral_products": "vislight.spectral",
+    "SpectralColor": "vislight.spectral",
+    "spectrum": "vislight.spectral",
+    "SpotLight": "vislight.core.lights",
+    "Terms": "vislight.kernel.model",
+    "transform_normals": "vislight.core.geometry",
+    "visibility": "vislight.shadows.visibility",
+}
+
+#: The products reached as attributes: ``vl.batch``, ``vl.teach``, ``vl.lab``, ``vl.study``.
+_SUBPACKAGES = {name: f"vislight.apps.{name}" for name in ("batch", "lab", "study", "teach")}
+
+
+def __getattr__(name: str) -> Any:
+    """Load a public name from its module on first use (PEP 562)."""
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(_PUBLIC[name]), name)
+    elif name in _SUBPACKAGES:
+        value = importlib.import_module(_SUBPACKAGES[name])
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC) | set(_SUBPACKAGES))
+
+
+if TYPE_CHECKING:  # the names as static tools see them
+    from vislight.apps import batch as batch
+    from vislight.apps import lab as lab
+    from vislight.apps import study as study
+    from vislight.apps import teach as teach
+    from vislight.apps.batch import render_many
+    from vislight.apps.scenefile import SceneFileError, load_scene, save_scene
+    from vislight.core.diagnostics import ApproximationWarning, NonFiniteGeometryWarning
+    from vislight.core.geometry import face_normals, normal_matrix, transform_normals
+    from vislight.core.lights import (
+        AmbientLight,
+        DistantLight,
+        Light,
+        PointLight,
+        SpotLight,
+        resolve_lights,
+    )
+    from vislight.core.materials import PRESETS, Material
+    from vislight.kernel.model import MODELS, Terms, shade, shade_terms
+    from vislight.plots.actors import clear_material, get_interpolation, get_material, set_material
+    from vislight.plots.conversion import from_pyvista
+    from vislight.plots.effects import Effects, effects
+    from vislight.plots.scene import Scene
+    from vislight.renderers.dispatch import render
+    from vislight.renderers.lighting import INTERPOLATIONS, Lighting
+    from vislight.renderers.raytrace import raytrace, raytrace_spectral
+    from vislight.renderers.result import RaytraceResult, RenderResult
+    from vislight.shadows.visibility import shadow_mask, visibility
+    from vislight.spectral import (
+        SpectralColor,
+        blackbody,
+        exact_lights,
+        illuminant,
+        reflectance,
+        shade_exact,
+        shade_spectral,
+        spectral_bands,
+        spectral_products,
+        spectrum,
+    )
 
 __version__ = "0.1.0"
 

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # The patches: six ColorChecker reflectances, each a sphere with a spectral diffuse row.

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # Three spheres on a floor: a mirror, a glass ball and a matte one. Each bounce of the

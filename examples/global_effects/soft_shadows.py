@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # A sphere resting on a floor, lit from above and to the side; a little ambient light

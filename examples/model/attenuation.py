@@ -23,7 +23,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # Each case is one triple ``(a, b, c)`` of ``1/(a + b d + c d^2)``; the light hangs at

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # One low-poly sphere, one point light, one material: only where the model is

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # The scene: a sphere on a floor, and one light of each kind. Each light is a 3x3

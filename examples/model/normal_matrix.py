@@ -27,7 +27,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # A unit sphere stretched by ``M``. Points move by ``M``; normals must move by the

@@ -25,7 +25,7 @@ import pyvista as pv
 from matplotlib.figure import Figure
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # One point of a sphere, its viewer and two lights. ``teach.point_vectors`` gives

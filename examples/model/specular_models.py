@@ -33,7 +33,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # One sphere, one point light, one shininess alpha. Phong's ``max(r.v, 0)^alpha`` and

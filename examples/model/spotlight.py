@@ -23,7 +23,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # A spotlight 3 units above a plane, pointing down; each case is one cutoff and one

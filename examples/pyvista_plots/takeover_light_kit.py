@@ -26,7 +26,7 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
+from vislight.apps import teach
 
 # %%
 # The plot, as a PyVista user writes it: nothing of vislight in it. The cube is flat

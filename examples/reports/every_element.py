@@ -23,20 +23,20 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-from vislight import teach
+from vislight.apps import teach
 
 TITLE = "Every element of a PyVista window, ray traced"
 
 # %%
-# The plotter: :func:`vislight.figure.report_plotter` builds it with plain PyVista calls
+# The plotter: :func:`vislight.apps.figure.report_plotter` builds it with plain PyVista calls
 # (``add_mesh(texture=...)``, ``add_points(render_points_as_spheres=True)``,
 # ``add_mesh(render_lines_as_tubes=True)``, ``add_title``, a scalar bar).
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     import vislight as vl
-    from vislight.figure import report_plotter
-    from vislight.output import write_image
+    from vislight.apps.figure import report_plotter
+    from vislight.io.output import write_image
 
     parser = teach.example_parser(
         TITLE, "every_element.png", default_size="800x400", backend="raytrace",

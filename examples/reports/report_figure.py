@@ -12,7 +12,7 @@ one command::
     vislight render wave.vtk --scalars height --size 1600x1200 -o wave.png
 
 The mesh is coloured by ``--scalars`` through ``--cmap``, lit by a key, fill and rim set-up
-placed relative to its bounds and the camera (``vislight.figure.studio_lighting``), and
+placed relative to its bounds and the camera (``vislight.apps.figure.studio_lighting``), and
 rendered by ``--backend auto``: ray traced with the key light's shadow. The same command on
 the same file gives the same bytes on every run.
 
@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
-from vislight import cli, teach
-
 # %%
+from vislight.apps import cli, teach
+
 # The file a simulation would write: a damped wave over a square, its height kept as the
 # point array ``height``.
 
@@ -52,7 +52,7 @@ def write_mesh(folder: Path) -> Path:
 
 
 # %%
-# The figure: ``vislight render`` on that file. In a script, ``vislight.cli.main`` runs the
+# The figure: ``vislight render`` on that file. In a script, ``vislight.apps.cli.main`` runs the
 # same command line as the shell does.
 
 

@@ -28,8 +28,8 @@ import numpy as np
 import pyvista as pv
 
 import vislight as vl
-from vislight import teach
-from vislight.output import write_image
+from vislight.apps import teach
+from vislight.io.output import write_image
 
 TITLE = "A scene file and its sweep: one figure per light position"
 

@@ -2,11 +2,11 @@
 
 Each plotter backend module exposes ``apply(plotter, lighting) -> handle``;
 the handle has ``update()`` (re-read the lighting) and ``remove()`` (restore
-VTK's own state). The registry of backends is :mod:`vislight.backends`.
+VTK's own state). The registry of backends is :mod:`vislight.renderers.registry`.
 """
 
 from __future__ import annotations
 
-from ..backends import BACKENDS, get_backend
+from vislight.renderers.registry import BACKENDS, get_backend
 
 __all__ = ["BACKENDS", "get_backend"]

@@ -28,12 +28,12 @@ from typing import Any
 import numpy as np
 import pyvista as pv
 
-from ..actors import actor_departures, get_interpolation, get_material, has_material
-from ..diagnostics import actor_label, plain
-from ..lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
-from ..limits import GL_MAX_LIGHT_VALUE, gl_light_scale
-from ..materials import Material
-from .handle import PlotterHandle, unlit_if_lines_only
+from vislight.core.diagnostics import actor_label, plain
+from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from vislight.core.limits import GL_MAX_LIGHT_VALUE, gl_light_scale
+from vislight.core.materials import Material
+from vislight.plots.actors import actor_departures, get_interpolation, get_material, has_material
+from vislight.renderers.handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = [
     "BuiltinHandle",
@@ -135,7 +135,7 @@ def total_ambient(lights: tuple[Light, ...]) -> np.ndarray:
     total = np.zeros(3)
     for light in lights:
         total += light.matrix[0]
-    return np.minimum(total, GL_MAX_LIGHT_VALUE)  # float32 uniforms (vislight.limits)
+    return np.minimum(total, GL_MAX_LIGHT_VALUE)  # float32 uniforms (vislight.core.limits)
 
 
 @dataclasses.dataclass

@@ -38,12 +38,12 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import unit_vectors
-from ..light_kernel import specular_exponent
-from ..lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
-from ..limits import gl_light_scale
-from ..materials import Material
-from .builtin import total_ambient
+from vislight.core.geometry import unit_vectors
+from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
+from vislight.core.limits import gl_light_scale
+from vislight.core.materials import Material
+from vislight.kernel.specification import specular_exponent
+from vislight.renderers.builtin import total_ambient
 
 __all__ = [
     "ActorLighting",
@@ -172,7 +172,7 @@ def effective(
         raise TypeError(f"lighting must be a vislight Lighting, got {type(lighting).__name__}")
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
-    from ..spectral.products import effective_lights
+    from vislight.spectral.products import effective_lights
 
     lights, material, spectral = effective_lights(
         tuple(lighting.lights), material, scalar_colors=scalar_colors
@@ -187,7 +187,7 @@ def effective(
 def shadow_channels(lighting: Any) -> dict[int, int]:
     """Index in ``lighting.lights`` -> shadow channel, for the lights whose shadows are drawn.
 
-    The lights that cast shadows (:func:`vislight.shadows.casts_shadows`), numbered in
+    The lights that cast shadows (:func:`vislight.shadows.visibility.casts_shadows`), numbered in
     order: channel ``m`` is component ``m % 4`` of block ``m // 4`` of the visibility
     texture.
 
@@ -197,7 +197,7 @@ def shadow_channels(lighting: Any) -> dict[int, int]:
     >>> shadow_channels(Lighting([AmbientLight(), PointLight(shadows=False), DistantLight()]))
     {2: 0}
     """
-    from ..shadows import casts_shadows
+    from vislight.shadows.visibility import casts_shadows
 
     out: dict[int, int] = {}
     for i, light in enumerate(lighting.lights):

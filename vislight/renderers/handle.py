@@ -29,7 +29,7 @@ import dataclasses
 from collections.abc import Callable
 from typing import Any
 
-from ..diagnostics import WarnOnce
+from vislight.core.diagnostics import WarnOnce
 
 __all__ = ["PlotterHandle", "RendererState", "lines_only", "relight", "unlit_if_lines_only"]
 

@@ -1,6 +1,6 @@
 """The fourth renderer: the numpy reference evaluated on a mesh and drawn unlit.
 
-Backend ``"reference"`` of :mod:`vislight.backends`: :func:`colored_mesh` shades a mesh
+Backend ``"reference"`` of :mod:`vislight.renderers.registry`: :func:`colored_mesh` shades a mesh
 with :func:`vislight.shade` at its vertices (Gouraud) or face centres (flat) and returns
 it carrying the colours, for VTK to draw without lighting. Per-pixel Phong is not
 available this way (it needs ``"shader"`` or ``"raytrace"``).
@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..geometry import face_normals
-from ..materials import Material
-from ..model import shade
+from vislight.core.geometry import face_normals
+from vislight.core.materials import Material
+from vislight.kernel.model import shade
 
 __all__ = ["colored_mesh"]
 

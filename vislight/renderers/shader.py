@@ -35,7 +35,7 @@ settings.
 
 Shadows: every light with ``shadows=True`` casts exact per-pixel shadows (the
 visibility of the point under each pixel, traced with Embree at the start of each
-render and read by the GLSL from a texture; :mod:`vislight.shadows`,
+render and read by the GLSL from a texture; :mod:`vislight.shadows.visibility`,
 ``docs/shader.md``, "Shadows"). VTK's shadow-map pass, which cannot shade this GLSL,
 is paused while the backend is applied.
 """
@@ -48,14 +48,14 @@ from typing import Any
 import numpy as np
 import vtk
 
-from ..actors import actor_departures, get_interpolation, get_material
-from ..diagnostics import actor_label
-from ..lights import resolve_lights
-from ..materials import Material
-from . import glsl
-from .builtin import install_lights
-from .glsl import light_values, material_values, view_geometry
-from .handle import PlotterHandle, unlit_if_lines_only
+from vislight.core.diagnostics import actor_label
+from vislight.core.lights import resolve_lights
+from vislight.core.materials import Material
+from vislight.plots.actors import actor_departures, get_interpolation, get_material
+from vislight.renderers import glsl
+from vislight.renderers.builtin import install_lights
+from vislight.renderers.glsl import light_values, material_values, view_geometry
+from vislight.renderers.handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geometry"]
 
@@ -327,7 +327,7 @@ class ShaderHandle(PlotterHandle):
         """
         import time
 
-        from ..shadows import Occluders, casters, pixel_visibility
+        from vislight.shadows.visibility import Occluders, casters, pixel_visibility
 
         seconds = {"scene": 0.0, "rays": 0.0, "upload": 0.0}
         t0 = time.perf_counter()
@@ -381,7 +381,7 @@ class ShaderHandle(PlotterHandle):
     def _upload(ren: Any, view: _ViewShadows, texels: Any) -> None:
         """The visibility texture ``(H, blocks, W, 4)`` (RGBA8: ``blocks`` blocks of
         ``W x H`` side by side, 4 lights each; channel ``m``: block ``m // 4``,
-        component ``m % 4``; :func:`vislight.shadows.pixel_visibility` writes it)."""
+        component ``m % 4``; :func:`vislight.shadows.visibility.pixel_visibility` writes it)."""
         h, blocks, w = texels.shape[:3]
         if view.texture is None:
             view.texture = vtk.vtkTextureObject()

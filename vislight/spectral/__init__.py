@@ -1,6 +1,6 @@
 """Light as a spectrum: spectra, their exact products, and the N-band spectral mode.
 
-- :mod:`~vislight.spectral.spectra`: colour temperatures, CIE illuminants, reflectances
+- :mod:`~vislight.core.spectra`: colour temperatures, CIE illuminants, reflectances
   (:class:`SpectralColor`, :func:`blackbody`, :func:`illuminant`, :func:`reflectance`);
 - :mod:`~vislight.spectral.products`: exact (light, material) products and the lights
   that carry them (:func:`spectral_products`, :func:`exact_lights`,
@@ -24,10 +24,8 @@ Examples
 
 from __future__ import annotations
 
-from . import bands, products, spectra
-from .bands import Bands, shade_spectral, spectral_bands
-from .products import effective_lights, exact_lights, shade_exact, spectral_products
-from .spectra import (
+from vislight.core import spectra
+from vislight.core.spectra import (
     DEFAULT_CHART,
     GAMUT_POLICIES,
     SpectralColor,
@@ -39,6 +37,14 @@ from .spectra import (
     reflectance_names,
     spectrum,
     to_gamut,
+)
+from vislight.spectral import bands, products
+from vislight.spectral.bands import Bands, shade_spectral, spectral_bands
+from vislight.spectral.products import (
+    effective_lights,
+    exact_lights,
+    shade_exact,
+    spectral_products,
 )
 
 __all__ = [

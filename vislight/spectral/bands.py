@@ -14,16 +14,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..lights import Light
-from ..materials import Material
-from .products import (
+from vislight.core.lights import Light
+from vislight.core.materials import Material
+from vislight.core.spectra import _tables
+from vislight.spectral.products import (
     _ROWS,
     _light_row_values,
     _material_row_values,
     _reject_colors,
     _with_rows,
 )
-from .spectra import _tables
 
 __all__ = [
     "Bands",
@@ -89,7 +89,7 @@ def spectral_bands(lights: Light | Sequence[Light], material: Material, bands: i
     >>> b.weights.shape, len(b.scenes)
     ((8, 3), 8)
     """
-    from ..model import check_lights
+    from vislight.kernel.model import check_lights
 
     lights = check_lights(lights)
     if not isinstance(material, Material):
@@ -158,7 +158,7 @@ def shade_spectral(
     ...                   [vl.PointLight((0, 0, 5), color=vl.illuminant("FL2"))], m, bands=8).shape
     (1, 3)
     """
-    from ..model import shade
+    from vislight.kernel.model import shade
 
     _reject_colors(kwargs, "shade_spectral")
     split = spectral_bands(lights, material, bands)

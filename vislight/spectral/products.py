@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..lights import AmbientLight, Light
-from ..materials import Material
-from .spectra import _check_gamut, _tables, _xyz, to_gamut
+from vislight.core.lights import AmbientLight, Light
+from vislight.core.materials import Material
+from vislight.core.spectra import _check_gamut, _tables, _xyz, to_gamut
 
 __all__ = [
     "effective_lights",
@@ -156,7 +156,7 @@ def exact_lights(
     >>> white.diffuse.tolist()
     [1.0, 1.0, 1.0]
     """
-    from ..model import check_lights
+    from vislight.kernel.model import check_lights
 
     if _check_gamut(gamut) is None:
         raise ValueError("exact_lights needs gamut='desaturate' or 'clip': light rows are >= 0")
@@ -210,7 +210,7 @@ def effective_lights(
     >>> effective_lights(lights, m, scalar_colors=True)[2]
     False
     """
-    from ..model import check_lights
+    from vislight.kernel.model import check_lights
 
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
@@ -278,7 +278,7 @@ def shade_exact(
     ...                [vl.PointLight((0, 0, 5), color=vl.illuminant("A"))], m).shape
     (1, 3)
     """
-    from ..model import check_lights, shade_terms
+    from vislight.kernel.model import check_lights, shade_terms
 
     _reject_colors(kwargs, "shade_exact")
     lights = check_lights(lights)

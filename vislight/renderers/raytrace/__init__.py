@@ -2,16 +2,17 @@
 
 - :mod:`~vislight.renderers.raytrace.tracer`: :func:`raytrace` and :class:`Tracer`
   (wavefronts of rays, local shading, shadows, reflection and refraction);
-- :mod:`~vislight.renderers.raytrace.embree`: the Embree adapter (:class:`Geometry`: the
+- :mod:`~vislight.rays.embree`: the Embree adapter (:class:`Geometry`: the
   scene's meshes merged into one Embree geometry);
-- :mod:`~vislight.renderers.raytrace.optics`: Schlick's Fresnel factor, ray origins off
+- :mod:`~vislight.rays.optics`: Schlick's Fresnel factor, ray origins off
   the surface;
-- :mod:`~vislight.renderers.raytrace.threads`: how many worker threads, where each pixel
+- :mod:`~vislight.rays.threads`: how many worker threads, where each pixel
   sample lies;
 - :mod:`~vislight.renderers.raytrace.spectral`: :func:`raytrace_spectral`, one grey trace
   per wavelength band.
 
-The image comes back as the :class:`~vislight.result.RenderResult` every renderer returns.
+The image comes back as the :class:`~vislight.renderers.result.RenderResult` every renderer
+returns.
 
 Examples
 --------
@@ -26,12 +27,12 @@ Examples
 
 from __future__ import annotations
 
-from ...result import RaytraceResult, RenderResult
-from .embree import Geometry
-from .optics import offset_origins, schlick
-from .spectral import raytrace_spectral
-from .threads import default_threads, sample_offsets
-from .tracer import KINDS, Tracer, raytrace, specular_per_view
+from vislight.rays.embree import Geometry
+from vislight.rays.optics import offset_origins, schlick
+from vislight.rays.threads import default_threads, sample_offsets
+from vislight.renderers.raytrace.spectral import raytrace_spectral
+from vislight.renderers.raytrace.tracer import KINDS, Tracer, raytrace, specular_per_view
+from vislight.renderers.result import RaytraceResult, RenderResult
 
 __all__ = [
     "KINDS",

@@ -13,13 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from ...lighting import Lighting
-from ...lights import Light
-from ...materials import Material
-from ...result import RenderResult
-from ...scene import Scene
-from ...spectral.bands import background_bands, spectral_bands
-from .tracer import Tracer
+from vislight.core.lights import Light
+from vislight.core.materials import Material
+from vislight.plots.scene import Scene
+from vislight.renderers.lighting import Lighting
+from vislight.renderers.raytrace.tracer import Tracer
+from vislight.renderers.result import RenderResult
+from vislight.spectral.bands import background_bands, spectral_bands
 
 __all__ = ["raytrace_spectral"]
 

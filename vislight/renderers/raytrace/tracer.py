@@ -42,9 +42,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._validate import as_size, check_open_plotter
-from ...color import ENCODINGS
-from ...light_kernel import (
+from vislight.core.color import ENCODINGS
+from vislight.core.lights import AmbientLight, DistantLight, Light, resolve_lights
+from vislight.core.limits import check_image_memory, check_scene_extent
+from vislight.core.materials import Material
+from vislight.core.validate import as_size, check_open_plotter
+from vislight.kernel.specification import (
     light_weights,
     pack_lights,
     sample_light_compiled,
@@ -53,18 +56,15 @@ from ...light_kernel import (
     surface_frame,
     surface_inputs,
 )
-from ...lighting import Lighting
-from ...lights import AmbientLight, DistantLight, Light, resolve_lights
-from ...limits import check_image_memory, check_scene_extent
-from ...materials import Material
-from ...result import RenderResult
-from ...scene import Scene, SceneMesh
-from ...shadows import light_samples
-from ...spectral.products import effective_lights
-from ...textures import modulate
-from .embree import shared_geometry
-from .optics import _norm, offset_origins, schlick
-from .threads import default_threads, sample_offsets
+from vislight.plots.scene import Scene, SceneMesh
+from vislight.plots.textures import modulate
+from vislight.rays.embree import shared_geometry
+from vislight.rays.optics import _norm, offset_origins, schlick
+from vislight.rays.threads import default_threads, sample_offsets
+from vislight.renderers.lighting import Lighting
+from vislight.renderers.result import RenderResult
+from vislight.shadows.visibility import light_samples
+from vislight.spectral.products import effective_lights
 
 __all__ = ["KINDS", "Tracer", "raytrace", "specular_per_view"]
 
@@ -96,7 +96,7 @@ def _numpy_form() -> bool:
 
 def _kernels() -> Any:
     """:mod:`._tracer_kernels`, imported on first use (numba's start is paid then)."""
-    from . import _tracer_kernels
+    from vislight.renderers.raytrace import _kernels as _tracer_kernels
 
     return _tracer_kernels
 
@@ -440,7 +440,7 @@ class Tracer:
 
         The offsets of sample ``s`` are those the wavefront draws block by block
         (:func:`sample_offsets` of each job), so the image is the wavefront's."""
-        from . import rtc
+        from vislight.rays import rtc
 
         geo = self.geometry
         cam = self.scene.camera
@@ -502,7 +502,7 @@ class Tracer:
     def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
         """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
         sub-pixel ``offsets`` ``(stop - start, 2)``: the formula of
-        :meth:`vislight.scene.Camera.pixel_rays`, in one compiled pass."""
+        :meth:`vislight.plots.scene.Camera.pixel_rays`, in one compiled pass."""
         cam = self.scene.camera
         if _numpy_form():
             rows, cols = np.divmod(np.arange(start, stop), w)
@@ -525,7 +525,7 @@ class Tracer:
         geo = self.geometry
         if _numpy_form() or not hasattr(geo.scene, "handle"):
             return geo.intersect(o, d, coherent=coherent)
-        from . import rtc
+        from vislight.rays import rtc
 
         n = o.shape[0]
         prim = np.empty(n, np.int64)
@@ -749,12 +749,12 @@ class Tracer:
         """The local colour at hit points, with shadow visibility ``V``.
 
         docs/model.md, "The colour of a point", through the light kernel
-        (:func:`vislight.light_kernel.shade_sum`: one compiled pass over the hits, the
+        (:func:`vislight.kernel.specification.shade_sum`: one compiled pass over the hits, the
         formulas of :func:`vislight.shade_terms`, which the tests hold this to). The
         viewer: the eye (or the view direction) for primary rays, as in the reference;
         the ray's own origin (``v = -d``) for secondary rays. The shadow rays need ``l``,
         ``d`` and where each shadow-casting light reaches a front face: the kernel's
-        :func:`~vislight.light_kernel.sample_light_compiled`, in the same frame.
+        :func:`~vislight.kernel.specification.sample_light_compiled`, in the same frame.
         ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
         correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
         """
@@ -823,7 +823,7 @@ class Tracer:
         P, N, V, eye_mode, escale = g.P, g.N, g.V, g.eye_mode, g.escale
         LP = pack_lights([lights[i] for i in casting])
         K = LP.shape[0]
-        from . import rtc
+        from vislight.rays import rtc
 
         terminator = bary is not None and _TERMINATOR
         if terminator:
@@ -939,10 +939,10 @@ class Tracer:
                 lift = np.zeros_like(p)
                 lift[sel] = moved - ps
         # Lights with a size: the sampled fraction of the light, the shader's very rays
-        # (docs/model.md, "Lights with a size"; vislight.shadows, one definition).
+        # (docs/model.md, "Lights with a size"; vislight.shadows.visibility, one definition).
         soft = [b for b in batches if light_samples(b[5]) > 1]
         if soft:
-            from ...shadows import sampled_visibility
+            from vislight.shadows.visibility import sampled_visibility
 
             starts = pc + geo.center
             for k, idx, _, _, _, light in soft:
@@ -1189,7 +1189,7 @@ def raytrace(
     terms"); meshes with their textures, points as spheres or camera-facing discs,
     tubes as cylinders. The GL pipeline's 2D layer (scalar bars, text, legends, the
     axes widget) and the 3D props the tracer does not trace (volumes, plain lines,
-    edges) are composited from VTK's own rendering (:mod:`vislight.overlays`), so the
+    edges) are composited from VTK's own rendering (:mod:`vislight.plots.overlays`), so the
     figure is the GL figure plus the global effects.
 
     Parameters
@@ -1250,8 +1250,8 @@ def raytrace(
     >>> res.image.shape, res.stats["rays"]["primary"]
     ((30, 40, 3), 1200)
     """
-    from ...overlays import gl_layer, overlay_layer
-    from ...scene import Window
+    from vislight.plots.overlays import gl_layer, overlay_layer
+    from vislight.plots.scene import Window
 
     t0 = time.perf_counter()
     if isinstance(lighting, Light) or (
@@ -1336,7 +1336,7 @@ def raytrace(
             if gl_props:
                 import warnings
 
-                from ...diagnostics import ApproximationWarning
+                from vislight.core.diagnostics import ApproximationWarning
 
                 warnings.warn(
                     f"{', '.join(gl_props)}: not traced and, with overlays=False, not drawn "
@@ -1395,8 +1395,8 @@ def _merge_stats(parts: Sequence[RenderResult]) -> dict[str, Any]:
 
 def _warn_departures(plotter: Any, overlays: bool) -> None:
     """Name what the plotter's actors ask for that the tracer does not draw, once each."""
-    from ...actors import actor_departures
-    from ...diagnostics import WarnOnce
+    from vislight.core.diagnostics import WarnOnce
+    from vislight.plots.actors import actor_departures
 
     warn = WarnOnce()
     for ren in plotter.renderers:

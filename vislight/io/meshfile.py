@@ -1,0 +1,179 @@
+"""Reading a mesh file for ``vislight render``: every failure is one named error.
+
+:func:`read_mesh` wraps :func:`pyvista.read`: a missing, empty, truncated, corrupt or
+unsupported file raises :class:`MeshFileError` (a ``ValueError``) that names the path
+and says what is wrong, instead of VTK's log lines and pyvista's ``RuntimeError`` or
+``KeyError``. VTK's own error output is silenced while the file is read; what it said
+becomes the message. A binary STL is checked against its header's triangle count
+before VTK reads it (a header claiming 2^31 triangles is refused, not trusted).
+
+Examples
+--------
+>>> import os, tempfile
+>>> from vislight.io.meshfile import read_mesh, MeshFileError
+>>> path = os.path.join(tempfile.mkdtemp(), "empty.vtk")
+>>> open(path, "w").close()
+>>> try:
+...     read_mesh(path)
+... except MeshFileError as exc:
+...     print(str(exc).rsplit(": ", 1)[1])
+the file is empty (0 bytes)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import struct
+import warnings
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+__all__ = ["MeshFileError", "check_binary_stl", "read_mesh"]
+
+_STL_HEADER = 84  # 80 bytes of header, then the uint32 triangle count
+_STL_TRIANGLE = 50  # normal and 3 vertices (12 float32) and a uint16
+
+
+class MeshFileError(ValueError):
+    """A mesh file that cannot be read; the message names the path and the reason."""
+
+
+def check_binary_stl(path: str | os.PathLike[str]) -> int | None:
+    """The triangle count of a binary STL, checked against the file's size.
+
+    Returns ``None`` for an ASCII STL (its text begins with ``solid`` and the size does
+    not match a binary layout). Raises :class:`MeshFileError` when the header's count
+    does not match the file's size (truncated, or a header that lies).
+
+    Examples
+    --------
+    >>> import os, struct, tempfile
+    >>> from vislight.io.meshfile import check_binary_stl
+    >>> p = os.path.join(tempfile.mkdtemp(), "t.stl")
+    >>> with open(p, "wb") as fh:
+    ...     _ = fh.write(bytes(80) + struct.pack("<I", 1) + bytes(50))
+    >>> check_binary_stl(p)
+    1
+    """
+    p = Path(path)
+    size = p.stat().st_size
+    with open(p, "rb") as fh:
+        head = fh.read(_STL_HEADER)
+    if len(head) < _STL_HEADER:
+        if head.lstrip().lower().startswith(b"solid"):
+            return None
+        raise MeshFileError(
+            f"path: {str(p)!r} is too short for a binary STL ({size} bytes, the header "
+            f"alone is {_STL_HEADER})"
+        )
+    (count,) = struct.unpack("<I", head[80:84])
+    expect = _STL_HEADER + _STL_TRIANGLE * count
+    if size == expect:
+        return int(count)
+    if head.lstrip().lower().startswith(b"solid"):
+        return None  # ASCII
+    raise MeshFileError(
+        f"path: {str(p)!r} is a binary STL whose header claims {count} triangles "
+        f"({expect} bytes) but the file has {size} bytes: truncated or corrupt"
+    )
+
+
+@contextlib.contextmanager
+def _vtk_quiet() -> Iterator[list[str]]:
+    """Silence VTK's error output and log; yield the list its messages are collected in."""
+    import vtk
+
+    messages: list[str] = []
+    out = vtk.vtkStringOutputWindow()
+    previous = vtk.vtkOutputWindow.GetInstance()
+    vtk.vtkOutputWindow.SetInstance(out)
+    verbosity = vtk.vtkLogger.GetCurrentVerbosityCutoff()
+    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    import logging
+
+    root = logging.getLogger()
+    level = root.level
+    root.setLevel(logging.CRITICAL)  # pyvista's VtkErrorCatcher logs on the root logger
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield messages
+        messages.extend(str(w.message) for w in caught)
+    finally:
+        text = out.GetOutput()
+        if text:
+            messages.append(text)
+        vtk.vtkOutputWindow.SetInstance(previous)
+        vtk.vtkLogger.SetStderrVerbosity(verbosity)
+        root.setLevel(level)
+
+
+def _first_reason(messages: list[Any]) -> str:
+    """The first informative line of what VTK or pyvista said (bytes decoded)."""
+    import re
+
+    for msg in messages:
+        if isinstance(msg, bytes):
+            msg = msg.decode("utf-8", errors="replace")
+        for line in str(msg).splitlines():
+            line = line.strip().strip('"')
+            if not line or re.match(r"^(Warning|ERROR|Error): In .*, line \d+$", line):
+                continue
+            if line.startswith(("Debug:", "Modified Time", "Reference Count")):
+                continue
+            line = re.sub(r"^\w+ \(0x[0-9a-f]+\): ", "", line)  # "vtkReader (0x55..): "
+            line = re.sub(r"[^\x20-\x7e]+", "?", " ".join(line.split()))  # binary junk
+            return line if len(line) <= 160 else line[:157] + "..."
+    return ""
+
+
+def read_mesh(path: str | os.PathLike[str]) -> Any:
+    """Read a mesh file with :func:`pyvista.read`, or raise :class:`MeshFileError`.
+
+    A ``MultiBlock`` is combined; a dataset with no points or no cells is refused
+    ("holds no data"). Non-finite points are not refused here: the renderers drop
+    them with a warning (:mod:`vislight.plots.nonfinite`).
+    """
+    import pyvista as pv
+
+    p = Path(os.fspath(path))
+    if not p.exists():
+        raise MeshFileError(f"path: no such file {str(p)!r}")
+    if not p.is_file():
+        raise MeshFileError(f"path: {str(p)!r} is not a file")
+    try:
+        size = p.stat().st_size
+        with open(p, "rb"):
+            pass
+    except OSError as exc:
+        raise MeshFileError(f"path: cannot read {str(p)!r}: {exc.strerror or exc}") from exc
+    if size == 0:
+        raise MeshFileError(f"path: {str(p)!r}: the file is empty (0 bytes)")
+    if p.suffix.lower() == ".stl":
+        check_binary_stl(p)
+    mesh = None
+    error: BaseException | None = None
+    with _vtk_quiet() as messages:
+        try:
+            mesh = pv.read(p)
+        except Exception as exc:  # noqa: BLE001 - every reader failure becomes one error
+            error = exc
+    if error is not None:
+        text = str(error)
+        if "not able to be automatically read" in text:
+            raise MeshFileError(
+                f"path: {str(p)!r}: unsupported file type {p.suffix or '(no suffix)'!r}; "
+                "vislight reads what pyvista.read reads (.vtk, .vtp, .vtu, .stl, .ply, "
+                ".obj, ...)"
+            ) from error
+        reason = _first_reason(messages) or f"{type(error).__name__}: {text}"
+        raise MeshFileError(f"path: cannot read {str(p)!r}: {reason}") from error
+    if isinstance(mesh, pv.MultiBlock):
+        mesh = mesh.combine() if mesh.n_blocks else None
+    if mesh is None or mesh.n_points == 0 or mesh.n_cells == 0:
+        reason = _first_reason(messages)
+        why = f" (the reader said: {reason})" if reason else ""
+        raise MeshFileError(f"path: {str(p)!r} holds no data (no points or cells){why}")
+    return mesh

@@ -1,0 +1,123 @@
+"""The rule for non-finite geometry: points with NaN or Inf are dropped, with a warning.
+
+One NaN or Inf coordinate (or point normal) in a mesh used to blank the whole
+ray-traced image (the scene's bounds became NaN) or smear a GL image. The rule, the
+same in every backend (docs/reliability.md): the points whose coordinates or normals
+are not finite are removed together with every cell that uses them, and a
+:class:`~vislight.NonFiniteGeometryWarning` names the actor and the counts. The figure
+is drawn without them; the user's dataset is never modified (a cleaned copy is drawn).
+
+Examples
+--------
+>>> import numpy as np, pyvista as pv, warnings
+>>> from vislight.plots.nonfinite import without_nonfinite
+>>> s = pv.Sphere(theta_resolution=8, phi_resolution=8)
+>>> s.points[5] = (np.nan, 0.0, 0.0)
+>>> with warnings.catch_warnings(record=True) as w:
+...     warnings.simplefilter("always")
+...     clean = without_nonfinite(s, "sphere")
+>>> clean.n_points, str(w[0].message)[:50]
+(49, "actor 'sphere': 1 of 50 points are not finite (NaN")
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vislight.core.diagnostics import NonFiniteGeometryWarning
+
+__all__ = ["clean_plotter", "nonfinite_points", "without_nonfinite"]
+
+_CLEANED = "_vislight_finite"  # field-data flag on the copies this module made
+
+
+def nonfinite_points(mesh: Any) -> NDArray[np.bool_]:
+    """``(n_points,)`` mask of the points whose coordinates or active normals are NaN/Inf.
+
+    Datasets without explicit points (``ImageData``, ``RectilinearGrid``) are finite.
+    """
+    import pyvista as pv
+
+    ds = pv.wrap(mesh)
+    n = int(ds.GetNumberOfPoints())
+    if n == 0 or not isinstance(
+        ds,
+        pv.PointSet
+        | pv.PolyData
+        | pv.UnstructuredGrid
+        | pv.StructuredGrid
+        | pv.ExplicitStructuredGrid,
+    ):
+        return np.zeros(n, dtype=bool)
+    points = np.asarray(ds.points)
+    normals = ds.point_data.active_normals
+    if normals is not None:
+        normals = np.asarray(normals, dtype=np.float64)
+    # The common case first: all finite (one pass over each array; the row-wise test
+    # below costs ~10x as much: 2.4 ms for 159k points).
+    if np.isfinite(points).all() and (normals is None or np.isfinite(normals).all()):
+        return np.zeros(n, dtype=bool)
+    bad = ~np.isfinite(points).all(axis=1)
+    if normals is not None:
+        bad |= ~np.isfinite(normals).all(axis=1)
+    return bad
+
+
+def without_nonfinite(mesh: Any, name: str) -> Any:
+    """``mesh`` itself if every point is finite, else a copy without the bad points.
+
+    The copy lacks the non-finite points and every cell using one; a
+    :class:`~vislight.NonFiniteGeometryWarning` names the actor ``name`` and the counts.
+    A PolyData stays a PolyData (what its mapper expects).
+    """
+    bad = nonfinite_points(mesh)
+    n_bad = int(np.count_nonzero(bad))
+    if n_bad == 0:
+        return mesh
+    import pyvista as pv
+
+    ds = pv.wrap(mesh)
+    clean = ds.remove_points(ind=np.flatnonzero(bad), pass_point_ids=False, pass_cell_ids=False)
+    if isinstance(ds, pv.PolyData) and not isinstance(clean, pv.PolyData):
+        clean = clean.extract_surface(algorithm=None)
+    dropped = int(ds.n_cells) - int(clean.n_cells)
+    warnings.warn(
+        f"actor {name!r}: {n_bad} of {ds.n_points} points are not finite (NaN or Inf in "
+        f"the coordinates or normals); they and the {dropped} cells using them are not drawn",
+        NonFiniteGeometryWarning,
+        stacklevel=3,
+    )
+    clean.field_data[_CLEANED] = np.array([n_bad])
+    return clean
+
+
+def clean_plotter(plotter: Any) -> int:
+    """Draw every actor of ``plotter`` without its non-finite points (GL backends).
+
+    An actor whose mapper input has non-finite points gets a cleaned copy as its
+    input (:func:`without_nonfinite`, with its warning); the user's dataset is kept
+    as it is. Returns the number of actors changed.
+    """
+    from vislight.plots.actors import actor_name
+
+    changed = 0
+    for ren in plotter.renderers:
+        props = ren.GetViewProps()
+        props.InitTraversal()
+        for _ in range(props.GetNumberOfItems()):
+            actor = props.GetNextProp()
+            mapper = actor.GetMapper() if hasattr(actor, "GetMapper") else None
+            if mapper is None or not hasattr(mapper, "SetInputData"):
+                continue
+            data = mapper.GetInputDataObject(0, 0) if mapper.GetNumberOfInputPorts() else None
+            if data is None or not hasattr(data, "GetNumberOfPoints"):
+                continue
+            clean = without_nonfinite(data, actor_name(actor))
+            if clean is not data:
+                mapper.SetInputData(clean)
+                changed += 1
+    return changed

@@ -1,0 +1,354 @@
+"""What the GL pipeline draws of a figure and the tracer does not: layers to composite.
+
+A ray-traced figure of a PyVista window is the traced image with two layers from
+VTK's own OpenGL rendering on top of it, both drawn by VTK exactly as in the GL
+figure (fonts, antialiasing, placement, scaling with ``vtkWindowToImageFilter``):
+
+1. the **3D GL layer** (:func:`gl_layer`): the 3D props the tracer does not trace
+   (volumes, plain lines and wireframes at their pixel width, image slices, glyph
+   mappers, assemblies) and the edges of surfaces drawn with ``show_edges``. The
+   traced props are replaced by matte stand-ins (same data, matrix, representation,
+   point size and line width; lighting off), so that the GL depth test lets traced
+   geometry occlude the GL props exactly where VTK would;
+2. the **2D layer** (:func:`overlay_layer`): every 2D actor of the traced renderers
+   (scalar bars, text, titles, legends, corner annotations) and every renderer of
+   the window that the tracer does not trace (the axes widget, PyVista's border
+   renderer), in their own layers, over all traced renderers.
+
+Each layer is rendered twice, over black and over white (stand-ins and backgrounds
+black, then white). VTK's blending is linear in what lies under a fragment (the
+``over`` operator, and ``mix(colour, edgeColor, m)`` for edges), so the two images
+give the layer in premultiplied form: ``C = I_black`` and the transmittance
+``T = I_white - I_black`` per channel, and for any colour ``B`` under the layer
+
+    I = C + T * B
+
+(:meth:`Layer.over`). Where the layer is opaque (``T = 0``) this is exactly VTK's
+pixel; where it is partly transparent (antialiased text edges, translucent volumes)
+it differs from a GL render over ``B`` by the 8-bit rounding of the two readbacks,
+at most 1/255 per channel (measured in ``tests/test_figure.py``), and per channel, so
+per-channel coverage (subpixel text) is kept too. This is premultiplied alpha
+without reading the alpha plane (whose blending VTK does not guarantee) and without
+any assumption about how a prop blends.
+
+What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
+the prop: GL props seen *through* a translucent traced surface (the stand-ins are
+opaque), and background images (not traced).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import warnings
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vislight.core.diagnostics import ApproximationWarning
+
+__all__ = ["Layer", "gl_layer", "overlay_layer", "read_window"]
+
+
+@dataclasses.dataclass
+class Layer:
+    """A premultiplied image layer: ``I = color + transmittance * under``.
+
+    Attributes
+    ----------
+    color : ndarray, shape (H, W, 3)
+        What the layer adds, in display values in [0, 1] (``I`` over black).
+    transmittance : ndarray, shape (H, W, 3)
+        How much of what lies under it shows through, per channel (1: nothing drawn).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight.plots.overlays import Layer
+    >>> layer = Layer(np.full((1, 1, 3), 0.25), np.full((1, 1, 3), 0.5))
+    >>> layer.over(np.ones((1, 1, 3))).ravel().tolist()
+    [0.75, 0.75, 0.75]
+    """
+
+    color: NDArray[np.float64]
+    transmittance: NDArray[np.float64]
+
+    @classmethod
+    def from_pair(cls, black: NDArray, white: NDArray) -> Layer:
+        """From 8-bit renders over black and over white."""
+        c = black.astype(np.float64) / 255.0
+        t = np.clip(white.astype(np.float64) / 255.0 - c, 0.0, 1.0)
+        return cls(c, t)
+
+    @property
+    def coverage(self) -> NDArray[np.float64]:
+        """``(H, W)``: where the layer draws anything (1 - the mean transmittance)."""
+        return 1.0 - self.transmittance.mean(-1)
+
+    @property
+    def empty(self) -> bool:
+        """Nothing drawn anywhere."""
+        return bool(np.all(self.transmittance >= 1.0) and not np.any(self.color > 0))
+
+    def over(self, under: NDArray) -> NDArray[np.float64]:
+        """Composite this layer over ``under`` ``(H, W, 3)`` (display values)."""
+        if under.shape[:2] != self.color.shape[:2]:
+            raise ValueError(
+                f"layer is {self.color.shape[1]}x{self.color.shape[0]} px, the image "
+                f"{under.shape[1]}x{under.shape[0]}"
+            )
+        return self.color + self.transmittance * under[..., :3]
+
+
+def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
+    """Render ``ren_win`` and read it as ``(H * scale, W * scale, 3)`` uint8, top row first.
+
+    ``vtkWindowToImageFilter`` with ``scale``: tiles rendered at the window's size,
+    2D actors (fonts, line widths) magnified, as PyVista's ``screenshot(scale=...)``.
+    """
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
+
+    ren_win.Render()
+    f = vtkWindowToImageFilter()
+    f.SetInput(ren_win)
+    f.SetScale(int(scale))
+    f.FixBoundaryOn()
+    f.ShouldRerenderOn()
+    f.ReadFrontBufferOff()
+    f.SetInputBufferTypeToRGB()
+    f.Update()
+    img = f.GetOutput()
+    w, h, _ = img.GetDimensions()
+    arr = vtk_to_numpy(img.GetPointData().GetScalars()).reshape(h, w, -1)
+    return np.ascontiguousarray(arr[::-1, :, :3])
+
+
+class _Undo:
+    """Changes to VTK objects, undone in reverse order."""
+
+    def __init__(self) -> None:
+        self.steps: list[Callable[[], None]] = []
+
+    def set(self, obj: Any, name: str, *value: Any) -> None:
+        old = getattr(obj, "Get" + name)()
+        getattr(obj, "Set" + name)(*value)
+        self.steps.append(lambda: getattr(obj, "Set" + name)(*_tuple(old)))
+
+    def add(self, step: Callable[[], None]) -> None:
+        self.steps.append(step)
+
+    def undo(self) -> None:
+        while self.steps:
+            self.steps.pop()()
+
+
+def _tuple(v: Any) -> tuple:
+    return tuple(v) if isinstance(v, tuple | list) else (v,)
+
+
+def _props(ren: Any) -> list[Any]:
+    props = ren.GetViewProps()
+    props.InitTraversal()
+    return [props.GetNextProp() for _ in range(props.GetNumberOfItems())]
+
+
+def _window_renderers(ren_win: Any) -> list[Any]:
+    coll = ren_win.GetRenderers()
+    coll.InitTraversal()
+    return [coll.GetNextItem() for _ in range(coll.GetNumberOfItems())]
+
+
+def _backgrounds(undo: _Undo, renderers: list[Any], value: float) -> None:
+    for ren in renderers:
+        undo.set(ren, "Background", value, value, value)
+        undo.set(ren, "GradientBackground", False)
+        undo.set(ren, "TexturedBackground", False)
+
+
+def _background_renderers(plotter: Any) -> list[Any]:
+    bgs = getattr(plotter.renderers, "_background_renderers", None) or []
+    return [r for r in bgs if r is not None]
+
+
+@contextlib.contextmanager
+def _state(plotter: Any) -> Iterator[_Undo]:
+    undo = _Undo()
+    try:
+        for ren in _background_renderers(plotter):
+            if ren.GetDraw():
+                warnings.warn(
+                    "background image: not traced, left out of the ray-traced figure",
+                    ApproximationWarning,
+                    stacklevel=4,
+                )
+            undo.set(ren, "Draw", False)
+        yield undo
+    finally:
+        undo.undo()
+
+
+def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
+    """The 2D layer of the plotter's window, or ``None`` where it draws nothing.
+
+    ``window`` is the :class:`vislight.plots.scene.Window` traced: its renderers lose their
+    3D props and their backgrounds for the two renders; every other renderer of the
+    window (the axes widget's, PyVista's border) is drawn as it is.
+    """
+    ren_win = plotter.ren_win
+    traced = list(window.renderers)
+    has_2d = any(
+        p.GetVisibility() and not p.IsA("vtkProp3D") for ren in traced for p in _props(ren)
+    )
+    others = [
+        r
+        for r in _window_renderers(ren_win)
+        if all(r is not t for t in traced) and r.GetDraw() and _props(r)
+    ]
+    if not has_2d and not others:
+        return None
+    with _state(plotter) as undo:
+        for ren in traced:
+            for p in _props(ren):
+                if p.GetVisibility() and p.IsA("vtkProp3D"):
+                    undo.set(p, "Visibility", False)
+        _backgrounds(undo, traced, 0.0)
+        black = read_window(ren_win, scale)
+        for ren in traced:
+            ren.SetBackground(1.0, 1.0, 1.0)
+        white = read_window(ren_win, scale)
+    layer = Layer.from_pair(black, white)
+    return None if layer.empty else layer
+
+
+def _stand_in(actor: Any, value: float, data: Any) -> Any:
+    """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey."""
+    from vtkmodules.vtkCommonMath import vtkMatrix4x4
+    from vtkmodules.vtkRenderingCore import vtkActor, vtkProperty
+
+    mapper = actor.GetMapper()
+    m2 = mapper.NewInstance()
+    m2.ShallowCopy(mapper)
+    m2.SetInputDataObject(data)
+    m2.ScalarVisibilityOff()
+    p2 = vtkProperty()
+    p2.DeepCopy(actor.GetProperty())
+    p2.LightingOff()
+    p2.SetColor(value, value, value)
+    p2.SetAmbient(0.0)
+    p2.SetDiffuse(1.0)
+    p2.SetSpecular(0.0)
+    p2.SetOpacity(1.0)
+    p2.RemoveAllTextures()
+    a2 = vtkActor()
+    a2.SetMapper(m2)
+    a2.SetProperty(p2)
+    mat = vtkMatrix4x4()
+    mat.DeepCopy(actor.GetMatrix())
+    a2.SetUserMatrix(mat)
+    return a2
+
+
+def _lines_apart(actor: Any) -> tuple[Any, Any | None]:
+    """``(traced part, plain-lines part or None)`` of a traced actor's data."""
+    import pyvista as pv
+
+    prop = actor.GetProperty()
+    data = actor.GetMapper().GetInputDataObject(0, 0)
+    if prop.GetRenderLinesAsTubes() or prop.GetRepresentation() != 2:
+        return data, None
+    ds = pv.wrap(data)
+    if not isinstance(ds, pv.PolyData) or ds.n_lines == 0:
+        return data, None
+    rest = pv.PolyData()
+    rest.ShallowCopy(ds)
+    rest.SetLines(pv.CellArray())
+    lines = pv.PolyData()
+    lines.ShallowCopy(ds)
+    lines.SetPolys(pv.CellArray())
+    lines.SetVerts(pv.CellArray())
+    lines.SetStrips(pv.CellArray())
+    return rest, lines
+
+
+def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1) -> Layer | None:
+    """The 3D props the tracer leaves to GL, occluded by traced geometry; ``None`` if none.
+
+    Drawn only where a scene names GL props (:attr:`vislight.plots.scene.Scene.gl_props`) or
+    a traced surface shows its edges. With ``lighting`` and nothing applied to the
+    plotter yet, the props are lit by it through the ``"shader"`` backend for the two
+    renders (VTK's lights where that backend does not shade, e.g. lines), then the
+    plotter is restored.
+    """
+    from vtkmodules.vtkRenderingCore import vtkActor
+
+    ren_win = plotter.ren_win
+    traced = list(window.renderers)
+    edges = any(
+        p.GetProperty().GetEdgeVisibility() and p.GetProperty().GetRepresentation() == 2
+        for s in window.scenes
+        for p in s.traced_props
+    )
+    if not edges and not any(s.gl_props for s in window.scenes):
+        return None
+    for s in window.scenes:
+        if s.gl_props and any(m.opacity < 1 for m in s.meshes):
+            warnings.warn(
+                f"{', '.join(s.gl_props)}: seen through a translucent traced surface, "
+                "GL props are hidden by it (the stand-ins are opaque)",
+                ApproximationWarning,
+                stacklevel=2,
+            )
+    handle = None
+    if lighting is not None and lighting.applied_to(plotter) is None:
+        try:
+            handle = lighting.apply(plotter, backend="shader")
+        except Exception:  # noqa: BLE001 - fall back to VTK's lights, said below
+            warnings.warn(
+                "GL props are lit by VTK's own lights (the shader backend did not apply)",
+                ApproximationWarning,
+                stacklevel=2,
+            )
+    try:
+        with _state(plotter) as undo:
+            for r in _window_renderers(ren_win):
+                if all(r is not t for t in traced):
+                    undo.set(r, "Draw", False)
+            stand_ins: list[tuple[Any, Any]] = []
+            mattes: list[Any] = []
+            for ren, scene in zip(traced, window.scenes, strict=True):
+                for p in _props(ren):
+                    if p.GetVisibility() and not p.IsA("vtkProp3D"):
+                        undo.set(p, "Visibility", False)
+                for actor in scene.traced_props:
+                    rest, lines = _lines_apart(actor)
+                    undo.set(actor, "Visibility", False)
+                    matte = _stand_in(actor, 0.0, rest)
+                    ren.AddActor(matte)
+                    stand_ins.append((ren, matte))
+                    mattes.append(matte)
+                    if lines is not None:
+                        copy = vtkActor()
+                        copy.ShallowCopy(actor)
+                        copy.SetVisibility(True)
+                        m2 = actor.GetMapper().NewInstance()
+                        m2.ShallowCopy(actor.GetMapper())
+                        m2.SetInputDataObject(lines)
+                        copy.SetMapper(m2)
+                        ren.AddActor(copy)
+                        stand_ins.append((ren, copy))
+            undo.add(lambda: [r.RemoveActor(a) for r, a in stand_ins])
+            _backgrounds(undo, traced, 0.0)
+            black = read_window(ren_win, scale)
+            for ren in traced:
+                ren.SetBackground(1.0, 1.0, 1.0)
+            for a in mattes:
+                a.GetProperty().SetColor(1.0, 1.0, 1.0)
+            white = read_window(ren_win, scale)
+    finally:
+        if handle is not None:
+            lighting.remove(plotter)
+    layer = Layer.from_pair(black, white)
+    return None if layer.empty else layer

@@ -1,0 +1,912 @@
+"""A :class:`Scene`: what a PyVista plotter shows, as plain arrays in world space.
+
+The ray tracer (and anything else that does not draw through VTK) works on a
+scene extracted from a plotter: per visible actor its triangulated world-space
+surface with unit point normals, its :class:`~vislight.Material`, its
+scalar-mapped colours (through the mapper's lookup table, as VTK maps them),
+its opacity and whether lighting is on; plus the camera, the window size and
+the background. :meth:`Camera.rays` generates the primary rays through pixel
+centres the way VTK's camera projects.
+
+A :class:`Window` holds one :class:`Scene` per renderer of the plotter's window
+(subplots), each with its viewport. Besides triangles a scene holds points drawn
+as spheres or camera-facing discs (:class:`ScenePoints`), lines drawn as tubes
+(:class:`SceneTubes`), textures (:class:`~vislight.plots.textures.Texture`), and the
+names of what it leaves to the GL pipeline (plain lines, volumes, other props:
+:attr:`Scene.gl_props`, composited by :mod:`vislight.plots.overlays`).
+
+**Point and line sizes.** VTK draws a point of size ``P`` (and a line of width
+``P``) as ``P`` pixels on screen at any depth. A traced sphere, disc or tube has a
+world-space radius instead: ``r = (P / 2) * pixel`` with ``pixel`` the world size of
+one pixel at the focal distance, ``2 d tan(view_angle / 2) / H`` for a perspective
+camera at distance ``d`` from its focal point, ``2 parallel_scale / H`` for a
+parallel one (``H``: the renderer's height in pixels, at scale 1). Points at the
+focal distance cover what GL covers; nearer points are larger, farther smaller, as
+real spheres are (:meth:`Scene.pixel_size`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import warnings
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vislight.core.diagnostics import ApproximationWarning
+from vislight.core.geometry import transform_normals
+from vislight.core.materials import Material
+from vislight.plots.actors import actor_name, get_interpolation, get_material
+from vislight.plots.nonfinite import without_nonfinite
+from vislight.plots.textures import Texture
+
+__all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"]
+
+#: Name of the temporary array that carries the mapped colours through the filters.
+_RGB = "_vislight_rgb"
+_SCALAR = "_vislight_scalar"
+
+
+@dataclasses.dataclass
+class SceneMesh:
+    """One actor's surface in world coordinates.
+
+    Attributes
+    ----------
+    points : ndarray, shape (V, 3)
+        World-space vertex positions (float64; the actor's matrix applied).
+    triangles : ndarray, shape (T, 3)
+        Vertex indices, counter-clockwise.
+    normals : ndarray, shape (V, 3)
+        Unit world-space point normals (the normal matrix of
+        docs/model.md, "Normals under a model-view matrix").
+    face_normals : ndarray, shape (T, 3)
+        Unit world-space face normals (zero for degenerate triangles).
+    material : Material
+    point_colors, cell_colors : ndarray or None
+        Scalar-mapped colours in [0, 1] per point ``(V, 3)`` or per triangle ``(T, 3)``.
+    point_scalars : ndarray or None
+        The one-component scalars per point when VTK interpolates scalars before
+        mapping (``lookup_table`` then maps them at each hit point).
+    lookup_table : vtkScalarsToColors or None
+    opacity : float
+    lighting : bool
+        ``False`` for actors drawn unlit (VTK draws ``R_a + R_d``).
+    name : str
+    flat : bool
+        Shade with the face normals (flat interpolation, or a mesh without normals).
+    tcoords : ndarray or None, shape (V, 2)
+        Texture coordinates per point (with :attr:`texture`).
+    texture : Texture or None
+        The actor's texture, sampled at the interpolated ``tcoords``; it multiplies
+        the lit colour (:func:`vislight.plots.textures.modulate`).
+    """
+
+    points: NDArray[np.float64]
+    triangles: NDArray[np.int64]
+    normals: NDArray[np.float64]
+    face_normals: NDArray[np.float64]
+    material: Material
+    point_colors: NDArray[np.float64] | None = None
+    cell_colors: NDArray[np.float64] | None = None
+    point_scalars: NDArray[np.float64] | None = None
+    lookup_table: Any = None
+    opacity: float = 1.0
+    lighting: bool = True
+    name: str = ""
+    flat: bool = False
+    tcoords: NDArray[np.float64] | None = None
+    texture: Texture | None = None
+
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles."""
+        return int(self.triangles.shape[0])
+
+    def map_scalars(self, scalars: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Map interpolated scalars through this mesh's lookup table: ``(N, 3)`` in [0, 1]."""
+        from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+
+        arr = numpy_to_vtk(np.ascontiguousarray(scalars, dtype=np.float64), deep=True)
+        # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB = 3
+        rgb = self.lookup_table.MapScalars(arr, 1, -1, 3)
+        return vtk_to_numpy(rgb)[:, :3].astype(np.float64) / 255.0
+
+
+@dataclasses.dataclass
+class Camera:
+    """A VTK camera as plain numbers.
+
+    Attributes
+    ----------
+    position, focal_point, view_up : ndarray, shape (3,)
+    view_angle : float
+        Vertical view angle in degrees (VTK's default ``UseHorizontalViewAngle`` off).
+    parallel_projection : bool
+    parallel_scale : float
+        Half the height of the view in world units (parallel projection).
+    """
+
+    position: NDArray[np.float64]
+    focal_point: NDArray[np.float64]
+    view_up: NDArray[np.float64]
+    view_angle: float = 30.0
+    parallel_projection: bool = False
+    parallel_scale: float = 1.0
+
+    @property
+    def direction(self) -> NDArray[np.float64]:
+        """Unit direction of projection (from the position to the focal point)."""
+        d = self.focal_point - self.position
+        return d / np.linalg.norm(d)
+
+    def basis(self) -> tuple[NDArray, NDArray, NDArray]:
+        """``(right, up, forward)``: the orthonormal camera frame VTK builds."""
+        f = self.direction
+        right = np.cross(f, self.view_up)
+        right /= np.linalg.norm(right)
+        up = np.cross(right, f)
+        return right, up, f
+
+    def rays(
+        self, width: int, height: int, offsets: NDArray | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Primary rays through the pixels of a ``width`` x ``height`` image.
+
+        Pixel ``(i, j)`` (column, row from the top) is sampled at
+        ``(i + ox, j + oy)`` in pixel units, ``(ox, oy) = (0.5, 0.5)`` (the
+        centre) unless ``offsets`` (shape ``(H, W, 2)`` or ``(2,)``) says
+        otherwise. As VTK projects: normalised device ``x = 2 (i + ox) / W - 1``
+        and ``y = 1 - 2 (j + oy) / H``, then ``dir = f + x a t r + y t u`` with
+        ``t = tan(view_angle / 2)`` and aspect ``a = W / H`` (perspective), or
+        origins spread over ``+-parallel_scale`` (parallel).
+
+        Returns origins and unit directions, each ``(H * W, 3)``, row-major
+        from the top-left pixel.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.plots.scene import Camera
+        >>> cam = Camera(np.array([0.0, 0, 5]), np.zeros(3), np.array([0.0, 1, 0]))
+        >>> o, d = cam.rays(3, 3)
+        >>> d[4].round(6).tolist()
+        [0.0, 0.0, -1.0]
+        """
+        w, h = int(width), int(height)
+        if w < 1 or h < 1:
+            raise ValueError(f"image size must be at least 1x1, got {w}x{h}")
+        if offsets is None:
+            offsets = np.array([0.5, 0.5])
+        off = np.broadcast_to(np.asarray(offsets, dtype=np.float64), (h, w, 2)).reshape(-1, 2)
+        rows, cols = np.divmod(np.arange(w * h), w)
+        return self.pixel_rays(w, h, cols, rows, off)
+
+    def pixel_rays(
+        self, width: int, height: int, cols: NDArray, rows: NDArray, offsets: NDArray
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Rays through given pixels: column ``cols``, row ``rows`` (from the top), at
+        sub-pixel ``offsets`` ``(N, 2)``; the formula of :meth:`rays`."""
+        w, h = int(width), int(height)
+        x = 2.0 * (cols + offsets[:, 0]) / w - 1.0
+        y = 1.0 - 2.0 * (rows + offsets[:, 1]) / h
+        right, up, f = self.basis()
+        aspect = w / h
+        if self.parallel_projection:
+            s = self.parallel_scale
+            origins = (
+                self.position[None, :]
+                + (x * s * aspect)[:, None] * right[None, :]
+                + (y * s)[:, None] * up[None, :]
+            )
+            dirs = np.repeat(f[None, :], x.size, axis=0)
+        else:
+            t = np.tan(np.radians(self.view_angle) / 2.0)
+            dirs = f[None, :] + (x * aspect * t)[:, None] * right + (y * t)[:, None] * up
+            dirs /= np.sqrt(np.einsum("ij,ij->i", dirs, dirs))[:, None]
+            origins = np.repeat(self.position[None, :], x.size, axis=0)
+        return origins, dirs
+
+
+@dataclasses.dataclass
+class ScenePoints:
+    """One actor's points, traced as spheres or as camera-facing discs.
+
+    Attributes
+    ----------
+    centers : ndarray, shape (N, 3)
+        World-space centres.
+    radius : float
+        World-space radius: half the point size at the focal distance (module docs).
+    spheres : bool
+        ``True`` for ``render_points_as_spheres`` (true spheres), ``False`` for plain
+        points (discs facing the ray, of the same radius).
+    colors : ndarray or None, shape (N, 3)
+        Scalar-mapped colours in [0, 1] per point.
+    material : Material
+    opacity : float
+    lighting : bool
+    name : str
+    point_size : float
+        The actor's point size in pixels.
+    """
+
+    centers: NDArray[np.float64]
+    radius: float
+    spheres: bool
+    material: Material
+    colors: NDArray[np.float64] | None = None
+    opacity: float = 1.0
+    lighting: bool = True
+    name: str = ""
+    point_size: float = 1.0
+
+    @property
+    def n_points(self) -> int:
+        """Number of points."""
+        return int(self.centers.shape[0])
+
+
+@dataclasses.dataclass
+class SceneTubes:
+    """One actor's lines drawn as tubes (``render_lines_as_tubes``), traced as cylinders.
+
+    Attributes
+    ----------
+    points : ndarray, shape (V, 3)
+        World-space vertices.
+    segments : ndarray, shape (S, 2)
+        Vertex indices of each straight segment (polylines split into segments).
+    radius : float
+        World-space radius: half the line width at the focal distance (module docs).
+    colors : ndarray or None, shape (V, 3)
+        Scalar-mapped colours per vertex (interpolated along a segment).
+    material, opacity, lighting, name, line_width
+        As for :class:`ScenePoints` (``line_width`` in pixels).
+    """
+
+    points: NDArray[np.float64]
+    segments: NDArray[np.int64]
+    radius: float
+    material: Material
+    colors: NDArray[np.float64] | None = None
+    opacity: float = 1.0
+    lighting: bool = True
+    name: str = ""
+    line_width: float = 1.0
+
+    @property
+    def n_segments(self) -> int:
+        """Number of segments."""
+        return int(self.segments.shape[0])
+
+
+@dataclasses.dataclass
+class Scene:
+    """Meshes, points, tubes, camera and background of one renderer, in world coordinates.
+
+    Build it with :meth:`from_plotter` (one renderer) or :meth:`Window.from_plotter`
+    (every renderer of the window).
+
+    Attributes
+    ----------
+    meshes : list of SceneMesh
+    camera : Camera
+    window_size : tuple of int
+        ``(width, height)`` in pixels of the renderer's viewport.
+    background : ndarray, shape (3,)
+        The background colour (the bottom colour of a gradient).
+    background_top : ndarray or None
+        The top colour of a vertical gradient background, else ``None``.
+    points : list of ScenePoints
+    tubes : list of SceneTubes
+    viewport : tuple of float
+        ``(xmin, ymin, xmax, ymax)`` of the renderer in the window, normalised.
+    gl_props : list of str
+        Names of the 3D props left to the GL pipeline (plain lines, wireframes,
+        volumes, glyph mappers, ...): :mod:`vislight.plots.overlays` composites them
+        with their depth.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import vislight as vl
+    >>> pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> scene = vl.Scene.from_plotter(pl)
+    >>> len(scene.meshes), scene.window_size
+    (1, (64, 48))
+    """
+
+    meshes: list[SceneMesh]
+    camera: Camera
+    window_size: tuple[int, int]
+    background: NDArray[np.float64]
+    background_top: NDArray[np.float64] | None = None
+    points: list[ScenePoints] = dataclasses.field(default_factory=list)
+    tubes: list[SceneTubes] = dataclasses.field(default_factory=list)
+    viewport: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)
+    gl_props: list[str] = dataclasses.field(default_factory=list)
+    #: The VTK props traced (for the GL passes of :mod:`vislight.plots.overlays`).
+    traced_props: list[Any] = dataclasses.field(default_factory=list, repr=False)
+
+    @classmethod
+    def from_plotter(
+        cls, plotter: Any, *, interpolation: str | None = None, renderer: Any = None
+    ) -> Scene:
+        """Extract one renderer of a PyVista plotter (default: the active one).
+
+        Visible actors with a surface become :class:`SceneMesh` (textured where the
+        actor has a texture and the data texture coordinates), points become
+        :class:`ScenePoints`, lines drawn as tubes :class:`SceneTubes`; anything else
+        is named in :attr:`gl_props`. Each actor is shaded with its own interpolation
+        (:func:`vislight.get_interpolation`: PyVista's flat default, or Phong with
+        ``smooth_shading=True``) unless ``interpolation`` overrides it for all; flat
+        replaces the point normals by face normals (docs/model.md, "Interpolation").
+
+        Raises
+        ------
+        TypeError
+            If ``plotter`` is not a PyVista plotter.
+        ValueError
+            If the renderer holds nothing to trace (an empty scene).
+        """
+        _check_plotter(plotter)
+        ren = plotter.renderer if renderer is None else renderer
+        if isinstance(renderer, int):
+            ren = plotter.renderers[renderer]
+        scene = cls.from_renderer(ren, tuple(plotter.window_size), interpolation=interpolation)
+        if scene.is_empty:
+            raise ValueError("scene is empty: the plotter has no visible actor with triangles")
+        return scene
+
+    @classmethod
+    def from_renderer(
+        cls, ren: Any, window_size: tuple[int, int], *, interpolation: str | None = None
+    ) -> Scene:
+        """Extract one ``vtkRenderer`` of a window of ``window_size`` pixels (may be empty).
+
+        ``interpolation=None``: each actor its own (:func:`vislight.get_interpolation`).
+        """
+        win_w, win_h = (int(v) for v in window_size)
+        vp = tuple(float(v) for v in ren.GetViewport())
+        x0, y0, w, h = _viewport_pixels(vp, win_w, win_h)
+        size = (max(1, w), max(1, h))
+        # PyVista places a camera that was never set on first render: do the same.
+        pv_cam = getattr(ren, "camera", None)
+        if pv_cam is not None and hasattr(pv_cam, "is_set") and not pv_cam.is_set:
+            ren.camera_position = ren.get_default_cam_pos()
+            ren.ResetCamera()
+            pv_cam.is_set = True
+        cam = ren.GetActiveCamera()
+        if cam.GetUseHorizontalViewAngle():
+            raise ValueError("camera UseHorizontalViewAngle=True is not supported by the scene")
+        camera = Camera(
+            position=np.array(cam.GetPosition(), dtype=np.float64),
+            focal_point=np.array(cam.GetFocalPoint(), dtype=np.float64),
+            view_up=np.array(cam.GetViewUp(), dtype=np.float64),
+            view_angle=float(cam.GetViewAngle()),
+            parallel_projection=bool(cam.GetParallelProjection()),
+            parallel_scale=float(cam.GetParallelScale()),
+        )
+        bg = np.array(ren.GetBackground(), dtype=np.float64)
+        top = (
+            np.array(ren.GetBackground2(), dtype=np.float64)
+            if ren.GetGradientBackground()
+            else None
+        )
+        scene = cls([], camera, size, bg, top, viewport=vp)  # type: ignore[arg-type]
+        pixel = scene.pixel_size()
+        props = ren.GetViewProps()
+        props.InitTraversal()
+        for _ in range(props.GetNumberOfItems()):
+            prop = props.GetNextProp()
+            if not prop.GetVisibility() or not prop.IsA("vtkProp3D"):
+                continue  # hidden, or 2D (vislight.plots.overlays draws those)
+            if not _traceable(prop):
+                scene.gl_props.append(_actor_name(prop))
+                continue
+            own = (
+                get_interpolation(prop, interpolation)
+                if hasattr(prop, "GetProperty") and hasattr(prop.GetProperty(), "GetInterpolation")
+                else (interpolation or "phong")
+            )
+            parts = _extract_actor(prop, interpolation=own, pixel=pixel)
+            if parts is None:
+                continue
+            mesh, pts, tubes, gl = parts
+            if mesh is not None:
+                scene.meshes.append(mesh)
+            if pts is not None:
+                scene.points.append(pts)
+            if tubes is not None:
+                scene.tubes.append(tubes)
+            if gl:
+                scene.gl_props.append(_actor_name(prop))
+            if mesh is not None or pts is not None or tubes is not None:
+                scene.traced_props.append(prop)
+        return scene
+
+    @property
+    def is_empty(self) -> bool:
+        """Nothing to trace: no mesh, point or tube."""
+        return not (self.meshes or self.points or self.tubes)
+
+    def pixel_size(self) -> float:
+        """World size of one pixel at the focal distance (the point-size rule).
+
+        ``2 d tan(view_angle / 2) / H`` (perspective, ``d`` the camera's distance to
+        its focal point), ``2 parallel_scale / H`` (parallel); ``H`` the height of
+        :attr:`window_size`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.plots.scene import Camera, Scene
+        >>> cam = Camera(np.array([0.0, 0, 1]), np.zeros(3), np.array([0.0, 1, 0]), 90.0)
+        >>> round(Scene([], cam, (10, 100), np.zeros(3)).pixel_size(), 6)
+        0.02
+        """
+        h = self.window_size[1]
+        cam = self.camera
+        if cam.parallel_projection:
+            return 2.0 * cam.parallel_scale / h
+        d = float(np.linalg.norm(cam.focal_point - cam.position))
+        return 2.0 * d * np.tan(np.radians(cam.view_angle) / 2.0) / h
+
+    def _corners(self) -> list[NDArray]:
+        out = [np.stack([m.points.min(0), m.points.max(0)]) for m in self.meshes]
+        out += [
+            np.stack([p.centers.min(0) - p.radius, p.centers.max(0) + p.radius])
+            for p in self.points
+            if p.n_points
+        ]
+        out += [
+            np.stack([t.points.min(0) - t.radius, t.points.max(0) + t.radius])
+            for t in self.tubes
+            if t.points.shape[0]
+        ]
+        return out
+
+    @property
+    def bounds(self) -> NDArray[np.float64]:
+        """``(2, 3)``: the minimum and maximum corner of all meshes, points and tubes."""
+        c = self._corners()
+        if not c:
+            return np.zeros((2, 3))
+        return np.stack([np.min([b[0] for b in c], axis=0), np.max([b[1] for b in c], axis=0)])
+
+    @property
+    def center(self) -> NDArray[np.float64]:
+        """Centre of the bounding box."""
+        return self.bounds.mean(0)
+
+    @property
+    def diagonal(self) -> float:
+        """Length of the bounding-box diagonal (at least 1e-12)."""
+        b = self.bounds
+        return max(float(np.linalg.norm(b[1] - b[0])), 1e-12)
+
+    @property
+    def n_triangles(self) -> int:
+        """Total number of triangles."""
+        return sum(m.n_triangles for m in self.meshes)
+
+    def background_image(self, width: int | None = None, height: int | None = None) -> NDArray:
+        """The background as an ``(H, W, 3)`` image (a vertical gradient if one is set)."""
+        w, h = self.window_size if width is None else (int(width), int(height))
+        if self.background_top is None:
+            return np.broadcast_to(self.background, (h, w, 3)).copy()
+        # VTK's vertical gradient: Background at the bottom, Background2 at the top.
+        t = (np.arange(h, dtype=np.float64)[::-1] + 0.5) / h
+        col = self.background[None, :] + t[:, None] * (self.background_top - self.background)
+        return np.repeat(col[:, None, :], w, axis=1)
+
+
+@dataclasses.dataclass
+class Window:
+    """Every renderer of a plotter's window: one :class:`Scene` per subplot.
+
+    Attributes
+    ----------
+    scenes : list of Scene
+        In the window's drawing order (later ones on top where viewports overlap),
+        each with its :attr:`Scene.viewport` and :attr:`Scene.window_size`.
+    size : tuple of int
+        ``(width, height)`` of the window in pixels.
+    renderers : list
+        The ``vtkRenderer`` of each scene (for the GL passes).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.plots.scene import Window
+    >>> pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(80, 40))
+    >>> _ = pl.add_mesh(pv.Sphere())
+    >>> pl.subplot(0, 1)
+    >>> _ = pl.add_mesh(pv.Cube())
+    >>> [s.window_size for s in Window.from_plotter(pl).scenes]
+    [(40, 40), (40, 40)]
+    """
+
+    scenes: list[Scene]
+    size: tuple[int, int]
+    renderers: list[Any] = dataclasses.field(default_factory=list, repr=False)
+
+    @classmethod
+    def from_plotter(cls, plotter: Any, *, interpolation: str | None = None) -> Window:
+        """Extract every renderer of ``plotter`` (its subplots, in drawing order).
+
+        Renderers of the render window that are not the plotter's (the axes widget,
+        PyVista's border and background renderers) are drawn by the GL pipeline
+        (:mod:`vislight.plots.overlays`).
+
+        Raises
+        ------
+        TypeError
+            If ``plotter`` is not a PyVista plotter.
+        ValueError
+            If no renderer holds anything to trace.
+        """
+        _check_plotter(plotter)
+        if getattr(plotter, "_first_time", False) and hasattr(plotter, "_on_first_render_request"):
+            # What PyVista does before its first screenshot (cameras placed, one render):
+            # the figure traced is the figure PyVista would show.
+            plotter._on_first_render_request()
+            plotter.render()
+        size = tuple(int(v) for v in plotter.window_size)
+        mine = {id(r): r for r in plotter.renderers}
+        scenes, rens = [], []
+        coll = plotter.ren_win.GetRenderers()
+        coll.InitTraversal()
+        for _ in range(coll.GetNumberOfItems()):
+            ren = coll.GetNextItem()
+            if id(ren) not in mine or not ren.GetDraw():
+                continue
+            scenes.append(Scene.from_renderer(ren, size, interpolation=interpolation))
+            rens.append(ren)
+        if not scenes or all(s.is_empty for s in scenes):
+            raise ValueError("scene is empty: the plotter has no visible actor with triangles")
+        return cls(scenes, size, rens)  # type: ignore[arg-type]
+
+    def pixel_box(self, index: int, scale: int = 1) -> tuple[int, int, int, int]:
+        """``(x0, y0, w, h)`` of scene ``index`` in the window image, rows from the top.
+
+        VTK rounds viewport corners to pixels as ``vtkViewport::GetTiledSize`` does;
+        the same corners here, times ``scale``.
+        """
+        W, H = self.size
+        x0, y0, w, h = _viewport_pixels(self.scenes[index].viewport, W, H)
+        w, h = max(1, w), max(1, h)
+        return x0 * scale, (H - y0 - h) * scale, w * scale, h * scale
+
+
+def _viewport_pixels(vp: tuple, width: int, height: int) -> tuple[int, int, int, int]:
+    """``(x0, y0, w, h)`` of a normalised viewport, rows from the bottom, rounded as
+    ``vtkViewport::GetTiledSizeAndOrigin`` rounds (``int(x + 0.5)`` per corner)."""
+    x0 = int(np.floor(vp[0] * width + 0.5))
+    y0 = int(np.floor(vp[1] * height + 0.5))
+    x1 = int(np.floor(vp[2] * width + 0.5))
+    y1 = int(np.floor(vp[3] * height + 0.5))
+    return x0, y0, x1 - x0, y1 - y0
+
+
+def _check_plotter(plotter: Any) -> None:
+    if not hasattr(plotter, "renderer") or not hasattr(plotter, "window_size"):
+        raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+
+
+def _traceable(prop: Any) -> bool:
+    """An actor whose data the tracer reads: a vtkActor with a (composite) polydata or
+    dataset mapper. Volumes, image slices, assemblies and glyph mappers are not."""
+    if not prop.IsA("vtkActor") or prop.IsA("vtkAssembly"):
+        return False
+    mapper = prop.GetMapper()
+    if mapper is None:
+        return False
+    if mapper.IsA("vtkGlyph3DMapper") or mapper.IsA("vtkPointGaussianMapper"):
+        return False
+    return bool(mapper.IsA("vtkPolyDataMapper") or mapper.IsA("vtkDataSetMapper"))
+
+
+def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tuple | None:
+    """One actor's traced parts ``(mesh, points, tubes, gl)``, or ``None`` if it shows none.
+
+    ``mesh``: its triangles (surface representation); ``points``: its vertex cells, or
+    every point in the points representation; ``tubes``: its line cells (or a
+    wireframe's edges) when drawn as tubes; ``gl``: whether something of it is left to
+    the GL pipeline (plain lines and wireframes keep their pixel width there).
+    """
+    import pyvista as pv
+
+    mapper = actor.GetMapper()
+    prop = actor.GetProperty()
+    if mapper is None or prop is None:
+        return None
+    mapper.Update()
+    data = mapper.GetInputDataObject(0, 0)
+    if data is None:
+        return None
+    ds = pv.wrap(data)
+    if isinstance(ds, pv.MultiBlock):
+        ds = ds.combine() if ds.n_blocks else None
+        if ds is None:
+            return None
+    if ds.n_points == 0:
+        return None
+    ds = ds.copy(deep=False)
+    name = _actor_name(actor)
+    lut = _map_colors(ds, mapper)
+    M = np.array(
+        [[actor.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)], dtype=float
+    )
+    rep = prop.GetRepresentation()  # 0 points, 1 wireframe, 2 surface
+    mesh = pts = tubes = None
+    gl = False
+    if rep == 0:
+        pts = _points(ds, np.arange(ds.n_points), actor, M, pixel, name)
+    else:
+        poly = ds if isinstance(ds, pv.PolyData) else None
+        if rep == 2:
+            if poly is None or poly.n_faces or poly.n_strips:
+                mesh = _surface(ds, actor, M, interpolation, lut, name)
+            if poly is not None and poly.n_verts:
+                ids = _cell_points(poly.GetVerts())
+                pts = _points(ds, ids, actor, M, pixel, name)
+            lines = poly.GetLines() if poly is not None and poly.n_lines else None
+            line_ds = poly
+        else:  # wireframe: the polygons' edges (VTK draws edges, not triangles)
+            edges = ds.extract_all_edges()
+            lines = edges.GetLines() if edges.n_lines else None
+            line_ds = edges
+        if lines is not None:
+            if prop.GetRenderLinesAsTubes():
+                tubes = _tubes(line_ds, lines, actor, M, pixel, name)
+            else:
+                gl = True
+    if mesh is None and pts is None and tubes is None and not gl:
+        return None
+    return mesh, pts, tubes, gl
+
+
+def _map_colors(ds: Any, mapper: Any) -> Any:
+    """Scalar colours as VTK maps them (``vtkMapper::MapScalars``) into ``_RGB`` arrays;
+    returns the lookup table where the scalars are interpolated before mapping."""
+    from vtkmodules.vtkCommonCore import reference
+    from vtkmodules.vtkRenderingCore import vtkAbstractMapper
+
+    if not mapper.GetScalarVisibility():
+        return None
+    data = ds
+    cell_flag = reference(0)
+    scalars = vtkAbstractMapper.GetAbstractScalars(
+        data,
+        mapper.GetScalarMode(),
+        mapper.GetArrayAccessMode(),
+        mapper.GetArrayId(),
+        mapper.GetArrayName(),
+        cell_flag,
+    )
+    if scalars is None:
+        return None
+    interp = mapper.GetInterpolateScalarsBeforeMapping()
+    mapper.InterpolateScalarsBeforeMappingOff()
+    try:
+        colors = mapper.MapScalars(data, 1.0)
+    finally:
+        mapper.SetInterpolateScalarsBeforeMapping(interp)
+    if colors is None:
+        return None
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    rgb = vtk_to_numpy(colors)[:, :3].astype(np.float64) / 255.0
+    if int(cell_flag) == 1:
+        ds.cell_data[_RGB] = rgb
+    elif int(cell_flag) == 0:
+        ds.point_data[_RGB] = rgb
+        if (
+            interp
+            and scalars.GetNumberOfComponents() == 1
+            and _maps_through_lut(mapper.GetColorMode(), scalars.GetDataType())
+        ):
+            ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
+            return mapper.GetLookupTable()
+    return None
+
+
+def _world(points: NDArray, M: NDArray) -> NDArray:
+    pts = np.array(points, dtype=np.float64)  # a copy: the scene is a snapshot
+    if not np.array_equal(M, np.eye(4)):
+        pts = pts @ M[:3, :3].T + M[:3, 3]
+    return pts
+
+
+def _cell_points(cells: Any) -> NDArray[np.int64]:
+    """All point ids of a vtkCellArray, in order."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    return vtk_to_numpy(cells.GetConnectivityArray()).astype(np.int64)
+
+
+def _scale_of(M: NDArray) -> float:
+    """The actor matrix's mean scale (radii are in world units, not scaled by it)."""
+    return float(np.cbrt(abs(np.linalg.det(M[:3, :3])))) or 1.0
+
+
+def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: str):
+    prop = actor.GetProperty()
+    size = float(prop.GetPointSize())
+    if ids.size == 0:
+        return None
+    colors = None
+    if _RGB in ds.point_data:
+        colors = np.asarray(ds.point_data[_RGB])[ids]
+    elif _RGB in ds.cell_data:
+        warnings.warn(
+            f"{name}: cell scalars on points are traced with the actor's colour",
+            ApproximationWarning,
+            stacklevel=4,
+        )
+    return ScenePoints(
+        centers=_world(np.asarray(ds.points)[ids], M),
+        radius=0.5 * size * pixel,
+        spheres=bool(prop.GetRenderPointsAsSpheres()),
+        material=get_material(actor),
+        colors=colors,
+        opacity=float(prop.GetOpacity()),
+        lighting=bool(prop.GetLighting()),
+        name=name,
+        point_size=size,
+    )
+
+
+def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    prop = actor.GetProperty()
+    conn = vtk_to_numpy(lines.GetConnectivityArray()).astype(np.int64)
+    offs = vtk_to_numpy(lines.GetOffsetsArray()).astype(np.int64)
+    if conn.size < 2:
+        return None
+    # Consecutive ids of one polyline form a segment; pairs across cells do not.
+    start = np.arange(conn.size - 1)
+    last = np.zeros(conn.size, dtype=bool)
+    last[offs[1:] - 1] = True
+    seg = np.column_stack([conn[:-1], conn[1:]])[~last[start]]
+    seg = seg[seg[:, 0] != seg[:, 1]]
+    if seg.shape[0] == 0:
+        return None
+    colors = np.asarray(ds.point_data[_RGB]) if _RGB in ds.point_data else None
+    width = float(prop.GetLineWidth())
+    return SceneTubes(
+        points=_world(np.asarray(ds.points), M),
+        segments=seg,
+        radius=0.5 * width * pixel,
+        material=get_material(actor),
+        colors=colors,
+        opacity=float(prop.GetOpacity()),
+        lighting=bool(prop.GetLighting()),
+        name=name,
+        line_width=width,
+    )
+
+
+def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name: str):
+    """The triangulated world-space surface of ``ds`` as a SceneMesh (or ``None``)."""
+    import pyvista as pv
+
+    prop = actor.GetProperty()
+    surf = ds if isinstance(ds, pv.PolyData) else ds.extract_surface(algorithm="dataset_surface")
+    if not surf.is_all_triangles:
+        surf = surf.triangulate()
+    # NaN/Inf points (or normals) and their cells are dropped, with a warning naming the
+    # actor: one of them would make the scene's bounds NaN (docs/reliability.md).
+    surf = without_nonfinite(surf, _actor_name(actor))
+    if surf.n_cells == 0 or surf.n_faces == 0:
+        return None
+    tris = surf.regular_faces.astype(np.int64)
+    keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
+    if not keep.all():
+        tris = tris[keep]
+    identity = bool(np.array_equal(M, np.eye(4)))  # the common case: skip the transforms
+    pts = _world(surf.points, M)
+    fn = _face_normals(pts, tris)
+    if interpolation == "flat" or surf.point_data.active_normals is None:
+        normals = np.zeros_like(pts)  # unused with flat shading
+        flat = True
+    else:
+        n_obj = np.asarray(surf.point_data.active_normals, dtype=np.float64)
+        # docs/model.md, "Normals under a model-view matrix": N = (M^-1)^T
+        # (nothing to do for the identity)
+        normals = n_obj if identity else transform_normals(M[:3, :3], n_obj)
+        nl = np.linalg.norm(normals, axis=1, keepdims=True)
+        normals = np.divide(normals, nl, out=np.zeros_like(normals), where=nl > 0)
+        flat = False
+
+    pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
+    cc = None
+    if _RGB in surf.cell_data:
+        # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
+        cc = np.asarray(surf.cell_data[_RGB])[surf.n_cells - surf.n_faces :][keep]
+    ps = np.asarray(surf.point_data[_SCALAR]) if _SCALAR in surf.point_data else None
+    tex, tc = _texture(actor, surf, name)
+    return SceneMesh(
+        points=pts,
+        triangles=tris,
+        normals=normals,
+        face_normals=fn,
+        material=get_material(actor),
+        point_colors=pc,
+        cell_colors=cc,
+        point_scalars=ps,
+        lookup_table=lut if ps is not None else None,
+        opacity=float(prop.GetOpacity()),
+        lighting=bool(prop.GetLighting()),
+        name=name,
+        flat=flat,
+        tcoords=tc,
+        texture=tex,
+    )
+
+
+#: Meshes of this many triangles or more get their face normals from the compiled pass of
+#: :mod:`vislight.plots._kernels` (the same values; numba's start is not worth it below).
+COMPILED_MIN = 65536
+
+
+def _face_normals(pts: NDArray, tris: NDArray) -> NDArray[np.float64]:
+    """Unit face normals ``(p2 - p1) x (p3 - p1)`` normalised, zero for a degenerate
+    triangle (docs/model.md, "Interpolation")."""
+    if tris.shape[0] >= COMPILED_MIN and os.environ.get("VISLIGHT_NO_NUMBA", "") in ("", "0"):
+        from vislight.plots._kernels import face_normals
+
+        fn = np.empty((tris.shape[0], 3))
+        face_normals(np.ascontiguousarray(pts), np.ascontiguousarray(tris), fn)
+        return fn
+    corners = np.take(pts, tris.ravel(), axis=0).reshape(-1, 3, 3)  # one gather
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    del corners
+    # faster than np.cross
+    fn = np.empty_like(e1)
+    fn[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    fn[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    fn[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    fl = np.sqrt(np.einsum("ij,ij->i", fn, fn))[:, None]
+    np.divide(fn, fl, out=fn, where=fl > 0)
+    fn[fl[:, 0] <= 0] = 0.0
+    return fn
+
+
+def _texture(actor: Any, surf: Any, name: str) -> tuple[Texture | None, NDArray | None]:
+    """The actor's texture and the surface's texture coordinates (both or neither)."""
+    prop = actor.GetProperty()
+    if prop.GetNumberOfTextures():
+        warnings.warn(
+            f"{name}: property textures (PBR or several blended textures) are not traced",
+            ApproximationWarning,
+            stacklevel=4,
+        )
+    texture = actor.GetTexture()
+    tc = surf.point_data.active_texture_coordinates
+    if texture is None or tc is None:
+        return None, None  # VTK draws no texture without coordinates either
+    tex = Texture.from_vtk(texture, name=name)
+    if not tex.opaque:
+        warnings.warn(
+            f"{name}: the texture's alpha is not traced (the surface keeps its opacity)",
+            ApproximationWarning,
+            stacklevel=4,
+        )
+    return tex, np.asarray(tc, dtype=np.float64)[:, :2].copy()
+
+
+def _maps_through_lut(color_mode: int, data_type: int) -> bool:
+    """Whether VTK maps these scalars through the lookup table (not direct colours)."""
+    # VTK_COLOR_MODE_DEFAULT = 0 uses unsigned char (VTK type 3) arrays as colours.
+    return color_mode == 1 or (color_mode == 0 and data_type != 3)
+
+
+_actor_name = actor_name  # the one definition is in actors.py

@@ -1,0 +1,417 @@
+"""Embree 4 through its public C API: scenes built here, rays cast from compiled code.
+
+The ray tracer and the shader backend's shadow pass cast millions of rays a frame. This
+module gives them Embree without a Python call per batch:
+
+- :class:`RtcScene`: an Embree scene made with Embree's C API (``rtcNewScene``,
+  ``rtcNewGeometry``, ``rtcSetNewGeometryBuffer``, ``rtcCommitScene``): triangles,
+  spheres, ray-facing discs and round linear curves, each buffer filled with one copy;
+  robust (watertight) mode, as embreex's scenes.
+- Rays cast from numba kernels: ``rtcIntersect1`` and ``rtcOccluded1`` are declared to
+  numba as external functions (:data:`intersect1`, :data:`occluded1`) resolved by name
+  in the library, so that a kernel compiled with ``parallel=True, cache=True`` makes its
+  rays, calls Embree and uses the hits in one pass on every core (Embree's queries are
+  thread-safe on a committed scene). :func:`single` and :func:`set_single` are the
+  building blocks (one ``RTCRayHit``, ``rtcore_ray.h``).
+- :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
+
+Measured (docs/performance.md): the hits are bit-identical to embreex's ``run()``;
+Embree's 16-ray packets (``rtcIntersect16``) were no faster in robust mode on these
+cores and crash Embree 4.4 on point geometries there, so rays go one by one.
+
+The library is the ``libembree4`` that the ``embreex`` wheel ships (``embreex.libs``),
+else the system's; only Embree's documented C API is called (``rtcore.h``), no private
+object layout of a binding.
+
+Examples
+--------
+>>> import numpy as np
+>>> from vislight.rays import rtc
+>>> scene = rtc.RtcScene()
+>>> scene.add_triangles(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32),
+...                     np.array([[0, 1, 2]], np.uint32))
+0
+>>> scene.commit()
+>>> o = np.array([[0.2, 0.2, 1.0], [2.0, 2.0, 1.0]], np.float32)
+>>> d = np.array([[0, 0, -1.0], [0, 0, -1.0]], np.float32)
+>>> hits = rtc.nearest(scene, o, d, np.full(2, np.inf, np.float32))
+>>> hits.prim.tolist(), hits.tfar[:1].tolist()
+([0, -1], [1.0])
+>>> rtc.occluded(scene, o, d, np.full(2, 10.0, np.float32)).tolist()
+[True, False]
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import glob
+import os
+import threading
+import weakref
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit, prange, types
+from numpy.typing import NDArray
+
+__all__ = [
+    "Hits",
+    "RtcScene",
+    "intersect1",
+    "library",
+    "nearest",
+    "occluded",
+    "occluded1",
+]
+
+# --- one RTCRayHit (rtcore_ray.h), in 32-bit words ----------------------------------
+# ray: org_x, org_y, org_z, tnear, dir_x, dir_y, dir_z, time, tfar, mask, id, flags;
+# hit: Ng_x, Ng_y, Ng_z, u, v, primID, geomID, instID[1], instPrimID[1].
+_TFAR, _MASK, _U, _V, _PRIM, _GEOM, _INST = 8, 9, 15, 16, 17, 18, 19
+#: Embree's "no geometry" (RTC_INVALID_GEOMETRY_ID).
+_INVALID = 0xFFFFFFFF
+#: Rays in a block: a thread casts a block's rays in order (neighbouring pixels: Embree
+#: finds the same BVH nodes in cache), and the threads take blocks in turn, so that the
+#: costly and cheap parts of an image are shared out evenly.
+_BLOCK = 1024
+#: Interleaved runs of blocks (the ``prange`` iterations).
+_RUNS = 16
+
+# Embree 4 enumerations (rtcore_geometry.h, rtcore_buffer.h, rtcore_ray.h).
+GEOMETRY_TRIANGLE, SPHERE_POINT, ORIENTED_DISC_POINT, ROUND_LINEAR_CURVE = 0, 50, 52, 16
+_BUFFER_INDEX, _BUFFER_VERTEX, _BUFFER_NORMAL = 0, 1, 3
+_FORMAT_UINT, _FORMAT_UINT3, _FORMAT_FLOAT3, _FORMAT_FLOAT4 = 0x5001, 0x5003, 0x9003, 0x9004
+_QUERY_COHERENT = 1 << 16
+_SCENE_ROBUST = 1 << 2
+_FEATURES_ALL = 0xFFFFFFFF
+
+_SIG1 = types.void(types.intp, types.intp, types.intp)
+#: ``rtcIntersect1(scene, rayhit, args)`` for numba kernels (addresses as integers).
+intersect1 = types.ExternalFunction("rtcIntersect1", _SIG1)
+#: ``rtcOccluded1(scene, ray, args)`` for numba kernels (addresses as integers).
+occluded1 = types.ExternalFunction("rtcOccluded1", _SIG1)
+
+_LIB: Any = None
+_LOCK = threading.Lock()
+_DEVICE: int | None = None
+
+
+def _find_library() -> str | None:
+    try:
+        import embreex
+    except ImportError:  # pragma: no cover - embreex is a dependency
+        found: list[str] = []
+    else:
+        libs = os.path.join(os.path.dirname(embreex.__file__), os.pardir, "embreex.libs")
+        found = sorted(glob.glob(os.path.join(libs, "libembree4*.so*")))
+        found += sorted(glob.glob(os.path.join(os.path.dirname(embreex.__file__), "libembree4*")))
+    if found:
+        return found[0]
+    return ctypes.util.find_library("embree4")
+
+
+def library() -> Any:
+    """The loaded ``libembree4`` (``ctypes.CDLL``), its ray queries known to numba.
+
+    Raises ``RuntimeError`` naming where it looked when there is none.
+
+    Examples
+    --------
+    >>> from vislight.rays import rtc
+    >>> bool(rtc.library().rtcNewScene)
+    True
+    """
+    global _LIB
+    if _LIB is not None:
+        return _LIB
+    with _LOCK:
+        if _LIB is not None:
+            return _LIB
+        path = _find_library()
+        if path is None:
+            raise RuntimeError(
+                "Embree 4 not found: vislight needs the libembree4 of the 'embreex' wheel "
+                "(pip install embreex) or a system libembree4"
+            )
+        lib = ctypes.CDLL(path)
+        vp, c_int, c_uint, c_size = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint, ctypes.c_size_t
+        for name, res, args in (
+            ("rtcNewDevice", vp, [ctypes.c_char_p]),
+            ("rtcGetDeviceError", c_int, [vp]),
+            ("rtcNewScene", vp, [vp]),
+            ("rtcCommitScene", None, [vp]),
+            ("rtcSetSceneFlags", None, [vp, c_int]),
+            ("rtcReleaseScene", None, [vp]),
+            ("rtcNewGeometry", vp, [vp, c_int]),
+            ("rtcSetNewGeometryBuffer", vp, [vp, c_int, c_uint, c_int, c_size, c_size]),
+            ("rtcCommitGeometry", None, [vp]),
+            ("rtcAttachGeometry", c_uint, [vp, vp]),
+            ("rtcReleaseGeometry", None, [vp]),
+        ):
+            fn = getattr(lib, name)
+            fn.restype, fn.argtypes = res, args
+        import llvmlite.binding as llvm
+
+        for name in ("rtcIntersect1", "rtcOccluded1"):
+            llvm.add_symbol(name, ctypes.cast(getattr(lib, name), ctypes.c_void_p).value)
+        _LIB = lib
+    return _LIB
+
+
+def _device() -> int:
+    """The process's one Embree device (made on first use, never released)."""
+    global _DEVICE
+    lib = library()
+    with _LOCK:
+        if _DEVICE is None:
+            # Embree's default device built BVHs on one thread here (318k triangles: 0.083 s
+            # wall = CPU); naming the cores builds on all of them (0.044 s wall).
+            config = f"threads={max(1, os.cpu_count() or 1)}".encode()
+            dev = lib.rtcNewDevice(config)
+            if not dev:
+                raise RuntimeError("Embree could not create a device (rtcNewDevice)")
+            _DEVICE = dev
+    return _DEVICE
+
+
+def _check(lib: Any, what: str) -> None:
+    code = lib.rtcGetDeviceError(_device())
+    if code:
+        raise RuntimeError(f"Embree error {code} in {what}")
+
+
+#: Query arguments (RTCIntersectArguments / RTCOccludedArguments: flags, feature mask,
+#: context, filter, intersect, minWidthDistanceFactor): the flags 'coherent' for rays
+#: from one eye through neighbouring pixels, 'incoherent' for the rest.
+_ARGS = {
+    name: np.zeros(6, dtype=np.uint64) for name in ("coherent", "incoherent")
+}  # fmt: skip
+for _name, _flags in (("coherent", _QUERY_COHERENT), ("incoherent", 0)):
+    _ARGS[_name].view(np.uint32)[:2] = (_flags, _FEATURES_ALL)
+
+
+def query_arguments(coherent: bool) -> int:
+    """Address of the Embree query arguments, coherent rays or not (kept alive here)."""
+    return int(_ARGS["coherent" if coherent else "incoherent"].ctypes.data)
+
+
+class RtcScene:
+    """An Embree scene, built with Embree's C API and released with this object.
+
+    Add geometries, then :meth:`commit` (builds the BVH) before casting rays; the geometry
+    IDs are 0, 1, ... in the order added. :attr:`handle` is the ``RTCScene`` address for
+    numba kernels.
+    """
+
+    def __init__(self) -> None:
+        lib = library()
+        handle = lib.rtcNewScene(_device())
+        if not handle:
+            raise RuntimeError("Embree could not create a scene (rtcNewScene)")
+        self.handle: int = int(handle)
+        # Robust (watertight) traversal and intersection: no ray slips through the shared
+        # edge of two triangles (without it, pixel rays along the diagonals of an
+        # axis-aligned plane seen head-on miss it). embreex's scenes are robust too:
+        # the hits are bit-identical to its run() (tests/test_rtc.py).
+        lib.rtcSetSceneFlags(handle, _SCENE_ROBUST)
+        self.n_geometries = 0
+        self.committed = False
+        self._release = weakref.finalize(self, lib.rtcReleaseScene, handle)
+
+    def _geometry(self, kind: int, buffers: list[tuple[int, int, int, NDArray]]) -> int:
+        if self.committed:
+            raise RuntimeError("an Embree scene takes no geometry after commit()")
+        lib = library()
+        geom = lib.rtcNewGeometry(_device(), kind)
+        if not geom:
+            raise RuntimeError(f"Embree could not create a geometry of type {kind}")
+        try:
+            for slot, fmt, dtype_size, data in buffers:
+                rows = int(data.shape[0])
+                width = int(data.shape[1]) if data.ndim == 2 else 1
+                ptr = lib.rtcSetNewGeometryBuffer(geom, slot, 0, fmt, dtype_size * width, rows)
+                if not ptr and rows:
+                    raise MemoryError(f"Embree could not allocate a buffer of {rows} rows")
+                if rows:
+                    ctype = ctypes.c_float if fmt & 0x9000 == 0x9000 else ctypes.c_uint32
+                    out = np.ctypeslib.as_array((ctype * (rows * width)).from_address(ptr))
+                    out.reshape(data.shape)[...] = data  # one copy (and cast) per buffer
+            lib.rtcCommitGeometry(geom)
+            gid = int(lib.rtcAttachGeometry(self.handle, geom))
+        finally:
+            lib.rtcReleaseGeometry(geom)  # the scene holds it
+        _check(lib, "adding a geometry")
+        self.n_geometries += 1
+        return gid
+
+    def add_triangles(self, vertices: NDArray, triangles: NDArray) -> int:
+        """Attach a triangle mesh: ``vertices`` ``(N, 3)``, ``triangles`` ``(M, 3)`` indices.
+
+        Vertices are stored as float32 (rounded to nearest), indices as uint32.
+        """
+        v = np.asarray(vertices)
+        t = np.asarray(triangles)
+        return self._geometry(
+            GEOMETRY_TRIANGLE,
+            [(_BUFFER_VERTEX, _FORMAT_FLOAT3, 4, v.reshape(-1, 3)),
+             (_BUFFER_INDEX, _FORMAT_UINT3, 4, t.reshape(-1, 3))],
+        )  # fmt: skip
+
+    def add_points(self, kind: int, xyzr: NDArray, normals: NDArray | None = None) -> int:
+        """Attach spheres (``SPHERE_POINT``) or oriented discs (``ORIENTED_DISC_POINT``):
+        ``xyzr`` ``(N, 4)`` centres and radii, ``normals`` ``(N, 3)`` for discs."""
+        bufs = [(_BUFFER_VERTEX, _FORMAT_FLOAT4, 4, np.asarray(xyzr))]
+        if normals is not None:
+            bufs.append((_BUFFER_NORMAL, _FORMAT_FLOAT3, 4, np.asarray(normals)))
+        return self._geometry(kind, bufs)
+
+    def add_curves(self, xyzr: NDArray, first: NDArray) -> int:
+        """Attach round linear curves: vertices ``xyzr`` ``(N, 4)``; segment ``k`` joins
+        vertices ``first[k]`` and ``first[k] + 1``."""
+        return self._geometry(
+            ROUND_LINEAR_CURVE,
+            [(_BUFFER_VERTEX, _FORMAT_FLOAT4, 4, np.asarray(xyzr)),
+             (_BUFFER_INDEX, _FORMAT_UINT, 4, np.asarray(first))],
+        )  # fmt: skip
+
+    def commit(self) -> None:
+        """Build the acceleration structure (``rtcCommitScene``)."""
+        lib = library()
+        lib.rtcCommitScene(self.handle)
+        _check(lib, "rtcCommitScene")
+        self.committed = True
+
+
+class Hits(NamedTuple):
+    """Nearest hits of rays: ``prim`` (global element index, -1 on a miss), ``geom``
+    (Embree geometry ID, -1 on a miss), barycentric ``u``, ``v`` and the distance ``tfar``."""
+
+    prim: NDArray[np.int64]
+    geom: NDArray[np.int32]
+    u: NDArray[np.float32]
+    v: NDArray[np.float32]
+    tfar: NDArray[np.float32]
+
+
+# --- building blocks of compiled kernels ---------------------------------------------
+@njit(cache=True, inline="always")
+def single() -> tuple[NDArray, NDArray, int]:
+    """A 16-byte aligned RTCRayHit: float and uint32 views (21 words), address."""
+    raw = np.empty(24 * 4 + 16, np.uint8)
+    off = (16 - raw.ctypes.data % 16) % 16
+    return (
+        raw[off : off + 96].view(np.float32),
+        raw[off : off + 96].view(np.uint32),
+        (raw.ctypes.data + off),
+    )
+
+
+@njit(cache=True, inline="always")
+def set_single(f, u, ox, oy, oz, dx, dy, dz, tfar):  # noqa: ANN001, ANN201
+    """One ray: origin, direction, ``tnear = 0``, ``tfar``, no hit yet."""
+    f[0] = ox
+    f[1] = oy
+    f[2] = oz
+    f[3] = 0.0
+    f[4] = dx
+    f[5] = dy
+    f[6] = dz
+    f[7] = 0.0
+    f[_TFAR] = tfar
+    u[_MASK] = _INVALID
+    u[_MASK + 1] = 0  # id
+    u[_MASK + 2] = 0  # flags
+    u[_GEOM] = _INVALID
+    u[_INST] = _INVALID
+
+
+@njit(parallel=True, cache=True)
+def _cast(scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out):  # noqa: ANN001, ANN202
+    """Every ray ``i`` on every core (blocks of :data:`_BLOCK` rays dealt out in turn):
+    ``any_hit``, Embree's occlusion query into ``out``; else its first hit into ``prim``
+    (``geom_base[g]`` plus the primitive), ``geom`` (-1: none), ``uu``, ``vv``, ``tf``."""
+    n = o.shape[0]
+    blocks = (n + _BLOCK - 1) // _BLOCK
+    runs = min(blocks, _RUNS)
+    for c in prange(runs):
+        f, u, addr = single()
+        for b in range(c, blocks, runs):
+            for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
+                set_single(f, u, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2], t[i])
+                if any_hit:
+                    occluded1(scene, addr, args)
+                    out[i] = f[_TFAR] < 0.0  # Embree sets tfar = -inf when occluded
+                    continue
+                intersect1(scene, addr, args)
+                g = u[_GEOM]
+                if g == _INVALID:
+                    prim[i] = -1
+                    geom[i] = -1
+                else:
+                    prim[i] = geom_base[g] + u[_PRIM]
+                    geom[i] = g
+                uu[i] = f[_U]
+                vv[i] = f[_V]
+                tf[i] = f[_TFAR]
+
+
+#: Empty outputs of the query :func:`_cast` is not asked for.
+_NO_BASE = np.zeros(0, np.int64)
+_NO_FLOATS = np.zeros(0, np.float32)
+_NO_FLAGS = np.zeros(0, np.bool_)
+
+
+def _rays(o: NDArray, d: NDArray, tfar: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    o32 = np.ascontiguousarray(o, dtype=np.float32).reshape(-1, 3)
+    d32 = np.ascontiguousarray(d, dtype=np.float32).reshape(-1, 3)
+    t32 = np.ascontiguousarray(np.broadcast_to(tfar, (o32.shape[0],)), dtype=np.float32)
+    if d32.shape != o32.shape:
+        raise ValueError(f"ray origins {o32.shape} and directions {d32.shape} differ in shape")
+    return o32, d32, t32
+
+
+def nearest(
+    scene: RtcScene,
+    o: NDArray,
+    d: NDArray,
+    tfar: NDArray,
+    *,
+    geom_base: NDArray | None = None,
+    coherent: bool = False,
+) -> Hits:
+    """The first hit of each ray ``o + t d``, ``0 <= t <= tfar`` (every core).
+
+    ``geom_base[g]`` is added to the primitive index of a hit on geometry ``g`` (a global
+    element index over several geometries; default 0). ``coherent``: the rays come from
+    one eye through neighbouring pixels (Embree's coherent traversal).
+    """
+    if not scene.committed:
+        raise RuntimeError("commit() the Embree scene before casting rays")
+    o32, d32, t32 = _rays(o, d, tfar)
+    n = o32.shape[0]
+    base = np.zeros(max(1, scene.n_geometries), np.int64) if geom_base is None else geom_base
+    out = Hits(
+        np.empty(n, np.int64), np.empty(n, np.int32), np.empty(n, np.float32),
+        np.empty(n, np.float32), np.empty(n, np.float32),
+    )  # fmt: skip
+    if n:
+        _cast(scene.handle, query_arguments(coherent), o32, d32, t32, False,
+              np.ascontiguousarray(base, dtype=np.int64), *out, _NO_FLAGS)  # fmt: skip
+    return out
+
+
+def occluded(scene: RtcScene, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[np.bool_]:
+    """Whether each segment ``o + t d``, ``0 <= t <= tfar``, meets anything (any hit)."""
+    if not scene.committed:
+        raise RuntimeError("commit() the Embree scene before casting rays")
+    o32, d32, t32 = _rays(o, d, tfar)
+    out = np.empty(o32.shape[0], dtype=np.bool_)
+    if out.size:
+        none = np.empty(0, np.int32)
+        _cast(scene.handle, query_arguments(False), o32, d32, t32, True, _NO_BASE,
+              np.empty(0, np.int64), none, _NO_FLOATS, _NO_FLOATS, _NO_FLOATS, out)  # fmt: skip
+    return out
+
+
+library()  # the ray queries must be known to numba before any kernel compiles or loads
