@@ -15,6 +15,7 @@ from scipy.ndimage import binary_dilation, binary_erosion
 import vislight as vl
 from vislight.core.color import delta_e_stats
 from vislight.renderers.raytrace import Tracer, schlick, specular_per_view
+from vislight.renderers.raytrace.counts import _Counts
 
 W, H = 160, 120
 
@@ -773,7 +774,7 @@ def test_local_shading_equals_reference_terms_for_every_light_kind(model):
         kw = dict(model=model, two_sided=True)
         view = {"view_direction": cam.direction} if parallel else {}
         eye = None if parallel else cam.position
-        counts = tracer._Counts.new(False)
+        counts = _Counts.new(False)
         for c in (None, colors):
             got = tracer._local(p, n.copy(), n, d, tracer.lights, mat, c, True, counts)
             ref = vl.shade(p, n, eye, lights, mat, colors=c, **view, **kw)
@@ -814,14 +815,14 @@ def test_shadow_boundary_on_a_smooth_sphere_follows_the_shading_terminator(
     n.l <= 0, which the shading already leaves unlit, so shadows on and off agree. From
     the flat triangle (no correction) the rays of the points with n.l > 0 > n_g.l run
     into the sphere: a staircase of dark triangles along the terminator."""
-    import vislight.renderers.raytrace.tracer as rt
+    import vislight.renderers.raytrace.options as rt
 
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
     pl = _coarse_sphere_scene(resolution)
     off = vl.raytrace(pl, lighting, max_depth=0, shadows=False).linear
     on = vl.raytrace(pl, lighting, max_depth=0).linear
     assert np.abs(on - off).max() < 1e-12
-    monkeypatch.setattr(rt, "_TERMINATOR", False)
+    monkeypatch.setattr(rt, "TERMINATOR", False)
     before = vl.raytrace(pl, lighting, max_depth=0).linear
     assert np.count_nonzero(np.abs(before - off).max(-1) > 1 / 255) > 20
 
@@ -829,7 +830,7 @@ def test_shadow_boundary_on_a_smooth_sphere_follows_the_shading_terminator(
 def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeypatch):
     """A small sphere still shadows a big smooth one; flat-shaded meshes and planes with
     one normal are traced from the hit point exactly as before."""
-    import vislight.renderers.raytrace.tracer as rt
+    import vislight.renderers.raytrace.options as rt
 
     light = vl.DistantLight((-1.0, 1.0, 0.0))  # from +x, -y
     lighting = vl.Lighting([vl.AmbientLight(0.2), light], two_sided=False)
@@ -849,7 +850,7 @@ def test_terminator_correction_keeps_real_shadows_and_spares_flat_meshes(monkeyp
     scene = vl.Scene.from_plotter(pl)
     images = {}
     for corrected in (True, False):
-        monkeypatch.setattr(rt, "_TERMINATOR", corrected)
+        monkeypatch.setattr(rt, "TERMINATOR", corrected)
         images[corrected] = vl.raytrace(pl, flat, max_depth=0).linear
         geo = Tracer(scene, lighting).geometry
         assert geo.curved == [True, True, False]
@@ -894,7 +895,7 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
     on and off differ only within 2 px of the silhouette, where an interpolated normal
     facing away from the viewer is flipped (lit from behind the sphere, and shadowed by
     it); without it, along the terminator too."""
-    import vislight.renderers.raytrace.tracer as rt
+    import vislight.renderers.raytrace.options as rt
 
     pl = plotter()
     vl.set_material(pl.add_mesh(pv.Sphere(), smooth_shading=True), vl.Material.preset("gold"))
@@ -906,7 +907,7 @@ def test_terminator_with_two_sided_lighting_leaves_only_silhouette_pixels(monkey
     band = covered & ~binary_erosion(covered, iterations=2)
     interior = {}
     for corrected in (True, False):
-        monkeypatch.setattr(rt, "_TERMINATOR", corrected)
+        monkeypatch.setattr(rt, "TERMINATOR", corrected)
         on = vl.raytrace(pl, lighting, max_depth=2, alpha=True).linear
         differ = np.abs(on - off)[..., :3].max(-1) > 1 / 255
         interior[corrected] = int(np.count_nonzero(differ & ~band))
@@ -1004,7 +1005,7 @@ def test_one_pass_frame_is_the_wavefront_image(monkeypatch, two_sided, parallel,
     """The one-pass frame (camera ray, hit, shadow rays, shading and mirror rays per pixel,
     no arrays between) gives the wavefront's image bit for bit, on one thread and two,
     and its numpy form's to 1e-12, with the same ray counts."""
-    import vislight.renderers.raytrace.tracer as tracer_module
+    import vislight.renderers.raytrace.options as tracer_module
 
     pl, lighting = _one_pass_scene(two_sided, parallel)
     kw = dict(max_depth=2, alpha=True, samples=samples)
@@ -1013,7 +1014,7 @@ def test_one_pass_frame_is_the_wavefront_image(monkeypatch, two_sided, parallel,
         ("fused_1", True, "0", 1), ("fused_2", True, "0", 2),
         ("wavefront", False, "0", 2), ("numpy", True, "1", 2),
     ]:  # fmt: skip
-        monkeypatch.setattr(tracer_module, "_FUSED", fused)
+        monkeypatch.setattr(tracer_module, "FUSED", fused)
         monkeypatch.setenv("VISLIGHT_NO_NUMBA", numpy_form)
         runs[name] = vl.raytrace(pl, lighting, threads=threads, **kw)
     assert "frame" in runs["fused_1"].stats["seconds"]  # the one pass traced it

@@ -1,9 +1,9 @@
 """The ray-origin offset of :func:`.optics.offset_origins`, compiled for numba kernels.
 
-Imported only by the compiled passes (:mod:`._tracer_kernels`, :mod:`vislight.shadows._kernels`),
-which inline it: numba caches each kernel keyed on its own file, so after editing this file
-alone in a working tree, delete those modules' caches (an install replaces every file and
-so every cache).
+Imported only by the compiled passes (:mod:`vislight.renderers.raytrace._kernels`,
+:mod:`vislight.shadows._kernels`), which inline it: numba caches each kernel keyed on its
+own file, so after editing this file alone in a working tree, delete those modules'
+caches (an install replaces every file and so every cache).
 """
 
 from __future__ import annotations

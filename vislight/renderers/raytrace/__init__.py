@@ -1,7 +1,21 @@
 """The ray tracer: Whitted-style ray tracing of a PyVista plotter's scene, with Embree.
 
-- :mod:`~vislight.renderers.raytrace.tracer`: :func:`raytrace` and :class:`Tracer`
-  (wavefronts of rays, local shading, shadows, reflection and refraction);
+The tracer is made of parts, each one concept:
+
+- :mod:`~vislight.renderers.raytrace.frontend`: :func:`raytrace`, plotter to image (the
+  scene read, the GL layers composited, what is not traced named);
+- :mod:`~vislight.renderers.raytrace.preparation`: the set-up a tracer keeps between
+  frames (Embree's BVH, lights, shading rows);
+- :mod:`~vislight.renderers.raytrace.integrator`: :class:`Tracer`, which only composes the
+  parts below: camera rays and nearest hits, then per depth local shading, shadow rays and
+  secondary rays;
+- :mod:`~vislight.renderers.raytrace.surface` (hit data, the local model through the light
+  kernel), :mod:`~vislight.renderers.raytrace.shadow` (shadow rays),
+  :mod:`~vislight.renderers.raytrace.secondary` (mirror, Snell, transparency),
+  :mod:`~vislight.renderers.raytrace.frame` (the one-pass frame);
+- :mod:`~vislight.renderers.raytrace._kernels`: the compiled passes;
+  :mod:`~vislight.renderers.raytrace.options` and :mod:`~vislight.renderers.raytrace.counts`:
+  switches and counters;
 - :mod:`~vislight.rays.embree`: the Embree adapter (:class:`Geometry`: the
   scene's meshes merged into one Embree geometry);
 - :mod:`~vislight.rays.optics`: Schlick's Fresnel factor, ray origins off
@@ -30,8 +44,11 @@ from __future__ import annotations
 from vislight.rays.embree import Geometry
 from vislight.rays.optics import offset_origins, schlick
 from vislight.rays.threads import default_threads, sample_offsets
+from vislight.renderers.raytrace.counts import KINDS
+from vislight.renderers.raytrace.frontend import raytrace
+from vislight.renderers.raytrace.integrator import Tracer
 from vislight.renderers.raytrace.spectral import raytrace_spectral
-from vislight.renderers.raytrace.tracer import KINDS, Tracer, raytrace, specular_per_view
+from vislight.renderers.raytrace.surface import specular_per_view
 from vislight.renderers.result import RaytraceResult, RenderResult
 
 __all__ = [

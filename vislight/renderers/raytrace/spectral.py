@@ -1,7 +1,7 @@
 """The ray tracer, fully spectral: one grey trace per wavelength band.
 
 The bands come from :func:`vislight.spectral.spectral_bands` (below the renderers);
-each band is traced by :class:`~vislight.renderers.raytrace.tracer.Tracer` and the band
+each band is traced by :class:`~vislight.renderers.raytrace.integrator.Tracer` and the band
 images are integrated against the colour-matching functions.
 """
 
@@ -17,7 +17,7 @@ from vislight.core.lights import Light
 from vislight.core.materials import Material
 from vislight.plots.scene import Scene
 from vislight.renderers.lighting import Lighting
-from vislight.renderers.raytrace.tracer import Tracer
+from vislight.renderers.raytrace.integrator import Tracer
 from vislight.renderers.result import RenderResult
 from vislight.spectral.bands import background_bands, spectral_bands
 

@@ -1,0 +1,199 @@
+"""Local shading at the hits: surface data (points, normals, texture coordinates, scalar
+colours) and the colour of a point through the light kernel (docs/model.md, "The colour of
+a point")."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vislight.core.lights import AmbientLight, DistantLight, Light
+from vislight.core.materials import Material
+from vislight.kernel.specification import (
+    light_weights,
+    sample_light_compiled,
+    shade_sum,
+    surface_frame,
+)
+from vislight.plots.scene import SceneMesh
+from vislight.renderers.raytrace.options import _kernels, _numpy_form
+from vislight.shadows.visibility import light_samples
+
+
+class SurfaceShading:
+    """Hit data and the local model at the hits (a part of :class:`Tracer`)."""
+
+    def _hit_data(self, prim: NDArray, u: NDArray, v: NDArray, smooth: bool):
+        """Hit points, shading normals (the face normals unless ``smooth``) and face
+        normals on the triangles (:meth:`Geometry.hit_data`, in one compiled pass)."""
+        geo = self.geometry
+        if _numpy_form():
+            p, n, ng = geo.hit_data(prim, u, v, smooth=smooth)
+            return p, (ng.copy() if n is None else n), ng
+        m = prim.shape[0]
+        p, n, ng = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        kern = _kernels()
+        fn = kern.mesh_hits if self._parallel is None else kern.mesh_hits_serial
+        fn(prim, np.reshape(u, -1), np.reshape(v, -1), geo.tris, geo.points, geo.vnormals,
+           geo.fnormals, smooth, p, n, ng)  # fmt: skip
+        return p, n, ng
+
+    def _mesh_group(self, idx: NDArray, prim, u, v, d, smooth: bool):
+        """Rows ``idx`` of a wavefront's hits on one mesh: ``prim``, ``u``, ``v`` (as
+        ``(M, 1)``), ``d`` and the hit data of :meth:`_hit_data`, in one compiled pass."""
+        geo = self.geometry
+        m = idx.shape[0]
+        pr = np.empty(m, np.int64)
+        us, vs = np.empty(m, np.float32), np.empty(m, np.float32)
+        ds, p, n, ng = (np.empty((m, 3)) for _ in range(4))
+        kern = _kernels()
+        fn = kern.mesh_group if self._parallel is None else kern.mesh_group_serial
+        fn(idx, prim, np.asarray(u, np.float32), np.asarray(v, np.float32),
+           np.ascontiguousarray(d, np.float64), geo.tris, geo.points, geo.vnormals,
+           geo.fnormals, smooth, pr, us, vs, ds, p, n, ng)  # fmt: skip
+        return pr, us[:, None], vs[:, None], ds, p, n, ng
+
+    def _tcoords(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray:
+        """Texture coordinates at the hit points, interpolated as VTK's rasteriser does
+        (barycentric on the triangle; perspective-correct, which on a triangle in space is
+        the barycentric interpolation of the hit point)."""
+        t = self.geometry.tris[prim] - self.geometry.point_offsets[mesh_index]
+        tc = mesh.tcoords
+        return (1.0 - u - v) * tc[t[:, 0]] + u * tc[t[:, 1]] + v * tc[t[:, 2]]
+
+    def _colors(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray | None:
+        """Scalar-mapped colours at the hit points (``None`` without scalar colouring)."""
+        if mesh.point_colors is None and mesh.cell_colors is None:
+            return None
+        geo = self.geometry
+        t = geo.tris[prim] - geo.point_offsets[mesh_index]
+        b0 = 1.0 - u - v
+        if mesh.point_scalars is not None:
+            s = mesh.point_scalars
+            sv = (b0 * s[t[:, 0], None] + u * s[t[:, 1], None] + v * s[t[:, 2], None])[:, 0]
+            with self._lut_lock:  # VTK's lookup table is not documented thread-safe
+                return mesh.map_scalars(sv)
+        if mesh.point_colors is not None:
+            c = mesh.point_colors
+            return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
+        return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
+
+    def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
+        """The local colour at hit points, with shadow visibility ``V``.
+
+        docs/model.md, "The colour of a point", through the light kernel
+        (:func:`vislight.kernel.specification.shade_sum`: one compiled pass over the hits, the
+        formulas of :func:`vislight.shade_terms`, which the tests hold this to). The
+        viewer: the eye (or the view direction) for primary rays, as in the reference;
+        the ray's own origin (``v = -d``) for secondary rays. The shadow rays need ``l``,
+        ``d`` and where each shadow-casting light reaches a front face: the kernel's
+        :func:`~vislight.kernel.specification.sample_light_compiled`, in the same frame.
+        ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
+        correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
+        """
+        lighting = self.lighting
+        cam = self.scene.camera
+        eye = views = None
+        if not primary:
+            views = -d
+        elif cam.parallel_projection:
+            views = -(cam.direction / np.linalg.norm(cam.direction))
+        else:
+            eye = cam.position
+        vis = None
+        casting = [i for i, x in enumerate(lights) if i in self.shadow_set]
+        compiled = (
+            casting and not _numpy_form() and all(light_samples(lights[i]) == 1 for i in casting)
+        )
+        if compiled:
+            vis = self._visibility_compiled(p, n, ng, lights, casting, eye, views, bary, counts)
+        elif casting:
+            nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=lighting.two_sided)
+            geom = []
+            for i in casting:
+                s = sample_light_compiled(lights[i], p, nu, vu, parallel=self._parallel)
+                dist = None if isinstance(lights[i], DistantLight) else s.distance
+                geom.append((i, lights[i], s.l, dist, s.n_dot_l, s.front, True, s.reach))
+            found = dict(
+                zip(casting, self._visibility(p, ng, geom, counts, bary, flip), strict=True)
+            )
+            # V per non-ambient light; a light's shadow_strength s: 1 - s (1 - V).
+            vis = [
+                None if found.get(i) is None else light.shadow_factor(found[i])
+                for i, light in enumerate(lights)
+                if not isinstance(light, AmbientLight)
+            ]
+        if colors is not None:  # scalar colours replace the colour, coefficients kept
+            tint = colors
+            amb = np.full(3, material.ambient_coefficient)
+            dif = np.full(3, material.diffuse_coefficient)
+        else:
+            tint, amb, dif = None, material.ambient, material.diffuse
+        return shade_sum(
+            p, n, lights, ambient=amb, diffuse=dif, specular=material.specular,
+            shininess=material.shininess, tint=tint, eye=eye, views=views,
+            model=lighting.model, blinn_scale=lighting.blinn_scale,
+            two_sided=lighting.two_sided, visibility=vis, parallel=self._parallel,
+            compiled_form=True,
+        )  # fmt: skip
+
+
+def _primitive_colors(obj: Any, local: NDArray, along: NDArray | None) -> NDArray | None:
+    """Scalar colours of spheres or discs (per point) or tubes (per vertex, linear along
+    each segment), ``None`` without scalar colouring."""
+    if obj.colors is None:
+        return None
+    if along is None:
+        return obj.colors[local]
+    seg = obj.segments[local]
+    a = along[:, None]
+    return (1.0 - a) * obj.colors[seg[:, 0]] + a * obj.colors[seg[:, 1]]
+
+
+def specular_per_view(
+    points: NDArray,
+    normals: NDArray,
+    views: NDArray,
+    lights: Sequence[Light],
+    material: Material,
+    *,
+    model: str = "phong",
+    blinn_scale: float = 4.0,
+    visibility: Sequence[NDArray | None] | None = None,
+) -> NDArray[np.float64]:
+    """The specular terms summed over lights, with one view vector per point.
+
+    The terms of docs/model.md, "The colour of a point".
+
+    :func:`vislight.shade` takes one eye; a secondary ray's viewer is its own
+    origin (``v = -d``). This evaluates the same formulas (``S`` for Phong or
+    Blinn-Phong, ``f_att``, ``f_spot``, ``S = 0`` where ``n.l <= 0``) with
+    ``views`` given per point; ``tests/test_raytrace.py`` holds it to
+    :func:`vislight.shade_terms` where the views share one eye.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight import PointLight, Material
+    >>> from vislight.renderers.raytrace import specular_per_view
+    >>> p, n = np.zeros((1, 3)), np.array([[0.0, 0, 1]])
+    >>> specular_per_view(p, n, n, [PointLight((0, 0, 5))], Material()).round(3).tolist()
+    [[0.3, 0.3, 0.3]]
+    """
+    kept = [x for x in lights if not isinstance(x, AmbientLight)]
+    vis = None
+    if visibility is not None:
+        vis = [
+            None if v is None else light.shadow_factor(v)
+            for light, v in zip(lights, visibility, strict=True)
+            if not isinstance(light, AmbientLight)
+        ]
+    _, ws = light_weights(
+        points, normals, kept, views=views, shininess=material.shininess, model=model,
+        blinn_scale=blinn_scale, visibility=vis,
+    )  # fmt: skip
+    ls = np.array([x.matrix[2] for x in kept]).reshape(-1, 3)
+    return ws @ (material.specular * ls)
