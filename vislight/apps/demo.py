@@ -46,17 +46,18 @@ def demo_lighting(**kwargs: Any):
     >>> [light.kind for light in demo_lighting().lights]
     ['ambient', 'distant', 'point', 'spot']
     """
-    import vislight as vl
+    from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight
+    from vislight.renderers.lighting import Lighting
 
-    return vl.Lighting(
+    return Lighting(
         [
-            vl.AmbientLight((0.16, 0.16, 0.18)),
-            vl.DistantLight((-0.5, 0.6, -1.0), color=(1.0, 0.96, 0.9), intensity=0.5),
-            vl.PointLight(
+            AmbientLight((0.16, 0.16, 0.18)),
+            DistantLight((-0.5, 0.6, -1.0), color=(1.0, 0.96, 0.9), intensity=0.5),
+            PointLight(
                 (4.0, -2.5, 3.0), color=(0.7, 0.82, 1.0), intensity=3.5,
                 attenuation=(1.0, 0.0, 0.12),
             ),
-            vl.SpotLight(
+            SpotLight(
                 (-2.6, -3.4, 4.6), (0.3, 0.7, -1.0), cutoff=16.0, exponent=12.0,
                 color=(1.0, 0.8, 0.55), intensity=0.9,
             ),
@@ -99,7 +100,8 @@ def demo_plotter(
     """
     import pyvista as pv
 
-    import vislight as vl
+    from vislight.core.materials import Material
+    from vislight.plots.actors import set_material
 
     pl = pv.Plotter(off_screen=True, window_size=list(size))
     pl.ren_win.SetMultiSamples(multi_samples)  # 0 for pixel comparisons and benchmarks
@@ -107,9 +109,9 @@ def demo_plotter(
     floor = pv.Plane(
         center=(0.3, 1.2, 0.0), i_size=12.0, j_size=10.0, i_resolution=96, j_resolution=80
     )
-    vl.set_material(
+    set_material(
         pl.add_mesh(floor, color=(0.82, 0.82, 0.8), name="floor"),
-        vl.Material(
+        Material(
             ambient=0.5,
             diffuse=0.6,
             specular=0.1,
@@ -121,11 +123,11 @@ def demo_plotter(
     sphere = pv.Sphere(
         radius=0.85, center=(-1.3, -0.2, 0.85), theta_resolution=96, phi_resolution=64
     )
-    vl.set_material(  # smooth shading: Phong on the curved meshes, as in the figures
-        pl.add_mesh(sphere, name="sphere", smooth_shading=True), vl.Material.preset("gold")
+    set_material(  # smooth shading: Phong on the curved meshes, as in the figures
+        pl.add_mesh(sphere, name="sphere", smooth_shading=True), Material.preset("gold")
     )
     surf = _surface()
-    vl.set_material(
+    set_material(
         pl.add_mesh(
             surf,
             scalars="height",
@@ -134,7 +136,7 @@ def demo_plotter(
             name="surface",
             smooth_shading=True,
         ),  # fmt: skip
-        vl.Material(ambient=0.35, diffuse=0.8, specular=0.35, shininess=40),
+        Material(ambient=0.35, diffuse=0.8, specular=0.35, shininess=40),
     )
     pl.camera_position = [(0.7, -8.6, 5.4), (0.25, 0.3, 0.45), (0.0, 0.0, 1.0)]
     pl.camera.view_angle = 30.0

@@ -38,11 +38,7 @@ def raytracer() -> Any:
     from vislight.apps.study import Missing
 
     try:
-        import vislight
-
-        fn = getattr(vislight, "raytrace", None)
-        if fn is None:
-            from vislight.raytrace import raytrace as fn  # type: ignore[no-redef]
+        from vislight.renderers.raytrace import raytrace as fn
     except Exception as exc:
         raise Missing(f"vislight.raytrace is not available ({type(exc).__name__}: {exc})") from exc
     return fn
