@@ -7,7 +7,8 @@ The tracer is made of parts, each one concept:
 - :mod:`~vislight.renderers.raytrace.preparation`: the set-up a tracer keeps between
   frames (Embree's BVH, lights, shading rows);
 - :mod:`~vislight.renderers.raytrace.integrator`: :class:`Tracer`, which only composes the
-  parts below: camera rays and nearest hits, then per depth local shading, shadow rays and
+  parts below: camera rays and nearest hits (:mod:`~vislight.renderers.raytrace.camera`),
+  then per depth local shading, shadow rays and
   secondary rays;
 - :mod:`~vislight.renderers.raytrace.surface` (hit data, the local model through the light
   kernel), :mod:`~vislight.renderers.raytrace.shadow` (shadow rays),

@@ -42,6 +42,7 @@ from vislight.core.limits import check_image_memory
 from vislight.core.validate import as_size
 from vislight.plots.textures import modulate
 from vislight.rays.threads import default_threads, sample_offsets
+from vislight.renderers.raytrace.camera import CameraRays
 from vislight.renderers.raytrace.counts import _Counts
 from vislight.renderers.raytrace.frame import OnePassFrame
 from vislight.renderers.raytrace.options import _CENTRE, _NO_BG, _NO_VALUES, _kernels, _numpy_form
@@ -52,7 +53,7 @@ from vislight.renderers.raytrace.surface import SurfaceShading, _primitive_color
 from vislight.renderers.result import RenderResult
 
 
-class Tracer(Prepared, SurfaceShading, ShadowRays, SecondaryRays, OnePassFrame):
+class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, OnePassFrame):
     """A scene prepared for tracing: Embree's BVH built once, lights and materials read.
 
     Parameters
@@ -209,43 +210,6 @@ class Tracer(Prepared, SurfaceShading, ShadowRays, SecondaryRays, OnePassFrame):
         if tile is not None:
             stats["tile"] = (first, last)
         return RenderResult(img, stats, rays=total.record, backend="raytrace")
-
-    def _primary(self, w: int, h: int, offsets: NDArray, start: int, stop: int):
-        """Primary rays for pixels ``start:stop`` (row-major, top-left first), sampled at
-        sub-pixel ``offsets`` ``(stop - start, 2)``: the formula of
-        :meth:`vislight.plots.scene.Camera.pixel_rays`, in one compiled pass."""
-        cam = self.scene.camera
-        if _numpy_form():
-            rows, cols = np.divmod(np.arange(start, stop), w)
-            return cam.pixel_rays(w, h, cols, rows, offsets)
-        n = stop - start
-        right, up, fwd = cam.basis()
-        o, d = np.empty((n, 3)), np.empty((n, 3))
-        off = np.ascontiguousarray(offsets, dtype=np.float64).reshape(-1, 2)
-        kern = _kernels()
-        fn = kern.camera_rays if self._parallel is None else kern.camera_rays_serial
-        fn(np.asarray(cam.position, np.float64), right, up, np.asarray(fwd, np.float64),
-           w, h, start, off, float(np.tan(np.radians(cam.view_angle) / 2.0)),
-           bool(cam.parallel_projection), float(cam.parallel_scale), o, d)  # fmt: skip
-        return o, d
-
-    def _nearest(self, o: NDArray, d: NDArray, coherent: bool) -> dict[str, NDArray]:
-        """Nearest hits of rays ``o + t d`` (:meth:`Geometry.intersect`; on the calling
-        thread when the tracer's workers share the cores): ``primID`` global (-1: a
-        miss), ``u``, ``v``, ``tfar``."""
-        geo = self.geometry
-        if _numpy_form() or not hasattr(geo.scene, "handle"):
-            return geo.intersect(o, d, coherent=coherent)
-        from vislight.rays import rtc
-
-        n = o.shape[0]
-        prim = np.empty(n, np.int64)
-        u, v, t = np.empty(n, np.float32), np.empty(n, np.float32), np.empty(n, np.float32)
-        kern = _kernels()
-        fn = kern.nearest if self._parallel is None else kern.nearest_serial
-        fn(geo.scene.handle, rtc.query_arguments(coherent), np.ascontiguousarray(o),
-           np.ascontiguousarray(d), geo.center, geo.geom_base, prim, u, v, t)  # fmt: skip
-        return {"primID": prim, "u": u, "v": v, "tfar": t}
 
     # --- one wavefront per depth ------------------------------------------
     def _trace(self, o: NDArray, d: NDArray, bg: NDArray, counts: _Counts):
