@@ -276,6 +276,8 @@ def test_a_sweep_builds_its_bvh_once_per_process(tiled):
     scene = TILED + "[sweep]\ncamera.azimuth = [0, 20, 40]\n"
     (tiled / "turn.toml").write_text(scene.replace("samples = 16", "samples = 1"))
     built = []
+    was = embree.GEOMETRY_CACHE
+    was.clear()  # geometries kept by earlier tests of this process
     real = embree.Geometry.__init__
 
     def counting(self, meshes):
@@ -288,7 +290,7 @@ def test_a_sweep_builds_its_bvh_once_per_process(tiled):
     finally:
         embree.Geometry.__init__ = real
     assert m["summary"]["ok"] == 3 and built == [2]
-    assert embree.GEOMETRY_CACHE is None  # the caller's process is left as it was
+    assert embree.GEOMETRY_CACHE is was  # the caller's process is left as it was
 
 
 def test_study_on_a_cluster_times_alone_on_one_worker(cluster, tmp_path, monkeypatch):

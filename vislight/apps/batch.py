@@ -385,7 +385,7 @@ _CACHE = _Cache()
 def keep_geometries(on: bool = True) -> None:
     """Keep the tracer's BVHs between figures in this process (a worker's cache), or not.
 
-    Sets :data:`vislight.rays.embree.GEOMETRY_CACHE`: figures with the
+    Sets :data:`vislight.rays.embree.GEOMETRY_CACHE` (on by default): figures with the
     same triangles (a sweep over lights, materials or the camera) then build one BVH.
     """
     from vislight.rays import embree

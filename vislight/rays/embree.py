@@ -11,6 +11,7 @@ from __future__ import annotations
 import collections
 import copy
 import hashlib
+import threading
 from collections.abc import Sequence
 from typing import Any
 
@@ -294,11 +295,12 @@ def _columns(reduce: Any, a: NDArray) -> NDArray:
 
 
 #: Geometries kept by :func:`shared_geometry` (``None``: off, every tracer builds its own).
-#: :mod:`vislight.apps.batch` turns it on in its workers, so that the figures of a sweep over
-#: lights, materials or the camera (the same triangles) build their BVH once per worker.
-GEOMETRY_CACHE: collections.OrderedDict | None = None
+#: On by default: a second frame of the same triangles (only the camera, the lights or
+#: the materials changed, or a sweep's next figure) reuses the first frame's BVH.
+GEOMETRY_CACHE: collections.OrderedDict | None = collections.OrderedDict()
 #: How many geometries :data:`GEOMETRY_CACHE` keeps (least recently used dropped).
 GEOMETRY_CACHE_SIZE = 2
+_CACHE_LOCK = threading.Lock()
 
 
 def shared_geometry(
@@ -325,13 +327,18 @@ def shared_geometry(
             h.update(arr.tobytes())
         h.update(b"flat" if m.flat else b"smooth")
     key = h.hexdigest()
-    geo = GEOMETRY_CACHE.get(key)
+    cache = GEOMETRY_CACHE
+    with _CACHE_LOCK:
+        geo = cache.get(key)
+        if geo is not None:
+            cache.move_to_end(key)
     if geo is None:
-        geo = GEOMETRY_CACHE[key] = Geometry(meshes)
-        while len(GEOMETRY_CACHE) > GEOMETRY_CACHE_SIZE:
-            GEOMETRY_CACHE.popitem(last=False)
+        geo = Geometry(meshes)
+        with _CACHE_LOCK:
+            cache[key] = geo
+            while len(cache) > GEOMETRY_CACHE_SIZE:
+                cache.popitem(last=False)
         return geo
-    GEOMETRY_CACHE.move_to_end(key)
     out = copy.copy(geo)
     out.meshes = list(meshes)  # a mesh-only geometry: its meshes are all it holds
     return out

@@ -1,0 +1,51 @@
+"""Frames of one plot reuse their set-up: a second ``vl.raytrace`` after a camera move or
+new lights builds no new BVH, and its image is the one a fresh build gives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+
+import vislight as vl
+from vislight.rays import embree
+
+
+def _plot() -> pv.Plotter:
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    pl.add_mesh(pv.Sphere(), smooth_shading=True)
+    pl.add_mesh(pv.Plane(i_size=4, j_size=4).translate((0, 0, -0.5)))
+    return pl
+
+
+def test_second_frame_after_a_camera_move_reuses_the_bvh(monkeypatch):
+    built = []
+    real = embree.Geometry.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(1)
+        real(self, *args, **kwargs)
+
+    embree.GEOMETRY_CACHE.clear()
+    monkeypatch.setattr(embree.Geometry, "__init__", counting)
+    pl = _plot()
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((2, -2, 3))])
+    vl.raytrace(pl, lighting, max_depth=0)
+    pl.camera.azimuth = 25.0
+    moved = vl.raytrace(pl, lighting, max_depth=0)
+    relit = vl.raytrace(pl, vl.Lighting([vl.DistantLight((1, 1, -1))]), max_depth=0)
+    assert len(built) == 1  # one BVH for three frames
+    monkeypatch.setattr(embree, "GEOMETRY_CACHE", None)  # every frame builds its own
+    fresh = vl.raytrace(pl, lighting, max_depth=0)
+    assert len(built) == 2
+    np.testing.assert_array_equal(moved.linear, fresh.linear)
+    assert relit.linear.max() > 0
+
+
+def test_changed_triangles_build_a_new_bvh():
+    embree.GEOMETRY_CACHE.clear()
+    pl = _plot()
+    lighting = vl.Lighting([vl.PointLight((2, -2, 3))])
+    vl.raytrace(pl, lighting, max_depth=0)
+    pl.add_mesh(pv.Cube(center=(1.2, 0, 0), x_length=0.3, y_length=0.3, z_length=0.3))
+    vl.raytrace(pl, lighting, max_depth=0)
+    assert len(embree.GEOMETRY_CACHE) == 2  # the old and the new triangles
