@@ -49,3 +49,25 @@ def test_changed_triangles_build_a_new_bvh():
     pl.add_mesh(pv.Cube(center=(1.2, 0, 0), x_length=0.3, y_length=0.3, z_length=0.3))
     vl.raytrace(pl, lighting, max_depth=0)
     assert len(embree.GEOMETRY_CACHE) == 2  # the old and the new triangles
+
+
+def _gl_renders(pl: pv.Plotter) -> list:
+    count: list = []
+    pl.ren_win.AddObserver("StartEvent", lambda *_: count.append(1))
+    return count
+
+
+def test_a_traced_figure_without_gl_layers_renders_nothing_in_gl():
+    pl = _plot()
+    renders = _gl_renders(pl)
+    res = vl.raytrace(pl, vl.Lighting([vl.PointLight((2, -2, 3))]), max_depth=0)
+    assert renders == [] and res.layers == []
+    assert (res.linear.max(-1) > 0).mean() > 0.3  # the sphere and the floor are there
+
+
+def test_a_figure_with_an_overlay_renders_it():
+    pl = _plot()
+    pl.add_text("a title", font_size=10)
+    renders = _gl_renders(pl)
+    res = vl.raytrace(pl, vl.Lighting([vl.PointLight((2, -2, 3))]), max_depth=0)
+    assert len(renders) >= 1 and len(res.layers) == 1

@@ -552,10 +552,10 @@ class Window:
         """
         _check_plotter(plotter)
         if getattr(plotter, "_first_time", False) and hasattr(plotter, "_on_first_render_request"):
-            # What PyVista does before its first screenshot (cameras placed, one render):
-            # the figure traced is the figure PyVista would show.
+            # What PyVista does before its first screenshot places the cameras (the figure
+            # traced is the figure PyVista would show); its GL render is left to the layers
+            # that need one (vislight.plots.overlays): the data come from the mappers.
             plotter._on_first_render_request()
-            plotter.render()
         size = tuple(int(v) for v in plotter.window_size)
         mine = {id(r): r for r in plotter.renderers}
         scenes, rens = [], []
