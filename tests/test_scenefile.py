@@ -187,7 +187,9 @@ def test_sweep_variants(folder):
 def test_save_scene_round_trips_a_live_plot(folder, tmp_path):
     pl = pv.Plotter(off_screen=True, window_size=(64, 48))
     mesh = pv.read(folder / "ball.vtk")
-    a = pl.add_mesh(mesh, scalars="Elevation", cmap="plasma", clim=[0.1, 0.9])
+    a = pl.add_mesh(
+        mesh, scalars="Elevation", cmap="plasma", clim=[0.1, 0.9], show_scalar_bar=False
+    )
     vl.set_material(a, vl.Material(color=vl.reflectance("dark skin"), reflectivity=0.2))
     pl.camera_position = [(3, 2, 4), (0, 0, 0), (0, 0, 1)]
     lighting = vl.Lighting(

@@ -133,12 +133,12 @@ def _is_scene(path: str) -> bool:
 
 def scan_frame(paths: Sequence[str], scalars: str | None) -> dict[str, Any]:
     """Bounds, scalar range and digests of one frame's files (a task of its own)."""
-    from vislight.apps.scenefile import read_mesh
+    from vislight.io.meshfile import read_mesh
 
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     rng = [np.inf, -np.inf]
     for p in paths:
-        mesh = read_mesh(p)
+        mesh = read_mesh(p, surface=True)
         b = np.asarray(mesh.bounds, dtype=np.float64)
         lo, hi = np.minimum(lo, b[0::2]), np.maximum(hi, b[1::2])
         if scalars is not None:
@@ -171,13 +171,13 @@ def _series_jobs(
     """
     import copy
 
-    from vislight.apps.scenefile import read_mesh
+    from vislight.io.meshfile import read_mesh
 
     mesh_t = {k: v for k, v in template["meshes"][index].items() if k != "series"}
     static = [m for k, m in enumerate(template["meshes"]) if k != index]
     scans = mapper(scan_frame, [(files, mesh_t.get("scalars")) for _, files in frames])
     boxes = [s["bounds"] for s in scans]
-    boxes += [list(read_mesh(m["path"], m.get("dataset")).bounds) for m in static]
+    boxes += [list(read_mesh(m["path"], m.get("dataset"), surface=True).bounds) for m in static]
     lo = np.min([b[0::2] for b in boxes], axis=0)
     hi = np.max([b[1::2] for b in boxes], axis=0)
     union = [float(x) for pair in zip(lo, hi, strict=True) for x in pair]
@@ -340,16 +340,16 @@ class _Cache:
         return value
 
     def mesh(self, path: str, dataset: int | None) -> Any:
-        from vislight.apps.scenefile import read_mesh
+        from vislight.io.meshfile import read_mesh
 
         st = os.stat(path)
         key = (path, dataset, st.st_size, st.st_mtime_ns)
         if key in self.meshes:
             self.meshes.move_to_end(key)
             return self.meshes[key].copy(deep=False)
-        return self._put(self.meshes, key, read_mesh(path, dataset), self.limits[0]).copy(
-            deep=False
-        )
+        return self._put(
+            self.meshes, key, read_mesh(path, dataset, surface=True), self.limits[0]
+        ).copy(deep=False)
 
     def meshes_of(self, settings: Mapping[str, Any]) -> list[Any]:
         return [self.mesh(m["path"], m.get("dataset")) for m in settings["meshes"]]

@@ -41,6 +41,8 @@ from typing import Any
 
 import numpy as np
 
+from vislight.core.limits import MAX_NESTING, MAX_SAMPLES, MAX_SWEEP_FIGURES, ZOOM_RANGE
+
 __all__ = [
     "SceneFileError",
     "SceneSpec",
@@ -85,7 +87,10 @@ CAMERA_DEFAULTS: dict[str, Any] = {
 
 _TOP = (*DEFAULTS, "version", "camera", "lighting", "lights", "meshes", "sweep")
 _MESH = ("path", "dataset", "scalars", "cmap", "clim", "color", "material", "interpolation",
-         "opacity", "scalar_bar")  # fmt: skip
+         "opacity", "scalar_bar", "show_edges", "edge_color", "style", "point_size",
+         "points_as_spheres", "line_width", "texture")  # fmt: skip
+#: Ways a mesh is drawn (PyVista's ``style``).
+STYLES = ("surface", "wireframe", "points")
 _CAMERA = ("view", "position", "focal_point", "view_up", "view_angle", "parallel_projection",
            "parallel_scale", "azimuth", "elevation", "roll", "zoom", "bounds")  # fmt: skip
 _LIGHTING = ("model", "blinn_scale", "interpolation", "two_sided", "preset")
@@ -319,7 +324,7 @@ class SceneSpec:
     settings: dict[str, Any]
     source: str = "<string>"
     sweep: list[dict[str, Any]] = dataclasses.field(default_factory=list)
-    variants: list[dict[str, Any]] = dataclasses.field(default_factory=list, repr=False)
+    variants: Sequence[dict[str, Any]] = dataclasses.field(default_factory=list, repr=False)
 
     @property
     def input_files(self) -> list[str]:
@@ -452,7 +457,14 @@ def _cmap(v: Any) -> Any:
         return v
     if isinstance(v, list) and len(v) >= 2:
         return [_colour(c) for c in v]
-    raise ValueError("must be a colormap name or a list of colours")
+    if (
+        isinstance(v, dict)
+        and set(v) == {"listed"}
+        and isinstance(v["listed"], list)
+        and v["listed"]
+    ):
+        return {"listed": [_colour(c) for c in v["listed"]]}
+    raise ValueError("must be a colormap name, a list of colours, or {listed = [colours]}")
 
 
 def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
@@ -465,7 +477,7 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
     if "version" in raw:
         chk.check(("version",), raw["version"], _choice([VERSION]))
     out: dict[str, Any] = {}
-    rules = {"size": _size, "backend": _choice(BACKENDS), "samples": _int(1, 4096),
+    rules = {"size": _size, "backend": _choice(BACKENDS), "samples": _int(1, MAX_SAMPLES),
              "max_depth": _int(0, 64), "seed": _int(0), "shadows": _bool,
              "encoding": _choice(("linear", "srgb")), "background": _colour}  # fmt: skip
     for key, default in DEFAULTS.items():
@@ -477,16 +489,37 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
               "view_up": _vec(3), "view_angle": _float(1e-3, 179.0),
               "parallel_projection": _bool, "parallel_scale": _float(1e-12),
               "azimuth": _float(), "elevation": _float(), "roll": _float(),
-              "zoom": _float(1e-6), "bounds": _vec(6)}  # fmt: skip
+              "zoom": _float(*ZOOM_RANGE), "bounds": _vec(6)}  # fmt: skip
     for key, value in cam.items():
         camera[key] = chk.check(("camera", key), value, crules[key])
+    if "view_up" in cam and not np.linalg.norm(camera["view_up"]) > 0:
+        raise chk.fail(("camera", "view_up"), cam["view_up"],
+                       "must not be [0, 0, 0]: it says which way is up")  # fmt: skip
     if "position" in cam:
         camera["view"] = None
         for key in ("focal_point", "view_up"):
             if key not in cam:
                 raise chk.fail(("camera",), cam, f"a camera position needs {key} too")
-        if np.allclose(camera["position"], camera["focal_point"]):
+        sight = np.subtract(camera["focal_point"], camera["position"])
+        if np.allclose(camera["position"], camera["focal_point"]) or not np.isfinite(
+            np.linalg.norm(sight)
+        ):
             raise chk.fail(("camera", "position"), cam["position"], "equals the focal point")
+        up = np.asarray(camera["view_up"]) / np.max(np.abs(camera["view_up"]))
+        sight = sight / np.max(np.abs(sight))
+        sine = np.linalg.norm(np.cross(up, sight)) / (np.linalg.norm(up) * np.linalg.norm(sight))
+        if not sine > 1e-6:
+            view = [float(x) for x in np.subtract(camera["focal_point"], camera["position"])]
+            raise chk.fail(
+                ("camera", "view_up"),
+                cam["view_up"],
+                f"is parallel to the view direction (focal_point - position = {_short(view)}): "
+                "no up is left; give a view_up across the view",
+            )
+    elif "view_up" in cam:
+        raise chk.fail(("camera", "view_up"), cam["view_up"],
+                       "is used with position and focal_point; a named view sets its own up "
+                       "(use roll to turn it)")  # fmt: skip
     out["camera"] = camera
 
     lt = chk.keys(raw.get("lighting", {}), _LIGHTING, ("lighting",))
@@ -534,15 +567,23 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
     p = m["path"]
     if not isinstance(p, str):
         raise chk.fail((*path, "path"), p, "must be a string")
+    if "\0" in p:
+        raise chk.fail((*path, "path"), p, "holds a NUL byte, which no file name can")
     from vislight.io.series import frames_of, is_series
 
-    full = (chk.base / p).resolve() if not Path(p).is_absolute() else Path(p)
-    series = None
-    if is_series(full):  # a .pvd or a glob: a time series, one figure per frame
-        frames = chk.check((*path, "path"), str(full), frames_of)
-        series, full = str(full), Path(frames[0][1][0])
-    if not full.is_file():
+    try:
+        full = (chk.base / p).resolve() if not Path(p).is_absolute() else Path(p)
+        series = None
+        if is_series(full):  # a .pvd or a glob: a time series, one figure per frame
+            frames = chk.check((*path, "path"), str(full), frames_of)
+            series, full = str(full), Path(frames[0][1][0])
+        found = full.is_file()
+    except OSError as exc:  # a part longer than the system's NAME_MAX, a loop of links
+        raise chk.fail((*path, "path"), p, f"cannot be used: {exc.strerror or exc}") from None
+    if not found:
         raise chk.fail((*path, "path"), p, f"no such file {str(full)!r}")
+    if chk.source.lower().endswith(".toml") and _same_file(full, Path(chk.source)):
+        raise chk.fail((*path, "path"), p, "is the scene file itself, not a mesh file")
     mesh: dict[str, Any] = {"path": str(full)}
     if series is not None:
         mesh["series"] = series
@@ -563,9 +604,17 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
                                           check_interpolation)  # fmt: skip
     mesh["opacity"] = chk.check((*path, "opacity"), m.get("opacity", 1.0), _float(0.0, 1.0))
     mesh["scalar_bar"] = chk.check((*path, "scalar_bar"), m.get("scalar_bar", False), _bool)
+    if mesh["scalar_bar"] and "scalars" not in m:
+        raise chk.fail((*path, "scalar_bar"), True, "a scalar bar needs scalars = NAME")
+    _drawing(chk, path, m, mesh)
     mat = m.get("material", None)
     if "color" in m:
+        if "scalars" in m:
+            raise chk.fail(
+                (*path, "color"), m["color"], "give color or scalars, not both (scalars colour it)"
+            )
         colour = chk.check((*path, "color"), m["color"], _colour)
+        mesh["color"] = colour  # explicit: wins over the file's active scalars
         if mat is None:
             mat = {**DEFAULT_MATERIAL, "color": colour}
         elif isinstance(mat, dict) and "preset" not in mat and "color" not in mat:
@@ -585,6 +634,77 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
     return mesh
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (b.exists() and a.samefile(b))
+    except OSError:
+        return False
+
+
+def _drawing(chk: _Checker, path: tuple, m: Mapping[str, Any], mesh: dict[str, Any]) -> None:
+    """How a mesh is drawn: style, edges, point and line sizes, texture (into ``mesh``)."""
+    if "style" in m:
+        mesh["style"] = chk.check((*path, "style"), m["style"], _choice(STYLES))
+    if "show_edges" in m:
+        mesh["show_edges"] = chk.check((*path, "show_edges"), m["show_edges"], _bool)
+    if "edge_color" in m:
+        mesh["edge_color"] = chk.check((*path, "edge_color"), m["edge_color"], _colour)
+    if "point_size" in m:
+        mesh["point_size"] = chk.check((*path, "point_size"), m["point_size"], _float(0.1, 1e3))
+    if "line_width" in m:
+        mesh["line_width"] = chk.check((*path, "line_width"), m["line_width"], _float(0.1, 1e3))
+    if "points_as_spheres" in m:
+        mesh["points_as_spheres"] = chk.check((*path, "points_as_spheres"),
+                                              m["points_as_spheres"], _bool)  # fmt: skip
+    if "texture" in m:
+        t = m["texture"]
+        if not isinstance(t, str) or "\0" in t:
+            raise chk.fail((*path, "texture"), t, "must be the path of an image file")
+        try:
+            full = (chk.base / t).resolve()
+            found = full.is_file()
+        except OSError as exc:
+            raise chk.fail((*path, "texture"), t, f"cannot be used: {exc.strerror}") from None
+        if not found:
+            raise chk.fail((*path, "texture"), t, f"no such file {str(full)!r}")
+        if full.suffix.lower() not in (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"):
+            raise chk.fail((*path, "texture"), t, "must be an image (.png, .jpg, ...)")
+        mesh["texture"] = str(full)
+
+
+def _nesting(text: str) -> tuple[int, int]:
+    """The deepest nesting of brackets and braces in ``text`` and the line it is reached."""
+    depth = deepest = 0
+    line = where = 1
+    quote = None
+    k = 0
+    while k < len(text):
+        c = text[k]
+        if c == "\n":
+            line += 1
+            if quote in ('"', "'"):
+                quote = None
+        elif quote:
+            if c == "\\" and quote == '"':
+                k += 1
+            elif c == quote:
+                quote = None
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            end = text.find("\n", k)
+            k = len(text) if end < 0 else end
+            continue
+        elif c in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest, where = depth, line
+        elif c in "]}":
+            depth -= 1
+        k += 1
+    return deepest, where
+
+
 def loads_scene(text: str, *, base: str | Path = ".", source: str = "<string>") -> SceneSpec:
     """Read a scene from TOML text; relative mesh paths are relative to ``base``.
 
@@ -593,8 +713,20 @@ def loads_scene(text: str, *, base: str | Path = ".", source: str = "<string>") 
     SceneFileError
         Naming the key, its line and its value (or the syntax error's line).
     """
+    deepest, where = _nesting(text)
+    if deepest > MAX_NESTING:
+        raise SceneFileError(
+            source,
+            "",
+            where,
+            _NOTHING,
+            f"tables and arrays nested {deepest} deep; a scene file needs 3 and may use "
+            f"{MAX_NESTING} (vislight.core.limits.MAX_NESTING)",
+        )
     try:
         raw = tomllib.loads(text)
+    except RecursionError:  # pragma: no cover - refused above
+        raise SceneFileError(source, "", where, _NOTHING, "nested too deeply") from None
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         m = re.search(r"at line (\d+)", msg)
@@ -606,11 +738,40 @@ def loads_scene(text: str, *, base: str | Path = ".", source: str = "<string>") 
     sweep_raw = raw.pop("sweep", None)
     settings = _validate(raw, chk)
     sweep: list[dict[str, Any]] = []
-    variants = []
+    variants: Sequence[dict[str, Any]] = []
     if sweep_raw is not None:
         sweep = _sweep_variants(sweep_raw, chk)
-        variants = [_apply(raw, values, chk) for values in sweep]  # every one is checked
+        # Every swept value is checked here, once (a sum over the lists, not their
+        # product); each figure's settings are validated when asked for (_Variants).
+        checked = set()
+        for values in sweep:
+            for key, value in values.items():
+                tag = (key, json.dumps(value, sort_keys=True, default=repr))
+                if tag not in checked:
+                    checked.add(tag)
+                    _apply(raw, {key: value}, chk)
+        variants = _Variants(raw, sweep, chk)
+        variants[0]  # noqa: B018 - the first figure whole, now
     return SceneSpec(settings, source, sweep, variants)
+
+
+class _Variants(Sequence):
+    """The validated settings of each figure of a sweep, built when first asked for."""
+
+    def __init__(self, raw: dict, sweep: list[dict[str, Any]], chk: _Checker) -> None:
+        self.raw, self.sweep, self.chk = raw, sweep, chk
+        self.done: dict[int, dict[str, Any]] = {}
+
+    def __len__(self) -> int:
+        return len(self.sweep)
+
+    def __getitem__(self, n: Any) -> Any:
+        if isinstance(n, slice):
+            return [self[k] for k in range(*n.indices(len(self)))]
+        n = range(len(self))[n]
+        if n not in self.done:
+            self.done[n] = _apply(self.raw, self.sweep[n], self.chk)
+        return self.done[n]
 
 
 def load_scene(path: str | Path) -> SceneSpec:
@@ -624,10 +785,29 @@ def load_scene(path: str | Path) -> SceneSpec:
     ...
     vislight.apps.scenefile.SceneFileError: /nonexistent.toml: no such scene file
     """
+    if isinstance(path, str) and "\0" in path:
+        raise SceneFileError(
+            repr(path), "", None, _NOTHING, "holds a NUL byte, which no file name can"
+        )
     p = Path(path)
-    if not p.is_file():
-        raise SceneFileError(str(p), "", None, _NOTHING, "no such scene file")
-    return loads_scene(p.read_text(encoding="utf-8"), base=p.parent, source=str(p))
+    try:
+        if not p.is_file():
+            raise SceneFileError(str(p), "", None, _NOTHING, "no such scene file")
+        data = p.read_bytes()
+    except OSError as exc:
+        reason = f"cannot read the scene file: {exc.strerror or exc}"
+        raise SceneFileError(str(p), "", None, _NOTHING, reason) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        reason = (
+            f"not UTF-8 text: byte 0x{data[exc.start]:02x} at column {column} ({exc.reason}); "
+            "a scene file is TOML, which is UTF-8"
+        )
+        raise SceneFileError(str(p), "", line, _NOTHING, reason) from None
+    return loads_scene(text, base=p.parent, source=str(p))
 
 
 # --------------------------------------------------------------------------- sweeps
@@ -661,6 +841,16 @@ def _sweep_variants(table: Any, chk: _Checker) -> list[dict[str, Any]]:
         if len(n) != 1:
             raise chk.fail(("sweep",), {k: len(v) for k, v in zip(keys, lists, strict=True)},
                            'combine = "zip" needs lists of one length')  # fmt: skip
+        count = len(lists[0])
+    else:
+        count = math.prod(len(v) for v in lists)
+    if count > MAX_SWEEP_FIGURES:
+        sizes = " x ".join(str(len(v)) for v in lists)
+        raise chk.fail(("sweep",), _NOTHING,
+                       f"{sizes} = {count} figures; a sweep plans at most {MAX_SWEEP_FIGURES} "
+                       "(vislight.core.limits.MAX_SWEEP_FIGURES): split it into several "
+                       "scene files")  # fmt: skip
+    if combine == "zip":
         combos = list(zip(*lists, strict=True))
     else:
         combos = list(itertools.product(*lists))
@@ -721,7 +911,22 @@ def expand_sweep(spec: SceneSpec) -> list[tuple[dict, dict]]:
     """
     if not spec.sweep:
         return [({}, spec.settings)]
-    return list(zip(spec.sweep, spec.variants, strict=True))
+    return _Pairs(spec.sweep, spec.variants)
+
+
+class _Pairs(Sequence):
+    """``(sweep values, settings)`` of each figure; settings validated when asked for."""
+
+    def __init__(self, sweep: Sequence[dict], variants: Sequence[dict]) -> None:
+        self.sweep, self.variants = sweep, variants
+
+    def __len__(self) -> int:
+        return len(self.sweep)
+
+    def __getitem__(self, n: Any) -> Any:
+        if isinstance(n, slice):
+            return [self[k] for k in range(*n.indices(len(self)))]
+        return self.sweep[n], self.variants[n]
 
 
 # --------------------------------------------------------------------------- from a mesh
@@ -756,22 +961,14 @@ def scene_from_mesh(path: str | Path, **options: Any) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------- building
 def read_mesh(path: str, dataset: int | None = None) -> Any:
-    """A surface (``pyvista.PolyData``) from a mesh file; ``dataset`` picks a block."""
-    import pyvista as pv
+    """A surface (``pyvista.PolyData``) from a mesh file; ``dataset`` picks a block.
 
-    mesh = pv.read(path)
-    if isinstance(mesh, pv.MultiBlock):
-        if dataset is not None:
-            if dataset >= len(mesh):
-                raise ValueError(f"dataset: {path!r} has {len(mesh)} blocks, not {dataset + 1}")
-            mesh = mesh[dataset]
-        else:
-            mesh = mesh.combine()
-    if not isinstance(mesh, pv.PolyData):
-        mesh = mesh.extract_surface(algorithm=None)
-    if mesh.n_points == 0:
-        raise ValueError(f"path: {path!r} holds no surface to render")
-    return mesh
+    :func:`vislight.io.meshfile.read_mesh` with ``surface=True``: every failure is one
+    :class:`~vislight.io.meshfile.MeshFileError` naming the file.
+    """
+    from vislight.io.meshfile import read_mesh as read
+
+    return read(path, dataset, surface=True)
 
 
 def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = None):
@@ -789,7 +986,9 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
     import pyvista as pv
 
     from vislight.core.materials import Material
+    from vislight.io.meshfile import check_drawable
     from vislight.plots.actors import set_material
+    from vislight.plots.nonfinite import without_nonfinite
     from vislight.renderers.lighting import Lighting
 
     w, h = settings["size"]
@@ -799,6 +998,13 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
     pl.ren_win.SetMultiSamples(0 if settings["backend"] in ("raytrace", "auto") else 4)
     pl.set_background(tuple(settings["background"]))
     for n, (m, mesh) in enumerate(zip(settings["meshes"], meshes, strict=True)):
+        name = f"meshes[{n}] {Path(m['path']).name}"
+        # Non-finite points are dropped (with the warning) before the camera sees the
+        # bounds: an Inf point placed the camera at garbage bounds.
+        mesh = without_nonfinite(mesh, name)
+        if mesh.n_cells == 0:
+            raise ValueError(f"path: {m['path']!r} holds no finite points (all are NaN or Inf)")
+        check_drawable(mesh, name)
         scalars = m.get("scalars")
         if scalars is not None and scalars not in mesh.array_names:
             raise ValueError(
@@ -807,14 +1013,18 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
             )
         kw: dict[str, Any] = {"scalars": scalars, "show_scalar_bar": bool(m["scalar_bar"])}
         if scalars is not None:
-            cmap = m["cmap"]
-            if isinstance(cmap, list):  # colours: a colormap through them
-                from matplotlib.colors import LinearSegmentedColormap
-
-                cmap = LinearSegmentedColormap.from_list(f"mesh{n}", cmap)
-            kw["cmap"] = cmap
+            kw["cmap"] = _colormap(m["cmap"], f"mesh{n}")
             if "clim" in m:
                 kw["clim"] = m["clim"]
+        elif "color" in m:  # explicit: the file's active scalars do not colour it
+            kw["color"] = tuple(m["color"])
+        for key in ("style", "show_edges", "edge_color", "point_size", "line_width"):
+            if key in m:
+                kw[key] = tuple(m[key]) if key == "edge_color" else m[key]
+        if m.get("points_as_spheres"):
+            kw["render_points_as_spheres"] = True
+        if "texture" in m:
+            kw["texture"] = pv.read_texture(m["texture"])
         interp = m.get("interpolation") or settings["lighting"]["interpolation"] or "phong"
         actor = pl.add_mesh(mesh, smooth_shading=interp != "flat", opacity=m["opacity"],
                             name=f"mesh{n}", **kw)  # fmt: skip
@@ -833,6 +1043,20 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
     else:
         lighting = Lighting.from_dict(light_spec)
     return pl, lighting
+
+
+def _colormap(cmap: Any, name: str) -> Any:
+    """A scene file's ``cmap``: a name, colours (a smooth map through them) or
+    ``{listed = [colours]}`` (one flat colour per band, as ``ListedColormap``)."""
+    if isinstance(cmap, dict):
+        from matplotlib.colors import ListedColormap
+
+        return ListedColormap(cmap["listed"], name=name)
+    if isinstance(cmap, list):
+        from matplotlib.colors import LinearSegmentedColormap
+
+        return LinearSegmentedColormap.from_list(name, cmap)
+    return cmap
 
 
 def _place_camera(pl: Any, cam: Mapping[str, Any]) -> None:
@@ -998,14 +1222,23 @@ def save_scene(
     samples: int = 4,
     max_depth: int = 2,
     size: tuple[int, int] | None = None,
+    subplot: tuple[int, int] | None = None,
 ) -> Path:
     """Write a scene file from a live plot: its meshes, camera, size and ``lighting``.
 
-    Each visible surface actor's dataset is written beside the scene file
-    (``NAME.mesh0.vtp``, ...; the file refers to them by relative path) with
-    its material (:func:`vislight.get_material`), scalar colouring (array,
-    colormap, range) and interpolation. The camera is written as position,
-    focal point, view up and view angle. Returns the path written.
+    Each visible actor's dataset is written beside the scene file (``NAME.mesh0.vtp``,
+    ...; the file refers to them by relative path) with its material
+    (:func:`vislight.get_material`), scalar colouring (array, colormap, range,
+    scalar bar), interpolation, style (surface, wireframe, points; points drawn as
+    spheres; point size, line width), edges and texture (``NAME.mesh0.png``). The
+    camera is written as position, focal point, view up and view angle. Returns the
+    path written.
+
+    A scene file holds one view: a plotter with several subplots is refused unless
+    ``subplot=(row, col)`` picks one (its own size is written). What a scene file
+    cannot hold is refused with an error naming the actor and the property (lines
+    drawn as tubes, text and other 2D actors, a texture without texture coordinates),
+    instead of being dropped.
 
     Examples
     --------
@@ -1020,51 +1253,136 @@ def save_scene(
     >>> load_scene(p).settings["meshes"][0]["material"]["name"]
     'jade'
     """
-    from vislight.io.output import write_text, write_with
-    from vislight.plots.actors import get_material
+    import matplotlib
+    import pyvista as pv
+
+    from vislight.io.output import write_image, write_text, write_with
+    from vislight.plots.actors import actor_name, get_material
+    from vislight.plots.nonfinite import mapper_input
     from vislight.renderers.lighting import Lighting
 
     if not isinstance(lighting, Lighting):
         raise TypeError(f"lighting must be a vislight Lighting, got {lighting!r}")
     if not hasattr(plotter, "renderer"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+    renderer = plotter.renderer
+    shape = tuple(getattr(plotter, "shape", (1, 1)))
+    n_views = len(plotter.renderers)
+    if subplot is not None:
+        try:
+            index = int(plotter.renderers.loc_to_index(tuple(subplot)))
+            renderer = plotter.renderers[index]
+        except (IndexError, TypeError, ValueError) as exc:
+            raise ValueError(f"subplot: {subplot!r} is not a subplot of shape {shape}") from exc
+    elif n_views > 1:
+        raise ValueError(
+            f"plotter: {n_views} subplots (shape {shape}); a scene file holds one view: "
+            "save each with subplot=(row, col), one file each"
+        )
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    meshes = []
-    for actor in plotter.renderer.GetActors():
-        mapper = actor.GetMapper()
-        if not actor.GetVisibility() or mapper is None or mapper.GetInput() is None:
-            continue
-        if actor.GetProperty().GetRepresentation() != 2:
-            continue
-        import pyvista as pv
+    props = renderer.GetViewProps()
+    props.InitTraversal()
+    for _ in range(props.GetNumberOfItems()):
+        prop = props.GetNextProp()
+        if prop.GetVisibility() and prop.IsA("vtkActor2D") and not prop.IsA("vtkScalarBarActor"):
+            raise ValueError(
+                f"plotter: a {prop.GetClassName()} (text, a title or another 2D overlay) "
+                "cannot be written into a scene file: remove it before saving, or save a "
+                "figure (vl.render(...).save) instead"
+            )
 
-        data = pv.wrap(mapper.GetInput())
+    def _address(obj: Any) -> str:
+        return obj.GetAddressAsString("vtkObjectBase") if obj is not None else ""
+
+    bars = {_address(b.GetLookupTable()) for b in getattr(plotter, "scalar_bars", {}).values()
+            if b.GetVisibility()}  # fmt: skip
+    meshes = []
+    for actor in renderer.GetActors():
+        mapper = actor.GetMapper()
+        data = mapper_input(mapper)
+        if not actor.GetVisibility() or data is None:
+            continue
+        prop = actor.GetProperty()
+        name = actor_name(actor)
+        data = pv.wrap(data)
         if data.n_points == 0:
             continue
-        mesh_path = out.with_name(f"{out.stem}.mesh{len(meshes)}.vtp")
+        if prop.GetRenderLinesAsTubes():
+            raise ValueError(
+                f"actor {name!r}: lines drawn as tubes (render_lines_as_tubes) cannot be "
+                "written into a scene file: turn the lines into tubes (mesh.tube()) first"
+            )
+        n = len(meshes)
+        mesh_path = out.with_name(f"{out.stem}.mesh{n}.vtp")
         surface = data if isinstance(data, pv.PolyData) else data.extract_surface()
+        scalars_on = bool(mapper.GetScalarVisibility() and getattr(mapper, "array_name", None))
+        if not scalars_on:  # drawn in its colour: the copy has no active scalars to apply
+            surface = surface.copy(deep=False)
+            surface.point_data.active_scalars_name = None
+            surface.cell_data.active_scalars_name = None
         write_with(mesh_path, lambda tmp, s=surface: s.save(str(tmp)))
         entry: dict[str, Any] = {"path": mesh_path.name}
-        if mapper.GetScalarVisibility() and getattr(mapper, "array_name", None):
+        if scalars_on:
             entry["scalars"] = str(mapper.array_name)
-            lut = getattr(mapper, "lookup_table", None)
-            name = getattr(getattr(lut, "cmap", None), "name", None)
-            import matplotlib
-
-            if isinstance(name, str) and name in matplotlib.colormaps:
-                entry["cmap"] = name
+            lut = mapper.GetLookupTable()
+            cmap_name = getattr(getattr(lut, "cmap", None), "name", None)
+            n_values = int(lut.GetNumberOfTableValues())
+            if (
+                isinstance(cmap_name, str)
+                and cmap_name in matplotlib.colormaps
+                and (n_values == 256 and not cmap_name.startswith("from_list"))
+            ):
+                entry["cmap"] = cmap_name
+            else:  # any other map: its table, exactly (a ListedColormap's bands)
+                entry["cmap"] = {"listed": [[float(c) for c in lut.GetTableValue(k)[:3]]
+                                            for k in range(n_values)]}  # fmt: skip
             entry["clim"] = [float(x) for x in mapper.GetScalarRange()]
-        interp = actor.GetProperty().GetInterpolationAsString().lower()
+            if _address(lut) in bars:
+                entry["scalar_bar"] = True
+        style = {0: "points", 1: "wireframe", 2: "surface"}[prop.GetRepresentation()]
+        if style != "surface":
+            entry["style"] = style
+        if style == "points" or prop.GetRenderPointsAsSpheres():
+            entry["point_size"] = float(prop.GetPointSize())
+            if prop.GetRenderPointsAsSpheres():
+                entry["points_as_spheres"] = True
+        if style == "wireframe" or surface.n_lines:
+            entry["line_width"] = float(prop.GetLineWidth())
+        if prop.GetEdgeVisibility():
+            entry["show_edges"] = True
+            entry["edge_color"] = [float(c) for c in prop.GetEdgeColor()]
+        texture = actor.GetTexture()
+        if texture is not None:
+            if surface.active_texture_coordinates is None:
+                raise ValueError(
+                    f"actor {name!r}: a texture, but its dataset has no texture "
+                    "coordinates to write"
+                )
+            image = pv.Texture(texture).to_array()
+            tex_path = out.with_name(f"{out.stem}.mesh{n}.png")
+            write_image(tex_path, np.ascontiguousarray(image[::-1]))  # row 0 at the top
+            entry["texture"] = tex_path.name
+        interp = prop.GetInterpolationAsString().lower()
         entry["interpolation"] = interp if interp in ("flat", "gouraud", "phong") else "phong"
-        entry["opacity"] = float(actor.GetProperty().GetOpacity())
+        entry["opacity"] = float(prop.GetOpacity())
         entry["material"] = get_material(actor).to_dict()
         meshes.append(entry)
     if not meshes:
-        raise ValueError("plotter: no visible surface to save")
-    cam = plotter.camera
-    w, h = size if size is not None else tuple(int(v) for v in plotter.window_size)
-    bg = [float(x) for x in plotter.renderer.GetBackground()]
+        raise ValueError("plotter: no visible mesh to save")
+    cam = renderer.GetActiveCamera()
+    if size is not None:
+        w, h = size
+    else:
+        vp = renderer.GetViewport()
+        ww, wh = (int(v) for v in plotter.window_size)
+        w, h = round(ww * (vp[2] - vp[0])), round(wh * (vp[3] - vp[1]))
+    if renderer.GetGradientBackground():
+        raise ValueError(
+            "plotter: a gradient background (set_background(..., top=...)) cannot be written "
+            "into a scene file, which holds one background colour"
+        )
+    bg = [float(x) for x in renderer.GetBackground()]
     camera = {
         "position": [float(x) for x in cam.GetPosition()],
         "focal_point": [float(x) for x in cam.GetFocalPoint()],

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vislight.core.diagnostics import plain
+from vislight.core.limits import MAX_LIGHT_SAMPLES, ResourceLimitError
 from vislight.core.validate import as_color, as_direction, as_scalar, as_vec3, frozen
 
 __all__ = [
@@ -203,9 +204,14 @@ def check_keys(data: Any, allowed: Any, who: str) -> dict[str, Any]:
 
 
 def _samples(kind: str, value: Any) -> int:
-    """A shadow-ray sample count: an integer >= 1."""
+    """A shadow-ray sample count: an integer in 1..``limits.MAX_LIGHT_SAMPLES``."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
         raise ValueError(f"{kind}.samples must be an integer >= 1, got {value!r}")
+    if value > MAX_LIGHT_SAMPLES:
+        raise ResourceLimitError(
+            f"{kind}.samples must be at most {MAX_LIGHT_SAMPLES} shadow rays per point "
+            f"(vislight.core.limits.MAX_LIGHT_SAMPLES; docs/reliability.md), got {int(value)}"
+        )
     return int(value)
 
 

@@ -27,16 +27,28 @@ __all__ = [
     "GL_MAX_LIGHT_VALUE",
     "GL_MAX_SIZE",
     "MAX_LIGHTS",
+    "MAX_LIGHT_SAMPLES",
+    "MAX_NESTING",
+    "MAX_RETRIES",
+    "MAX_SAMPLES",
+    "MAX_SWEEP_FIGURES",
     "MEMORY_FRACTION",
     "RAYTRACE_EXTENT",
+    "SCHEDULER_TIMEOUT",
+    "WORKERS_PER_CORE",
+    "ZOOM_RANGE",
     "ResourceLimitError",
     "available_memory",
     "check_backend_limits",
+    "check_count",
     "check_image_memory",
     "check_light_count",
     "check_scene_extent",
+    "check_workers",
+    "cpu_count",
     "gl_light_scale",
     "image_bytes",
+    "max_workers",
 ]
 
 #: Largest width or height the GL backends draw (Mesa llvmpipe's framebuffer limit,
@@ -72,8 +84,115 @@ GL_MAX_LIGHT_VALUE = 1e30
 RAYTRACE_EXTENT = (1e-12, 1e12)
 
 
+#: Most ray-traced samples per pixel (``samples=`` of the ray tracer, ``--samples``, a
+#: scene file's ``samples``). 4096 samples of a 1600x1200 figure are 7.9e9 camera rays,
+#: hours on 2 cores; past it the noise is far below one 8-bit step.
+MAX_SAMPLES = 4096
+
+#: Most shadow rays per point of a sized light (``PointLight(radius=..., samples=...)``,
+#: ``DistantLight(angle=..., samples=...)``). Each ray-traced sample of a lit point
+#: casts this many rays to the light: at 1024 a 160x120 frame with 4 samples per pixel
+#: casts 7.9e7 shadow rays per light (seconds on 2 cores); 10**6 ran for minutes. The
+#: soft shadow's noise falls as 1/sqrt(samples): 1024 leaves 3% of the penumbra's
+#: contrast, below what the camera samples average out.
+MAX_LIGHT_SAMPLES = 1024
+
+#: Camera zoom factors a scene file accepts (``camera.zoom``). 1e308 came out as a few
+#: flat colours (the view angle underflows); at 1e4 the view is 1/10000 of the scene,
+#: a detail of one pixel of the whole figure at 1600x1200 magnified to fill it.
+ZOOM_RANGE = (1e-4, 1e4)
+
+#: Most tries again of a failing figure in a batch (``retries=``, ``--retries``).
+MAX_RETRIES = 100
+
+#: Most worker processes per CPU core (``render_many(workers=...)``, ``--workers``):
+#: each worker renders single-threaded and holds its own GL context and caches (about
+#: 0.5 GB), so more than two per core only adds memory and task switching.
+WORKERS_PER_CORE = 2
+
+#: Most figures one scene file's ``[sweep]`` may plan. A sweep of 10**6 combinations
+#: took 136 s and 6 GB to load; its figures would take days. Split a larger study
+#: into several scene files.
+MAX_SWEEP_FIGURES = 10_000
+
+#: Deepest nesting of tables and arrays in a scene file. A scene file needs 3 levels
+#: (``meshes[0].material.color``); a 5000-deep inline table overflowed Python's
+#: recursion in the TOML reader.
+MAX_NESTING = 32
+
+#: Seconds to wait for a Dask scheduler given by address (``--scheduler``): a closed
+#: port fails within this time instead of distributed's 30 s default.
+SCHEDULER_TIMEOUT = 5.0
+
+
 class ResourceLimitError(ValueError):
     """Input this machine or backend cannot render in reasonable memory or time."""
+
+
+def cpu_count() -> int:
+    """CPU cores this process may run on (its affinity mask; else ``os.cpu_count()``)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def max_workers() -> int:
+    """Most worker processes a local batch starts here: :data:`WORKERS_PER_CORE` a core."""
+    return WORKERS_PER_CORE * cpu_count()
+
+
+def check_count(value: Any, field: str, lo: int, hi: int, limit_name: str = "") -> int:
+    """``value`` as an int in ``lo..hi``, or a ``ValueError``/``TypeError`` naming ``field``.
+
+    ``limit_name`` names the constant of this module that sets ``hi`` (said in the
+    error, with :class:`ResourceLimitError` when ``value`` is past it).
+
+    Examples
+    --------
+    >>> from vislight.core.limits import check_count, MAX_SAMPLES
+    >>> check_count(4, "samples", 1, MAX_SAMPLES)
+    4
+    >>> check_count(-3, "samples", 1, MAX_SAMPLES)
+    Traceback (most recent call last):
+    ...
+    ValueError: samples must be an integer in 1..4096, got -3
+    """
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{field} must be an integer in {lo}..{hi}, got {value!r}")
+    v = int(value)
+    if v < lo:
+        raise ValueError(f"{field} must be an integer in {lo}..{hi}, got {v}")
+    if v > hi:
+        where = f" (vislight.core.limits.{limit_name}; docs/reliability.md)" if limit_name else ""
+        raise ResourceLimitError(f"{field} must be an integer in {lo}..{hi}{where}, got {v}")
+    return v
+
+
+def check_workers(workers: Any, field: str = "workers") -> int:
+    """Refuse more worker processes than :func:`max_workers` (or fewer than 1).
+
+    Examples
+    --------
+    >>> from vislight.core.limits import check_workers
+    >>> check_workers(1)
+    1
+    >>> check_workers(10**6)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.core.limits.ResourceLimitError: workers must be an integer in 1..., got 1000000 ...
+    """
+    hi = max_workers()
+    try:
+        return check_count(workers, field, 1, hi)
+    except ResourceLimitError:
+        raise ResourceLimitError(
+            f"{field} must be an integer in 1..{hi}, got {workers} ({cpu_count()} CPU cores "
+            f"here, at most vislight.core.limits.WORKERS_PER_CORE = {WORKERS_PER_CORE} worker "
+            "processes a core; give scheduler= for a cluster of more machines)"
+        ) from None
 
 
 def available_memory() -> int:

@@ -30,7 +30,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MeshFileError", "check_binary_stl", "read_mesh"]
+__all__ = ["MeshFileError", "check_binary_stl", "check_drawable", "read_mesh", "vtk_quiet"]
 
 _STL_HEADER = 84  # 80 bytes of header, then the uint32 triangle count
 _STL_TRIANGLE = 50  # normal and 3 vertices (12 float32) and a uint16
@@ -129,16 +129,29 @@ def _first_reason(messages: list[Any]) -> str:
     return ""
 
 
-def read_mesh(path: str | os.PathLike[str]) -> Any:
+vtk_quiet = _vtk_quiet
+
+
+def read_mesh(
+    path: str | os.PathLike[str], dataset: int | None = None, *, surface: bool = False
+) -> Any:
     """Read a mesh file with :func:`pyvista.read`, or raise :class:`MeshFileError`.
 
-    A ``MultiBlock`` is combined; a dataset with no points or no cells is refused
-    ("holds no data"). Non-finite points are not refused here: the renderers drop
-    them with a warning (:mod:`vislight.plots.nonfinite`).
+    A ``MultiBlock`` is combined, or its block ``dataset`` taken; ``surface=True``
+    gives the outer surface (a ``PolyData``) of any other dataset. A dataset with no
+    points or no cells is refused ("holds no data"). Non-finite points are not
+    refused here: the renderers drop them with a warning (:mod:`vislight.plots.nonfinite`).
     """
     import pyvista as pv
 
-    p = Path(os.fspath(path))
+    text = os.fspath(path)
+    if "\0" in str(text):
+        raise MeshFileError(f"path: {str(text)!r} holds a NUL byte, which no file name can")
+    p = Path(text)
+    try:
+        p.exists()
+    except OSError as exc:  # a part longer than NAME_MAX
+        raise MeshFileError(f"path: cannot use {str(p)!r}: {exc.strerror or exc}") from None
     if not p.exists():
         raise MeshFileError(f"path: no such file {str(p)!r}")
     if not p.is_file():
@@ -171,9 +184,72 @@ def read_mesh(path: str | os.PathLike[str]) -> Any:
         reason = _first_reason(messages) or f"{type(error).__name__}: {text}"
         raise MeshFileError(f"path: cannot read {str(p)!r}: {reason}") from error
     if isinstance(mesh, pv.MultiBlock):
-        mesh = mesh.combine() if mesh.n_blocks else None
+        if dataset is not None:
+            if not 0 <= dataset < mesh.n_blocks:
+                raise MeshFileError(
+                    f"dataset: {str(p)!r} has {mesh.n_blocks} blocks, not {dataset + 1}"
+                )
+            mesh = mesh[dataset]
+            if isinstance(mesh, pv.MultiBlock):
+                mesh = mesh.combine() if mesh.n_blocks else None
+        else:
+            mesh = mesh.combine() if mesh.n_blocks else None
     if mesh is None or mesh.n_points == 0 or mesh.n_cells == 0:
         reason = _first_reason(messages)
         why = f" (the reader said: {reason})" if reason else ""
         raise MeshFileError(f"path: {str(p)!r} holds no data (no points or cells){why}")
+    if surface and not isinstance(mesh, pv.PolyData):
+        mesh = mesh.extract_surface(algorithm=None)
+        if mesh.n_points == 0:
+            raise MeshFileError(f"path: {str(p)!r} holds no surface to render")
     return mesh
+
+
+def check_drawable(mesh: Any, name: str) -> None:
+    """Refuse a mesh that would be drawn as nothing, naming it (``name``).
+
+    Its points all coincide (e.g. float32 coordinates of 1e7 that round to one point),
+    or it has faces and every one has zero area (points on a line, or rounded onto two
+    points): the figure would be empty. Lines and vertices are not checked for area.
+
+    Examples
+    --------
+    >>> import numpy as np, pyvista as pv
+    >>> from vislight.io.meshfile import check_drawable
+    >>> flat = pv.PolyData(np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0.0]]), faces=[3, 0, 1, 2])
+    >>> check_drawable(flat, "line.vtk")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.io.meshfile.MeshFileError: path: 'line.vtk': every one of its 1 faces has zero ...
+    """
+    import numpy as np
+    import pyvista as pv
+
+    ds = pv.wrap(mesh)
+    if ds.n_points == 0:
+        raise MeshFileError(f"path: {name!r} holds no points to draw")
+    b = np.asarray(ds.bounds, dtype=np.float64)
+    lo, hi = b[0::2], b[1::2]
+    if np.all(np.isfinite(b)) and not np.any(hi > lo):
+        raise MeshFileError(
+            f"path: all {ds.n_points} points of {name!r} coincide at {tuple(lo.tolist())}: "
+            "nothing to draw"
+        )
+    if not isinstance(ds, pv.PolyData):
+        return
+    faces = ds.GetNumberOfPolys() + ds.GetNumberOfStrips()
+    if faces == 0:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sized = ds.compute_cell_sizes(length=False, area=True, volume=False)
+    area = np.asarray(sized.cell_data["Area"], dtype=np.float64)
+    if not np.any(area > 0):
+        span = float(np.linalg.norm(hi - lo)) if np.all(np.isfinite(b)) else float("nan")
+        distinct = len(np.unique(np.asarray(ds.points), axis=0))
+        raise MeshFileError(
+            f"path: {name!r}: every one of its {faces} faces has zero area ({distinct} "
+            f"distinct points, {span:.3g} across, stored as {np.asarray(ds.points).dtype}): "
+            "nothing to draw; a float32 mesh far from the origin loses its shape "
+            "(translate it nearer the origin, or store float64)"
+        )

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from vislight.core.diagnostics import NonFiniteGeometryWarning
 
-__all__ = ["clean_plotter", "nonfinite_points", "without_nonfinite"]
+__all__ = ["clean_plotter", "mapper_input", "nonfinite_points", "without_nonfinite"]
 
 _CLEANED = "_vislight_finite"  # field-data flag on the copies this module made
 
@@ -95,6 +95,23 @@ def without_nonfinite(mesh: Any, name: str) -> Any:
     return clean
 
 
+def mapper_input(mapper: Any) -> Any:
+    """The dataset a mapper draws, or ``None``.
+
+    PyVista feeds a mapper through a pipeline when it colours by scalars: the mapper's
+    ``GetInput()`` is then empty until the pipeline runs. This runs it (the producer's
+    ``Update``) and returns its output.
+    """
+    if mapper is None or not mapper.GetNumberOfInputPorts():
+        return None
+    if mapper.GetNumberOfInputConnections(0):
+        producer = mapper.GetInputAlgorithm()
+        if producer is not None:
+            producer.Update()
+            return producer.GetOutputDataObject(0)
+    return mapper.GetInputDataObject(0, 0)
+
+
 def clean_plotter(plotter: Any) -> int:
     """Draw every actor of ``plotter`` without its non-finite points (GL backends).
 
@@ -113,11 +130,16 @@ def clean_plotter(plotter: Any) -> int:
             mapper = actor.GetMapper() if hasattr(actor, "GetMapper") else None
             if mapper is None or not hasattr(mapper, "SetInputData"):
                 continue
-            data = mapper.GetInputDataObject(0, 0) if mapper.GetNumberOfInputPorts() else None
+            data = mapper_input(mapper)
             if data is None or not hasattr(data, "GetNumberOfPoints"):
                 continue
             clean = without_nonfinite(data, actor_name(actor))
             if clean is not data:
                 mapper.SetInputData(clean)
                 changed += 1
+                # A camera placed while the Inf points counted has a non-finite depth
+                # range, which draws nothing: recompute it from what is drawn.
+                near, far = ren.GetActiveCamera().GetClippingRange()
+                if not (np.isfinite(near) and np.isfinite(far)):
+                    ren.ResetCameraClippingRange()
     return changed
