@@ -7,6 +7,11 @@ default or "wrote" for a wrong picture.
 
 from __future__ import annotations
 
+import json
+import os
+import socket
+import warnings
+
 import numpy as np
 import pytest
 import pyvista as pv
@@ -231,3 +236,248 @@ def test_sized_light_samples_are_bounded():
     with pytest.raises(ValueError, match="MAX_LIGHT_SAMPLES"):
         vl.Light.from_dict({"kind": "point", "position": [0, 0, 1], "radius": 0.1,
                             "samples": 10**6})  # fmt: skip
+
+
+# --------------------------------------------------------------------------- batches
+BATCH = {"size": (32, 24), "backend": "vtk"}
+
+
+def test_same_stems_in_different_folders_keep_their_folders(tmp_path):
+    for sub, shape in (("a", pv.Sphere()), ("b", pv.Cube()), ("b/c", pv.Cone())):
+        (tmp_path / sub).mkdir(parents=True)
+        shape.triangulate().save(tmp_path / sub / "s.vtk")
+    inputs = [str(tmp_path / sub / "s.vtk") for sub in ("a", "b", "b/c")]
+    m = vl.render_many(inputs, tmp_path / "out", **BATCH)
+    outs = [f["output"] for f in m["figures"]]
+    assert outs == ["a/s.png", "b/s.png", "b/c/s.png"]
+    digests = set()
+    for f in m["figures"]:
+        from vislight.apps.batch import file_digest
+
+        assert file_digest(tmp_path / "out" / f["output"]) == f["sha256"]
+        digests.add(f["sha256"])
+    assert len(digests) == 3  # three different pictures, none overwritten
+
+
+def test_one_writer_per_output_folder(tmp_path):
+    from vislight.apps.batch import LOCK, FolderLockedError, folder_lock
+
+    pv.Sphere().save(tmp_path / "s.vtk")
+    out = tmp_path / "out"
+    out.mkdir()
+    with folder_lock(out):
+        with pytest.raises(FolderLockedError) as info:
+            vl.render_many([str(tmp_path / "s.vtk")], out, **BATCH)
+    assert f"pid {os.getpid()}" in str(info.value) and socket.gethostname() in str(info.value)
+    assert not (out / LOCK).exists() and not (out / "s.png").exists()
+    # a lock left by a process that is gone is taken over
+    (out / LOCK).write_text(json.dumps({"pid": 2**22 + 12345, "host": socket.gethostname()}))
+    assert vl.render_many([str(tmp_path / "s.vtk")], out, **BATCH)["summary"]["ok"] == 1
+    assert not (out / LOCK).exists()
+
+
+def _pvd(folder, timesteps, files=None):
+    pv.Sphere().save(folder / "f.vtp")
+    files = files or ["f.vtp"] * len(timesteps)
+    pairs = zip(timesteps, files, strict=True)
+    sets = "".join(f'<DataSet timestep="{t}" file="{f}"/>' for t, f in pairs)
+    (folder / "run.pvd").write_text(f'<VTKFile type="Collection"><Collection>{sets}'
+                                    "</Collection></VTKFile>")  # fmt: skip
+    return folder / "run.pvd"
+
+
+@pytest.mark.parametrize("t", ["nan", "inf", "-Infinity"])
+def test_non_finite_pvd_timestep_is_refused_naming_file_and_value(tmp_path, t):
+    path = _pvd(tmp_path, ["0", t])
+    with pytest.raises(ValueError, match=rf"run.pvd: DataSet 1 timestep = '{t}'.*finite"):
+        vl.render_many([str(path)], tmp_path / "out", **BATCH)
+
+
+def test_a_pvd_that_lists_itself_is_a_clear_error(tmp_path):
+    path = _pvd(tmp_path, ["0", "1"], ["f.vtp", "run.pvd"])
+    with pytest.raises(ValueError, match="'run.pvd' is the collection itself"):
+        vl.render_many([str(path)], tmp_path / "out", **BATCH)
+
+
+def test_the_manifest_is_strict_json(tmp_path):
+    path = _pvd(tmp_path, ["0", "1.5"])
+    vl.render_many([str(path)], tmp_path / "out", **BATCH)
+    text = (tmp_path / "out" / "manifest.json").read_text()
+
+    def refuse(name):
+        raise ValueError(f"not strict JSON: {name}")
+
+    data = json.loads(text, parse_constant=refuse)
+    assert [f["time"] for f in data["figures"]] == [0.0, 1.5]
+
+
+@pytest.mark.parametrize("content", ["[1, 2]", "3", '{"figures": 7}'])
+def test_a_manifest_that_is_not_one_is_a_clear_error(tmp_path, content):
+    pv.Sphere().save(tmp_path / "s.vtk")
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "manifest.json").write_text(content)
+    with pytest.raises(ValueError, match="is not a vislight manifest"):
+        vl.render_many([str(tmp_path / "s.vtk")], tmp_path / "out", **BATCH)
+
+
+def test_a_corrupt_mesh_in_a_batch_names_the_file_and_keeps_stderr_clean(tmp_path, capfd):
+    pv.Sphere().save(tmp_path / "good.vtk")
+    (tmp_path / "bad.vtk").write_bytes(b"# vtk DataFile Version 3.0\nx\nBINARY\n" + bytes(200))
+    m = vl.render_many([str(tmp_path / "good.vtk"), str(tmp_path / "bad.vtk")],
+                       tmp_path / "out", retries=0, **BATCH)  # fmt: skip
+    bad = [f for f in m["figures"] if f["status"] == "failed"]
+    assert len(bad) == 1 and "bad.vtk" in bad[0]["error"]
+    err = capfd.readouterr().err
+    assert "ERR|" not in err and "vtkDataReader" not in err, err
+
+
+def test_a_scheduler_at_a_closed_port_fails_quickly(tmp_path):
+    import time
+
+    pv.Sphere().save(tmp_path / "s.vtk")
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match=rf"scheduler: no Dask scheduler answers at .*:{port}"):
+        vl.render_many([str(tmp_path / "s.vtk")], tmp_path / "out",
+                       scheduler=f"tcp://127.0.0.1:{port}", **BATCH)  # fmt: skip
+    assert time.monotonic() - t0 < 3 * limits.SCHEDULER_TIMEOUT  # not distributed's 30 s
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [({"retries": -1}, "retries must be an integer in 0..100, got -1"),
+     ({"retries": 10**6}, "MAX_RETRIES"),
+     ({"workers": 1000}, "CPU cores here"),
+     ({"workers": 0}, "workers must be")],
+)  # fmt: skip
+def test_batch_options_out_of_range_are_refused(tmp_path, kw, match):
+    pv.Sphere().save(tmp_path / "s.vtk")
+    with pytest.raises(ValueError, match=match):
+        vl.render_many([str(tmp_path / "s.vtk")], tmp_path / "out", **kw, **BATCH)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("opt", [["--retries", "-1"], ["--workers", "1000"]])
+def test_cli_batch_options_are_checked_for_one_figure_too(tmp_path, capsys, opt):
+    pv.Sphere().save(tmp_path / "s.vtk")
+    assert main(["render", str(tmp_path / "s.vtk"), "-o", str(tmp_path / "s.png"), *opt]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("vislight render: error: ") and opt[0][2:] in err
+    assert not (tmp_path / "s.png").exists()
+
+
+# --------------------------------------------------------------------------- the CLI
+@pytest.fixture
+def sphere(tmp_path):
+    path = tmp_path / "s.vtk"
+    pv.Sphere(theta_resolution=8, phi_resolution=8).save(path)
+    return path
+
+
+def _error(capsys) -> str:
+    cap = capsys.readouterr()
+    assert "wrote" not in cap.out and "Traceback" not in cap.err
+    lines = [line for line in cap.err.splitlines() if "error:" in line]
+    assert len(lines) == 1, cap.err
+    return lines[0]
+
+
+@pytest.mark.parametrize("samples", ["-3", "0", str(limits.MAX_SAMPLES + 1)])
+@pytest.mark.parametrize("backend", ["shader", "raytrace"])
+def test_cli_samples_out_of_range_are_refused(sphere, capsys, samples, backend):
+    out = sphere.with_suffix(".png")
+    args = ["render", str(sphere), "-o", str(out), "--size", "32x24", "--backend", backend]
+    assert main([*args, "--samples", samples]) == 2
+    assert "samples must be an integer in 1..4096" in _error(capsys)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("backend", ["shader", "raytrace"])
+def test_a_render_time_exception_fails_the_command(sphere, capsys, monkeypatch, backend):
+    import vislight.renderers.dispatch as dispatch
+    from vislight.renderers.lighting import Lighting
+
+    def broken(*_):
+        raise np.linalg.LinAlgError("Singular matrix")
+
+    if backend == "shader":  # an observer on the renderer, as the shader backend has
+        original = Lighting.apply
+
+        def apply_then_break(self, plotter, backend="vtk"):
+            handle = original(self, plotter, backend=backend)
+            plotter.renderer.AddObserver("StartEvent", broken)
+            return handle
+
+        monkeypatch.setattr(Lighting, "apply", apply_then_break)
+    else:  # vl.render with a VTK render inside it that fails in an observer
+        render = dispatch.render
+
+        def render_then_break(plotter, *a, **kw):
+            plotter.renderer.AddObserver("StartEvent", broken)
+            plotter.render()
+            return render(plotter, *a, **kw)
+
+        monkeypatch.setattr(dispatch, "render", render_then_break)
+    out = sphere.with_suffix(".png")
+    args = ["render", str(sphere), "-o", str(out), "--size", "32x24", "--backend", backend,
+            "--samples", "1"]  # fmt: skip
+    status = main(args)
+    line = _error(capsys)
+    assert status == 1 and "LinAlgError: Singular matrix" in line and "not written" in line
+    assert not out.exists()
+
+
+def test_a_render_time_exception_fails_a_scene_file(folder, capsys, monkeypatch):
+    from vislight.renderers.lighting import Lighting
+
+    original = Lighting.apply
+
+    def apply_then_break(self, plotter, backend="vtk"):
+        handle = original(self, plotter, backend=backend)
+        plotter.renderer.AddObserver("StartEvent", lambda *_: 1 / 0)
+        return handle
+
+    monkeypatch.setattr(Lighting, "apply", apply_then_break)
+    (folder / "s.toml").write_text('size = [32, 24]\nbackend = "shader"\n' + MESH)
+    assert main(["render", str(folder / "s.toml")]) == 1
+    assert "ZeroDivisionError" in _error(capsys)
+    assert not (folder / "s.png").exists()
+
+
+def test_zero_area_triangles_are_an_error_naming_the_mesh(tmp_path, capsys):
+    pts = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0.0]])
+    pv.PolyData(pts, faces=[3, 0, 1, 2, 3, 1, 2, 3]).save(tmp_path / "flat.vtk")
+    assert main(["render", str(tmp_path / "flat.vtk"), "-o", str(tmp_path / "f.png")]) == 2
+    line = _error(capsys)
+    assert "flat.vtk" in line and "every one of its 2 faces has zero area" in line
+
+
+def test_a_float32_mesh_collapsing_to_two_points_is_an_error(tmp_path, capsys, folder):
+    s = pv.Sphere(theta_resolution=8, phi_resolution=8)
+    s.points = (s.points.astype(np.float64) + (1e7 + 0.5, 1e7, 1e7)).astype(np.float32)
+    assert len(np.unique(s.points, axis=0)) == 2  # float32 steps by 1 at 1e7
+    s.save(tmp_path / "far.vtk")
+    assert main(["render", str(tmp_path / "far.vtk"), "-o", str(tmp_path / "f.png")]) == 2
+    line = _error(capsys)
+    assert "far.vtk" in line and "zero area" in line and "float32" in line
+    (folder / "far.toml").write_text(f'[[meshes]]\npath = "{tmp_path / "far.vtk"}"\n')
+    assert main(["render", str(folder / "far.toml")]) == 2
+    assert "far.vtk" in _error(capsys)
+
+
+def test_an_empty_picture_is_never_wrote(folder, capsys):
+    pv.Sphere(radius=1e-6).save(folder / "tiny.vtk")
+    pv.Sphere(radius=1.0, center=(1e6, 0, 0)).save(folder / "unit.vtk")
+    for backend in ("vtk", "shader"):
+        (folder / "e.toml").write_text(
+            f'size = [64, 48]\nbackend = "{backend}"\n[[meshes]]\npath = "tiny.vtk"\n'
+            '[[meshes]]\npath = "unit.vtk"\n'
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            assert main(["render", str(folder / "e.toml")]) == 2
+        line = _error(capsys)
+        assert "nothing of 'tiny.vtk', 'unit.vtk' is drawn" in line
+        assert not (folder / "e.png").exists()

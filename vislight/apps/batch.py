@@ -304,10 +304,18 @@ def plan(
             s = scene_from_mesh(first, **mesh_kw)
             figures.append((first, Path(first).stem, s, {}, {s["meshes"][0]["path"]:
                                                               file_digest(first)}))  # fmt: skip
+    # Outputs keep the inputs' folders below their common folder: a/s.vtk and b/s.vtk
+    # give a/s.png and b/s.png (inputs in one folder give plain names).
+    folders = [Path(os.path.abspath(source)).parent for source, *_ in figures]
+    root = Path(os.path.commonpath([str(f) for f in folders])) if folders else Path(".")
     jobs, names = [], collections.Counter()
-    for n, (source, stem, s, label, digests) in enumerate(figures):
-        names[stem] += 1
-        out = f"{stem}.png" if names[stem] == 1 else f"{stem}-{names[stem]}.png"
+    for n, ((source, stem, s, label, digests), where) in enumerate(
+        zip(figures, folders, strict=True)
+    ):
+        rel = where.relative_to(root).as_posix()
+        name = f"{rel}/{stem}" if rel != "." else stem
+        names[name] += 1
+        out = f"{name}.png" if names[name] == 1 else f"{name}-{names[name]}.png"
         jobs.append(FigureJob(n, source, out, s, label, job_hash(s, digests)))
     return jobs
 
@@ -421,11 +429,14 @@ def render_job(job: FigureJob, outdir: str) -> dict[str, Any]:
     keep_geometries()
     first = _CACHE.tasks == 0
     _CACHE.tasks += 1
-    img, info = render_settings(job.settings, _CACHE.meshes_of(job.settings))
-    path = write_image(Path(outdir) / job.output, img)
+    with _vtk_messages() as said:
+        img, info = render_settings(job.settings, _CACHE.meshes_of(job.settings))
+    target = Path(outdir) / job.output
+    target.parent.mkdir(parents=True, exist_ok=True)
+    path = write_image(target, img)
     return {"backend": info["backend"], "reason": info["reason"], "rays": info["rays"],
             "seconds": time.perf_counter() - t0, "sha256": file_digest(path),
-            "worker": _where(), "first_task": first}  # fmt: skip
+            "worker": _where(), "first_task": first, "vtk": said}  # fmt: skip
 
 
 def render_tile(job: FigureJob, tile: int, tiles: int) -> dict[str, Any]:
@@ -468,7 +479,9 @@ def stitch(job: FigureJob, outdir: str, *parts: dict[str, Any]) -> dict[str, Any
     flat = np.concatenate([p["pixels"].reshape(-1, 3) for p in ordered])
     if flat.shape[0] != w * h:
         raise RuntimeError(f"tiles cover {flat.shape[0]} pixels, the image has {w * h}")
-    path = write_image(Path(outdir) / job.output, flat.reshape(h, w, 3))
+    target = Path(outdir) / job.output
+    target.parent.mkdir(parents=True, exist_ok=True)
+    path = write_image(target, flat.reshape(h, w, 3))
     return {"backend": "raytrace", "reason": f"ray traced in {len(parts)} tiles",
             "rays": sum(p["rays"] for p in parts),
             "seconds": sum(p["seconds"] for p in parts) + time.perf_counter() - t0,
@@ -478,14 +491,28 @@ def stitch(job: FigureJob, outdir: str, *parts: dict[str, Any]) -> dict[str, Any
 
 # --------------------------------------------------------------------------- engines
 def _load_manifest(outdir: Path) -> dict[str, dict]:
+    """The records of the folder's manifest by output name ({} without one).
+
+    A manifest that is not JSON (a write cut short outside vislight) is rendered over;
+    one that is JSON but not a vislight manifest (a list, a number, figures that are
+    not records) is refused: the folder holds someone else's ``manifest.json``.
+    """
     p = outdir / MANIFEST
     if not p.is_file():
         return {}
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
-        return {f["output"]: f for f in data.get("figures", []) if isinstance(f, dict)}
-    except (ValueError, KeyError, TypeError):
+    except (ValueError, OSError):
         return {}  # an unreadable manifest: everything is rendered again
+    figures = data.get("figures", []) if isinstance(data, dict) else None
+    if not isinstance(figures, list):
+        what = type(figures if isinstance(data, dict) else data).__name__
+        where = "its figures are" if isinstance(data, dict) else "it holds"
+        raise ValueError(
+            f"output: {str(p)!r} is not a vislight manifest ({where} a JSON {what}, not "
+            "records of figures): remove it, or write the batch into another folder"
+        )
+    return {f["output"]: f for f in figures if isinstance(f, dict) and "output" in f}
 
 
 def _done(prev: Mapping[str, Any] | None, job: FigureJob, outdir: Path) -> bool:
@@ -534,7 +561,9 @@ class _Manifest:
         from vislight.io.output import write_text
 
         data = self.data()
-        write_text(self.path, json.dumps(data, indent=1, default=_jsonable) + "\n")
+        # Strict JSON: NaN and Infinity are refused (no JSON reader takes them).
+        write_text(self.path, json.dumps(data, indent=1, default=_jsonable,
+                                         allow_nan=False) + "\n")  # fmt: skip
         self.last = time.perf_counter()
         return data
 
@@ -730,16 +759,15 @@ def render_many(
 
     if isinstance(inputs, str | Path):
         inputs = [inputs]
-    for name, value, lo in (("workers", workers, 1), ("tiles", tiles, 1), ("retries", retries, 0)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-            raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
+    check_batch_options(workers=workers, tiles=tiles, retries=retries, local=client is None
+                        and scheduler is None)  # fmt: skip
     if client is not None and scheduler is not None:
         raise ValueError("give client or scheduler, not both")
     outdir = Path(output)
     if outdir.exists() and not outdir.is_dir():
         raise ValueError(f"output: {str(outdir)!r} is not a folder")
     outdir.mkdir(parents=True, exist_ok=True)
-    with cluster(workers, scheduler, client) as client:
+    with folder_lock(outdir), cluster(workers, scheduler, client) as client:
         if client is not None:
             client.register_plugin(_plugin())
 
@@ -778,13 +806,144 @@ def render_many(
         return manifest.write()
 
 
+def check_batch_options(*, workers: Any = 1, tiles: Any = 1, retries: Any = 2,
+                        local: bool = True) -> None:  # fmt: skip
+    """Refuse batch options out of range, naming the option and the limit.
+
+    ``workers`` (local processes) up to :func:`vislight.core.limits.max_workers`,
+    ``retries`` up to :data:`~vislight.core.limits.MAX_RETRIES`, ``tiles`` up to 4096.
+
+    Examples
+    --------
+    >>> from vislight.apps.batch import check_batch_options
+    >>> check_batch_options(retries=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: retries must be an integer in 0..100, got -1
+    """
+    from vislight.core.limits import MAX_RETRIES, check_count, check_workers
+
+    if local:
+        check_workers(workers)
+    else:
+        check_count(workers, "workers", 1, 1 << 20)
+    check_count(tiles, "tiles", 1, 4096)
+    check_count(retries, "retries", 0, MAX_RETRIES, "MAX_RETRIES")
+
+
+#: The lock file of an output folder being written (``folder_lock``).
+LOCK = ".vislight-render.lock"
+
+
+class FolderLockedError(ValueError):
+    """An output folder another ``vislight render`` is writing into."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def folder_lock(outdir: str | Path):
+    """Hold ``outdir``'s lock file while a batch writes into it: one writer a folder.
+
+    The lock (``.vislight-render.lock``, created atomically) holds the writer's pid,
+    host and start time. A second batch into the folder is refused with
+    :class:`FolderLockedError` naming them; a lock left by a process of this host that
+    no longer runs is taken over. The lock is removed at the end.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from vislight.apps.batch import folder_lock
+    >>> d = tempfile.mkdtemp()
+    >>> with folder_lock(d):
+    ...     with folder_lock(d):
+    ...         pass  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.apps.batch.FolderLockedError: output: ... is being written by another batch (pid ...
+    """
+    import socket
+
+    path = Path(outdir) / LOCK
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "since": time.time()}
+    for _ in range(3):
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        except FileExistsError:
+            try:
+                other = json.loads(path.read_text(encoding="utf-8"))
+                pid, host = int(other["pid"]), str(other["host"])
+            except (OSError, ValueError, KeyError, TypeError):
+                other, pid, host = {}, None, "?"
+            if other and host == me["host"] and not _alive(pid):
+                path.unlink(missing_ok=True)  # its writer is gone: a stale lock
+                continue
+            since = other.get("since") if isinstance(other, dict) else None
+            when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(since)) if since else "?"
+            raise FolderLockedError(
+                f"output: {str(Path(outdir))!r} is being written by another batch (pid {pid} "
+                f"on host {host!r}, since {when}): wait for it to finish, or write into "
+                f"another folder; if that process is gone, remove {str(path)!r}"
+            ) from None
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(me, fh)
+        break
+    else:  # pragma: no cover - three stale locks in a row
+        raise FolderLockedError(f"output: cannot take the lock {str(path)!r}")
+    try:
+        yield path
+    finally:
+        path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _vtk_messages():
+    """What VTK says while a figure renders: kept for the figure's record (its ``vtk``
+    field), not printed on stderr. Python warnings pass as they are."""
+    import logging
+
+    import vtk
+
+    from vislight.io.meshfile import _first_reason
+
+    said: list[str] = []
+    out = vtk.vtkStringOutputWindow()
+    previous = vtk.vtkOutputWindow.GetInstance()
+    vtk.vtkOutputWindow.SetInstance(out)
+    verbosity = vtk.vtkLogger.GetCurrentVerbosityCutoff()
+    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    root = logging.getLogger()
+    level = root.level
+    root.setLevel(logging.CRITICAL)  # pyvista's VtkErrorCatcher logs on the root logger
+    try:
+        yield said
+    finally:
+        vtk.vtkOutputWindow.SetInstance(previous)
+        vtk.vtkLogger.SetStderrVerbosity(verbosity)
+        root.setLevel(level)
+        reason = _first_reason([out.GetOutput()])
+        if reason:
+            said.append(reason)
+
+
 def _remove_partial(outdir: Path, jobs: Sequence[FigureJob]) -> None:
     """Temporary files a killed worker left mid-write (``vislight.io.output``'s ``.NAME.*.part``).
 
     The figure itself was rendered again by another worker; its temporary file is junk.
     """
     for job in jobs:
-        for junk in outdir.glob(f".{glob.escape(job.output)}.*.part*"):
+        out = outdir / job.output
+        if not out.parent.is_dir():
+            continue
+        for junk in out.parent.glob(f".{glob.escape(out.name)}.*.part*"):
             junk.unlink(missing_ok=True)
 
 
@@ -808,7 +967,16 @@ def cluster(workers: int = 1, scheduler: str | None = None, client: Any = None):
     elif scheduler is not None:
         from distributed import Client
 
-        with Client(scheduler) as own:
+        from vislight.core.limits import SCHEDULER_TIMEOUT
+
+        try:
+            own = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ValueError(
+                f"scheduler: no Dask scheduler answers at {scheduler!r} within "
+                f"{SCHEDULER_TIMEOUT:g} s ({type(exc).__name__}: {exc})"
+            ) from None
+        with own:
             yield own
     elif workers > 1:
         import logging
@@ -888,6 +1056,8 @@ def run(args: argparse.Namespace) -> int:
     """
     from vislight.apps.demo import parse_size
 
+    check_batch_options(workers=args.workers, tiles=args.tiles, retries=args.retries,
+                        local=args.scheduler is None)  # fmt: skip
     if not wants_batch(args):
         path = str(args.path[0])
         if not _is_scene(path):

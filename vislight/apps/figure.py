@@ -8,7 +8,10 @@ its bounds (:func:`studio_lighting`), and rendered by :func:`vislight.render`.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
 import time
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +20,100 @@ import numpy as np
 from vislight.apps.demo import BACKENDS, parse_size
 from vislight.core.diagnostics import plain
 
-__all__ = ["render_file", "report_plotter", "studio_lighting"]
+__all__ = [
+    "EmptyFigureError",
+    "RenderError",
+    "check_not_empty",
+    "render_errors",
+    "render_file",
+    "report_plotter",
+    "studio_lighting",
+]
+
+
+class RenderError(RuntimeError):
+    """An exception raised inside VTK's render (a render observer): the image is wrong."""
+
+
+class EmptyFigureError(ValueError):
+    """A rendered figure in which nothing is drawn (every pixel is the background)."""
+
+
+@contextlib.contextmanager
+def render_errors(what: str) -> Iterator[list[BaseException]]:
+    """Turn an exception raised inside VTK's render into a :class:`RenderError`.
+
+    VTK calls Python observers (the shader backend's, a user's) from C++ and only
+    prints what they raise (through ``sys.excepthook``): the render goes on and the
+    image is wrong. Inside this context such an exception is recorded instead of
+    printed, and raised as :class:`RenderError` naming ``what`` when the context ends.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight.apps.figure import render_errors
+    >>> pl = pv.Plotter(off_screen=True, window_size=(16, 16))
+    >>> def fail(*_):
+    ...     raise ZeroDivisionError("in an observer")
+    >>> _ = pl.renderer.AddObserver("StartEvent", fail)
+    >>> with render_errors("figure"):
+    ...     _ = pl.screenshot(return_img=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.apps.figure.RenderError: figure: the render failed inside VTK (ZeroDivisionError: ...
+    >>> pl.close()
+    """
+    caught: list[BaseException] = []
+    previous = sys.excepthook
+
+    def record(kind: Any, value: BaseException, tb: Any) -> None:
+        caught.append(value)
+
+    sys.excepthook = record
+    try:
+        yield caught
+    finally:
+        sys.excepthook = previous
+    if caught:
+        first = caught[0]
+        raise RenderError(
+            f"{what}: the render failed inside VTK ({type(first).__name__}: {first}); the "
+            "image would be wrong, so it is not written"
+        ) from first
+
+
+def check_not_empty(image: Any, background: Sequence[float], meshes: Sequence[str]) -> None:
+    """Refuse a rendered image in which every pixel is the ``background`` colour.
+
+    ``meshes`` names what should have been drawn. Raises :class:`EmptyFigureError`:
+    nothing is visible (all of it outside the view or the depth range, or smaller than
+    a pixel), and "wrote" would be false success.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vislight.apps.figure import check_not_empty
+    >>> check_not_empty(np.full((4, 4, 3), 255, np.uint8), (1, 1, 1), ["a.vtk"])
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    vislight.apps.figure.EmptyFigureError: figure: every pixel is the background ... 'a.vtk' ...
+    """
+    from vislight.core.color import to_uint8
+
+    img = np.asarray(image)[..., :3]
+    if img.size == 0 or not np.all(img == img.reshape(-1, 3)[0]):
+        return
+    first = img.reshape(-1, 3)[0].astype(int)
+    bg = np.asarray(background, dtype=np.float64).reshape(1, 1, 3)
+    shades = [to_uint8(bg, enc).reshape(3).astype(int) for enc in ("linear", "srgb")]
+    if any(np.all(np.abs(first - b) <= 2) for b in shades):
+        names = ", ".join(repr(m) for m in meshes)
+        raise EmptyFigureError(
+            f"figure: every pixel is the background colour: nothing of {names} is drawn "
+            "(outside the view or the depth range, or smaller than a pixel); the figure is "
+            "not written"
+        )
 
 
 def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
@@ -191,7 +287,8 @@ def render_file(
     import pyvista as pv
 
     import vislight as vl
-    from vislight.io.meshfile import read_mesh
+    from vislight.core.limits import MAX_SAMPLES, check_count
+    from vislight.io.meshfile import check_drawable, read_mesh
     from vislight.io.output import check_output, image_path, write_image
     from vislight.plots.nonfinite import without_nonfinite
     from vislight.renderers.dispatch import render
@@ -199,6 +296,7 @@ def render_file(
     t0 = time.perf_counter()
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    check_count(samples, "samples", 1, MAX_SAMPLES, "MAX_SAMPLES")  # every backend
     out = check_output(image_path(output))  # refused before any work
     src = Path(path)
     mesh = read_mesh(src)  # one named error for a missing, empty, corrupt or unknown file
@@ -208,12 +306,7 @@ def render_file(
     mesh = without_nonfinite(mesh, src.name)  # NaN/Inf points: a warning, not drawn
     if mesh.n_cells == 0:
         raise ValueError(f"path: {str(src)!r} holds no finite points (all are NaN or Inf)")
-    lo, hi = np.asarray(mesh.bounds)[0::2], np.asarray(mesh.bounds)[1::2]
-    if not np.any(hi > lo):
-        raise ValueError(
-            f"path: all {mesh.n_points} points of {str(src)!r} coincide at {tuple(lo.tolist())}:"
-            " nothing to draw"
-        )
+    check_drawable(mesh, str(src))  # coincident points, or every face of zero area
     drawn_lines = mesh.GetNumberOfPolys() + mesh.GetNumberOfStrips() == 0
     import matplotlib
 
@@ -251,16 +344,20 @@ def render_file(
     lighting = studio_lighting(mesh.bounds, pl.camera.position, shadows=shadows)
     if backend in ("vtk", "shader"):
         chosen, reason = backend, f"backend {backend!r} asked for"
-        lighting.apply(pl, backend=chosen)
-        img = pl.screenshot(
-            return_img=True, scale=scale, transparent_background=transparent_background
-        )
+        with render_errors(f"figure of {str(src)!r}"):
+            lighting.apply(pl, backend=chosen)
+            img = pl.screenshot(
+                return_img=True, scale=scale, transparent_background=transparent_background
+            )
+        check_not_empty(img, (1.0, 1.0, 1.0), [str(src)])
         out = write_image(out, np.ascontiguousarray(img))
     else:  # auto or raytrace: vl.render picks and says why; scale and alpha on any backend
-        res = render(
-            pl, lighting, backend=backend, samples=samples, max_depth=2, scale=scale,
-            alpha=transparent_background,
-        )  # fmt: skip
+        with render_errors(f"figure of {str(src)!r}"):
+            res = render(
+                pl, lighting, backend=backend, samples=samples, max_depth=2, scale=scale,
+                alpha=transparent_background,
+            )  # fmt: skip
+        check_not_empty(res.to_uint8(encoding), (1.0, 1.0, 1.0), [str(src)])
         out = res.save(out, encoding=encoding)
         chosen, reason = res.backend, res.reason
     size = (size[0] * scale, size[1] * scale)

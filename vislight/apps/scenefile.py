@@ -1096,6 +1096,7 @@ def render_settings(settings: Mapping[str, Any], meshes: Sequence[Any] | None = 
     ``info``: ``backend``, ``reason``, ``rays`` (total traced, 0 for the GPU
     backends), ``stats``.
     """
+    from vislight.apps.figure import check_not_empty, render_errors
     from vislight.renderers.dispatch import render
 
     pl, lighting = build_plotter(settings, meshes)
@@ -1105,9 +1106,12 @@ def render_settings(settings: Mapping[str, Any], meshes: Sequence[Any] | None = 
         if backend in ("auto", "raytrace"):
             kw = {"samples": settings["samples"], "max_depth": settings["max_depth"],
                   "seed": settings["seed"]}  # fmt: skip
-        res = render(pl, lighting, backend=backend, shadows=None if settings["shadows"]
-                     else False, **kw)  # fmt: skip
+        names = [Path(m["path"]).name for m in settings["meshes"]]
+        with render_errors(f"figure of {', '.join(names)}"):
+            res = render(pl, lighting, backend=backend, shadows=None if settings["shadows"]
+                         else False, **kw)  # fmt: skip
         img = res.to_uint8(settings["encoding"] if res.backend == "raytrace" else "linear")
+        check_not_empty(img, settings["background"], names)
         rays = int(sum(res.stats.get("rays", {}).values())) if res.backend == "raytrace" else 0
         return img, {"backend": res.backend, "reason": res.reason, "rays": rays}
     finally:

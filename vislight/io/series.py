@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import collections
 import glob
+import math
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
@@ -60,9 +61,24 @@ def read_pvd(path: str | Path) -> list[tuple[float, list[str]]]:
             t = float(ds.get("timestep", n))
         except ValueError:
             raise ValueError(f"{p}: DataSet {n} timestep = {ds.get('timestep')!r}") from None
-        full = (p.parent / file).resolve()
-        if not full.is_file():
+        if not math.isfinite(t):
+            raise ValueError(
+                f"{p}: DataSet {n} timestep = {ds.get('timestep')!r}: a time must be a finite "
+                "number"
+            )
+        try:
+            full = (p.parent / file).resolve()
+            found = full.is_file()
+        except OSError as exc:
+            raise ValueError(f"{p}: DataSet {n} file {file!r}: {exc.strerror or exc}") from None
+        if not found:
             raise ValueError(f"{p}: DataSet {n} file {file!r} does not exist")
+        if full.suffix.lower() == ".pvd":
+            what = "the collection itself" if full == p.resolve() else "another collection"
+            raise ValueError(
+                f"{p}: DataSet {n} file {file!r} is {what}: a .pvd lists mesh files "
+                "(.vtu, .vtp, .vtk, ...), not collections"
+            )
         frames[t].append(str(full))
     if not frames:
         raise ValueError(f"{p}: the collection holds no DataSet")
