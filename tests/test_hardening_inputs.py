@@ -481,3 +481,57 @@ def test_an_empty_picture_is_never_wrote(folder, capsys):
         line = _error(capsys)
         assert "nothing of 'tiny.vtk', 'unit.vtk' is drawn" in line
         assert not (folder / "e.png").exists()
+
+
+# --------------------------------------------------------------------------- geometry
+def _inf_sphere():
+    s = pv.Sphere(theta_resolution=16, phi_resolution=16).elevation()
+    s.points[5] = (np.inf, 0.0, 0.0)
+    return s
+
+
+@pytest.mark.parametrize("backend", ["vtk", "shader", "raytrace"])
+@pytest.mark.parametrize("scalars", [None, "Elevation"])
+def test_inf_points_are_dropped_with_a_warning_and_the_camera_fits(backend, scalars):
+    s = _inf_sphere()
+    clean = pv.Sphere(theta_resolution=16, phi_resolution=16).elevation()
+    images = []
+    for mesh in (s, clean):
+        pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+        pl.add_mesh(mesh, scalars=scalars, name="ball", show_scalar_bar=False)
+        pl.reset_camera()  # fitted while the Inf point counts
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            res = vl.render(pl, vl.Lighting([vl.PointLight((0, 0, 5))]), backend=backend,
+                            samples=1)  # fmt: skip
+        named = [w for w in caught if issubclass(w.category, vl.NonFiniteGeometryWarning)]
+        assert len(named) == (1 if mesh is s else 0)
+        if named:
+            assert "actor 'ball'" in str(named[0].message) and "Inf" in str(named[0].message)
+        images.append(res.to_uint8())
+        pl.close()
+    drawn = [np.any(img != 255, axis=-1) for img in images]
+    assert drawn[0].sum() > 0.5 * drawn[1].sum()  # the sphere, not a blank image
+    if backend != "raytrace":  # GL: the camera is fitted again to what is drawn
+        assert np.mean(drawn[0] == drawn[1]) > 0.97
+
+
+@pytest.mark.parametrize("backend", ["vtk", "shader"])
+def test_a_tiny_object_beside_a_huge_one_is_named(backend):
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    pl.add_mesh(pv.Sphere(radius=1e-6), name="tiny")
+    pl.add_mesh(pv.Sphere(radius=1e6, center=(3e6, 0, 0)), name="huge")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        vl.render(pl, vl.Lighting([vl.PointLight((0, 0, 5))]), backend=backend)
+    said = [str(w.message) for w in caught if issubclass(w.category, vl.ApproximationWarning)]
+    assert len(said) == 1 and "actor 'tiny'" in said[0] and "'huge'" in said[0]
+    pl.close()
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))  # ordinary sizes: no warning
+    pl.add_mesh(pv.Sphere(radius=1e-3), name="small")
+    pl.add_mesh(pv.Sphere(radius=1.0, center=(3, 0, 0)), name="big")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        vl.render(pl, vl.Lighting([vl.PointLight((0, 0, 5))]), backend=backend)
+    assert not [w for w in caught if issubclass(w.category, vl.ApproximationWarning)]
+    pl.close()

@@ -26,6 +26,7 @@ __all__ = [
     "BYTES_PER_PIXEL",
     "GL_MAX_LIGHT_VALUE",
     "GL_MAX_SIZE",
+    "GL_MIN_ACTOR_FRACTION",
     "MAX_LIGHTS",
     "MAX_LIGHT_SAMPLES",
     "MAX_NESTING",
@@ -39,6 +40,7 @@ __all__ = [
     "ZOOM_RANGE",
     "ResourceLimitError",
     "available_memory",
+    "check_actor_scales",
     "check_backend_limits",
     "check_count",
     "check_image_memory",
@@ -123,6 +125,16 @@ MAX_NESTING = 32
 #: Seconds to wait for a Dask scheduler given by address (``--scheduler``): a closed
 #: port fails within this time instead of distributed's 30 s default.
 SCHEDULER_TIMEOUT = 5.0
+
+
+#: Smallest size of a surface, as a fraction of the scene's diagonal, that the GL
+#: backends can show. VTK puts the near clipping plane at 1/1000 of the far one (24-bit
+#: depth); to cover a pixel of a 1600-pixel, 30-degree view an object of size ``s`` must
+#: be nearer than about ``3000 s``, and the near plane of a scene ``D`` across is about
+#: ``D / 1000`` away: below ``s = 3e-7 D`` the object is smaller than a pixel or in front
+#: of the near plane, wherever the camera is. A 1e-6 sphere beside a 1e6 one was drawn
+#: as nothing without a word.
+GL_MIN_ACTOR_FRACTION = 1e-6
 
 
 class ResourceLimitError(ValueError):
@@ -343,3 +355,47 @@ def check_scene_extent(diagonal: float) -> None:
         f"float32), this one is {d:.3g}: scale it (e.g. mesh.scale({1.0 / d:.0e})), or use a "
         "GL backend (vtk, shader)"
     )
+
+
+def check_actor_scales(sizes: Any, extent: float) -> list[str]:
+    """Warn about surfaces too small beside the scene for the GL backends to draw.
+
+    ``sizes`` maps actor names to their bounding-box diagonals; ``extent`` is the
+    scene's diagonal. Each actor smaller than :data:`GL_MIN_ACTOR_FRACTION` of it gets
+    an :class:`~vislight.ApproximationWarning` naming it, the actor that sets the
+    scene's size and the ratio. Returns the names warned about.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from vislight.core.limits import check_actor_scales
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     check_actor_scales({"tiny": 2e-6, "huge": 2e6}, 2e6)
+    ['tiny']
+    >>> str(w[0].message)[:60]
+    "actor 'tiny' (2e-06 across) is 1e-12 of the scene (2e+06 acr"
+    """
+    import warnings
+
+    from vislight.core.diagnostics import ApproximationWarning
+
+    d = float(extent)
+    if not (d > 0 and d < float("inf")):
+        return []
+    largest = max(sizes, key=lambda k: sizes[k]) if sizes else None
+    small = []
+    for name, size in sizes.items():
+        size = float(size)
+        if size < GL_MIN_ACTOR_FRACTION * d:
+            small.append(name)
+            warnings.warn(
+                f"actor {name!r} ({size:.3g} across) is {size / d:.2g} of the scene "
+                f"({d:.3g} across, set by {largest!r}): the GL backends draw it "
+                "smaller than a pixel, or clips it at the near plane (VTK keeps a depth "
+                f"range of 1000:1; vislight.core.limits.GL_MIN_ACTOR_FRACTION = "
+                f"{GL_MIN_ACTOR_FRACTION:g}); draw them in separate figures, or scale them",
+                ApproximationWarning,
+                stacklevel=3,
+            )
+    return small

@@ -117,12 +117,17 @@ def clean_plotter(plotter: Any) -> int:
 
     An actor whose mapper input has non-finite points gets a cleaned copy as its
     input (:func:`without_nonfinite`, with its warning); the user's dataset is kept
-    as it is. Returns the number of actors changed.
+    as it is, and a camera fitted to the bounds that counted those points is fitted
+    again. A surface too small beside the scene for GL to draw is warned about
+    (:func:`vislight.core.limits.check_actor_scales`). Returns the number of actors
+    changed.
     """
     from vislight.plots.actors import actor_name
 
     changed = 0
     for ren in plotter.renderers:
+        before = np.array(ren.ComputeVisiblePropBounds(), dtype=np.float64)
+        cleaned = 0
         props = ren.GetViewProps()
         props.InitTraversal()
         for _ in range(props.GetNumberOfItems()):
@@ -136,10 +141,58 @@ def clean_plotter(plotter: Any) -> int:
             clean = without_nonfinite(data, actor_name(actor))
             if clean is not data:
                 mapper.SetInputData(clean)
-                changed += 1
-                # A camera placed while the Inf points counted has a non-finite depth
-                # range, which draws nothing: recompute it from what is drawn.
-                near, far = ren.GetActiveCamera().GetClippingRange()
-                if not (np.isfinite(near) and np.isfinite(far)):
-                    ren.ResetCameraClippingRange()
+                cleaned += 1
+        if cleaned:
+            _refit(ren, before)
+        changed += cleaned
+        _check_scales(ren)
     return changed
+
+
+def _check_scales(ren: Any) -> None:
+    """:func:`vislight.core.limits.check_actor_scales` over a renderer's visible surfaces."""
+    from vislight.core.limits import check_actor_scales
+    from vislight.plots.actors import actor_name
+
+    sizes: dict[str, float] = {}
+    for actor in ren.GetActors():
+        if not actor.GetVisibility() or actor.GetProperty().GetRepresentation() == 0:
+            continue  # points are drawn a fixed number of pixels wide
+        data = mapper_input(actor.GetMapper())
+        if data is None or not data.GetNumberOfPoints():
+            continue
+        if data.IsA("vtkPolyData") and not (data.GetNumberOfPolys() + data.GetNumberOfStrips()):
+            continue  # lines and vertices have a width in pixels too
+        b = np.array(actor.GetBounds(), dtype=np.float64)
+        if np.all(np.isfinite(b)):
+            sizes[actor_name(actor)] = float(np.linalg.norm(b[1::2] - b[0::2]))
+    if len(sizes) > 1:
+        b = np.array(ren.ComputeVisiblePropBounds(), dtype=np.float64)
+        if np.all(np.isfinite(b)):
+            check_actor_scales(sizes, float(np.linalg.norm(b[1::2] - b[0::2])))
+
+
+def _refit(ren: Any, before: NDArray[np.float64]) -> None:
+    """Fit the camera again if it was fitted to bounds that counted non-finite points.
+
+    VTK's bounds with an Inf point are garbage (a flat box, or Inf): a camera reset to
+    them (``reset_camera``, or PyVista's first render) shows the wrong place or nothing.
+    A camera whose focal point is the centre of those bounds is fitted again, in the
+    same direction, to what is drawn; one placed by hand is kept. A non-finite depth
+    range is recomputed.
+    """
+    cam = ren.GetActiveCamera()
+    after = np.array(ren.ComputeVisiblePropBounds(), dtype=np.float64)
+    centre = (before[0::2] + before[1::2]) / 2.0
+    focal = np.array(cam.GetFocalPoint(), dtype=np.float64)
+    scale = max(float(np.max(np.abs(after))), 1e-300) if np.all(np.isfinite(after)) else 1.0
+    fitted = np.all(np.isfinite(centre)) and np.allclose(focal, centre, rtol=0, atol=1e-9 * scale)
+    if (
+        np.all(np.isfinite(after))
+        and not np.allclose(before, after)
+        and (fitted or not np.all(np.isfinite(before)))
+    ):
+        ren.ResetCamera(*after)
+    near, far = cam.GetClippingRange()
+    if not (np.isfinite(near) and np.isfinite(far)):
+        ren.ResetCameraClippingRange()
