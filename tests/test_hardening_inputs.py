@@ -535,3 +535,26 @@ def test_a_tiny_object_beside_a_huge_one_is_named(backend):
         vl.render(pl, vl.Lighting([vl.PointLight((0, 0, 5))]), backend=backend)
     assert not [w for w in caught if issubclass(w.category, vl.ApproximationWarning)]
     pl.close()
+
+
+# --------------------------------------------------------------------------- the lab
+@pytest.mark.parametrize("host", ["not a host!", "", "999.1.1.1"])
+def test_lab_host_that_is_not_one_names_the_option(capsys, host):
+    assert main(["lab", "--host", host, "--port", "0"]) == 2
+    line = _error(capsys)
+    assert line.startswith("vislight lab: error: --host: ") and repr(host) in line
+
+
+def test_lab_host_of_another_machine_is_refused(capsys):
+    assert main(["lab", "--host", "192.0.2.1", "--port", "0"]) == 2  # TEST-NET-1
+    assert "it must be an address of this machine" in _error(capsys)
+
+
+def test_lab_on_every_interface_warns_that_it_is_open():
+    from vislight.apps.lab.app import OpenNetworkWarning, check_host
+
+    with pytest.warns(OpenNetworkWarning, match=r"--host 0.0.0.0: the lab is open to the network"):
+        check_host("0.0.0.0", 8080)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert check_host("127.0.0.1") == "127.0.0.1" and check_host("localhost") == "localhost"

@@ -46,7 +46,66 @@ from vislight.apps.lab.state import (
 from vislight.apps.lab.terms import Pick, draw_vectors, pick, repick
 from vislight.apps.lab.views import Views
 
-__all__ = ["Lab", "add_arguments", "run"]
+__all__ = ["Lab", "OpenNetworkWarning", "add_arguments", "check_host", "run"]
+
+
+class OpenNetworkWarning(UserWarning):
+    """The lab is served on an interface other machines can reach."""
+
+
+def check_host(host: Any, port: int = 0) -> str:
+    """``host`` if the lab can be served on it; else a ``ValueError`` naming ``--host``.
+
+    The name must resolve and be an address of this machine (it is bound once, on a
+    free port, to find out). An address other machines can reach (``0.0.0.0``, ``::``,
+    a network interface's address) gives an :class:`OpenNetworkWarning`: whoever can
+    reach this machine on the port can use the lab, and it renders on this machine.
+
+    Examples
+    --------
+    >>> from vislight.apps.lab.app import check_host
+    >>> check_host("127.0.0.1")
+    '127.0.0.1'
+    >>> check_host("not a host!")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --host: 'not a host!' is not a host name or address (...
+    """
+    import ipaddress
+    import socket
+    import warnings
+
+    if not isinstance(host, str) or not host or "\0" in host:
+        raise ValueError(f"--host: {host!r} is not a host name or address")
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        why = exc.strerror if isinstance(exc, socket.gaierror) else str(exc)
+        raise ValueError(
+            f"--host: {host!r} is not a host name or address ({why}); e.g. 127.0.0.1 "
+            "(this machine only) or 0.0.0.0 (every interface)"
+        ) from None
+    family, _, _, _, address = infos[0]
+    try:
+        with socket.socket(family, socket.SOCK_STREAM) as sock:
+            sock.bind((address[0], 0))
+    except OSError as exc:
+        raise ValueError(
+            f"--host: cannot serve on {host!r} ({address[0]}): {exc.strerror or exc}; it must "
+            "be an address of this machine"
+        ) from None
+    ip = ipaddress.ip_address(address[0].split("%")[0])
+    if not ip.is_loopback:
+        where = "every network interface" if ip.is_unspecified else f"{ip}"
+        warnings.warn(
+            f"--host {host}: the lab is open to the network ({where}): anyone who can reach "
+            f"this machine{f' on port {port}' if port else ''} can use it and make it render; "
+            "use --host 127.0.0.1 to keep it to this machine",
+            OpenNetworkWarning,
+            stacklevel=2,
+        )
+    return host
+
 
 _COUNTER = itertools.count(1)
 _TITLES = {"scene": "Scene", "model": "Model", "material": "Material", "light 1": "Light 1",
@@ -625,6 +684,7 @@ def run(args: argparse.Namespace) -> int:
     """``vislight lab``: serve the lab until interrupted."""
     if not 0 <= args.port <= 65535:
         raise ValueError(f"port must be in 0..65535, got {args.port}")
+    check_host(args.host, args.port)  # before the lab is built
     lab = Lab(args.query, scene=args.scene)
     problems = lab.server.state.errors
     for problem in problems:
