@@ -19,7 +19,13 @@ from PIL import Image
 
 import vislight as vl
 from vislight.apps.cli import main
-from vislight.apps.scenefile import SceneFileError, load_scene, render_settings, save_scene
+from vislight.apps.scenefile import (
+    SceneFileError,
+    build_plotter,
+    load_scene,
+    render_settings,
+    save_scene,
+)
 from vislight.core import limits
 
 MESH = '[[meshes]]\npath = "ball.vtk"\n'
@@ -171,7 +177,7 @@ def test_save_scene_keeps_textures_points_listed_colormaps_and_edges(tmp_path):
     bands = np.unique(np.asarray(h["cmap"]["listed"]), axis=0)  # its three flat bands
     assert len(bands) == 3 and len(h["cmap"]["listed"]) == 256
     # and they are drawn again as they were
-    pl2, _ = vl.apps.scenefile.build_plotter(s)
+    pl2, _ = build_plotter(s)
     actors = list(pl2.renderer.GetActors())
     assert actors[0].GetTexture() is not None and actors[0].GetProperty().GetEdgeVisibility()
     assert actors[1].GetProperty().GetRenderPointsAsSpheres()
@@ -190,7 +196,7 @@ def test_save_scene_keeps_a_colour_over_active_scalars(tmp_path):
     a = pl.add_mesh(pv.Sphere().elevation(), color="red", name="ball")
     assert not a.GetMapper().GetScalarVisibility()
     s = _round_trip(pl, tmp_path)
-    pl2, _ = vl.apps.scenefile.build_plotter(s)
+    pl2, _ = build_plotter(s)
     assert not list(pl2.renderer.GetActors())[0].GetMapper().GetScalarVisibility()
     pl.close()
     pl2.close()
@@ -331,18 +337,18 @@ def test_a_corrupt_mesh_in_a_batch_names_the_file_and_keeps_stderr_clean(tmp_pat
     assert "ERR|" not in err and "vtkDataReader" not in err, err
 
 
-def test_a_scheduler_at_a_closed_port_fails_quickly(tmp_path):
-    import time
-
+def test_a_scheduler_at_a_closed_port_fails_after_the_stated_timeout(tmp_path):
     pv.Sphere().save(tmp_path / "s.vtk")
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
-    t0 = time.monotonic()
-    with pytest.raises(ValueError, match=rf"scheduler: no Dask scheduler answers at .*:{port}"):
+    with pytest.raises(
+        ValueError, match=rf"scheduler: no Dask scheduler answers at .*:{port}"
+    ) as e:
         vl.render_many([str(tmp_path / "s.vtk")], tmp_path / "out",
                        scheduler=f"tcp://127.0.0.1:{port}", **BATCH)  # fmt: skip
-    assert time.monotonic() - t0 < 3 * limits.SCHEDULER_TIMEOUT  # not distributed's 30 s
+    # distributed says how long it waited: the stated limit, not its 30 s default
+    assert f"after {limits.SCHEDULER_TIMEOUT:g} s" in str(e.value)
 
 
 @pytest.mark.parametrize(

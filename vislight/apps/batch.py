@@ -38,6 +38,7 @@ import argparse
 import collections
 import contextlib
 import dataclasses
+import functools
 import glob
 import hashlib
 import json
@@ -101,7 +102,20 @@ class FigureJob:
 
 
 def file_digest(path: str | Path) -> str:
-    """SHA-256 of a file's bytes (hex)."""
+    """SHA-256 of a file's bytes (hex); within one :func:`plan`, each file is read once."""
+    if _DIGESTS is None:
+        return _digest(path)
+    key = os.path.abspath(path)
+    if key not in _DIGESTS:
+        _DIGESTS[key] = _digest(path)
+    return _DIGESTS[key]
+
+
+#: The digests of the files one plan() has read (None outside a plan).
+_DIGESTS: dict[str, str] | None = None
+
+
+def _digest(path: str | Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
@@ -109,6 +123,7 @@ def file_digest(path: str | Path) -> str:
     return h.hexdigest()
 
 
+@functools.cache
 def _versions() -> dict[str, str]:
     import vtk
 
@@ -231,6 +246,17 @@ def plan(
         ``interpolation``, ``size``, ``backend``, ``samples``, ``max_depth``,
         ``seed``, ``shadows``, ``encoding``. Scene files carry their own settings.
     """
+    global _DIGESTS
+    outer, _DIGESTS = _DIGESTS, {} if _DIGESTS is None else _DIGESTS
+    try:
+        return _plan(inputs, mapper=mapper, series=series, **options)
+    finally:
+        _DIGESTS = outer
+
+
+def _plan(
+    inputs: Sequence[str | Path], *, mapper: Callable | None, series: bool, **options: Any
+) -> list[FigureJob]:
     from vislight.apps.scenefile import expand_sweep, load_scene, scene_from_mesh
 
     mapper = mapper or _serial_map

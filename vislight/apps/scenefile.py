@@ -339,6 +339,19 @@ class _Checker:
                  overrides: Mapping[tuple, int] | None = None) -> None:  # fmt: skip
         self.source, self.lines, self.base = source, lines, base
         self.overrides = dict(overrides or {})
+        #: Sections already validated (key -> (raw text, result)): a sweep's figures that
+        #: leave a section as it is reuse its result instead of checking it again.
+        self.memo: dict[str, tuple[str, Any]] = {}
+
+    def section(self, key: str, raw: Any, fn: Any) -> Any:
+        """``fn()`` for the raw section ``raw``, or a copy of the result for the same raw."""
+        tag = json.dumps(raw, sort_keys=True, default=repr)
+        hit = self.memo.get(key)
+        if hit is not None and hit[0] == tag:
+            return copy.deepcopy(hit[1])
+        value = fn()
+        self.memo[key] = (tag, copy.deepcopy(value))
+        return value
 
     def line(self, path: tuple) -> int | None:
         for n in range(len(path), 0, -1):
@@ -522,32 +535,39 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
                        "(use roll to turn it)")  # fmt: skip
     out["camera"] = camera
 
-    lt = chk.keys(raw.get("lighting", {}), _LIGHTING, ("lighting",))
-    lighting = {k: v for k, v in lt.items() if k != "preset"}
-    chk.obj(("lighting",), lighting, lambda d: Lighting.from_dict(d))
-    if "lights" in raw:
-        if "preset" in lt:
-            raise chk.fail(("lighting", "preset"), lt["preset"], "give [[lights]] or a preset")
-        if not isinstance(raw["lights"], list):
-            raise chk.fail(("lights",), raw["lights"], "must be an array of tables [[lights]]")
-        lights = []
-        for n, d in enumerate(raw["lights"]):
-            light = chk.obj(("lights", n), d, Light.from_dict)
-            lights.append(light.to_dict())
-        lighting["lights"] = lights
-    else:
-        preset = lt.get("preset", "studio")
-        chk.check(("lighting", "preset"), preset, _choice(("studio",)))
-        lighting["lights"] = "studio"
-    full = Lighting.from_dict({**lighting, "lights": []}).to_dict()
-    full["lights"] = lighting["lights"]
-    out["lighting"] = full
+    def lighting_section() -> dict[str, Any]:
+        lt = chk.keys(raw.get("lighting", {}), _LIGHTING, ("lighting",))
+        lighting = {k: v for k, v in lt.items() if k != "preset"}
+        chk.obj(("lighting",), lighting, lambda d: Lighting.from_dict(d))
+        if "lights" in raw:
+            if "preset" in lt:
+                raise chk.fail(("lighting", "preset"), lt["preset"], "give [[lights]] or a preset")
+            if not isinstance(raw["lights"], list):
+                raise chk.fail(("lights",), raw["lights"], "must be an array of tables [[lights]]")
+            lights = []
+            for n, d in enumerate(raw["lights"]):
+                light = chk.obj(("lights", n), d, Light.from_dict)
+                lights.append(light.to_dict())
+            lighting["lights"] = lights
+        else:
+            preset = lt.get("preset", "studio")
+            chk.check(("lighting", "preset"), preset, _choice(("studio",)))
+            lighting["lights"] = "studio"
+        full = Lighting.from_dict({**lighting, "lights": []}).to_dict()
+        full["lights"] = lighting["lights"]
+        return full
+
+    out["lighting"] = chk.section(
+        "lighting", [raw.get("lighting", {}), raw.get("lights")], lighting_section
+    )
 
     meshes = raw.get("meshes")
     if not isinstance(meshes, list) or not meshes:
         raise chk.fail(("meshes",), meshes if meshes is not None else _NOTHING,
                        "a scene needs at least one [[meshes]] table with a path")  # fmt: skip
-    out["meshes"] = [_mesh(chk, n, m) for n, m in enumerate(meshes)]
+    out["meshes"] = chk.section(
+        "meshes", meshes, lambda: [_mesh(chk, n, m) for n, m in enumerate(meshes)]
+    )
     series = [n for n, m in enumerate(out["meshes"]) if "series" in m]
     if len(series) > 1:
         raise chk.fail(("meshes", series[1], "path"), meshes[series[1]]["path"],
@@ -891,6 +911,7 @@ def _apply(raw: dict, values: Mapping[str, Any], chk: _Checker) -> dict[str, Any
         if sweep_line is not None:
             overrides[parts] = sweep_line
     sub = _Checker(chk.source, chk.lines, chk.base, overrides)
+    sub.memo = chk.memo
     return _validate(variant, sub)
 
 

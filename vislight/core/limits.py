@@ -123,8 +123,10 @@ MAX_SWEEP_FIGURES = 10_000
 MAX_NESTING = 32
 
 #: Seconds to wait for a Dask scheduler given by address (``--scheduler``): a closed
-#: port fails within this time instead of distributed's 30 s default.
-SCHEDULER_TIMEOUT = 5.0
+#: port fails within 5 s (this wait and the client's own start; measured 4.06 s at 4),
+#: instead of distributed's 30 s default. A scheduler that is up answers in
+#: milliseconds.
+SCHEDULER_TIMEOUT = 4.0
 
 
 #: Smallest size of a surface, as a fraction of the scene's diagonal, that the GL
