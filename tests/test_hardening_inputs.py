@@ -564,3 +564,23 @@ def test_lab_on_every_interface_warns_that_it_is_open():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert check_host("127.0.0.1") == "127.0.0.1" and check_host("localhost") == "localhost"
+
+
+@pytest.mark.parametrize("which", ["mesh", "scene", "output"])
+def test_cli_paths_no_file_can_have_name_the_option(tmp_path, capsys, sphere, which):
+    long = "a" * 300
+    args = {"mesh": [f"{long}.vtk"], "scene": [f"{long}.toml"],
+            "output": [str(sphere), "-o", str(tmp_path / f"{long}.png")]}[which]  # fmt: skip
+    assert main(["render", *args]) == 2
+    line = _error(capsys)
+    assert ("--output: " if which == "output" else "INPUT: ") in line
+    assert "File name too long" in line
+
+
+def test_output_with_a_long_name_is_an_output_path_error(tmp_path):
+    from vislight.io.output import OutputPathError, check_output
+
+    with pytest.raises(OutputPathError, match="File name too long"):
+        check_output(tmp_path / ("b" * 300 + ".png"))
+    with pytest.raises(OutputPathError, match="NUL byte"):
+        check_output(str(tmp_path / "a\0.png"))

@@ -1051,6 +1051,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--clim", default=None, help="colour range LO,HI for --scalars")
 
 
+def _usable(path: str, field: str) -> None:
+    """Refuse a path no file can have (a NUL byte, a part longer than NAME_MAX)."""
+    if "\0" in path:
+        raise ValueError(f"{field}: {path!r} holds a NUL byte, which no file name can")
+    try:
+        Path(path).exists()
+    except OSError as exc:
+        raise ValueError(f"{field}: cannot use {path!r}: {exc.strerror or exc}") from None
+
+
 def wants_batch(args: argparse.Namespace) -> bool:
     """Whether ``vislight render`` was given a batch rather than one figure and one file.
 
@@ -1060,6 +1070,10 @@ def wants_batch(args: argparse.Namespace) -> bool:
     """
     inputs = [str(p) for p in args.path]
     out = args.output
+    for p in inputs:
+        _usable(p, "INPUT")
+    if out is not None:
+        _usable(out, "--output")
     many = len(inputs) > 1 or any(_GLOB.search(p) and not Path(p).exists() for p in inputs)
     many |= any(p.lower().endswith(".pvd") for p in inputs)
     if len(inputs) == 1 and _is_scene(inputs[0]) and Path(inputs[0]).is_file():

@@ -133,6 +133,15 @@ def check_output(path: str | os.PathLike[str]) -> Path:
 
 def _checked(path: str | os.PathLike[str]) -> Path:
     p = Path(os.fspath(path))
+    if "\0" in str(p):
+        raise OutputPathError(f"cannot write {str(p)!r}: a file name cannot hold a NUL byte")
+    try:
+        return _checked_path(p)
+    except OSError as exc:  # a part longer than NAME_MAX, a loop of links
+        raise OutputPathError(f"cannot write {str(p)!r}: {_reason(exc)}") from exc
+
+
+def _checked_path(p: Path) -> Path:
     folder = p.parent
     if not folder.exists():
         raise OutputPathError(f"cannot write {str(p)!r}: folder {str(folder)!r} does not exist")
