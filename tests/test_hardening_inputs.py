@@ -584,3 +584,17 @@ def test_output_with_a_long_name_is_an_output_path_error(tmp_path):
         check_output(tmp_path / ("b" * 300 + ".png"))
     with pytest.raises(OutputPathError, match="NUL byte"):
         check_output(str(tmp_path / "a\0.png"))
+
+
+def test_a_texture_that_is_not_an_image_names_the_key(folder, capsys):
+    (folder / "bad.png").write_text("not an image")
+    (folder / "t.toml").write_text(MESH + 'texture = "bad.png"\n')
+    assert main(["render", str(folder / "t.toml")]) == 2
+    line = _error(capsys)
+    assert "meshes[0].texture: cannot read the image" in line and "bad.png" in line
+
+
+def test_a_dataset_index_for_a_file_of_one_dataset_is_refused(folder, capsys):
+    (folder / "d.toml").write_text(MESH + "dataset = 3\n")
+    assert main(["render", str(folder / "d.toml")]) == 2
+    assert "dataset = 3 picks nothing" in _error(capsys)

@@ -1045,7 +1045,7 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
         if m.get("points_as_spheres"):
             kw["render_points_as_spheres"] = True
         if "texture" in m:
-            kw["texture"] = pv.read_texture(m["texture"])
+            kw["texture"] = _texture(m["texture"], n)
         interp = m.get("interpolation") or settings["lighting"]["interpolation"] or "phong"
         actor = pl.add_mesh(mesh, smooth_shading=interp != "flat", opacity=m["opacity"],
                             name=f"mesh{n}", **kw)  # fmt: skip
@@ -1064,6 +1064,26 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
     else:
         lighting = Lighting.from_dict(light_spec)
     return pl, lighting
+
+
+def _texture(path: str, n: int) -> Any:
+    """A mesh's texture image, or an error naming ``meshes[n].texture`` and the file."""
+    import pyvista as pv
+
+    from vislight.io.meshfile import _first_reason, vtk_quiet
+
+    error: BaseException | None = None
+    with vtk_quiet() as messages:
+        try:
+            texture = pv.read_texture(path)
+        except Exception as exc:  # noqa: BLE001 - every reader failure becomes one error
+            error = exc
+    if error is None and texture.dimensions[0] * texture.dimensions[1] > 0:
+        return texture
+    reason = _first_reason(messages) or (f"{type(error).__name__}: {error}" if error else "")
+    raise ValueError(
+        f"meshes[{n}].texture: cannot read the image {path!r}" + (f": {reason}" if reason else "")
+    )
 
 
 def _colormap(cmap: Any, name: str) -> Any:

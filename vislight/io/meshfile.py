@@ -194,6 +194,11 @@ def read_mesh(
                 mesh = mesh.combine() if mesh.n_blocks else None
         else:
             mesh = mesh.combine() if mesh.n_blocks else None
+    elif dataset is not None and dataset != 0:
+        raise MeshFileError(
+            f"dataset: {str(p)!r} holds one dataset, not blocks: dataset = {dataset} picks "
+            "nothing (leave it out)"
+        )
     if mesh is None or mesh.n_points == 0 or mesh.n_cells == 0:
         reason = _first_reason(messages)
         why = f" (the reader said: {reason})" if reason else ""
