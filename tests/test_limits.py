@@ -116,3 +116,31 @@ def test_raytrace_scene_extent(scale, ok):
         with pytest.raises(ResourceLimitError, match="the ray tracer draws scenes"):
             vl.raytrace(pl, lights, max_depth=0)
     pl.close()
+
+
+@pytest.mark.parametrize(
+    "value, error",
+    [(True, TypeError), (2.0, TypeError), ("3", TypeError), (0, ValueError),
+     (limits.MAX_SAMPLES + 1, ResourceLimitError)],
+)  # fmt: skip
+def test_check_count_names_the_field_and_the_limit(value, error):
+    with pytest.raises(error, match=r"samples must be an integer in 1\.\.4096"):
+        limits.check_count(value, "samples", 1, limits.MAX_SAMPLES, "MAX_SAMPLES")
+    assert limits.check_count(np.int64(7), "samples", 1, limits.MAX_SAMPLES) == 7
+
+
+def test_workers_are_bounded_by_the_cores_here():
+    n = limits.max_workers()
+    assert n == limits.WORKERS_PER_CORE * limits.cpu_count() >= limits.WORKERS_PER_CORE
+    assert limits.check_workers(n) == n
+    with pytest.raises(ResourceLimitError, match=f"1..{n}, got {n + 1}"):
+        limits.check_workers(n + 1)
+
+
+def test_actor_scales_warn_only_past_the_fraction():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert limits.check_actor_scales({"a": 1e-5, "b": 10.0}, 10.0) == []
+        assert limits.check_actor_scales({"a": 1.0}, float("inf")) == []
+    with pytest.warns(vl.ApproximationWarning, match=r"actor 'a' .* set by 'b'"):
+        assert limits.check_actor_scales({"a": 1e-6, "b": 10.0}, 10.0) == ["a"]

@@ -903,6 +903,10 @@ def folder_lock(outdir: str | Path):
     for _ in range(3):
         try:
             fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        except PermissionError as exc:
+            raise ValueError(
+                f"output: cannot write into {str(Path(outdir))!r}: {exc.strerror or exc}"
+            ) from None
         except FileExistsError:
             try:
                 other = json.loads(path.read_text(encoding="utf-8"))
