@@ -422,7 +422,7 @@ def test_a_render_time_exception_fails_the_command(sphere, capsys, monkeypatch, 
 
         def render_then_break(plotter, *a, **kw):
             plotter.renderer.AddObserver("StartEvent", broken)
-            plotter.render()
+            plotter.render_window.Render()  # a GL render inside vl.render
             return render(plotter, *a, **kw)
 
         monkeypatch.setattr(dispatch, "render", render_then_break)
