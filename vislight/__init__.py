@@ -45,6 +45,7 @@ _PUBLIC: dict[str, str] = {
     "exact_lights": "vislight.spectral",
     "face_normals": "vislight.core.geometry",
     "from_pyvista": "vislight.plots.conversion",
+    "get_casts_shadows": "vislight.plots.actors",
     "get_interpolation": "vislight.plots.actors",
     "get_material": "vislight.plots.actors",
     "illuminant": "vislight.spectral",
@@ -124,7 +125,13 @@ if TYPE_CHECKING:  # the names as static tools see them
     )
     from vislight.core.materials import PRESETS, Material
     from vislight.kernel.model import MODELS, Terms, shade, shade_terms
-    from vislight.plots.actors import clear_material, get_interpolation, get_material, set_material
+    from vislight.plots.actors import (
+        clear_material,
+        get_casts_shadows,
+        get_interpolation,
+        get_material,
+        set_material,
+    )
     from vislight.plots.conversion import from_pyvista
     from vislight.plots.effects import Effects, effects
     from vislight.plots.scene import Scene
@@ -176,6 +183,7 @@ __all__ = [
     "exact_lights",
     "face_normals",
     "from_pyvista",
+    "get_casts_shadows",
     "get_interpolation",
     "get_material",
     "illuminant",

@@ -56,7 +56,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     material = vl.Material(ambient=0.0, diffuse=0.95, specular=0.0, color=(1.0, 0.92, 0.75))
 
     def bulb(pl):
-        pl.add_mesh(pv.Sphere(radius=0.06, center=LIGHT), color=(1.0, 0.85, 0.2), lighting=False)
+        # the bulb encloses the light: it casts no shadow, or it would put the light out
+        marker = pl.add_mesh(
+            pv.Sphere(radius=0.06, center=LIGHT), color=(1.0, 0.85, 0.2), lighting=False
+        )
+        vl.set_material(marker, casts_shadows=False)
 
     variants = [
         {

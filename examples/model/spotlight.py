@@ -54,9 +54,11 @@ def cone_outline(cutoff: float):
         pl.add_mesh(
             pv.lines_from_points(ring), color=(1.0, 1.0, 1.0), line_width=1.5, lighting=False
         )
-        pl.add_mesh(
+        # the bulb encloses the light: it must not cast shadows, or it would put the light out
+        bulb = pl.add_mesh(
             pv.Sphere(radius=0.08, center=(0, 0, HEIGHT)), color=(1.0, 0.85, 0.2), lighting=False
         )
+        vl.set_material(bulb, casts_shadows=False)
         for x in (-radius, radius):
             pl.add_mesh(
                 pv.Line((0, 0, HEIGHT), (x, 0, 0.01)),

@@ -10,11 +10,18 @@ VTK property was given (PyVista's flat default, ``smooth_shading=True`` for Phon
 or one set with ``set_material(..., interpolation=)``; ``Lighting(interpolation=...)``
 overrides it for every actor. :func:`actor_departures` names what an actor asks for
 that vislight's model does not draw (PBR, back-face properties, ...).
+
+An actor casts shadows unless ``set_material(actor, casts_shadows=False)`` says otherwise
+(:func:`get_casts_shadows`): it is then still drawn and still receives shadows, but
+shadow rays pass through it, as renderers let an object be invisible to shadow rays; a
+marker drawn around a light then does not put the light out (docs/model.md, "Shadows").
 """
 
 from __future__ import annotations
 
 from typing import Any
+
+import numpy as np
 
 from vislight.core.diagnostics import actor_label, plain
 from vislight.core.materials import Material
@@ -23,6 +30,7 @@ __all__ = [
     "actor_departures",
     "actor_name",
     "clear_material",
+    "get_casts_shadows",
     "get_interpolation",
     "get_material",
     "set_material",
@@ -30,6 +38,7 @@ __all__ = [
 
 _ATTR = "_vislight_material"
 _INTERP_ATTR = "_vislight_interpolation"
+_CASTS_ATTR = "_vislight_casts_shadows"
 
 #: VTK's vtkProperty interpolation codes -> the names of docs/model.md, "Interpolation"
 #: (PBR is drawn as Phong).
@@ -50,16 +59,24 @@ def _check_actor(actor: Any) -> None:
 
 
 def set_material(
-    actor: Any, material: Material | None = None, *, interpolation: str | None = None
+    actor: Any,
+    material: Material | None = None,
+    *,
+    interpolation: str | None = None,
+    casts_shadows: bool | None = None,
 ) -> Any:
-    """Give an actor a vislight material and/or its own interpolation; returns the actor.
+    """Give an actor a vislight material, its own interpolation and/or whether it casts
+    shadows; returns the actor.
 
     The material is kept on the actor for vislight's renderers, and written
     into its ``vtkProperty`` as far as VTK can express it
     (:meth:`Material.to_property`). ``interpolation`` (``"flat"``,
     ``"gouraud"``, ``"phong"``) is this actor's shading under a
     ``Lighting(interpolation=None)`` (the default); it is also written into the
-    property (VTK draws Gouraud as Phong).
+    property (VTK draws Gouraud as Phong). ``casts_shadows=False``: the actor is drawn
+    and receives shadows, but hides no light from anything (every backend: the shader's
+    and the ray tracer's shadow rays pass through it, VTK's shadow map leaves it out;
+    docs/model.md, "Shadows"); ``True`` (every actor's default) undoes that.
 
     Examples
     --------
@@ -71,13 +88,19 @@ def set_material(
     'jade'
     >>> set_material(actor, interpolation="flat").GetProperty().GetInterpolation()
     0
+    >>> get_casts_shadows(set_material(actor, casts_shadows=False))
+    False
     """
     _check_actor(actor)
-    if material is None and interpolation is None:
-        raise TypeError("set_material needs a material, an interpolation, or both")
+    if material is None and interpolation is None and casts_shadows is None:
+        raise TypeError("set_material needs a material, an interpolation or casts_shadows")
     if material is not None and not isinstance(material, Material):
         raise TypeError(f"material must be a vislight Material, got {material!r}")
+    if casts_shadows is not None and not isinstance(casts_shadows, (bool, np.bool_)):
+        raise TypeError(f"casts_shadows must be True or False, got {casts_shadows!r}")
     interp = None if interpolation is None else _check_interpolation(interpolation)
+    if casts_shadows is not None:
+        setattr(actor, _CASTS_ATTR, bool(casts_shadows))
     if material is not None:
         setattr(actor, _ATTR, material)
         material.to_property(actor.GetProperty())
@@ -105,15 +128,32 @@ def get_material(actor: Any) -> Material:
     return Material.from_property(actor.GetProperty())
 
 
+def get_casts_shadows(actor: Any) -> bool:
+    """Whether ``actor`` hides lights from what lies behind it (:func:`set_material`'s
+    ``casts_shadows``; ``True`` unless set otherwise).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight import get_casts_shadows, set_material
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> marker = pl.add_mesh(pv.Sphere(radius=0.1), lighting=False)
+    >>> get_casts_shadows(marker), get_casts_shadows(set_material(marker, casts_shadows=False))
+    (True, False)
+    """
+    return bool(getattr(actor, _CASTS_ATTR, True))
+
+
 def has_material(actor: Any) -> bool:
     """Whether :func:`set_material` gave this actor a material."""
     return isinstance(getattr(actor, _ATTR, None), Material)
 
 
 def clear_material(actor: Any) -> None:
-    """Forget the actor's vislight material and interpolation (its VTK property stays)."""
+    """Forget the actor's vislight material, interpolation and ``casts_shadows`` (its VTK
+    property stays)."""
     _check_actor(actor)
-    for attr in (_ATTR, _INTERP_ATTR):
+    for attr in (_ATTR, _INTERP_ATTR, _CASTS_ATTR):
         if hasattr(actor, attr):
             delattr(actor, attr)
 

@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from vislight.core.diagnostics import ApproximationWarning
 from vislight.core.geometry import transform_normals
 from vislight.core.materials import Material
-from vislight.plots.actors import actor_name, get_interpolation, get_material
+from vislight.plots.actors import actor_name, get_casts_shadows, get_interpolation, get_material
 from vislight.plots.nonfinite import without_nonfinite
 from vislight.plots.textures import Texture
 
@@ -82,6 +82,9 @@ class SceneMesh:
     texture : Texture or None
         The actor's texture, sampled at the interpolated ``tcoords``; it multiplies
         the lit colour (:func:`vislight.plots.textures.modulate`).
+    casts_shadows : bool
+        ``False``: drawn and shadowed, but hides no light
+        (``vl.set_material(actor, casts_shadows=False)``).
     """
 
     points: NDArray[np.float64]
@@ -99,6 +102,7 @@ class SceneMesh:
     flat: bool = False
     tcoords: NDArray[np.float64] | None = None
     texture: Texture | None = None
+    casts_shadows: bool = True
 
     @property
     def n_triangles(self) -> int:
@@ -242,6 +246,7 @@ class ScenePoints:
     lighting: bool = True
     name: str = ""
     point_size: float = 1.0
+    casts_shadows: bool = True
 
     @property
     def n_points(self) -> int:
@@ -276,6 +281,7 @@ class SceneTubes:
     lighting: bool = True
     name: str = ""
     line_width: float = 1.0
+    casts_shadows: bool = True
 
     @property
     def n_segments(self) -> int:
@@ -759,6 +765,7 @@ def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: s
         lighting=bool(prop.GetLighting()),
         name=name,
         point_size=size,
+        casts_shadows=get_casts_shadows(actor),
     )
 
 
@@ -790,6 +797,7 @@ def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str)
         lighting=bool(prop.GetLighting()),
         name=name,
         line_width=width,
+        casts_shadows=get_casts_shadows(actor),
     )
 
 
@@ -848,6 +856,7 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         flat=flat,
         tcoords=tc,
         texture=tex,
+        casts_shadows=get_casts_shadows(actor),
     )
 
 

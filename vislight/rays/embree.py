@@ -118,30 +118,61 @@ class Geometry:
 
         self.scene = rtc.RtcScene()
         base: list[int] = []  # global index of element 0 of each Embree geometry, by geomID
+        #: Per object: whether it hides lights (``casts_shadows=False``: shadow rays pass
+        #: through it, :data:`.rtc.MASK_SEEN`); each run of objects that agree is one
+        #: Embree geometry.
+        self.casts = np.array([bool(getattr(m, "casts_shadows", True)) for m in self.meshes])
+        casts = self.casts
         if n_tri:
             # Embree's own buffers, filled with one copy (and float32 cast) each.
-            self.scene.add_triangles(self.points - self.center, self.tris)
-            base.append(0)
+            for a, b in _runs(casts[: len(meshes)]):
+                p0, p1 = int(offsets[a]), int(offsets[b])
+                t0, t1 = int(tri_offsets[a]), int(tri_offsets[b])
+                if t1 > t0:
+                    self.scene.add_triangles(self.points[p0:p1] - self.center,
+                                             self.tris[t0:t1] - p0,
+                                             casts_shadows=bool(casts[a]))  # fmt: skip
+                    base.append(t0)
         start = n_tri
         n_prim = self.prim_center.shape[0]
-        kinds = ((rtc.SPHERE_POINT, 0, n_sph), (rtc.ORIENTED_DISC_POINT, n_sph, n_prim))
-        for kind, lo_i, hi_i in kinds:
-            if hi_i > lo_i:
+        kinds = (
+            (rtc.SPHERE_POINT, 0, n_sph, spheres, len(meshes)),
+            (rtc.ORIENTED_DISC_POINT, n_sph, n_prim, discs, len(meshes) + len(spheres)),
+        )
+        for kind, lo_k, hi_k, objs, first_obj in kinds:
+            if hi_k <= lo_k:
+                continue
+            ends = np.cumsum([0] + [p.n_points for p in objs]) + lo_k
+            for a, b in _runs(casts[first_obj : first_obj + len(objs)]):
+                lo_i, hi_i = int(ends[a]), int(ends[b])
+                if hi_i <= lo_i:
+                    continue
                 xyzr = np.column_stack(
                     [self.prim_center[lo_i:hi_i] - self.center, self.prim_radius[lo_i:hi_i]]
                 )
-                normal = self.disc_normal if kind == rtc.ORIENTED_DISC_POINT else None
-                self.scene.add_points(kind, xyzr, normal)
-                base.append(start)
-                start += hi_i - lo_i
+                normal = (
+                    self.disc_normal[lo_i - n_sph : hi_i - n_sph]
+                    if kind == rtc.ORIENTED_DISC_POINT
+                    else None
+                )
+                self.scene.add_points(kind, xyzr, normal, casts_shadows=bool(casts[first_obj + a]))
+                base.append(start + lo_i - lo_k)
+            start += hi_k - lo_k
         if self.seg_a.shape[0]:
-            k = self.seg_a.shape[0]
-            xyzr = np.empty((2 * k, 4))
-            xyzr[0::2, :3] = self.seg_a - self.center
-            xyzr[1::2, :3] = self.seg_b - self.center
-            xyzr[0::2, 3] = xyzr[1::2, 3] = self.seg_radius
-            self.scene.add_curves(xyzr, np.arange(0, 2 * k, 2))
-            base.append(start)
+            first_obj = len(self.meshes) - len(tubes)
+            ends = np.cumsum([0] + [t.n_segments for t in tubes])
+            for a, b in _runs(casts[first_obj:]):
+                s0, s1 = int(ends[a]), int(ends[b])
+                k = s1 - s0
+                if k <= 0:
+                    continue
+                xyzr = np.empty((2 * k, 4))
+                xyzr[0::2, :3] = self.seg_a[s0:s1] - self.center
+                xyzr[1::2, :3] = self.seg_b[s0:s1] - self.center
+                xyzr[0::2, 3] = xyzr[1::2, 3] = self.seg_radius[s0:s1]
+                self.scene.add_curves(xyzr, np.arange(0, 2 * k, 2),
+                                      casts_shadows=bool(casts[first_obj + a]))  # fmt: skip
+                base.append(start + s0)
         self.geom_base = np.array(base + [0], dtype=np.int64)
         self.n_primitives = n_prim + int(self.seg_a.shape[0])
         self.scene.commit()  # the BVH, built now on this thread (Embree's own threads)
@@ -264,6 +295,15 @@ class Geometry:
         return out
 
 
+def _runs(flags: NDArray) -> list[tuple[int, int]]:
+    """The runs ``[a, b)`` of consecutive equal ``flags`` (one for all when they agree)."""
+    n = len(flags)
+    if n == 0:
+        return []
+    cuts = [0] + [i for i in range(1, n) if flags[i] != flags[i - 1]] + [n]
+    return list(zip(cuts[:-1], cuts[1:], strict=True))
+
+
 def _unit_rows(v: NDArray, fallback: NDArray) -> NDArray:
     """Rows normalised; a zero row takes the ``fallback`` row."""
     n = np.sqrt(np.einsum("ij,ij->i", v, v))
@@ -326,6 +366,7 @@ def shared_geometry(
             h.update(f"{arr.dtype.str}{arr.shape}".encode())
             h.update(arr.tobytes())
         h.update(b"flat" if m.flat else b"smooth")
+        h.update(b"casts" if getattr(m, "casts_shadows", True) else b"passes")
     key = h.hexdigest()
     cache = GEOMETRY_CACHE
     with _CACHE_LOCK:

@@ -52,7 +52,9 @@ import weakref
 from typing import Any, NamedTuple
 
 import numpy as np
+from llvmlite import ir
 from numba import njit, prange, types
+from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 __all__ = [
@@ -85,12 +87,43 @@ _FORMAT_UINT, _FORMAT_UINT3, _FORMAT_FLOAT3, _FORMAT_FLOAT4 = 0x5001, 0x5003, 0x
 _QUERY_COHERENT = 1 << 16
 _SCENE_ROBUST = 1 << 2
 _FEATURES_ALL = 0xFFFFFFFF
+#: Ray and geometry masks (Embree skips a geometry whose mask shares no bit with the
+#: ray's): shadow rays carry :data:`MASK_SHADOW`; a geometry that casts no shadow
+#: (``vl.set_material(actor, casts_shadows=False)``) has :data:`MASK_SEEN` alone, so
+#: that the eye's rays (every bit) still meet it and shadow rays pass through it.
+MASK_SHADOW, MASK_SEEN = 0x1, 0x2
 
 _SIG1 = types.void(types.intp, types.intp, types.intp)
 #: ``rtcIntersect1(scene, rayhit, args)`` for numba kernels (addresses as integers).
 intersect1 = types.ExternalFunction("rtcIntersect1", _SIG1)
-#: ``rtcOccluded1(scene, ray, args)`` for numba kernels (addresses as integers).
-occluded1 = types.ExternalFunction("rtcOccluded1", _SIG1)
+#: Embree's own ``rtcOccluded1`` (every geometry the ray's mask names).
+_occluded1 = types.ExternalFunction("rtcOccluded1", _SIG1)
+
+
+@intrinsic
+def _store_mask(typingctx, ray, value):  # noqa: ANN001, ANN202, ARG001
+    """Write ``value`` into the ``mask`` word of the RTCRay at address ``ray``."""
+
+    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202, ARG001
+        i32 = ir.IntType(32)
+        at = builder.add(context.cast(builder, args[0], signature.args[0], types.intp),
+                         ir.Constant(context.get_value_type(types.intp), 4 * _MASK))  # fmt: skip
+        word = context.cast(builder, args[1], signature.args[1], types.uint32)
+        builder.store(word, builder.inttoptr(at, i32.as_pointer()))
+        return context.get_dummy_value()
+
+    return types.void(ray, value), codegen
+
+
+@njit(cache=True, inline="always")
+def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
+    """``rtcOccluded1(scene, ray, args)`` as a shadow ray, for numba kernels (addresses
+    as integers): the ray's mask is set to :data:`MASK_SHADOW` first, so that objects
+    that cast no shadow are passed through. Every occlusion query of vislight is a
+    shadow ray (the shader's and the ray tracer's)."""
+    _store_mask(ray, MASK_SHADOW)
+    _occluded1(scene, ray, args)
+
 
 _LIB: Any = None
 _LOCK = threading.Lock()
@@ -148,6 +181,7 @@ def library() -> Any:
             ("rtcCommitGeometry", None, [vp]),
             ("rtcAttachGeometry", c_uint, [vp, vp]),
             ("rtcReleaseGeometry", None, [vp]),
+            ("rtcSetGeometryMask", None, [vp, c_uint]),
         ):
             fn = getattr(lib, name)
             fn.restype, fn.argtypes = res, args
@@ -219,7 +253,9 @@ class RtcScene:
         self.committed = False
         self._release = weakref.finalize(self, lib.rtcReleaseScene, handle)
 
-    def _geometry(self, kind: int, buffers: list[tuple[int, int, int, NDArray]]) -> int:
+    def _geometry(
+        self, kind: int, buffers: list[tuple[int, int, int, NDArray]], mask: int | None = None
+    ) -> int:
         if self.committed:
             raise RuntimeError("an Embree scene takes no geometry after commit()")
         lib = library()
@@ -237,6 +273,8 @@ class RtcScene:
                     ctype = ctypes.c_float if fmt & 0x9000 == 0x9000 else ctypes.c_uint32
                     out = np.ctypeslib.as_array((ctype * (rows * width)).from_address(ptr))
                     out.reshape(data.shape)[...] = data  # one copy (and cast) per buffer
+            if mask is not None:
+                lib.rtcSetGeometryMask(geom, mask)
             lib.rtcCommitGeometry(geom)
             gid = int(lib.rtcAttachGeometry(self.handle, geom))
         finally:
@@ -245,10 +283,14 @@ class RtcScene:
         self.n_geometries += 1
         return gid
 
-    def add_triangles(self, vertices: NDArray, triangles: NDArray) -> int:
+    def add_triangles(
+        self, vertices: NDArray, triangles: NDArray, *, casts_shadows: bool = True
+    ) -> int:
         """Attach a triangle mesh: ``vertices`` ``(N, 3)``, ``triangles`` ``(M, 3)`` indices.
 
         Vertices are stored as float32 (rounded to nearest), indices as uint32.
+        ``casts_shadows=False``: shadow rays (:func:`occluded`, a kernel's ray with
+        :data:`MASK_SHADOW`) pass through it; the eye's rays still meet it.
         """
         v = np.asarray(vertices)
         t = np.asarray(triangles)
@@ -256,23 +298,34 @@ class RtcScene:
             GEOMETRY_TRIANGLE,
             [(_BUFFER_VERTEX, _FORMAT_FLOAT3, 4, v.reshape(-1, 3)),
              (_BUFFER_INDEX, _FORMAT_UINT3, 4, t.reshape(-1, 3))],
+            None if casts_shadows else MASK_SEEN,
         )  # fmt: skip
 
-    def add_points(self, kind: int, xyzr: NDArray, normals: NDArray | None = None) -> int:
+    def add_points(
+        self,
+        kind: int,
+        xyzr: NDArray,
+        normals: NDArray | None = None,
+        *,
+        casts_shadows: bool = True,
+    ) -> int:
         """Attach spheres (``SPHERE_POINT``) or oriented discs (``ORIENTED_DISC_POINT``):
-        ``xyzr`` ``(N, 4)`` centres and radii, ``normals`` ``(N, 3)`` for discs."""
+        ``xyzr`` ``(N, 4)`` centres and radii, ``normals`` ``(N, 3)`` for discs
+        (``casts_shadows`` as in :meth:`add_triangles`)."""
         bufs = [(_BUFFER_VERTEX, _FORMAT_FLOAT4, 4, np.asarray(xyzr))]
         if normals is not None:
             bufs.append((_BUFFER_NORMAL, _FORMAT_FLOAT3, 4, np.asarray(normals)))
-        return self._geometry(kind, bufs)
+        return self._geometry(kind, bufs, None if casts_shadows else MASK_SEEN)
 
-    def add_curves(self, xyzr: NDArray, first: NDArray) -> int:
+    def add_curves(self, xyzr: NDArray, first: NDArray, *, casts_shadows: bool = True) -> int:
         """Attach round linear curves: vertices ``xyzr`` ``(N, 4)``; segment ``k`` joins
-        vertices ``first[k]`` and ``first[k] + 1``."""
+        vertices ``first[k]`` and ``first[k] + 1`` (``casts_shadows`` as in
+        :meth:`add_triangles`)."""
         return self._geometry(
             ROUND_LINEAR_CURVE,
             [(_BUFFER_VERTEX, _FORMAT_FLOAT4, 4, np.asarray(xyzr)),
              (_BUFFER_INDEX, _FORMAT_UINT, 4, np.asarray(first))],
+            None if casts_shadows else MASK_SEEN,
         )  # fmt: skip
 
     def commit(self) -> None:
@@ -402,7 +455,9 @@ def nearest(
 
 
 def occluded(scene: RtcScene, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[np.bool_]:
-    """Whether each segment ``o + t d``, ``0 <= t <= tfar``, meets anything (any hit)."""
+    """Whether each segment ``o + t d``, ``0 <= t <= tfar``, meets anything (any hit)
+    that casts shadows (a shadow ray: geometries added with ``casts_shadows=False``
+    are passed through)."""
     if not scene.committed:
         raise RuntimeError("commit() the Embree scene before casting rays")
     o32, d32, t32 = _rays(o, d, tfar)

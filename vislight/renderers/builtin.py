@@ -17,7 +17,13 @@ What it can express, it expresses:
 - each light's ``shadow_strength`` as its ``shadow_attenuation``, used by VTK's
   shadow pass where the plot has one (``plotter.enable_shadows()``);
 - each actor's own interpolation (``Lighting(interpolation=None)``) or the
-  lighting's, and two-sided lighting.
+  lighting's, and two-sided lighting;
+- an actor that casts no shadow (``vl.set_material(actor, casts_shadows=False)``) is
+  left out of VTK's shadow maps: VTK 9's ``vtkShadowMapBakerPass`` draws every visible
+  prop into them (the ``OCCLUDER``/``RECEIVER`` keys of VTK 5 are gone), so the actor's
+  fragment shader discards its fragments where the baker writes its depth
+  (:data:`BAKER_DEPTH`, the line ``vtkShadowMapBakerPass::PreReplaceShaderValues``
+  adds); the main pass draws and shadows it as before.
 """
 
 from __future__ import annotations
@@ -32,7 +38,13 @@ from vislight.core.diagnostics import actor_label, plain
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from vislight.core.limits import GL_MAX_LIGHT_VALUE, gl_light_scale
 from vislight.core.materials import Material
-from vislight.plots.actors import actor_departures, get_interpolation, get_material, has_material
+from vislight.plots.actors import (
+    actor_departures,
+    get_casts_shadows,
+    get_interpolation,
+    get_material,
+    has_material,
+)
 from vislight.renderers.handle import PlotterHandle, unlit_if_lines_only
 
 __all__ = [
@@ -43,6 +55,12 @@ __all__ = [
     "to_vtk_light",
     "total_ambient",
 ]
+
+#: The line ``vtkShadowMapBakerPass::PreReplaceShaderValues`` (VTK 9, OpenGL2) puts into
+#: every fragment shader of its pass: the fragment's depth from the light. Present in no
+#: other pass, so a replacement of it acts in the shadow maps alone.
+BAKER_DEPTH = "gl_FragData[0].r = exp(depthC * ldepth);"
+_NO_CAST = "discard; // vislight: casts_shadows=False"
 
 #: VTK treats a cone angle of 90 or more as "not a spot"; docs/model.md's cutoff may
 #: be exactly 90 (a hemisphere), which this angle reproduces to 2e-6 in cos.
@@ -151,8 +169,31 @@ class BuiltinHandle(PlotterHandle):
     """What :func:`apply` did to a plotter, so it can be updated and undone."""
 
     def __init__(self, plotter: Any, lighting: Any) -> None:
+        self._no_cast: dict[int, Any] = {}  # id -> actor left out of VTK's shadow maps
         super().__init__(plotter, lighting)
         self.update()
+
+    def _sync_casters(self, ren: Any) -> None:
+        """Leave the actors that cast no shadow out of VTK's shadow maps (and put back
+        those that cast one again): a post-replacement of :data:`BAKER_DEPTH`."""
+        for actor in ren.GetActors():
+            key = id(actor)
+            sp = actor.GetShaderProperty() if hasattr(actor, "GetShaderProperty") else None
+            if sp is None:
+                continue
+            if not get_casts_shadows(actor) and key not in self._no_cast:
+                sp.AddFragmentShaderReplacement(BAKER_DEPTH, False, _NO_CAST, False)
+                self._no_cast[key] = actor
+            elif get_casts_shadows(actor) and key in self._no_cast:
+                sp.ClearFragmentShaderReplacement(BAKER_DEPTH, False)
+                del self._no_cast[key]
+
+    def remove(self) -> None:
+        """Restore what VTK had before (shadow maps included)."""
+        for actor in self._no_cast.values():
+            actor.GetShaderProperty().ClearFragmentShaderReplacement(BAKER_DEPTH, False)
+        self._no_cast.clear()
+        super().remove()
 
     def _lit_actors(self, ren: Any):
         for index, actor in enumerate(ren.GetActors()):
@@ -171,6 +212,7 @@ class BuiltinHandle(PlotterHandle):
         for state in self._renderers:
             ren = state.renderer
             install_lights(ren, lighting)
+            self._sync_casters(ren)
             for index, actor in self._lit_actors(ren):
                 if unlit_if_lines_only(actor, self._unlit):
                     continue  # docs/model.md, "Lines and vertices": unlit

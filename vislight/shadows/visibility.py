@@ -366,7 +366,11 @@ def _boxes(geometry: Any) -> tuple[NDArray, NDArray]:
         lo, hi = geometry.points.min(0), geometry.points.max(0)
         out = (np.array([[lo, hi]]), np.zeros(1, dtype=bool))
     else:
-        boxes = np.array([[m.points.min(0), m.points.max(0)] for m in meshes]).reshape(-1, 2, 3)
+        # a mesh that casts no shadow: a box at infinity, which no segment meets
+        boxes = np.array([
+            [m.points.min(0), m.points.max(0)] if _casts(m) else np.full((2, 3), np.inf)
+            for m in meshes
+        ]).reshape(-1, 2, 3)  # fmt: skip
         planar = np.array([_is_planar(m, geometry.eps) for m in meshes], dtype=bool)
         out = (boxes, planar)
     try:
@@ -374,6 +378,12 @@ def _boxes(geometry: Any) -> tuple[NDArray, NDArray]:
     except AttributeError:  # pragma: no cover - a geometry with slots
         pass
     return out
+
+
+def _casts(mesh: Any) -> bool:
+    """Whether a scene object hides lights (``vl.set_material(actor, casts_shadows=False)``
+    makes one that does not)."""
+    return bool(getattr(mesh, "casts_shadows", True))
 
 
 #: Above this many meshes the culling tests one box around the whole scene.
@@ -823,9 +833,13 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
         entry = cache.pop(key)  # re-insert: most recently used last
         if entry is None:
             parts = default_threads()
-            edges = _edges(geometry)
+            *edges, e_lo, e_hi = _edges(geometry)
             toff = geometry.tri_offsets
             lo, hi = np.asarray(toff[:-1], np.int64), np.asarray(toff[1:], np.int64)
+            # the maps hold the casters alone: a mesh that casts no shadow has no range
+            passes = ~np.array([_casts(m) for m in geometry.meshes[: len(lo)]], dtype=bool)
+            hi = np.where(passes, lo, hi)
+            edges = (*edges, e_lo, np.where(passes, e_lo, e_hi))
             near = 64.0 * float(geometry.eps)
             if distant:
                 wdir = np.asarray(light.direction, dtype=np.float64)
