@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -10,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from vislight.apps.teach.backends import BackendUnavailable, resolve_backend
+from vislight.apps.teach.lightcheck import PANELS_KEY
 
 __all__ = [
     "backend_label",
@@ -105,7 +107,11 @@ def finish(fig: Any, args: Any) -> Path:
 
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out = save_figure(fig, out, dpi=fig.dpi, facecolor="white")
+    kw = {}
+    if out.suffix.lower() in (".png", "") and getattr(fig, "vislight_panels", None):
+        # where the rendered panels are, for the light check (vislight.apps.teach.lightcheck)
+        kw["metadata"] = {PANELS_KEY: json.dumps([list(b) for b in fig.vislight_panels])}
+    out = save_figure(fig, out, dpi=fig.dpi, facecolor="white", **kw)
     print(f"wrote {out}")
     if getattr(args, "show", False):
         if has_display():

@@ -235,11 +235,13 @@ def panel_figure(
     fig_h = top_px + nrows * (h + head_px) + below_px + foot_px
     fig = Figure(figsize=(fig_w / dpi, fig_h / dpi), dpi=dpi)
     fig.patch.set_facecolor("white")
+    boxes: list[tuple[int, int, int, int]] = []  # each panel's (x, y, w, h) from the top left
     for i, (img, t, f) in enumerate(zip(images, titles, formulas, strict=True)):
         row, col = divmod(i, ncols)
         left = col * w / fig_w
         bottom = 1.0 - (top_px + row * (h + head_px) + head_px + h) / fig_h
         ax = fig.add_axes((left, bottom, w / fig_w, h / fig_h))
+        boxes.append((col * w, top_px + row * (h + head_px) + head_px, w, h))
         ax.imshow(img, interpolation="nearest")
         ax.set_axis_off()
         x_mid = (col + 0.5) * w / fig_w
@@ -261,6 +263,7 @@ def panel_figure(
     if footer:
         fig.text(0.5, 4 / fig_h, footer, ha="center", va="bottom", fontsize=8, color="0.35")
     fig.vislight_images = images
+    fig.vislight_panels = boxes  # teach.finish writes them into the PNG (docs/check_site.py)
     fig._repr_png_ = lambda: _figure_png(fig)  # Jupyter shows it even without pyplot
     return fig
 
