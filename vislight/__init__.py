@@ -55,6 +55,7 @@ _PUBLIC: dict[str, str] = {
     "load_scene": "vislight.apps.scenefile",
     "Material": "vislight.core.materials",
     "MODELS": "vislight.kernel.model",
+    "LightingWarning": "vislight.core.diagnostics",
     "NonFiniteGeometryWarning": "vislight.core.diagnostics",
     "normal_matrix": "vislight.core.geometry",
     "PointLight": "vislight.core.lights",
@@ -113,7 +114,11 @@ if TYPE_CHECKING:  # the names as static tools see them
     from vislight.apps import teach as teach
     from vislight.apps.batch import render_many
     from vislight.apps.scenefile import SceneFileError, load_scene, save_scene
-    from vislight.core.diagnostics import ApproximationWarning, NonFiniteGeometryWarning
+    from vislight.core.diagnostics import (
+        ApproximationWarning,
+        LightingWarning,
+        NonFiniteGeometryWarning,
+    )
     from vislight.core.geometry import face_normals, normal_matrix, transform_normals
     from vislight.core.lights import (
         AmbientLight,
@@ -163,6 +168,7 @@ __all__ = [
     "PRESETS",
     "AmbientLight",
     "ApproximationWarning",
+    "LightingWarning",
     "NonFiniteGeometryWarning",
     "DistantLight",
     "Effects",

@@ -8,7 +8,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ApproximationWarning", "NonFiniteGeometryWarning", "WarnOnce", "actor_label", "plain"]
+__all__ = [
+    "ApproximationWarning",
+    "LightingWarning",
+    "NonFiniteGeometryWarning",
+    "WarnOnce",
+    "actor_label",
+    "plain",
+]
 
 
 class ApproximationWarning(UserWarning):
@@ -18,6 +25,14 @@ class ApproximationWarning(UserWarning):
     (it has none) or for a light whose specular row differs from its diffuse
     row (VTK uses the diffuse colour for both). Never silent: turn it into an
     error with ``warnings.simplefilter("error", ApproximationWarning)``.
+    """
+
+
+class LightingWarning(ApproximationWarning):
+    """The scene's lighting defeats itself: a closed shadow caster encloses a light that
+    casts shadows, so the light reaches nothing outside it
+    (:mod:`vislight.shadows.enclosure`). Names the actor and the light; the fix is
+    ``vl.set_material(actor, casts_shadows=False)`` (a marker drawn around its light).
     """
 
 
@@ -84,11 +99,13 @@ class WarnOnce:
     def __init__(self) -> None:
         self._given: set[str] = set()
 
-    def __call__(self, message: str, *, stacklevel: int = 3) -> None:
+    def __call__(
+        self, message: str, *, stacklevel: int = 3, category: type[Warning] | None = None
+    ) -> None:
         if message in self._given:
             return
         self._given.add(message)
-        warnings.warn(message, ApproximationWarning, stacklevel=stacklevel)
+        warnings.warn(message, category or ApproximationWarning, stacklevel=stacklevel)
 
 
 class NonFiniteGeometryWarning(UserWarning):

@@ -188,6 +188,24 @@ class BuiltinHandle(PlotterHandle):
                 sp.ClearFragmentShaderReplacement(BAKER_DEPTH, False)
                 del self._no_cast[key]
 
+    def _warn_enclosed(self, ren: Any) -> None:
+        """Warn about a closed caster around a spot light when VTK's shadow maps are on
+        (VTK bakes maps for spot and directional lights alone)."""
+        from vislight.core.diagnostics import LightingWarning
+
+        passes = getattr(ren, "_render_passes", None)
+        spots = [x for x in self.lighting.lights if isinstance(x, SpotLight)]
+        if getattr(passes, "_shadow_map_pass", None) is None or not spots:
+            return
+        from vislight.core.lights import resolve_lights
+        from vislight.shadows.enclosure import enclosure_messages
+        from vislight.shadows.visibility import _caster_mesh, casters
+
+        meshes = [m for m in (_caster_mesh(a) for a in casters(ren)[1]) if m is not None]
+        world = resolve_lights(list(self.lighting.lights), ren.GetActiveCamera())
+        for message in enclosure_messages(meshes, world, backend="vtk", only=(SpotLight,)):
+            self._warn(message, stacklevel=5, category=LightingWarning)
+
     def remove(self) -> None:
         """Restore what VTK had before (shadow maps included)."""
         for actor in self._no_cast.values():
@@ -213,6 +231,7 @@ class BuiltinHandle(PlotterHandle):
             ren = state.renderer
             install_lights(ren, lighting)
             self._sync_casters(ren)
+            self._warn_enclosed(ren)
             for index, actor in self._lit_actors(ren):
                 if unlit_if_lines_only(actor, self._unlit):
                     continue  # docs/model.md, "Lines and vertices": unlit

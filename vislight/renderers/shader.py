@@ -137,6 +137,7 @@ class _ViewShadows:
         #: when the geometry changed), ``primary``, ``shadow``, ``upload`` (seconds).
         self.seconds: dict[str, float] = {}
         self.visibility: Any = None  # the last PixelShadows
+        self.enclosure_key: Any = None  # the geometry and lights last tested for enclosure
 
     def release(self) -> None:
         if self.texture is not None:
@@ -352,11 +353,24 @@ class ShaderHandle(PlotterHandle):
             if view.occluders is None or not chosen:
                 texels = np.full((h, blocks, w, 4), 255, np.uint8)
             else:
+                from vislight.core.diagnostics import LightingWarning
+                from vislight.shadows.enclosure import enclosure_messages
+
                 gouraud = self.lighting.interpolation == "gouraud"
+                world = resolve_lights(chosen, cam)
+                geo = view.occluders.geometry
+                key = (id(geo), tuple(tuple(getattr(x, "position", ())) for x in world))
+                if key != view.enclosure_key:  # once per geometry and light positions
+                    view.enclosure_key = key
+                    every = resolve_lights(lights, cam)  # lights[j] as the user gave them
+                    for message in enclosure_messages(
+                        geo.meshes[: geo.n_meshes], every, backend="shader"
+                    ):
+                        self._warn(message, stacklevel=2, category=LightingWarning)
                 res = pixel_visibility(
                     view.occluders,
                     ren,
-                    resolve_lights(chosen, cam),
+                    world,
                     two_sided=bool(self.lighting.two_sided),
                     size=(w, h),
                     need_facing=not gouraud,

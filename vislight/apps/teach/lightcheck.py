@@ -5,24 +5,29 @@ shadows, a light behind every surface) still renders, with no error: its lit sur
 come out as the ambient term alone, black when that is 0. This module measures it.
 
 A *panel* is one rendered image of a figure (``teach.panel_figure`` writes where each
-lies into the PNG, :data:`PANELS_KEY`; a PNG without them is one panel). Its
-*background* is the colour of most of its border pixels; a pixel *shows light* when it
-differs from the background by more than :data:`BACKGROUND_TOLERANCE` and one of its
-channels reaches :data:`LIT_LEVEL`. A panel shows its light when at least
-:data:`MIN_LIT_SHARE` of its non-background pixels do.
+lies into the PNG, :data:`PANELS_KEY`; a PNG without them is one panel). A pixel *shows
+light* when one of its channels reaches :data:`LIT_LEVEL` (of 1), above the ambient
+term of the gallery's scenes and the near-black of their shadows. A figure shows its
+light when its best panel has at least :data:`MIN_LIT_SHARE` of its pixels lit.
 
-Measured on the 14 gallery figures at 160x120 a panel (``docs/check_site.py``): the
-two figures whose marker put the light out had lit shares of at most 0.02 in every
-panel (the marker itself); the lowest share of a panel of the other figures is 0.4.
+Why the best panel, and all its pixels: a panel's background may be as black as a floor
+in shadow (the spotlight figure's is), so "not background" cannot tell them apart, and a
+panel may rightly be lit in a small part (a spot of 15 degrees lights 4% of its panel);
+the unlit markers, rings and arrows of a figure whose light is put out cover less.
+Measured on the 14 gallery figures at 160x120 a panel, MSAA off
+(``tests/test_casts_shadows.py`` renders two of them): the two whose bulbs put the light
+out had best panels of 0.0 (attenuation) and 0.026 (spotlight); the least best panel of
+the 14 fixed figures is 0.23 (specular_models), the spotlight's 0.33. A figure with one
+dark panel among lit ones passes: the check is for a figure that shows no light.
 
 Examples
 --------
 >>> import numpy as np
 >>> from vislight.apps.teach.lightcheck import lit_share
->>> dark = np.zeros((40, 60, 3)); dark[:5] = 0.1  # a background band, the rest black
+>>> dark = np.zeros((40, 60, 3)); dark[:5] = 0.08  # a background band, the rest black
 >>> lit = dark.copy(); lit[10:, :] = 0.6  # the floor lit
 >>> round(lit_share(dark), 2), round(lit_share(lit), 2)
-(0.0, 1.0)
+(0.0, 0.75)
 """
 
 from __future__ import annotations
@@ -35,7 +40,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
-    "BACKGROUND_TOLERANCE",
     "LIT_LEVEL",
     "MIN_LIT_SHARE",
     "PANELS_KEY",
@@ -47,38 +51,20 @@ __all__ = [
 #: The PNG text key that holds the rendered panels' boxes ``[[x, y, w, h], ...]`` (pixels,
 #: from the top left), written by ``teach.finish``.
 PANELS_KEY = "vislight:panels"
-#: A pixel differing from the background by more than this (any channel, of 1) is not
-#: background.
-BACKGROUND_TOLERANCE = 3.0 / 255.0
-#: A pixel shows light when one of its channels reaches this (of 1): above the ambient
-#: term of the gallery's scenes (0 to 0.05) and the near-black of a shadow.
+#: A pixel shows light when one of its channels reaches this (of 1).
 LIT_LEVEL = 0.12
-#: A panel shows its light when this share of its non-background pixels does.
-MIN_LIT_SHARE = 0.2
-
-
-def _background(img: NDArray) -> NDArray:
-    """The most common colour of the border pixels (quantised to 8 bits)."""
-    border = np.concatenate([img[0], img[-1], img[:, 0], img[:, -1]])
-    q = np.round(border * 255.0).astype(np.int64)
-    keys, counts = np.unique(q[:, 0] * 65536 + q[:, 1] * 256 + q[:, 2], return_counts=True)
-    top = int(keys[np.argmax(counts)])
-    return np.array([top // 65536, (top // 256) % 256, top % 256], dtype=np.float64) / 255.0
+#: A figure shows its light when its best panel has this share of its pixels lit.
+MIN_LIT_SHARE = 0.1
 
 
 def lit_share(panel: NDArray) -> float:
-    """The share of a panel's non-background pixels that show light (1.0 for a panel
-    that is all background: nothing to light). ``panel`` is ``(H, W, 3)`` in [0, 1] or
-    ``uint8``."""
+    """The share of a panel's pixels that show light (a channel at :data:`LIT_LEVEL` or
+    more). ``panel`` is ``(H, W, 3)`` in [0, 1], or ``uint8``."""
     img = np.asarray(panel)
     img = img.astype(np.float64) / 255.0 if img.dtype == np.uint8 else img.astype(np.float64)
-    img = img[..., :3]
-    bg = _background(img)
-    fore = np.abs(img - bg).max(axis=-1) > BACKGROUND_TOLERANCE
-    if not fore.any():
-        return 1.0
-    lit = fore & (img.max(axis=-1) >= LIT_LEVEL)
-    return float(lit.sum() / fore.sum())
+    if img.size == 0:
+        raise ValueError(f"panel must hold pixels, got shape {img.shape}")
+    return float((img[..., :3].max(axis=-1) >= LIT_LEVEL).mean())
 
 
 def panels(path: str | os.PathLike[str]) -> list[NDArray]:
@@ -93,7 +79,7 @@ def panels(path: str | os.PathLike[str]) -> list[NDArray]:
 
 
 def light_problems(path: str | os.PathLike[str]) -> list[str]:
-    """One line per panel of the figure at ``path`` that shows no light (empty: all do).
+    """A line naming the figure at ``path`` when it shows no light (empty: it does).
 
     Examples
     --------
@@ -101,18 +87,18 @@ def light_problems(path: str | os.PathLike[str]) -> list[str]:
     >>> from PIL import Image
     >>> from vislight.apps.teach.lightcheck import light_problems
     >>> p = os.path.join(tempfile.mkdtemp(), "black.png")
-    >>> img = np.zeros((40, 60, 3), np.uint8); img[:5] = 25
+    >>> img = np.zeros((40, 60, 3), np.uint8); img[:2] = 250  # a bright rim, the rest dark
     >>> Image.fromarray(img).save(p)
     >>> light_problems(p)[0].split(":")[1].strip()
-    'panel 0 shows no light'
+    'shows no light'
     """
-    out = []
-    for i, panel in enumerate(panels(path)):
-        share = lit_share(panel)
-        if share < MIN_LIT_SHARE:
-            out.append(
-                f"{Path(os.fspath(path)).name}: panel {i} shows no light: {share:.0%} of its "
-                f"non-background pixels reach {LIT_LEVEL:g} (at least {MIN_LIT_SHARE:.0%} "
-                "must; is a light enclosed by a shadow caster?)"
-            )
-    return out
+    shares = [lit_share(p) for p in panels(path)]
+    best = max(shares)
+    if best >= MIN_LIT_SHARE:
+        return []
+    return [
+        f"{Path(os.fspath(path)).name}: shows no light: its best panel (of {len(shares)}) has "
+        f"{best:.1%} of its pixels at {LIT_LEVEL:g} or more, at least {MIN_LIT_SHARE:.0%} "
+        "must (is a light enclosed by a shadow caster? vl.set_material(actor, "
+        "casts_shadows=False) for a marker)"
+    ]

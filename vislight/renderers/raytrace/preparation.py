@@ -86,6 +86,10 @@ class Prepared:
                 cache[key] = effective_lights(self.lights, m.material, scalar_colors=scalar)
             self.shading.append(cache[key])
         self.shadow_set = frozenset(self.shadow_lights)
+        if self.shadow_lights:  # a closed caster around a light puts it out: say so
+            from vislight.shadows.enclosure import warn_enclosed
+
+            warn_enclosed(meshes, self.lights, backend="raytrace", stacklevel=4)
         t0 = time.perf_counter()
         self.geometry = shared_geometry(  # a batch worker's cache, else built
             meshes,
