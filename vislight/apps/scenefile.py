@@ -85,7 +85,7 @@ CAMERA_DEFAULTS: dict[str, Any] = {
 
 _TOP = (*DEFAULTS, "version", "camera", "lighting", "lights", "meshes", "sweep")
 _MESH = ("path", "dataset", "scalars", "cmap", "clim", "color", "material", "interpolation",
-         "opacity", "scalar_bar")  # fmt: skip
+         "opacity", "scalar_bar", "casts_shadows")  # fmt: skip
 _CAMERA = ("view", "position", "focal_point", "view_up", "view_angle", "parallel_projection",
            "parallel_scale", "azimuth", "elevation", "roll", "zoom", "bounds")  # fmt: skip
 _LIGHTING = ("model", "blinn_scale", "interpolation", "two_sided", "preset")
@@ -563,6 +563,9 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
                                           check_interpolation)  # fmt: skip
     mesh["opacity"] = chk.check((*path, "opacity"), m.get("opacity", 1.0), _float(0.0, 1.0))
     mesh["scalar_bar"] = chk.check((*path, "scalar_bar"), m.get("scalar_bar", False), _bool)
+    mesh["casts_shadows"] = chk.check(
+        (*path, "casts_shadows"), m.get("casts_shadows", True), _bool
+    )
     mat = m.get("material", None)
     if "color" in m:
         colour = chk.check((*path, "color"), m["color"], _colour)
@@ -820,7 +823,8 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
                             name=f"mesh{n}", **kw)  # fmt: skip
         actor.prop.interpolation = {"flat": "flat", "gouraud": "gouraud",
                                     "phong": "phong"}[interp]  # fmt: skip
-        set_material(actor, Material.from_dict(m["material"]))
+        set_material(actor, Material.from_dict(m["material"]),
+                     casts_shadows=bool(m.get("casts_shadows", True)))  # fmt: skip
     _place_camera(pl, settings["camera"])
     light_spec = settings["lighting"]
     options = {k: v for k, v in light_spec.items() if k != "lights"}
@@ -1021,7 +1025,7 @@ def save_scene(
     'jade'
     """
     from vislight.io.output import write_text, write_with
-    from vislight.plots.actors import get_material
+    from vislight.plots.actors import get_casts_shadows, get_material
     from vislight.renderers.lighting import Lighting
 
     if not isinstance(lighting, Lighting):
@@ -1059,6 +1063,8 @@ def save_scene(
         entry["interpolation"] = interp if interp in ("flat", "gouraud", "phong") else "phong"
         entry["opacity"] = float(actor.GetProperty().GetOpacity())
         entry["material"] = get_material(actor).to_dict()
+        if not get_casts_shadows(actor):
+            entry["casts_shadows"] = False
         meshes.append(entry)
     if not meshes:
         raise ValueError("plotter: no visible surface to save")
