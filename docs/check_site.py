@@ -9,6 +9,9 @@ It fails (exit status 1, one line per problem) when:
 - a public name of :mod:`vislight` (``vislight.__all__``) has no entry in the site's
   ``objects.inv``;
 - an example of ``examples/`` has no gallery page, or its page shows no figure;
+- a gallery figure shows no light (:func:`vislight.apps.teach.lightcheck.light_problems`:
+  its best rendered panel has under 10% of its pixels lit; a light put out by a caster
+  around it, as a marker sphere that casts shadows, gives about 0 to 3%);
 - a page of the index, the gallery (every example) or the API (one page per public name)
   shows a broken image, links to a local page or file that does not exist, links to an
   anchor that the target page lacks, or fails to load one of its own resources.
@@ -62,7 +65,27 @@ def static_problems(html: Path) -> list[str]:
             page.read_text()
         ):
             problems.append(f"gallery: {script.relative_to(ROOT)} shows no figure")
+    figures = {str(s.relative_to(ROOT)): gallery_images(html, s) for s in examples()}
+    problems += light_problems(figures)
     return problems
+
+
+def gallery_images(html: Path, script: Path) -> list[Path]:
+    """The figures sphinx-gallery made of an example (``_images/sphx_glr_NAME_001.png``...;
+    not the thumbnails)."""
+    return sorted((html / "_images").glob(f"sphx_glr_{script.stem}_[0-9][0-9][0-9].png"))
+
+
+def light_problems(images: dict[str, list[Path]]) -> list[str]:
+    """One line per figure that shows no light; ``images`` maps an example's name to its
+    figures (:func:`gallery_images`)."""
+    from vislight.apps.teach.lightcheck import light_problems as problems_of
+
+    out = []
+    for name, pngs in sorted(images.items()):
+        for png in pngs:
+            out += [f"gallery: {name}: {problem}" for problem in problems_of(png)]
+    return out
 
 
 def pages_to_open(html: Path) -> list[Path]:

@@ -190,3 +190,27 @@ def test_the_light_check_fails_when_the_bulbs_cast(name, tmp_path, monkeypatch, 
     assert _example(name).main(["--size", "160x120", "--msaa", "0"]) == 0
     problems = light_problems(tmp_path / f"{name}.png")
     assert len(problems) == 1 and "shows no light" in problems[0]
+
+
+# --- scene files -----------------------------------------------------------------------
+def test_scene_files_keep_the_flag(tmp_path):
+    from vislight.apps.scenefile import build_plotter
+
+    pl, _ = bulb_scene(False, lit_bulb=True)
+    lighting = vl.Lighting([vl.AmbientLight(0.0), LIGHT])
+    path = vl.save_scene(pl, lighting, tmp_path / "bulb.toml")
+    assert "casts_shadows = false" in path.read_text()
+    spec = vl.load_scene(path)
+    assert [m["casts_shadows"] for m in spec.settings["meshes"]] == [True, False]
+    built, _ = build_plotter(spec.settings)
+    assert sorted(vl.get_casts_shadows(a) for a in built.renderer.actors.values()) == [
+        False,
+        True,
+    ]
+
+
+def test_scene_files_refuse_a_flag_that_is_not_a_bool(tmp_path):
+    pv.Sphere().save(tmp_path / "s.vtp")
+    (tmp_path / "s.toml").write_text('[[meshes]]\npath = "s.vtp"\ncasts_shadows = "no"\n')
+    with pytest.raises(vl.SceneFileError, match="casts_shadows"):
+        vl.load_scene(tmp_path / "s.toml")
