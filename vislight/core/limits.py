@@ -43,11 +43,14 @@ __all__ = [
 #: 16384; past it VTK renders a black image without a word: measured).
 GL_MAX_SIZE = 16384
 
-#: Peak bytes per pixel, rounded up from what was measured (maximum resident memory at
-#: 3000x2000 less that at 100x100, including the PNG write; docs/reliability.md): the ray
-#: tracer 98 (its float64 accumulation, background and result), the GL backends 136
-#: (llvmpipe's framebuffers, the screenshot and its float64 copy).
-BYTES_PER_PIXEL: dict[str, int] = {"raytrace": 160, "vtk": 160, "shader": 160}
+#: Peak bytes per pixel, rounded up from what was measured (docs/reliability.md). The ray
+#: tracer: 98 (its float64 accumulation, background and result; maximum resident memory
+#: at 3000x2000 less that at 100x100). The GL backends: the growth of the maximum resident
+#: memory from 2048x2048 to 4096x4096, a shadowed figure written as a PNG: ``vtk`` 45
+#: (llvmpipe's framebuffers, about 36, and the screenshot), ``shader`` 50 (the same, its
+#: visibility texture, 4 a block of 4 lights, and its shadow pass: the rasteriser's depth
+#: buffer and triangle per pixel, 12, freed before the screenshot).
+BYTES_PER_PIXEL: dict[str, int] = {"raytrace": 160, "vtk": 56, "shader": 64}
 
 #: An image may take at most this fraction of the memory available now.
 MEMORY_FRACTION = 0.5

@@ -381,6 +381,8 @@ class ShaderHandle(PlotterHandle):
                 seconds["rays"] = res.seconds["rays"]
             t1 = time.perf_counter()
             self._upload(ren, view, texels)
+            if view.visibility is not None:
+                view.visibility.texels = None  # GL holds them now: 4 bytes a pixel less
             seconds["upload"] = time.perf_counter() - t1
             view.view_token = vtoken
             view.seconds = seconds

@@ -1184,10 +1184,8 @@ def _raster_triangle(sx, sy, sz, t, w, row0, row1, depth, tri, zbuf):
             z = (lam0 * z0 + lam1 * z1 + lam2 * z2) * inv
             k = (i - row0) * w + j
             if z < depth[k]:
-                depth[k] = z
+                depth[k] = z  # zbuf itself where the caller gave one
                 tri[i * w + j] = t
-                if zbuf.shape[0]:
-                    zbuf[i * w + j] = z
 
 
 @njit(cache=True)
@@ -1199,7 +1197,10 @@ def _raster_band(band, rows, w, h, n, first, last, tris, clip, scr, ids, zbuf, t
     row1 = min(h, row0 + rows)
     if row0 >= row1:
         return
-    depth = np.full((row1 - row0) * w, np.inf)
+    if zbuf.shape[0]:  # the caller's depth buffer (filled with +inf) is the band's
+        depth = zbuf[row0 * w : row1 * w]
+    else:
+        depth = np.full((row1 - row0) * w, np.inf)
     poly = np.empty((6, 4))
     nxt = np.empty((6, 4))
     sx = np.empty(3)
@@ -1259,8 +1260,10 @@ def rasterize(mat, w, h, pts, tris, bands, ids, zbuf, tri_mesh, cull):
 
     ``ids`` names the triangles in what is written (``ids[t]`` for row ``t`` of ``tris``;
     empty: ``t`` itself), so that a subset of a scene's triangles can be drawn; ``zbuf``
-    (``w h`` floats, or empty) receives the depth ``z/w`` of the triangle drawn at each
-    pixel centre (left as it is at the background). ``cull[tri_mesh[t]]`` (or nothing,
+    (``w h`` floats filled with ``+inf``, or empty) is the depth buffer itself: it ends
+    holding the depth ``z/w`` of the triangle drawn at each pixel centre (``+inf`` at the
+    background); without one each band fills a buffer of its own. The triangle per
+    pixel is ``int32``: with ``zbuf``, 12 bytes a pixel in all. ``cull[tri_mesh[t]]`` (or nothing,
     where ``cull`` is empty) drops a triangle facing away: +1 keeps those counter-clockwise
     on the screen, -1 the clockwise ones, 0 both (the caller's choice: a closed,
     consistently wound mesh wholly beyond the near plane shows only its outer faces).
@@ -1319,7 +1322,7 @@ def rasterize(mat, w, h, pts, tris, bands, ids, zbuf, tri_mesh, cull):
         if hi >= 0.0 and lo <= h and b0 <= b1:
             first[t] = b0
             last[t] = b1
-    tri = np.full(w * h, -1, np.int64)
+    tri = np.full(w * h, -1, np.int32)  # 4 bytes a pixel (the caller keeps ids < 2**31)
     for band in prange(bands):
         _raster_band(np.int64(band), rows, w, h, n, first, last, tris, clip, scr, ids, zbuf, tri)
     return tri

@@ -531,15 +531,17 @@ def pixel_visibility(
     else:
         use = np.ones(len(heavy), dtype=bool)
     if primary == "auto" and heavy.all():
-        raster = np.zeros(0, np.int64)
+        raster = np.zeros(0, np.int32)
         ray_boxes = np.zeros((0, 4), np.int64)
     elif primary in ("auto", "raster"):
         sub_pts, sub_tris, ids, tri_mesh = _raster_subset(geo, use)
-        zbuf = np.empty(w * h) if tiles else zbuf
+        if geo.tris.shape[0] >= 2**31 - 1:
+            raise ValueError(f"{geo.tris.shape[0]} triangles: more than the rasteriser indexes")
+        zbuf = np.full(w * h, np.inf) if tiles else zbuf  # the rasteriser's depth buffer
         raster = kern.rasterize(composite, int(w), int(h), sub_pts, sub_tris, RASTER_BANDS,
                                 ids, zbuf, tri_mesh, cull)  # fmt: skip
     elif primary == "rays":
-        raster = np.zeros(0, np.int64)
+        raster = np.zeros(0, np.int32)
     else:
         raise ValueError(f"primary must be 'auto', 'raster' or 'rays', got {primary!r}")
     if tiles:
