@@ -18,6 +18,7 @@ import pyvista as pv
 
 import vislight as vl
 from vislight.apps import teach
+from vislight.apps.teach.lightcheck import light_problems
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 NAMES = [
@@ -79,6 +80,7 @@ def test_example_writes_a_picture(name, tmp_path, monkeypatch, capsys):
     assert out.is_file()
     assert f"wrote {out.name}" in capsys.readouterr().out
     assert_real_picture(read_png(out))
+    assert light_problems(out) == []  # the light shows (docs/check_site.py's check too)
 
 
 def test_example_runs_as_a_script_with_output_and_show(tmp_path):
