@@ -66,7 +66,8 @@ def closed(triangles: ArrayLike) -> bool:
         return False
     e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
     e.sort(axis=1)
-    _, counts = np.unique(e, axis=0, return_counts=True)
+    key = e[:, 0] * (int(t.max()) + 1) + e[:, 1]  # one integer per undirected edge
+    _, counts = np.unique(key, return_counts=True)
     return bool((counts == 2).all())
 
 
@@ -101,12 +102,12 @@ def encloses(points: ArrayLike, triangles: ArrayLike, q: ArrayLike) -> bool:
     """Whether the closed surface ``(points, triangles)`` encloses point ``q`` (``False``
     for a surface that is not closed: it encloses nothing)."""
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    if t.shape[0] > MAX_TRIANGLES or not closed(t):
-        return False
     p = np.asarray(points, dtype=np.float64)
     qq = np.asarray(q, dtype=np.float64)
-    if (qq < p.min(0)).any() or (qq > p.max(0)).any():
-        return False  # outside the box: outside the surface
+    if t.shape[0] == 0 or (qq < p.min(0)).any() or (qq > p.max(0)).any():
+        return False  # outside the box: outside the surface (the cheap test first)
+    if t.shape[0] > MAX_TRIANGLES or not closed(t):
+        return False
     return abs(winding_number(p, t, qq)) > 0.5
 
 

@@ -16,7 +16,8 @@ one-pass frame sums the colour with that kernel's own per-light terms
 (:func:`vislight.kernel.compiled.ambient`, ``add_light``, ``saturate``).
 
 Embree is called from inside the passes (:mod:`.rtc`'s ``rtcIntersect1`` and
-``rtcOccluded1``, no GIL): :func:`nearest` casts a wavefront's rays, :func:`shadow_cast`
+``occluded1``, a shadow ray that passes through objects that cast no shadow; no GIL):
+:func:`nearest` casts a wavefront's rays, :func:`shadow_cast`
 makes each shadow ray, casts it and keeps only the shadow factor, and :func:`frame`
 traces whole paths pixel by pixel (camera ray, hit, shadow rays, shading, mirror rays)
 with no arrays between the steps, for the scenes :meth:`.Tracer._fused_inputs` accepts.
