@@ -214,3 +214,36 @@ def test_scene_files_refuse_a_flag_that_is_not_a_bool(tmp_path):
     (tmp_path / "s.toml").write_text('[[meshes]]\npath = "s.vtp"\ncasts_shadows = "no"\n')
     with pytest.raises(vl.SceneFileError, match="casts_shadows"):
         vl.load_scene(tmp_path / "s.toml")
+
+
+def test_points_and_tubes_that_cast_no_shadow_pass_shadow_rays():
+    """Spheres (points drawn as spheres) and tubes are Embree geometries of their own kind:
+    the flag splits them as it splits triangle meshes."""
+    from vislight.rays.embree import Geometry
+
+    pl = pv.Plotter(off_screen=True, window_size=SIZE)
+    pl.add_mesh(pv.Plane(i_size=4, j_size=4), color="white")
+    balls = pl.add_points(
+        np.array([[-1.0, 0, 1], [1.0, 0, 1]]), render_points_as_spheres=True, point_size=20
+    )
+    tube = pl.add_mesh(pv.Line((-1, 1, 1), (1, 1, 1)), render_lines_as_tubes=True, line_width=20)
+    vl.set_material(balls, casts_shadows=False)
+    vl.set_material(tube, casts_shadows=False)
+    scene = vl.Scene.from_plotter(pl)
+    assert [p.casts_shadows for p in scene.points] == [False]
+    assert [t.casts_shadows for t in scene.tubes] == [False]
+    geo = Geometry(scene.meshes, scene.points, scene.tubes)
+    o = np.array([[-1.0, 0, 3], [0.0, 1, 3]])  # above a ball, above the tube
+    d = np.tile([0.0, 0.0, -1.0], (2, 1))
+    hits = geo.intersect(o, d)
+    assert (geo.mesh_of_tri[hits["primID"]] > 0).all()  # the eye meets them
+    far = np.full(2, 1.5, np.float32)  # down to z = 1.5 - 3 = below them, above the floor
+    o32 = (o - geo.center).astype(np.float32)
+    assert not geo.occluded(o32, d.astype(np.float32), far).any()
+    for p in scene.points + scene.tubes:
+        p.casts_shadows = True
+    assert (
+        Geometry(scene.meshes, scene.points, scene.tubes)
+        .occluded(o32, d.astype(np.float32), far)
+        .all()
+    )
