@@ -17,7 +17,8 @@ the unlit markers, rings and arrows of a figure whose light is put out cover les
 Measured on the 14 gallery figures at 160x120 a panel, MSAA off
 (``tests/test_casts_shadows.py`` renders two of them): the two whose bulbs put the light
 out had best panels of 0.0 (attenuation) and 0.026 (spotlight); the least best panel of
-the 14 fixed figures is 0.23 (specular_models), the spotlight's 0.33. A figure with one
+the 14 fixed figures is 0.23 (specular_models), the spotlight's 0.33. At the gallery's
+own sizes: 0.001 and 0.022 against at least 0.30. A figure with one
 dark panel among lit ones passes: the check is for a figure that shows no light.
 
 Examples
