@@ -45,6 +45,7 @@ _PUBLIC: dict[str, str] = {
     "exact_lights": "vislight.spectral",
     "face_normals": "vislight.core.geometry",
     "from_pyvista": "vislight.plots.conversion",
+    "get_casts_shadows": "vislight.plots.actors",
     "get_interpolation": "vislight.plots.actors",
     "get_material": "vislight.plots.actors",
     "illuminant": "vislight.spectral",
@@ -54,6 +55,7 @@ _PUBLIC: dict[str, str] = {
     "load_scene": "vislight.apps.scenefile",
     "Material": "vislight.core.materials",
     "MODELS": "vislight.kernel.model",
+    "LightingWarning": "vislight.core.diagnostics",
     "NonFiniteGeometryWarning": "vislight.core.diagnostics",
     "normal_matrix": "vislight.core.geometry",
     "PointLight": "vislight.core.lights",
@@ -112,7 +114,11 @@ if TYPE_CHECKING:  # the names as static tools see them
     from vislight.apps import teach as teach
     from vislight.apps.batch import render_many
     from vislight.apps.scenefile import SceneFileError, load_scene, save_scene
-    from vislight.core.diagnostics import ApproximationWarning, NonFiniteGeometryWarning
+    from vislight.core.diagnostics import (
+        ApproximationWarning,
+        LightingWarning,
+        NonFiniteGeometryWarning,
+    )
     from vislight.core.geometry import face_normals, normal_matrix, transform_normals
     from vislight.core.lights import (
         AmbientLight,
@@ -124,7 +130,13 @@ if TYPE_CHECKING:  # the names as static tools see them
     )
     from vislight.core.materials import PRESETS, Material
     from vislight.kernel.model import MODELS, Terms, shade, shade_terms
-    from vislight.plots.actors import clear_material, get_interpolation, get_material, set_material
+    from vislight.plots.actors import (
+        clear_material,
+        get_casts_shadows,
+        get_interpolation,
+        get_material,
+        set_material,
+    )
     from vislight.plots.conversion import from_pyvista
     from vislight.plots.effects import Effects, effects
     from vislight.plots.scene import Scene
@@ -156,6 +168,7 @@ __all__ = [
     "PRESETS",
     "AmbientLight",
     "ApproximationWarning",
+    "LightingWarning",
     "NonFiniteGeometryWarning",
     "DistantLight",
     "Effects",
@@ -176,6 +189,7 @@ __all__ = [
     "exact_lights",
     "face_normals",
     "from_pyvista",
+    "get_casts_shadows",
     "get_interpolation",
     "get_material",
     "illuminant",

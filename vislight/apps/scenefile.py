@@ -88,7 +88,7 @@ CAMERA_DEFAULTS: dict[str, Any] = {
 _TOP = (*DEFAULTS, "version", "camera", "lighting", "lights", "meshes", "sweep")
 _MESH = ("path", "dataset", "scalars", "cmap", "clim", "color", "material", "interpolation",
          "opacity", "scalar_bar", "show_edges", "edge_color", "style", "point_size",
-         "points_as_spheres", "line_width", "texture")  # fmt: skip
+         "points_as_spheres", "line_width", "texture", "casts_shadows")  # fmt: skip
 #: Ways a mesh is drawn (PyVista's ``style``).
 STYLES = ("surface", "wireframe", "points")
 _CAMERA = ("view", "position", "focal_point", "view_up", "view_angle", "parallel_projection",
@@ -627,6 +627,9 @@ def _mesh(chk: _Checker, n: int, m: Any) -> dict[str, Any]:
     if mesh["scalar_bar"] and "scalars" not in m:
         raise chk.fail((*path, "scalar_bar"), True, "a scalar bar needs scalars = NAME")
     _drawing(chk, path, m, mesh)
+    mesh["casts_shadows"] = chk.check(
+        (*path, "casts_shadows"), m.get("casts_shadows", True), _bool
+    )
     mat = m.get("material", None)
     if "color" in m:
         if "scalars" in m:
@@ -1051,7 +1054,8 @@ def build_plotter(settings: Mapping[str, Any], meshes: Sequence[Any] | None = No
                             name=f"mesh{n}", **kw)  # fmt: skip
         actor.prop.interpolation = {"flat": "flat", "gouraud": "gouraud",
                                     "phong": "phong"}[interp]  # fmt: skip
-        set_material(actor, Material.from_dict(m["material"]))
+        set_material(actor, Material.from_dict(m["material"]),
+                     casts_shadows=bool(m.get("casts_shadows", True)))  # fmt: skip
     _place_camera(pl, settings["camera"])
     light_spec = settings["lighting"]
     options = {k: v for k, v in light_spec.items() if k != "lights"}
@@ -1302,7 +1306,7 @@ def save_scene(
     import pyvista as pv
 
     from vislight.io.output import write_image, write_text, write_with
-    from vislight.plots.actors import actor_name, get_material
+    from vislight.plots.actors import actor_name, get_casts_shadows, get_material
     from vislight.plots.nonfinite import mapper_input
     from vislight.renderers.lighting import Lighting
 
@@ -1412,6 +1416,8 @@ def save_scene(
         entry["interpolation"] = interp if interp in ("flat", "gouraud", "phong") else "phong"
         entry["opacity"] = float(prop.GetOpacity())
         entry["material"] = get_material(actor).to_dict()
+        if not get_casts_shadows(actor):
+            entry["casts_shadows"] = False
         meshes.append(entry)
     if not meshes:
         raise ValueError("plotter: no visible mesh to save")

@@ -366,7 +366,11 @@ def _boxes(geometry: Any) -> tuple[NDArray, NDArray]:
         lo, hi = geometry.points.min(0), geometry.points.max(0)
         out = (np.array([[lo, hi]]), np.zeros(1, dtype=bool))
     else:
-        boxes = np.array([[m.points.min(0), m.points.max(0)] for m in meshes]).reshape(-1, 2, 3)
+        # a mesh that casts no shadow: a box at infinity, which no segment meets
+        boxes = np.array([
+            [m.points.min(0), m.points.max(0)] if _casts(m) else np.full((2, 3), np.inf)
+            for m in meshes
+        ]).reshape(-1, 2, 3)  # fmt: skip
         planar = np.array([_is_planar(m, geometry.eps) for m in meshes], dtype=bool)
         out = (boxes, planar)
     try:
@@ -374,6 +378,12 @@ def _boxes(geometry: Any) -> tuple[NDArray, NDArray]:
     except AttributeError:  # pragma: no cover - a geometry with slots
         pass
     return out
+
+
+def _casts(mesh: Any) -> bool:
+    """Whether a scene object hides lights (``vl.set_material(actor, casts_shadows=False)``
+    makes one that does not)."""
+    return bool(getattr(mesh, "casts_shadows", True))
 
 
 #: Above this many meshes the culling tests one box around the whole scene.
@@ -521,15 +531,17 @@ def pixel_visibility(
     else:
         use = np.ones(len(heavy), dtype=bool)
     if primary == "auto" and heavy.all():
-        raster = np.zeros(0, np.int64)
+        raster = np.zeros(0, np.int32)
         ray_boxes = np.zeros((0, 4), np.int64)
     elif primary in ("auto", "raster"):
         sub_pts, sub_tris, ids, tri_mesh = _raster_subset(geo, use)
-        zbuf = np.empty(w * h) if tiles else zbuf
+        if geo.tris.shape[0] >= 2**31 - 1:
+            raise ValueError(f"{geo.tris.shape[0]} triangles: more than the rasteriser indexes")
+        zbuf = np.full(w * h, np.inf) if tiles else zbuf  # the rasteriser's depth buffer
         raster = kern.rasterize(composite, int(w), int(h), sub_pts, sub_tris, RASTER_BANDS,
                                 ids, zbuf, tri_mesh, cull)  # fmt: skip
     elif primary == "rays":
-        raster = np.zeros(0, np.int64)
+        raster = np.zeros(0, np.int32)
     else:
         raise ValueError(f"primary must be 'auto', 'raster' or 'rays', got {primary!r}")
     if tiles:
@@ -823,9 +835,13 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
         entry = cache.pop(key)  # re-insert: most recently used last
         if entry is None:
             parts = default_threads()
-            edges = _edges(geometry)
+            *edges, e_lo, e_hi = _edges(geometry)
             toff = geometry.tri_offsets
             lo, hi = np.asarray(toff[:-1], np.int64), np.asarray(toff[1:], np.int64)
+            # the maps hold the casters alone: a mesh that casts no shadow has no range
+            passes = ~np.array([_casts(m) for m in geometry.meshes[: len(lo)]], dtype=bool)
+            hi = np.where(passes, lo, hi)
+            edges = (*edges, e_lo, np.where(passes, e_lo, e_hi))
             near = 64.0 * float(geometry.eps)
             if distant:
                 wdir = np.asarray(light.direction, dtype=np.float64)
