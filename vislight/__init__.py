@@ -74,6 +74,7 @@ _PUBLIC: dict[str, str] = {
     "shade_exact": "vislight.spectral",
     "shade_spectral": "vislight.spectral",
     "shade_terms": "vislight.kernel.model",
+    "ambient_occlusion": "vislight.shadows.occlusion",
     "shadow_mask": "vislight.shadows.visibility",
     "spectral_bands": "vislight.spectral",
     "spectral_products": "vislight.spectral",
@@ -132,6 +133,7 @@ if TYPE_CHECKING:  # the names as static tools see them
     from vislight.renderers.lighting import INTERPOLATIONS, Lighting
     from vislight.renderers.raytrace import raytrace, raytrace_spectral
     from vislight.renderers.result import RaytraceResult, RenderResult
+    from vislight.shadows.occlusion import ambient_occlusion
     from vislight.shadows.visibility import shadow_mask, visibility
     from vislight.spectral import (
         SpectralColor,
@@ -149,6 +151,7 @@ if TYPE_CHECKING:  # the names as static tools see them
 __version__ = "0.1.0"
 
 __all__ = [
+    "ambient_occlusion",
     "shadow_mask",
     "visibility",
     "INTERPOLATIONS",

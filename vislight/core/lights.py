@@ -8,6 +8,7 @@ rows ambient, diffuse, specular; columns R, G, B; entries >= 0, possibly above
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -445,9 +446,12 @@ class Light:
             (type(self).__name__, *(np.asarray(v).tobytes() for v in self._kwargs().values()))
         )
 
+    def _repr_kwargs(self) -> dict[str, Any]:
+        return self._kwargs()
+
     def __repr__(self) -> str:
         parts = []
-        for key, value in self._kwargs().items():
+        for key, value in self._repr_kwargs().items():
             if isinstance(value, np.ndarray):
                 value = tuple(round(float(x), 6) for x in value)
             elif isinstance(value, tuple):
@@ -460,22 +464,102 @@ class Light:
 class AmbientLight(Light):
     """Global ambient light ``I_a``: adds ``R_a * I_a`` to every point.
 
-    Its matrix has only the ambient row.
+    Its matrix has only the ambient row. With ``occlusion=True`` the term becomes
+    ``R_a * I_a * A(p)``, ``A`` the ambient occlusion of docs/model.md, "Ambient
+    occlusion": the cosine-weighted fraction of the hemisphere above ``p`` that no
+    surface hides within ``occlusion_distance``, estimated with ``samples``
+    directions (:func:`vislight.kernel.hemisphere.hemisphere_samples`).
+
+    Parameters
+    ----------
+    color : colour
+        The ambient row.
+    intensity : float
+        Scales the row (>= 0).
+    occlusion : bool
+        Whether the term is occluded (``False``, the default: today's term).
+    occlusion_distance : float
+        ``d`` > 0: a surface farther than this from ``p`` does not occlude
+        (``math.inf``, the default: any surface).
+    samples : int
+        Directions per point (>= 1), 16 by default.
 
     Examples
     --------
     >>> from vislight import AmbientLight
     >>> AmbientLight((0.2, 0.2, 0.2)).matrix[0].tolist()
     [0.2, 0.2, 0.2]
+    >>> AmbientLight(0.2, occlusion=True, occlusion_distance=2.0).occlusion_distance
+    2.0
     """
 
     _KIND = "ambient"
+    occlusion: bool
+    occlusion_distance: float
+    samples: int
 
-    def __init__(self, color: Any = (0.1, 0.1, 0.1), *, intensity: float = 1.0) -> None:
+    def __init__(
+        self,
+        color: Any = (0.1, 0.1, 0.1),
+        *,
+        intensity: float = 1.0,
+        occlusion: bool = False,
+        occlusion_distance: float = math.inf,
+        samples: int = 16,
+    ) -> None:
         self._init_common(BLACK, color, BLACK, BLACK, intensity, False, kind="AmbientLight")
+        if not isinstance(occlusion, bool | np.bool_):
+            raise TypeError(f"AmbientLight.occlusion must be True or False, got {occlusion!r}")
+        if isinstance(occlusion_distance, bool) or not isinstance(
+            occlusion_distance, int | float | np.integer | np.floating
+        ):
+            raise TypeError(
+                f"AmbientLight.occlusion_distance must be a number, got {occlusion_distance!r}"
+            )
+        dist = float(occlusion_distance)
+        if not dist > 0.0:  # NaN, 0 and negative
+            raise ValueError(
+                f"AmbientLight.occlusion_distance must be > 0 (math.inf: unlimited), got {dist!r}"
+            )
+        set_ = object.__setattr__
+        set_(self, "occlusion", bool(occlusion))
+        set_(self, "occlusion_distance", dist)
+        set_(self, "samples", _samples("AmbientLight", samples))
 
     def _kwargs(self) -> dict[str, Any]:
-        return dict(color=self.ambient, intensity=self.intensity)
+        return dict(
+            color=self.ambient,
+            intensity=self.intensity,
+            occlusion=self.occlusion,
+            occlusion_distance=self.occlusion_distance,
+            samples=self.samples,
+        )
+
+    def _repr_kwargs(self) -> dict[str, Any]:
+        kwargs = self._kwargs()
+        defaults = {"occlusion": False, "occlusion_distance": math.inf, "samples": 16}
+        return {k: v for k, v in kwargs.items() if k not in defaults or v != defaults[k]}
+
+    def to_dict(self) -> dict[str, Any]:
+        """The light as plain data; the occlusion fields only where they are not the
+        defaults (so a plain ambient light's dict is what it always was).
+
+        Examples
+        --------
+        >>> from vislight import AmbientLight
+        >>> AmbientLight(0.2, occlusion=True).to_dict()["occlusion"]
+        True
+        >>> "samples" in AmbientLight(0.2).to_dict()
+        False
+        """
+        out = super().to_dict()
+        if not self.occlusion:
+            out.pop("occlusion")
+        if math.isinf(self.occlusion_distance):
+            out.pop("occlusion_distance")
+        if self.samples == 16:
+            out.pop("samples")
+        return out
 
 
 @dataclasses.dataclass(frozen=True, eq=False, init=False, repr=False)

@@ -55,6 +55,7 @@ __all__ = [
     "light_values",
     "material_values",
     "replacements",
+    "occlusion_channels",
     "shadow_channels",
     "shadow_values",
     "source",
@@ -99,6 +100,10 @@ class ShaderSpec:
     model: str
     two_sided: bool
     interpolation: str
+    #: Channels of the visibility texture holding the ambient occlusion ``A`` of each
+    #: occluding ambient light, in their order in the lighting (docs/model.md, "Ambient
+    #: occlusion"); empty: no occlusion code (the source of a scene without it).
+    occlusion: tuple[int, ...] = ()
 
     @property
     def has_specular(self) -> bool:
@@ -111,9 +116,15 @@ class ShaderSpec:
         return any(light.shadow >= 0 for light in self.lights)
 
     @property
+    def reads_texture(self) -> bool:
+        """Whether the source reads the visibility texture (shadows or occlusion)."""
+        return self.has_shadows or bool(self.occlusion)
+
+    @property
     def blocks(self) -> int:
         """How many viewport-sized blocks of the visibility texture it samples (4 lights each)."""
         used = [light.shadow for light in self.lights if light.shadow >= 0]
+        used += list(self.occlusion)
         return max(used) // 4 + 1 if used else 0
 
     @property
@@ -206,6 +217,25 @@ def shadow_channels(lighting: Any) -> dict[int, int]:
     return out
 
 
+def occlusion_channels(lighting: Any, first: int = 0) -> dict[int, int]:
+    """Index in ``lighting.lights`` -> texture channel, for the occluding ambient lights.
+
+    Numbered from ``first`` (after the shadow channels, :func:`shadow_channels`), in
+    order (docs/model.md, "Ambient occlusion").
+
+    Examples
+    --------
+    >>> from vislight import AmbientLight, Lighting, PointLight
+    >>> occlusion_channels(Lighting([PointLight(), AmbientLight(0.2, occlusion=True)]), 1)
+    {1: 1}
+    """
+    out: dict[int, int] = {}
+    for i, light in enumerate(lighting.lights):
+        if isinstance(light, AmbientLight) and light.occlusion and light.matrix[0].any():
+            out[i] = first + len(out)
+    return out
+
+
 def spec_for(
     lighting: Any, material: Material | None = None, *, shadows: Any = None
 ) -> ShaderSpec:
@@ -213,8 +243,10 @@ def spec_for(
 
     With ``material=None`` the material is assumed to have a specular row.
     ``shadows`` maps light indices to shadow channels; ``None`` (the default) takes
-    the lighting's own, :func:`shadow_channels` (every light with ``shadows=True``),
-    as the shader backend does; ``{}``: no shadow code.
+    the lighting's own, :func:`shadow_channels` (every light with ``shadows=True``)
+    then :func:`occlusion_channels` (every ambient light with ``occlusion=True``),
+    as the shader backend does; ``{}``: no shadow or occlusion code. An ambient
+    light's index maps to the channel of its occlusion ``A``.
     The structure follows the rows given; for a spectral scene give it the
     rows the shader feeds, ``spec_for(*effective(lighting, material))``, so that
     a light gets specular code exactly when its specular product is non-zero.
@@ -234,9 +266,16 @@ def spec_for(
         raise TypeError(f"material must be a vislight Material, got {material!r}")
     mat_spec = True if material is None else material.has_specular
     out = []
-    channels = shadow_channels(lighting) if shadows is None else dict(shadows)
+    if shadows is None:
+        channels = shadow_channels(lighting)
+        channels.update(occlusion_channels(lighting, len(channels)))
+    else:
+        channels = dict(shadows)
+    occlusion = []
     for index, light in enumerate(lighting.lights):
         if isinstance(light, AmbientLight):
+            if light.occlusion and index in channels and light.matrix[0].any():
+                occlusion.append(channels[index])  # R_a L_a A (uniform vl_Ao{k})
             continue  # folded into the ambient uniform vl_A
         if isinstance(light, SpotLight):
             kind = "spot"
@@ -257,7 +296,9 @@ def spec_for(
             )
         )
     interpolation = lighting.interpolation or "phong"  # None: the actor's own (shader.py)
-    return ShaderSpec(tuple(out), lighting.model, lighting.two_sided, interpolation)
+    return ShaderSpec(
+        tuple(out), lighting.model, lighting.two_sided, interpolation, tuple(occlusion)
+    )
 
 
 def general_spec(spec: ShaderSpec) -> ShaderSpec:
@@ -310,7 +351,9 @@ def uniform_types(spec: ShaderSpec) -> dict[str, str]:
             out[f"vl_exp{i}"] = "float"  # e
         if light.shadow >= 0:
             out[f"vl_str{i}"] = "float"  # s: shadow strength
-    if spec.has_shadows:
+    for k in range(len(spec.occlusion)):
+        out[f"vl_Ao{k}"] = "vec3"  # L_a of occluding ambient light k
+    if spec.reads_texture:
         out["vl_origin"] = "vec2"  # the viewport's lower-left pixel in the framebuffer
         if spec.blocks > 1:
             out["vl_block"] = "float"  # the viewport's width: the stride between blocks
@@ -343,7 +386,14 @@ def light_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
     >>> light_values(lighting, spec_for(lighting))["vl_A"].round(3).tolist()
     [0.3, 0.3, 0.3]
     """
-    out: dict[str, Any] = {"vl_A": total_ambient(lighting.lights)}
+    occluding = _occluding(lighting.lights, spec)
+    out: dict[str, Any] = {
+        "vl_A": total_ambient(
+            tuple(x for x in lighting.lights if all(x is not o for o in occluding))
+        )
+    }
+    for k, light in enumerate(occluding):
+        out[f"vl_Ao{k}"] = total_ambient((light,))
     lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
@@ -356,6 +406,19 @@ def light_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
             is_spot = isinstance(light, SpotLight)
             out[f"vl_cos{i}"] = light.cos_cutoff if is_spot else _NO_CONE
             out[f"vl_exp{i}"] = light.exponent if is_spot else 0.0
+    return out
+
+
+def _occluding(lights: Any, spec: ShaderSpec) -> list:
+    """The ambient lights whose term ``spec`` multiplies by ``A`` (in order)."""
+    if not spec.occlusion:
+        return []
+    out = [x for x in lights if isinstance(x, AmbientLight) and x.occlusion and x.matrix[0].any()]
+    if len(out) != len(spec.occlusion):
+        raise ValueError(
+            f"spec.occlusion has {len(spec.occlusion)} channel(s) for {len(out)} occluding "
+            "ambient light(s)"
+        )
     return out
 
 
@@ -610,7 +673,7 @@ def _model_body(spec: ShaderSpec, pos: str, raw_normal: str, stage: str = "fragm
             "  if (gl_FrontFacing == false) { vl_N = -vl_N; }  // two-sided: a back face's n"
             " towards the viewer"
         )
-    if spec.has_shadows and stage == "fragment":
+    if spec.reads_texture and stage == "fragment":
         out.append(_PIXEL)
     out += [f"  vec3 {name} = vec3(0.0);" for name in _sums(spec, stage)]
     if any(light.kind != "distant" for light in spec.lights):
@@ -647,6 +710,21 @@ _COLORS = """\
 """
 
 
+def _channel(m: int) -> str:
+    """Channel ``m`` of this pixel's texel of the visibility texture."""
+    px = "vl_px" if m < 4 else f"vl_px + ivec2({m // 4} * int(vl_block), 0)"
+    return f"texelFetch({SAMPLER}, {px}, 0).{'rgba'[m % 4]}"
+
+
+def _ambient_sum(spec: ShaderSpec) -> str:
+    """``R_a (I_a + sum L_i,a)``, each occluding ambient light's ``L_a`` times its pixel's
+    ``A`` (docs/model.md, "Ambient occlusion")."""
+    if not spec.occlusion:
+        return "vl_Ra * vl_A"
+    occ = " + ".join(f"vl_Ao{k} * {_channel(m)}" for k, m in enumerate(spec.occlusion))
+    return f"vl_Ra * (vl_A + {occ})"
+
+
 def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     """VTK shader replacements for ``spec``: ``(stage, original, replace_first) -> code``.
 
@@ -655,8 +733,10 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     (point normals, uniform material colour) with ``#define`` s that the code
     tests, so one source serves meshes with and without point normals.
     """
-    fs_total = "vl_Ra * vl_A + vl_Rd * vl_dif" + (
-        " + vl_matS * vl_spe" if spec.has_specular else ""
+    fs_total = (
+        _ambient_sum(spec)
+        + " + vl_Rd * vl_dif"
+        + (" + vl_matS * vl_spe" if spec.has_specular else "")
     )
     out: dict[tuple[str, str, bool], str] = {}
     # marks: what VTK generated
@@ -673,7 +753,7 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     varyings = _sums(spec, "vertex")
     gouraud = spec.interpolation == "gouraud"
     fs_dec = "//VTK::Light::Dec\n" + _HELPERS
-    if spec.has_shadows:
+    if spec.reads_texture:
         fs_dec += f"uniform sampler2D {SAMPLER};  // visibility V per pixel and light\n"
     if gouraud:
         fs_dec += "".join(f"in vec3 {name}VSOut;\n" for name in varyings)
@@ -694,7 +774,7 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
         "#else\n" + _FACE_NORMAL + "#endif\n"
     )
     if gouraud:
-        picked = _PIXEL + "\n" if spec.has_shadows else ""
+        picked = _PIXEL + "\n" if spec.reads_texture else ""
         for name in ["vl_dif"] + (["vl_spe"] if spec.has_specular else []):
             terms = [(name, "")] + [
                 (f"{name}L{i}", f"{_shadow_factor(i, light)} * ")

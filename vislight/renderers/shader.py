@@ -49,7 +49,7 @@ import numpy as np
 import vtk
 
 from vislight.core.diagnostics import actor_label
-from vislight.core.lights import resolve_lights
+from vislight.core.lights import AmbientLight, resolve_lights
 from vislight.core.materials import Material
 from vislight.plots.actors import actor_departures, get_interpolation, get_material
 from vislight.renderers import glsl
@@ -159,15 +159,31 @@ class ShaderHandle(PlotterHandle):
     shadows : bool
         ``True`` (the default) draws the shadows of every light with
         ``shadows=True`` (docs/shader.md, "Shadows"); ``False`` draws none.
+    occlusion : {"pixel", "vertex"}
+        How the ambient occlusion of an ``AmbientLight(occlusion=True)`` is computed
+        (docs/shader.md, "Ambient occlusion"): rays from the surface under every pixel
+        at every view (``"pixel"``, the default), or from the vertices once per geometry,
+        interpolated per pixel, on meshes fine enough for it (``"vertex"``).
     """
 
     def __init__(
-        self, plotter: Any, lighting: Any, *, specialize: bool = True, shadows: bool = True
+        self,
+        plotter: Any,
+        lighting: Any,
+        *,
+        specialize: bool = True,
+        shadows: bool = True,
+        occlusion: str = "pixel",
     ) -> None:
         if not isinstance(specialize, bool):
             raise TypeError(f"specialize must be True or False, got {specialize!r}")
         if not isinstance(shadows, bool):
             raise TypeError(f"shadows must be True or False, got {shadows!r}")
+        from vislight.shadows.occlusion import VARIANTS
+
+        if occlusion not in VARIANTS:
+            raise ValueError(f"occlusion must be one of {VARIANTS}, got {occlusion!r}")
+        self.occlusion = occlusion
         self.specialize = specialize
         self.shadows = shadows
         self._removed = False
@@ -239,6 +255,7 @@ class ShaderHandle(PlotterHandle):
             return
         lighting = self.lighting
         self._channels = glsl.shadow_channels(lighting) if self.shadows else {}
+        self._channels.update(glsl.occlusion_channels(lighting, len(self._channels)))
         for view in self._views.values():
             view.view_token = None  # the lights may have moved
         for state in self._renderers:
@@ -291,7 +308,7 @@ class ShaderHandle(PlotterHandle):
                 geometry[spec] = view_geometry(self.lighting, spec, cam)
             self._set(state, geometry[spec])
             shaded.append(state)
-        if rendering and any(s.spec is not None and s.spec.has_shadows for s in shaded):
+        if rendering and any(s.spec is not None and s.spec.reads_texture for s in shaded):
             view = self._views.get(id(ren))
             if view is None:
                 view = self._views[id(ren)] = _ViewShadows()
@@ -327,9 +344,10 @@ class ShaderHandle(PlotterHandle):
         """
         import time
 
+        from vislight.shadows.occlusion import pixel_occlusion
         from vislight.shadows.visibility import Occluders, casters, pixel_visibility
 
-        seconds = {"scene": 0.0, "rays": 0.0, "upload": 0.0}
+        seconds = {"scene": 0.0, "rays": 0.0, "occlusion": 0.0, "upload": 0.0}
         t0 = time.perf_counter()
         token, _ = casters(ren)
         if token != view.geometry_token:
@@ -348,7 +366,7 @@ class ShaderHandle(PlotterHandle):
         blocks = max(1, -(-len(self._channels) // 4))
         if vtoken != view.view_token or view.texture is None:
             index = sorted(self._channels, key=self._channels.get)
-            chosen = [lights[i] for i in index]
+            chosen = [lights[i] for i in index if not isinstance(lights[i], AmbientLight)]
             if view.occluders is None or not chosen:
                 texels = np.full((h, blocks, w, 4), 255, np.uint8)
             else:
@@ -365,6 +383,17 @@ class ShaderHandle(PlotterHandle):
                 texels = res.texels
                 view.visibility = res
                 seconds["rays"] = res.seconds["rays"]
+            if view.occluders is not None:
+                t1 = time.perf_counter()
+                two_sided = bool(self.lighting.two_sided)
+                for i in index:
+                    if isinstance(lights[i], AmbientLight):  # docs/model.md, "Ambient occlusion"
+                        pixel_occlusion(
+                            view.occluders, ren, lights[i], two_sided=two_sided, size=(w, h),
+                            variant=self.occlusion, texels=texels, blocks=blocks,
+                            channel=self._channels[i],
+                        )  # fmt: skip
+                seconds["occlusion"] = time.perf_counter() - t1
             t1 = time.perf_counter()
             self._upload(ren, view, texels)
             seconds["upload"] = time.perf_counter() - t1
@@ -568,7 +597,12 @@ class ShaderHandle(PlotterHandle):
 
 
 def apply(
-    plotter: Any, lighting: Any, *, specialize: bool = True, shadows: bool = True
+    plotter: Any,
+    lighting: Any,
+    *,
+    specialize: bool = True,
+    shadows: bool = True,
+    occlusion: str = "pixel",
 ) -> ShaderHandle:
     """Light every surface actor of ``plotter`` with vislight's generated GLSL.
 
@@ -583,4 +617,6 @@ def apply(
     True
     >>> pl.close()
     """
-    return ShaderHandle(plotter, lighting, specialize=specialize, shadows=shadows)
+    return ShaderHandle(
+        plotter, lighting, specialize=specialize, shadows=shadows, occlusion=occlusion
+    )
