@@ -37,7 +37,7 @@ import numpy as np
 from vislight.core.diagnostics import ApproximationWarning
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 
-__all__ = ["from_pyvista", "has_shadows", "plotter_lights", "vtk_lights"]
+__all__ = ["from_pyvista", "has_shadows", "plotter_lights", "ssao_pass", "vtk_lights"]
 
 #: VTK's light types (vtkLight.h).
 _HEADLIGHT, _CAMERA_LIGHT, _SCENE_LIGHT = 1, 2, 3
@@ -222,7 +222,9 @@ def plotter_lights(plotter: Any, *, renderer: Any = None) -> tuple[list[Light], 
         converted by :func:`from_pyvista` (the light kit's key, fill, two back lights
         and headlight; ``lighting="three lights"``'s camera lights; a lone headlight,
         also VTK's automatic one; lights added by hand). Lights cast shadows only if
-        the renderer draws shadows (``plotter.enable_shadows()``). With the
+        the renderer draws shadows (``plotter.enable_shadows()``); with
+        ``plotter.enable_ssao(radius, kernel_size=k)`` the ambient light is occluded
+        (``occlusion_distance=radius``, ``samples=k``). With the
         renderer's ``LightFollowCamera`` off, camera lights are placed where the
         current camera puts them, in world coordinates, as VTK leaves them.
     two_sided : bool
@@ -263,9 +265,38 @@ def plotter_lights(plotter: Any, *, renderer: Any = None) -> tuple[list[Light], 
     return lights, bool(ren.GetTwoSidedLighting())
 
 
+def ssao_pass(renderer: Any) -> Any:
+    """The renderer's SSAO pass (``plotter.enable_ssao()``; PyVista keeps it on the
+    renderer's render passes), or ``None``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> ssao_pass(pl.renderer) is None
+    True
+    >>> pl.enable_ssao(radius=0.3, kernel_size=32)
+    >>> ssao_pass(pl.renderer).GetKernelSize()
+    32
+    """
+    passes = getattr(renderer, "_render_passes", None)
+    return getattr(passes, "_ssao_pass", None)
+
+
 def _renderer_lights(ren: Any) -> list[Light]:
     shadows = has_shadows(ren)
-    lights: list[Light] = [AmbientLight(1.0)]
+    ssao = ssao_pass(ren)
+    if ssao is None:
+        lights: list[Light] = [AmbientLight(1.0)]
+    else:  # the plot's SSAO: occluded ambient light (docs/model.md, "Ambient occlusion")
+        lights = [
+            AmbientLight(
+                1.0,
+                occlusion=True,
+                occlusion_distance=float(ssao.GetRadius()),
+                samples=int(ssao.GetKernelSize()),
+            )
+        ]
     follow = bool(ren.GetLightFollowCamera())
     for light in vtk_lights(ren):
         converted = from_pyvista(light, shadows=shadows)

@@ -17,7 +17,13 @@ What it can express, it expresses:
 - each light's ``shadow_strength`` as its ``shadow_attenuation``, used by VTK's
   shadow pass where the plot has one (``plotter.enable_shadows()``);
 - each actor's own interpolation (``Lighting(interpolation=None)``) or the
-  lighting's, and two-sided lighting.
+  lighting's, and two-sided lighting;
+- an ``AmbientLight(occlusion=True)`` as VTK's screen-space ambient occlusion pass
+  (``renderer.enable_ssao``: radius the light's ``occlusion_distance``, or a quarter
+  of the visible bounds' diagonal where it is infinite; kernel size its ``samples``),
+  with an :class:`~vislight.ApproximationWarning`: SSAO sees only the front-most
+  surfaces in the depth buffer, within the radius, and darkens the pixel's whole
+  colour rather than the ambient term (docs/model.md, "Ambient occlusion").
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ __all__ = [
     "apply",
     "departures",
     "install_lights",
+    "ssao_parameters",
     "to_vtk_light",
     "total_ambient",
 ]
@@ -147,12 +154,99 @@ class _ActorState:
     written: int | None = None  # the code this backend wrote, if any
 
 
+def ssao_parameters(renderer: Any, light: AmbientLight) -> tuple[float, int]:
+    """VTK's SSAO radius and kernel size for an occluding ambient light: its
+    ``occlusion_distance`` (a quarter of the visible bounds' diagonal where infinite)
+    and its ``samples``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> from vislight import AmbientLight
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> ssao_parameters(pl.renderer, AmbientLight(occlusion=True, occlusion_distance=0.5))
+    (0.5, 16)
+    """
+    radius = light.occlusion_distance
+    if not np.isfinite(radius):
+        b = np.asarray(renderer.ComputeVisiblePropBounds(), dtype=np.float64)
+        diag = float(np.linalg.norm(b[1::2] - b[::2])) if b[0] <= b[1] else 1.0
+        radius = 0.25 * diag if np.isfinite(diag) and diag > 0 else 1.0
+    return float(radius), int(light.samples)
+
+
 class BuiltinHandle(PlotterHandle):
     """What :func:`apply` did to a plotter, so it can be updated and undone."""
 
     def __init__(self, plotter: Any, lighting: Any) -> None:
         super().__init__(plotter, lighting)
+        #: id(renderer) -> (renderer, its SSAO pass's (radius, kernel size) before, or None)
+        self._ssao: dict[int, tuple[Any, tuple[float, int] | None]] = {}
         self.update()
+
+    def _occlusion(self, lighting: Any) -> None:
+        """Map an occluding ambient light to VTK's SSAO pass on every renderer."""
+        occluding = [
+            (i, x)
+            for i, x in enumerate(lighting.lights)
+            if isinstance(x, AmbientLight) and x.occlusion
+        ]
+        for state in self._renderers:
+            ren = state.renderer
+            passes = getattr(ren, "_render_passes", None)
+            if passes is None or not hasattr(ren, "enable_ssao"):
+                continue
+            current = getattr(passes, "_ssao_pass", None)
+            if not occluding:
+                if id(ren) in self._ssao:  # a previous update turned it on: undo
+                    self._restore_ssao(*self._ssao.pop(id(ren)))
+                continue
+            i, light = occluding[0]
+            radius, kernel = ssao_parameters(ren, light)
+            if id(ren) not in self._ssao:
+                before = (
+                    None
+                    if current is None
+                    else (float(current.GetRadius()), int(current.GetKernelSize()))
+                )
+                self._ssao[id(ren)] = (ren, before)
+            if current is None:
+                ren.enable_ssao(radius=radius, kernel_size=kernel)
+            else:
+                current.SetRadius(radius)
+                current.SetKernelSize(kernel)
+            self._warn(
+                f"lights[{i}]: occlusion drawn by VTK's screen-space ambient occlusion "
+                f"(SSAO, radius {plain(radius)}, kernel size {kernel}): it sees only the "
+                "front-most surfaces on screen, within the radius, and darkens the "
+                "pixel's whole colour, not the ambient term; use backend='shader' or "
+                "'raytrace' for docs/model.md's occlusion",
+                stacklevel=5,
+            )
+            if len(occluding) > 1:
+                self._warn(
+                    f"lights[{occluding[1][0]}]: VTK has one SSAO pass per renderer: only "
+                    f"lights[{i}]'s occlusion settings are drawn",
+                    stacklevel=5,
+                )
+
+    @staticmethod
+    def _restore_ssao(ren: Any, before: tuple[float, int] | None) -> None:
+        passes = getattr(ren, "_render_passes", None)
+        current = getattr(passes, "_ssao_pass", None)
+        if before is None:
+            if current is not None:
+                ren.disable_ssao()
+        elif current is not None:
+            current.SetRadius(before[0])
+            current.SetKernelSize(before[1])
+
+    def remove(self) -> None:
+        """Restore what VTK had before, the SSAO pass included."""
+        for ren, before in self._ssao.values():
+            self._restore_ssao(ren, before)
+        self._ssao.clear()
+        super().remove()
 
     def _lit_actors(self, ren: Any):
         for index, actor in enumerate(ren.GetActors()):
@@ -166,6 +260,7 @@ class BuiltinHandle(PlotterHandle):
         lighting = self.lighting
         for problem in departures(lighting):
             self._warn(problem, stacklevel=4)
+        self._occlusion(lighting)
         ambient = total_ambient(lighting.lights)
         codes = {"flat": 0, "gouraud": 1, "phong": 2}
         for state in self._renderers:

@@ -199,6 +199,7 @@ class ShaderHandle(PlotterHandle):
         self._shader_callback = shader_callback
         super().__init__(plotter, lighting, on_start=self._on_start)
         self._vtk_shadows: list[Any] = []  # renderers whose VTK shadow pass is paused
+        self._vtk_ssao: list[tuple] = []  # renderers whose SSAO pass is paused, its settings
         for rstate in self._renderers:
             ren = rstate.renderer
             self._end_observers.append((ren, ren.AddObserver("EndEvent", self._on_end)))
@@ -208,6 +209,14 @@ class ShaderHandle(PlotterHandle):
                 # own light code); vislight draws the shadows: pause it until remove()
                 ren.disable_shadows()
                 self._vtk_shadows.append(ren)
+            ssao = getattr(passes, "_ssao_pass", None)
+            if ssao is not None:
+                # vislight draws occlusion itself (an AmbientLight with occlusion=True,
+                # as Lighting.from_plotter reads the pass): pause VTK's screen-space pass
+                self._vtk_ssao.append(
+                    (ren, ssao.GetRadius(), ssao.GetBias(), ssao.GetKernelSize(), ssao.GetBlur())
+                )
+                ren.disable_ssao()
         try:
             self.update()
         except Exception:
@@ -590,6 +599,9 @@ class ShaderHandle(PlotterHandle):
         for ren in self._vtk_shadows:
             ren.enable_shadows()  # PyVista's shadows as they were
         self._vtk_shadows = []
+        for ren, radius, bias, kernel, blur in self._vtk_ssao:
+            ren.enable_ssao(radius=radius, bias=bias, kernel_size=kernel, blur=bool(blur))
+        self._vtk_ssao = []
         super().remove()
 
     def _restore_actor(self, state: _ActorState) -> None:
