@@ -47,6 +47,7 @@ __all__ = [
     "VARIANTS",
     "VERTEX_PIXELS",
     "ambient_occlusion",
+    "occlusion_at_points",
     "pixel_occlusion",
     "sphere_on_plane",
     "vertex_occlusion",
@@ -108,9 +109,7 @@ def ambient_occlusion(
     >>> ambient_occlusion([[0, 0, 0]], [[0, 0, 1]], pl).tolist()  # an open plane
     [1.0]
     """
-    from vislight.rays import rtc
-    from vislight.shadows import _occlusion_kernels as kern
-    from vislight.shadows.visibility import Occluders, _boxes
+    from vislight.shadows.visibility import Occluders
 
     dist, n_s = _check(distance, samples)
     p = as_finite(points, "points", shape=(None, 3)).reshape(-1, 3)
@@ -118,16 +117,47 @@ def ambient_occlusion(
     if n.shape != p.shape:
         raise ValueError(f"normals must match points {p.shape}, got {n.shape}")
     occ = plotter if isinstance(plotter, Occluders) else Occluders.from_plotter(plotter)
-    geo = occ.geometry
-    boxes, _ = _boxes(geo)
-    out = np.ones(p.shape[0])
-    if p.shape[0]:
-        kern.point_occlusion(
-            geo.scene.handle, rtc.query_arguments(False), np.ascontiguousarray(n),
-            np.ascontiguousarray(n), np.ascontiguousarray(p), hemisphere_samples(n_s), dist,
-            np.asarray(geo.center, dtype=np.float64), float(geo.eps), boxes,
-            np.full(p.shape[0], -1, np.int64), out,
-        )  # fmt: skip
+    return occlusion_at_points(occ.geometry, p, n, n, p, dist, n_s)
+
+
+def occlusion_at_points(
+    geometry: Any,
+    points: NDArray,
+    normals: NDArray,
+    face_normals: NDArray,
+    origins: NDArray,
+    distance: float,
+    samples: int,
+) -> NDArray[np.float64]:
+    """``A`` at ``points`` (``(N,)``) of an Embree geometry
+    (:class:`vislight.rays.embree.Geometry`): hemispheres around the unit shading
+    ``normals``, rays from ``origins`` (the shadow rays' starts) offset off the
+    ``face_normals``; the ray tracer's call (docs/model.md, "Ambient occlusion").
+
+    Every ray is queried where the geometry holds more than triangle meshes (spheres,
+    tubes: the box culling knows only meshes).
+    """
+    from vislight.rays import rtc
+    from vislight.shadows import _occlusion_kernels as kern
+    from vislight.shadows.visibility import _boxes
+
+    n_pts = points.shape[0]
+    out = np.ones(n_pts)
+    if not n_pts:
+        return out
+    only_meshes = all(k == "mesh" for k in getattr(geometry, "kinds", ("mesh",)))
+    if only_meshes:
+        boxes, _ = _boxes(geometry)
+    else:
+        boxes = np.array([[[-np.inf] * 3, [np.inf] * 3]])
+    f64 = np.float64
+    kern.point_occlusion(
+        geometry.scene.handle, rtc.query_arguments(False),
+        np.ascontiguousarray(normals, f64), np.ascontiguousarray(face_normals, f64),
+        np.ascontiguousarray(origins, f64), hemisphere_samples(int(samples)), float(distance),
+        np.asarray(geometry.center, dtype=f64), float(geometry.eps), boxes,
+        np.full(n_pts, -1, np.int64), out,
+    )  # fmt: skip
     return out
 
 
