@@ -266,3 +266,32 @@ def test_vtk_backend_maps_to_ssao_with_a_warning() -> None:
         vl.Lighting([vl.AmbientLight(0.5), vl.DistantLight((0, 0, -1))]).apply(pl, "vtk")
     assert pl.renderer._render_passes._ssao_pass is None
     pl.close()
+
+
+# --- the ray tracer ----------------------------------------------------------------------
+def test_raytrace_closed_form_on_the_floor() -> None:
+    pl = scene()
+    light = vl.AmbientLight(1.0, occlusion=True, samples=256)
+    img = vl.raytrace(pl, vl.Lighting([light])).linear[::-1, :, 0]
+    p, floor = plane_pixels(pl)
+    err = np.abs(img[floor] - sphere_on_plane(p[floor], CENTER, RADIUS))
+    # measured: mean 0.0027, p99 0.0100 (the estimate's own error: 8 bits are not involved)
+    assert err.mean() < 0.0035, err.mean()
+    assert np.percentile(err, 99) < 0.011, np.percentile(err, 99)
+    pl.close()
+
+
+def test_raytrace_occlusion_with_other_lights_and_distance() -> None:
+    pl = scene(size=(80, 60))
+    sun = vl.DistantLight((0.3, 0.2, -1.0), intensity=0.5, shadows=False)
+    plain = vl.raytrace(pl, vl.Lighting([vl.AmbientLight(0.4), sun])).linear
+    far = vl.AmbientLight(0.4, occlusion=True, occlusion_distance=0.99, samples=16)
+    # nothing within d of the floor; the sphere's own pixels do see the floor within d
+    limited = vl.raytrace(pl, vl.Lighting([far, sun])).linear
+    p, floor = plane_pixels(pl)
+    floor = floor[::-1]  # the image's row 0 is the top
+    np.testing.assert_allclose(limited[floor], plain[floor], atol=1e-12)
+    occluded = vl.raytrace(pl, vl.Lighting([far.replace(occlusion_distance=math.inf), sun]))
+    assert (occluded.linear[floor] <= plain[floor] + 1e-12).all()
+    assert (occluded.linear[floor] < plain[floor] - 0.01).any()
+    pl.close()

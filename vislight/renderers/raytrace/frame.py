@@ -28,7 +28,7 @@ class OnePassFrame:
 
         It traces triangle meshes that are opaque and lit, without textures or scalar
         colours, of materials without transmission (mirrors: one ray per path), lit by
-        lights without a size, through an Embree scene of :mod:`.rtc`, with the compiled
+        lights without a size and ambient lights without occlusion, through an Embree scene of :mod:`.rtc`, with the compiled
         passes. Packed once per tracer: per object its flags, material rows and light
         rows (those of :meth:`_local`: the same values the wavefront hands the light
         kernel).
@@ -57,6 +57,8 @@ class OnePassFrame:
             lights, material, _ = self.shading[mi]
             if mesh.material.transmission != 0:  # the global terms: the mesh's own, as _spawn
                 return None
+            if any(isinstance(x, AmbientLight) and x.occlusion for x in lights):
+                return None  # ambient occlusion: the wavefront's _local computes A
             kept = [i for i, x in enumerate(lights) if not isinstance(x, AmbientLight)]
             c = tuple(i in self.shadow_set for i in kept)
             if cast is None:

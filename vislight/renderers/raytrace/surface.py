@@ -19,6 +19,7 @@ from vislight.kernel.specification import (
     surface_frame,
 )
 from vislight.plots.scene import SceneMesh
+from vislight.renderers.raytrace import options
 from vislight.renderers.raytrace.options import _kernels, _numpy_form
 from vislight.shadows.visibility import light_samples
 
@@ -132,13 +133,40 @@ class SurfaceShading:
             dif = np.full(3, material.diffuse_coefficient)
         else:
             tint, amb, dif = None, material.ambient, material.diffuse
-        return shade_sum(
+        occluding = [
+            x for x in lights if isinstance(x, AmbientLight) and x.occlusion and x.matrix[0].any()
+        ]
+        occluded = 0.0
+        if occluding:  # docs/model.md, "Ambient occlusion": R_a L_a A(p) per such light
+            ra = amb if tint is None else amb * tint
+            for light in occluding:
+                a = self._occlusion(p, n, ng, light, eye, views, bary)
+                occluded = occluded + (ra * light.matrix[0]) * a[:, None]
+            lights = [x for x in lights if all(x is not o for o in occluding)]
+            if not lights:
+                return np.broadcast_to(occluded, p.shape).copy()
+        return occluded + shade_sum(
             p, n, lights, ambient=amb, diffuse=dif, specular=material.specular,
             shininess=material.shininess, tint=tint, eye=eye, views=views,
             model=lighting.model, blinn_scale=lighting.blinn_scale,
             two_sided=lighting.two_sided, visibility=vis, parallel=self._parallel,
             compiled_form=True,
         )  # fmt: skip
+
+    def _occlusion(self, p, n, ng, light, eye, views, bary) -> NDArray:
+        """``A`` of an occluding ambient light at the hits (docs/model.md, "Ambient
+        occlusion"): the hemisphere of the shading normal (turned to the viewer when
+        two-sided), rays from the shadow rays' origin (Hanika's point on smooth curved
+        meshes), :func:`vislight.shadows.occlusion.occlusion_at_points`."""
+        from vislight.shadows.occlusion import occlusion_at_points
+
+        nu, _, flip = surface_frame(p, n, eye=eye, views=views, two_sided=self.lighting.two_sided)
+        origins = p
+        if bary is not None and options.TERMINATOR:
+            origins = self.geometry.shadow_origins(p, bary[0], bary[1], bary[2], flip)
+        return occlusion_at_points(
+            self.geometry, p, nu, ng, origins, light.occlusion_distance, light.samples
+        )
 
 
 def _primitive_colors(obj: Any, local: NDArray, along: NDArray | None) -> NDArray | None:
