@@ -29,9 +29,9 @@ class OnePassFrame:
         It traces triangle meshes that are opaque and lit, without textures or scalar
         colours, of materials without transmission (mirrors: one ray per path), lit by
         lights without a size and ambient lights without occlusion, through an Embree
-        scene of :mod:`.rtc`, with the compiled passes. Packed once per tracer: per object its flags, material rows and light
-        rows (those of :meth:`_local`: the same values the wavefront hands the light
-        kernel).
+        scene of :mod:`.rtc`, with the compiled passes. Packed once per tracer: per object
+        its flags, material rows and light rows (those of :meth:`_local`: the same values
+        the wavefront hands the light kernel).
         """
         if hasattr(self, "_fused_cache") and options.FUSED:
             return self._fused_cache
