@@ -204,7 +204,7 @@ def test_no_occlusion_code_without_occlusion() -> None:
 
 
 # --- the shader backend ------------------------------------------------------------------
-@pytest.mark.parametrize("variant", ["pixel", "vertex"])
+@pytest.mark.parametrize("variant", ["pixel", "cached"])
 def test_shader_closed_form_on_the_floor(variant) -> None:
     pl = scene()
     light = vl.AmbientLight(1.0, occlusion=True, samples=256)

@@ -159,11 +159,11 @@ class ShaderHandle(PlotterHandle):
     shadows : bool
         ``True`` (the default) draws the shadows of every light with
         ``shadows=True`` (docs/shader.md, "Shadows"); ``False`` draws none.
-    occlusion : {"pixel", "vertex"}
+    occlusion : {"pixel", "cached"}
         How the ambient occlusion of an ``AmbientLight(occlusion=True)`` is computed
         (docs/shader.md, "Ambient occlusion"): rays from the surface under every pixel
-        at every view (``"pixel"``, the default), or from the vertices once per geometry,
-        interpolated per pixel, on meshes fine enough for it (``"vertex"``).
+        at every view (``"pixel"``, the default), or once per geometry, per vertex on
+        fine meshes and per texel on planar ones, interpolated per pixel (``"cached"``).
     """
 
     def __init__(

@@ -133,11 +133,32 @@ def point_occlusion(scene, args, N, G, Og, loc, dist, center, eps, boxes, home, 
                    home, out)  # fmt: skip
 
 
+@njit(cache=True, inline="always")
+def _bilinear(grid, tp, p0, p1, p2):
+    """``A`` at world point ``p`` from a plane's texel grid: ``tp`` holds the grid's start
+    in ``grid``, its node counts, origin ``(s0, t0)``, spacing, axes ``e1``, ``e2`` (and
+    normal); bilinear between the four nodes around ``p`` (clamped to the grid)."""
+    off, ns, nt, s0, t0, hh = int(tp[0]), int(tp[1]), int(tp[2]), tp[3], tp[4], tp[5]
+    x = ((p0 * tp[6] + p1 * tp[7] + p2 * tp[8]) - s0) / hh
+    y = ((p0 * tp[9] + p1 * tp[10] + p2 * tp[11]) - t0) / hh
+    x = min(max(x, 0.0), ns - 1.0)
+    y = min(max(y, 0.0), nt - 1.0)
+    i = min(int(x), ns - 2)
+    j = min(int(y), nt - 2)
+    fx = x - i
+    fy = y - j
+    r0 = off + j * ns + i
+    r1 = r0 + ns
+    low = grid[r0] + fx * (grid[r0 + 1] - grid[r0])
+    high = grid[r1] + fx * (grid[r1 + 1] - grid[r1])
+    return low + fy * (high - low)
+
+
 @njit(cache=True)
 def _frame_rows(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn,
                 mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, raster, ray_boxes,
-                loc, dist, eps, boxes, free, convex, centroid, vA, vmesh, tex, blocks, col,
-                out):  # fmt: skip
+                loc, dist, eps, boxes, free, convex, centroid, vA, mode, tgrid, tparam, tex,
+                blocks, col, out):  # fmt: skip
     f, u, addr = rtc.single()
     has_raster = raster.shape[0] > 0
     for i in range(run, h, runs):
@@ -164,30 +185,37 @@ def _frame_rows(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts,
                 t = geom_base[g] + u[rtc._PRIM]
                 bu, bv = np.float64(f[rtc._U]), np.float64(f[rtc._V])
             home = mesh_of_tri[t]
-            if vmesh[home]:  # per vertex: the values interpolated at the barycentrics
+            how = mode[home]
+            a = -1.0
+            if how == 1:  # per vertex: the values interpolated at the barycentrics
                 ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
                 a = vA[ia] + bu * (vA[ib] - vA[ia]) + bv * (vA[ic] - vA[ia])
             else:
                 S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved,
                                eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
                 nx, ny, nz = S[3], S[4], S[5]
-                nl = np.sqrt(nx * nx + ny * ny + nz * nz)
-                if not nl > 0.5:
-                    continue
-                nx, ny, nz = nx / nl, ny / nl, nz / nl
-                own = -1
-                if free[home]:
-                    own = home  # a plane cannot hide its own sky
-                elif convex[home]:
-                    ta = tris[t, 0]
-                    side = ((centroid[home, 0] - pts[ta, 0]) * nx
-                            + (centroid[home, 1] - pts[ta, 1]) * ny
-                            + (centroid[home, 2] - pts[ta, 2]) * nz)  # fmt: skip
-                    if side < 0.0:
-                        own = home  # the outer side of a convex body: not its own occluder
-                a = occlusion_at(scene, args, f, u, addr, nx, ny, nz, S[6], S[7], S[8],
-                                 S[9], S[10], S[11], loc, dist, center, eps, boxes,
-                                 own)  # fmt: skip
+                if how == 2:  # per texel of the plane's grid, on the grid's side
+                    tp = tparam[home]
+                    if nx * tp[12] + ny * tp[13] + nz * tp[14] > 0.0:
+                        a = _bilinear(tgrid, tp, S[0], S[1], S[2])
+                if a < 0.0:
+                    nl = np.sqrt(nx * nx + ny * ny + nz * nz)
+                    if not nl > 0.5:
+                        continue
+                    nx, ny, nz = nx / nl, ny / nl, nz / nl
+                    own = -1
+                    if free[home]:
+                        own = home  # a plane cannot hide its own sky
+                    elif convex[home]:
+                        ta = tris[t, 0]
+                        side = ((centroid[home, 0] - pts[ta, 0]) * nx
+                                + (centroid[home, 1] - pts[ta, 1]) * ny
+                                + (centroid[home, 2] - pts[ta, 2]) * nz)  # fmt: skip
+                        if side < 0.0:
+                            own = home  # a convex body's outer side: not its own occluder
+                    a = occlusion_at(scene, args, f, u, addr, nx, ny, nz, S[6], S[7], S[8],
+                                     S[9], S[10], S[11], loc, dist, center, eps, boxes,
+                                     own)  # fmt: skip
             if tex.shape[0]:
                 q = np.rint(np.float32(a) * np.float32(255.0))
                 tex[((i * blocks + col // 4) * w + j) * 4 + col % 4] = np.uint8(q)
@@ -198,14 +226,16 @@ def _frame_rows(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts,
 @njit(parallel=True, cache=True)
 def frame_occlusion(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn, mesh_of_tri,
                     smooth_mesh, curved, eye, parallel, two_sided, raster, ray_boxes, loc, dist,
-                    eps, boxes, free, convex, centroid, vA, vmesh, tex, blocks, col,
-                    out):  # fmt: skip
+                    eps, boxes, free, convex, centroid, vA, mode, tgrid, tparam, tex, blocks,
+                    col, out):  # fmt: skip
     """``A`` at the surface point under every pixel of a ``w`` x ``h`` viewport.
 
     The pixel's triangle as in :func:`vislight.shadows._kernels.frame_visibility`
     (``raster``, or Embree's first hit inside ``ray_boxes``), its point, normals and
-    origin (:func:`surface_at`), then :func:`occlusion_at`; on meshes with ``vmesh``
-    the per-vertex values ``vA`` (indexed by point) interpolated at the barycentrics.
+    origin (:func:`surface_at`), then per the mesh's ``mode``: 0, rays
+    (:func:`occlusion_at`); 1, the per-vertex values ``vA`` (indexed by point)
+    interpolated at the barycentrics; 2 (planes), the plane's texel grid (``tgrid``,
+    ``tparam``: :func:`_bilinear`) where the pixel sees the grid's side, rays elsewhere.
     Writes ``rint(255 A)`` into channel ``col`` of the texture bytes ``tex``
     (``(H, blocks, W, 4)``, as the shadow pass), or ``A`` into ``out`` (``W H``,
     row 0 at the bottom) where ``tex`` is empty; the background is left as it is.
@@ -214,5 +244,5 @@ def frame_occlusion(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn
     for run in prange(runs):
         _frame_rows(np.int64(run), runs, scene, args, inv, w, h, center, geom_base, tris, pts,
                     vn, fn, mesh_of_tri, smooth_mesh, curved, eye, parallel, two_sided, raster,
-                    ray_boxes, loc, dist, eps, boxes, free, convex, centroid, vA, vmesh, tex,
-                    blocks, col, out)  # fmt: skip
+                    ray_boxes, loc, dist, eps, boxes, free, convex, centroid, vA, mode, tgrid,
+                    tparam, tex, blocks, col, out)  # fmt: skip

@@ -14,8 +14,9 @@ rays' offset origin, traced with Embree from compiled kernels
 
 - :func:`ambient_occlusion`: ``A`` at given points and normals of a plotter's scene;
 - :func:`pixel_occlusion`: ``A`` at the surface under every pixel of a view (the
-  shader backend's per-pixel variant), or per vertex, computed once per geometry and
-  interpolated per pixel (:func:`vertex_occlusion`, the view-independent variant).
+  shader backend's per-pixel variant), or computed once per geometry and interpolated
+  per pixel (the view-independent variant): per vertex (:func:`vertex_occlusion`) and
+  per texel of planar meshes (:func:`plane_occlusion`).
 
 Examples
 --------
@@ -45,22 +46,27 @@ from vislight.kernel.hemisphere import hemisphere_samples
 
 __all__ = [
     "VARIANTS",
+    "PLANE_TEXELS",
     "VERTEX_PIXELS",
     "ambient_occlusion",
     "occlusion_at_points",
     "pixel_occlusion",
+    "plane_occlusion",
     "sphere_on_plane",
     "vertex_occlusion",
 ]
 
 #: The shader backend's two ways of computing ``A``: ``"pixel"`` (rays from the surface
-#: under every pixel, every frame) and ``"vertex"`` (rays from the vertices once per
-#: geometry, interpolated per pixel; meshes too coarse for it keep per-pixel rays).
-VARIANTS = ("pixel", "vertex")
-#: ``"vertex"`` draws a mesh per vertex where it has at least one vertex per this many
-#: pixels of its screen box (a 4 x 4 pixel cell); coarser meshes (a floor of two
-#: triangles) are drawn per pixel.
+#: under every pixel, every frame) and ``"cached"`` (view-independent: computed once per
+#: geometry and interpolated per pixel while only the camera moves; per vertex on meshes
+#: fine enough for it, per texel of a grid in the plane on planar meshes, per pixel on
+#: the rest).
+VARIANTS = ("pixel", "cached")
+#: ``"cached"`` draws a mesh per vertex where it has at least one vertex per this many
+#: pixels of its screen box (a 4 x 4 pixel cell).
 VERTEX_PIXELS = 16.0
+#: Texels along the longer side of a planar mesh's grid (``"cached"``).
+PLANE_TEXELS = 512
 
 
 def _check(distance: Any, samples: Any) -> tuple[float, int]:
@@ -201,6 +207,59 @@ def vertex_occlusion(occluders: Any, distance: float, samples: int) -> NDArray[n
     return out
 
 
+def plane_occlusion(
+    occluders: Any, mesh: int, distance: float, samples: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``A`` on a grid of texels in the plane of planar mesh ``mesh`` (the side of its
+    face normal), once per geometry and ``(distance, samples)``; the grid's values and
+    its parameters ``(offset 0, ns, nt, s0, t0, spacing, e1, e2, normal)`` (15 floats)
+    for :func:`vislight.shadows._occlusion_kernels.frame_occlusion`.
+
+    :data:`PLANE_TEXELS` texels along the longer side of the mesh's extent in its plane;
+    the nodes are the sample points (bilinear between them).
+    """
+    from vislight.kernel.hemisphere import hemisphere_frame
+
+    geo = occluders.geometry
+    cache = geo.__dict__.setdefault("_vislight_plane_occlusion", {})
+    key = (int(mesh), float(distance), int(samples))
+    if key in cache:
+        return cache[key]
+    off = geo.point_offsets
+    toff = geo.tri_offsets
+    pts = geo.points[off[mesh] : off[mesh + 1]]
+    fn = geo.fnormals[toff[mesh] : toff[mesh + 1]]
+    good = np.flatnonzero(np.einsum("ij,ij->i", fn, fn) > 0.5)
+    n = fn[good[0]] / np.linalg.norm(fn[good[0]])
+    e1, e2 = (x[0] for x in hemisphere_frame(n[None, :]))
+    s_, t_ = pts @ e1, pts @ e2
+    s0, t0 = float(s_.min()), float(t_.min())
+    spacing = max(float(np.ptp(s_)), float(np.ptp(t_)), 1e-12) / PLANE_TEXELS
+    ns = int(np.ceil(np.ptp(s_) / spacing)) + 1
+    nt = int(np.ceil(np.ptp(t_) / spacing)) + 1
+    ns, nt = max(ns, 2), max(nt, 2)
+    height = float(pts[0] @ n)
+    si, ti = np.meshgrid(s0 + spacing * np.arange(ns), t0 + spacing * np.arange(nt))
+    world = si.reshape(-1, 1) * e1 + ti.reshape(-1, 1) * e2 + height * n
+    normals = np.broadcast_to(n, world.shape)
+    from vislight.rays import rtc
+    from vislight.shadows import _occlusion_kernels as kern
+    from vislight.shadows.visibility import _boxes
+
+    boxes, planar = _boxes(geo)
+    own = mesh if boxes.shape[0] == len(geo.meshes) and planar[mesh] else -1
+    values = np.ones(world.shape[0])
+    kern.point_occlusion(
+        geo.scene.handle, rtc.query_arguments(False), np.ascontiguousarray(normals),
+        np.ascontiguousarray(normals), np.ascontiguousarray(world),
+        hemisphere_samples(int(samples)), float(distance), np.asarray(geo.center, np.float64),
+        float(geo.eps), boxes, np.full(world.shape[0], own, np.int64), values,
+    )  # fmt: skip
+    params = np.array([0.0, ns, nt, s0, t0, spacing, *e1, *e2, *n])
+    cache[key] = (values, params)
+    return values, params
+
+
 def pixel_occlusion(
     occluders: Any,
     renderer: Any,
@@ -220,9 +279,10 @@ def pixel_occlusion(
     (:func:`vislight.shadows.visibility.pixel_visibility`: the rasteriser's triangle, or
     Embree's first hit on meshes of many triangles per pixel), with its shading normal
     (flipped on back faces when ``two_sided``) and the shadow rays' origin.
-    ``variant="vertex"`` takes ``A`` on meshes with at least one vertex per
-    :data:`VERTEX_PIXELS` pixels of their screen box from :func:`vertex_occlusion`
-    (once per geometry), interpolated at the pixel; other meshes get per-pixel rays.
+    ``variant="cached"`` (view-independent) takes ``A`` on meshes with at least one vertex
+    per :data:`VERTEX_PIXELS` pixels of their screen box from :func:`vertex_occlusion`,
+    on the other planar meshes from :func:`plane_occlusion` (both once per geometry),
+    interpolated at the pixel; the rest get per-pixel rays.
 
     ``texels`` (a renderer's call): the flat bytes of the visibility texture
     ``(H, blocks, W, 4)``; ``rint(255 A)`` is written into channel ``channel`` where a
@@ -273,9 +333,11 @@ def pixel_occlusion(
         sub_pts, sub_tris, ids, tri_mesh = _raster_subset(geo, use)
         raster = skern.rasterize(composite, w, h, sub_pts, sub_tris, RASTER_BANDS, ids,
                                  np.zeros(0), tri_mesh, cull)  # fmt: skip
-    vmesh = np.zeros(n_m, dtype=bool)
+    mode = np.zeros(n_m, dtype=np.int64)
     v_a = np.zeros(0)
-    if variant == "vertex":
+    grids = [np.zeros(0)]
+    tparam = np.zeros((n_m, 15))
+    if variant == "cached":
         counts = np.diff(geo.point_offsets)
         for m, (lo, hi) in enumerate(_mesh_boxes(geo)):
             corners = [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
@@ -287,8 +349,17 @@ def pixel_occlusion(
                 x = np.clip((q[:, 0] / q[:, 3] + 1) * 0.5 * w, 0, w)
                 y = np.clip((q[:, 1] / q[:, 3] + 1) * 0.5 * h, 0, h)
                 area = max(float(np.ptp(x) * np.ptp(y)), 1.0)
-            vmesh[m] = counts[m] * VERTEX_PIXELS >= area
-        if vmesh.any():
+            if counts[m] * VERTEX_PIXELS >= area:
+                mode[m] = 1
+            elif m < free.shape[0] and free[m]:
+                mode[m] = 2
+                values, params = plane_occlusion(
+                    occluders, m, light.occlusion_distance, light.samples
+                )
+                tparam[m] = params
+                tparam[m, 0] = sum(g.shape[0] for g in grids)
+                grids.append(values)
+        if (mode == 1).any():
             v_a = vertex_occlusion(occluders, light.occlusion_distance, light.samples)
     if texels is None:
         out = np.ones(w * h)
@@ -303,6 +374,6 @@ def pixel_occlusion(
         np.asarray(cam.GetPosition(), dtype=np.float64), bool(cam.GetParallelProjection()),
         bool(two_sided), raster, ray_boxes, hemisphere_samples(light.samples),
         float(light.occlusion_distance), float(geo.eps), boxes, free, convex, centroid, v_a,
-        vmesh, tex, int(blocks), int(channel), out,
+        mode, np.concatenate(grids), tparam, tex, int(blocks), int(channel), out,
     )  # fmt: skip
     return None if texels is not None else out.reshape(h, w)
