@@ -172,8 +172,9 @@ def test_deterministic() -> None:
     assert np.array_equal(first, vl.ambient_occlusion(pts, nrm, pl, samples=32))
     occ = Occluders.from_plotter(pl)
     light = vl.AmbientLight(1.0, occlusion=True, samples=16)
-    a = pixel_occlusion(occ, pl.renderer, light)
-    assert np.array_equal(a, pixel_occlusion(occ, pl.renderer, light))
+    for variant in ("pixel", "cached"):
+        a = pixel_occlusion(occ, pl.renderer, light, variant=variant)
+        assert np.array_equal(a, pixel_occlusion(occ, pl.renderer, light, variant=variant))
 
 
 def test_data_function_rejects() -> None:

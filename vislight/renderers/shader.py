@@ -162,8 +162,9 @@ class ShaderHandle(PlotterHandle):
     occlusion : {"pixel", "cached"}
         How the ambient occlusion of an ``AmbientLight(occlusion=True)`` is computed
         (docs/shader.md, "Ambient occlusion"): rays from the surface under every pixel
-        at every view (``"pixel"``, the default), or once per geometry, per vertex on
-        fine meshes and per texel on planar ones, interpolated per pixel (``"cached"``).
+        at every view (``"pixel"``), or once per geometry, per vertex on fine smooth
+        meshes and per texel on planar ones, interpolated per pixel (``"cached"``, the
+        default: measured 0.3x the per-pixel frame after a camera move, docs/shader.md).
     """
 
     def __init__(
@@ -173,7 +174,7 @@ class ShaderHandle(PlotterHandle):
         *,
         specialize: bool = True,
         shadows: bool = True,
-        occlusion: str = "pixel",
+        occlusion: str = "cached",
     ) -> None:
         if not isinstance(specialize, bool):
             raise TypeError(f"specialize must be True or False, got {specialize!r}")
@@ -614,7 +615,7 @@ def apply(
     *,
     specialize: bool = True,
     shadows: bool = True,
-    occlusion: str = "pixel",
+    occlusion: str = "cached",
 ) -> ShaderHandle:
     """Light every surface actor of ``plotter`` with vislight's generated GLSL.
 

@@ -267,7 +267,7 @@ def pixel_occlusion(
     *,
     two_sided: bool = True,
     size: tuple[int, int] | None = None,
-    variant: str = "pixel",
+    variant: str = "cached",
     texels: NDArray | None = None,
     blocks: int = 1,
     channel: int = 0,
@@ -279,8 +279,8 @@ def pixel_occlusion(
     (:func:`vislight.shadows.visibility.pixel_visibility`: the rasteriser's triangle, or
     Embree's first hit on meshes of many triangles per pixel), with its shading normal
     (flipped on back faces when ``two_sided``) and the shadow rays' origin.
-    ``variant="cached"`` (view-independent) takes ``A`` on meshes with at least one vertex
-    per :data:`VERTEX_PIXELS` pixels of their screen box from :func:`vertex_occlusion`,
+    ``variant="cached"`` (view-independent) takes ``A`` on smooth meshes with at least one
+    vertex per :data:`VERTEX_PIXELS` pixels of their screen box from :func:`vertex_occlusion`,
     on the other planar meshes from :func:`plane_occlusion` (both once per geometry),
     interpolated at the pixel; the rest get per-pixel rays.
 
@@ -349,8 +349,8 @@ def pixel_occlusion(
                 x = np.clip((q[:, 0] / q[:, 3] + 1) * 0.5 * w, 0, w)
                 y = np.clip((q[:, 1] / q[:, 3] + 1) * 0.5 * h, 0, h)
                 area = max(float(np.ptp(x) * np.ptp(y)), 1.0)
-            if counts[m] * VERTEX_PIXELS >= area:
-                mode[m] = 1
+            if smooth_mesh[m] and counts[m] * VERTEX_PIXELS >= area:
+                mode[m] = 1  # smooth: the vertex normals are the shading normals
             elif m < free.shape[0] and free[m]:
                 mode[m] = 2
                 values, params = plane_occlusion(
