@@ -30,6 +30,7 @@ NAMES = [
     "normal_matrix",
     "raytrace_depth",
     "soft_shadows",
+    "ambient_occlusion",
     "colour_temperatures",
     "report_figure",
     "every_element",
