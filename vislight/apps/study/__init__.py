@@ -55,6 +55,7 @@ EXPERIMENTS: dict[str, str] = {
     "global": "vislight.apps.study.global_effects",
     "colour": "vislight.apps.study.colour",
     "soft_shadows": "vislight.apps.study.soft_shadows",
+    "occlusion": "vislight.apps.study.occlusion",
     "specialisation": "vislight.apps.study.specialisation",
     "scaling": "vislight.apps.study.scaling",
 }
@@ -67,7 +68,7 @@ EXPERIMENTS: dict[str, str] = {
 #: The other experiments' findings are errors, which do not depend on load: they run
 #: side by side on the cluster (their ``time_ms`` then carries that load; ratios within
 #: one experiment still hold, as it times its variants in alternation).
-TIMING = ("soft_shadows", "specialisation", "scaling")
+TIMING = ("soft_shadows", "occlusion", "specialisation", "scaling")
 
 
 class Missing(RuntimeError):
