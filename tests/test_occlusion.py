@@ -296,3 +296,22 @@ def test_raytrace_occlusion_with_other_lights_and_distance() -> None:
     assert (occluded.linear[floor] <= plain[floor] + 1e-12).all()
     assert (occluded.linear[floor] < plain[floor] - 0.01).any()
     pl.close()
+
+
+# --- scene files and the lab ---------------------------------------------------------------
+def test_scene_file_and_lab_carry_the_fields(tmp_path) -> None:
+    from vislight.apps.lab.state import LabState
+
+    pl = scene(size=(64, 48))
+    light = vl.AmbientLight(0.3, occlusion=True, occlusion_distance=2.0, samples=32)
+    lighting = vl.Lighting([light, vl.PointLight((0, 0, 5))])
+    path = tmp_path / "s.toml"
+    vl.save_scene(pl, lighting, path)
+    loaded = vl.load_scene(path).settings["lighting"]["lights"][0]
+    assert vl.Light.from_dict(loaded) == light
+    state = LabState.from_lighting(lighting.replace(interpolation="phong"))
+    assert state["occlusion"] is True and state["occlusion_samples"] == 32
+    ambient = state.lighting().lights[0]
+    assert ambient.occlusion and ambient.samples == 32
+    assert not LabState().lighting().lights[0].occlusion
+    pl.close()

@@ -341,6 +341,10 @@ PARAMETERS: tuple[Param, ...] = (
           "Hard cases: defined results, never NaN or Inf", group="model"),
     Param("global_ambient", "color", (0.1, 0.1, 0.1), "the global ambient light I_a",
           "The colour of a point", minimum=0.0, slider=(0.0, 1.0, 0.01), group="model"),
+    Param("occlusion", "bool", False, "ambient occlusion of I_a: R_a I_a A(p)",
+          "Ambient occlusion", group="model"),
+    Param("occlusion_samples", "int", 16, "directions per point of the occlusion A",
+          "Ambient occlusion", minimum=1, maximum=1024, slider=(1, 256, 1), group="model"),
     Param("preset", "choice", "none", "a named material (sets the rows and shininess)",
           "Lights and materials as matrices", choices=("none", *sorted(PRESETS)),
           group="material"),
@@ -527,7 +531,13 @@ class LabState(Mapping):
 
     def lights(self) -> list[Light]:
         """The global ambient light and the lab's lights, in order."""
-        out: list[Light] = [AmbientLight(self["global_ambient"])]
+        out: list[Light] = [
+            AmbientLight(
+                self["global_ambient"],
+                occlusion=bool(self["occlusion"]),
+                samples=int(self["occlusion_samples"]),
+            )
+        ]
         for i in range(1, MAX_LIGHTS + 1):
             light = self.light(i)
             if light is not None:
@@ -584,6 +594,9 @@ class LabState(Mapping):
         for light in lighting.lights:
             if isinstance(light, AmbientLight):
                 ambient += light.matrix[0]
+                if light.occlusion and not values.get("occlusion"):
+                    values["occlusion"] = True
+                    values["occlusion_samples"] = light.samples
             else:
                 others.append(light)
         if len(others) > MAX_LIGHTS:
