@@ -298,6 +298,21 @@ def test_raytrace_occlusion_with_other_lights_and_distance() -> None:
     pl.close()
 
 
+def test_shader_and_raytrace_share_one_definition() -> None:
+    """The same samples, frames and origins: the per-pixel shader image is the ray
+    tracer's, rounded to 8 bits (measured: identical on every covered pixel)."""
+    pl = scene(size=(120, 90))
+    light = vl.AmbientLight(1.0, occlusion=True, samples=16)
+    traced = vl.raytrace(pl, vl.Lighting([light])).linear[..., 0]
+    shader_backend.apply(pl, vl.Lighting([light]), occlusion="pixel")
+    drawn = rendered_rgb(pl)[..., 0]
+    _, floor = plane_pixels(pl)
+    diff = np.abs(drawn - np.round(traced * 255) / 255)[floor[::-1]]
+    assert diff.max() <= 1 / 255 + 1e-9
+    assert (diff == 0).mean() > 0.99
+    pl.close()
+
+
 # --- scene files and the lab ---------------------------------------------------------------
 def test_scene_file_and_lab_carry_the_fields(tmp_path) -> None:
     from vislight.apps.lab.state import LabState
