@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["hemisphere_directions", "hemisphere_samples"]
+__all__ = ["GOLDEN", "hemisphere_directions", "hemisphere_frame", "hemisphere_samples"]
 
 #: The golden angle (radians): successive samples of the spiral turn by it.
 GOLDEN = np.pi * (3.0 - np.sqrt(5.0))
