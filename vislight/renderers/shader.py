@@ -211,7 +211,7 @@ class ShaderHandle(PlotterHandle):
                 ren.disable_shadows()
                 self._vtk_shadows.append(ren)
             ssao = getattr(passes, "_ssao_pass", None)
-            if ssao is not None:
+            if ssao is not None and glsl.occlusion_channels(lighting):
                 # vislight draws occlusion itself (an AmbientLight with occlusion=True,
                 # as Lighting.from_plotter reads the pass): pause VTK's screen-space pass
                 self._vtk_ssao.append(
