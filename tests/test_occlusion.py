@@ -330,3 +330,20 @@ def test_scene_file_and_lab_carry_the_fields(tmp_path) -> None:
     assert ambient.occlusion and ambient.samples == 32
     assert not LabState().lighting().lights[0].occlusion
     pl.close()
+
+
+def test_cached_variant_falls_back_to_rays_on_back_faces() -> None:
+    """Inside an open bowl drawn two-sided the pixels see the back faces: the cached
+    (outer-side) vertex values do not apply there, and rays are cast instead."""
+    pl = pv.Plotter(off_screen=True, window_size=(120, 90))
+    bowl = pv.Sphere(radius=1.0, theta_resolution=96, phi_resolution=96).clip("z", invert=True)
+    pl.add_mesh(bowl, smooth_shading=True)
+    pl.camera_position = [(0.0, -0.3, 3.0), (0.0, 0.0, -0.5), (0, 1, 0)]
+    occ = Occluders.from_plotter(pl)
+    light = vl.AmbientLight(1.0, occlusion=True, samples=32)
+    rays = pixel_occlusion(occ, pl.renderer, light, variant="pixel")
+    cached = pixel_occlusion(occ, pl.renderer, light, variant="cached")
+    inside = rays < 0.999
+    assert inside.mean() > 0.3 and rays[inside].mean() < 0.8  # a bowl hides much of its sky
+    np.testing.assert_array_equal(cached[inside], rays[inside])
+    pl.close()

@@ -187,35 +187,35 @@ def _frame_rows(run, runs, scene, args, inv, w, h, center, geom_base, tris, pts,
             home = mesh_of_tri[t]
             how = mode[home]
             a = -1.0
-            if how == 1:  # per vertex: the values interpolated at the barycentrics
+            S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved,
+                           eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
+            nx, ny, nz = S[3], S[4], S[5]
+            if how == 1:  # per vertex, interpolated at the barycentrics, on the outer side
                 ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
-                a = vA[ia] + bu * (vA[ib] - vA[ia]) + bv * (vA[ic] - vA[ia])
-            else:
-                S = surface_at(t, bu, bv, tris, pts, vn, fn, mesh_of_tri, smooth_mesh, curved,
-                               eye, parallel, d0, d1, d2, two_sided)  # fmt: skip
-                nx, ny, nz = S[3], S[4], S[5]
-                if how == 2:  # per texel of the plane's grid, on the grid's side
-                    tp = tparam[home]
-                    if nx * tp[12] + ny * tp[13] + nz * tp[14] > 0.0:
-                        a = _bilinear(tgrid, tp, S[0], S[1], S[2])
-                if a < 0.0:
-                    nl = np.sqrt(nx * nx + ny * ny + nz * nz)
-                    if not nl > 0.5:
-                        continue
-                    nx, ny, nz = nx / nl, ny / nl, nz / nl
-                    own = -1
-                    if free[home]:
-                        own = home  # a plane cannot hide its own sky
-                    elif convex[home]:
-                        ta = tris[t, 0]
-                        side = ((centroid[home, 0] - pts[ta, 0]) * nx
-                                + (centroid[home, 1] - pts[ta, 1]) * ny
-                                + (centroid[home, 2] - pts[ta, 2]) * nz)  # fmt: skip
-                        if side < 0.0:
-                            own = home  # a convex body's outer side: not its own occluder
-                    a = occlusion_at(scene, args, f, u, addr, nx, ny, nz, S[6], S[7], S[8],
-                                     S[9], S[10], S[11], loc, dist, center, eps, boxes,
-                                     own)  # fmt: skip
+                if nx * vn[ia, 0] + ny * vn[ia, 1] + nz * vn[ia, 2] > 0.0:
+                    a = vA[ia] + bu * (vA[ib] - vA[ia]) + bv * (vA[ic] - vA[ia])
+            elif how == 2:  # per texel of the plane's grid, on the grid's side
+                tp = tparam[home]
+                if nx * tp[12] + ny * tp[13] + nz * tp[14] > 0.0:
+                    a = _bilinear(tgrid, tp, S[0], S[1], S[2])
+            if a < 0.0:
+                nl = np.sqrt(nx * nx + ny * ny + nz * nz)
+                if not nl > 0.5:
+                    continue
+                nx, ny, nz = nx / nl, ny / nl, nz / nl
+                own = -1
+                if free[home]:
+                    own = home  # a plane cannot hide its own sky
+                elif convex[home]:
+                    ta = tris[t, 0]
+                    side = ((centroid[home, 0] - pts[ta, 0]) * nx
+                            + (centroid[home, 1] - pts[ta, 1]) * ny
+                            + (centroid[home, 2] - pts[ta, 2]) * nz)  # fmt: skip
+                    if side < 0.0:
+                        own = home  # a convex body's outer side: not its own occluder
+                a = occlusion_at(scene, args, f, u, addr, nx, ny, nz, S[6], S[7], S[8],
+                                 S[9], S[10], S[11], loc, dist, center, eps, boxes,
+                                 own)  # fmt: skip
             if tex.shape[0]:
                 q = np.rint(np.float32(a) * np.float32(255.0))
                 tex[((i * blocks + col // 4) * w + j) * 4 + col % 4] = np.uint8(q)
@@ -235,7 +235,9 @@ def frame_occlusion(scene, args, inv, w, h, center, geom_base, tris, pts, vn, fn
     origin (:func:`surface_at`), then per the mesh's ``mode``: 0, rays
     (:func:`occlusion_at`); 1, the per-vertex values ``vA`` (indexed by point)
     interpolated at the barycentrics; 2 (planes), the plane's texel grid (``tgrid``,
-    ``tparam``: :func:`_bilinear`) where the pixel sees the grid's side, rays elsewhere.
+    ``tparam``: :func:`_bilinear`); the cached values where the pixel sees the side they
+    were computed for (the vertex normals', the grid's), rays elsewhere (two-sided back
+    faces).
     Writes ``rint(255 A)`` into channel ``col`` of the texture bytes ``tex``
     (``(H, blocks, W, 4)``, as the shadow pass), or ``A`` into ``out`` (``W H``,
     row 0 at the bottom) where ``tex`` is empty; the background is left as it is.
