@@ -213,7 +213,7 @@ def test_shader_closed_form_on_the_floor(variant) -> None:
     img = rendered_rgb(pl)[::-1, :, 0]  # row 0 at the bottom, as the pixel rays
     p, floor = plane_pixels(pl)
     err = np.abs(img[floor] - sphere_on_plane(p[floor], CENTER, RADIUS))
-    # measured: mean 0.0029, p99 0.0102 (the goal of 2/255 = 0.0078 needs ~400 samples)
+    # measured: pixel mean 0.0028, p99 0.0101; cached 0.0024, 0.0083 (goal: p99 2/255 = 0.0078)
     assert err.mean() < 0.004, err.mean()
     assert np.percentile(err, 99) < 0.012, np.percentile(err, 99)
     assert handle.shadow_stats()["occlusion"] > 0
