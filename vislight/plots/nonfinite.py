@@ -40,23 +40,19 @@ def nonfinite_points(mesh: Any) -> NDArray[np.bool_]:
 
     Datasets without explicit points (``ImageData``, ``RectilinearGrid``) are finite.
     """
-    import pyvista as pv
+    # Read VTK's arrays directly: pyvista.wrap would rename the mapper input's unnamed
+    # arrays ("" -> "Unnamed_2"), and PyVista's opacity arrays are unnamed RGBA scalars,
+    # so wrapping it made the mapper lose them (an opacity array drawn opaque).
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonDataModel import vtkPointSet
 
-    ds = pv.wrap(mesh)
-    n = int(ds.GetNumberOfPoints())
-    if n == 0 or not isinstance(
-        ds,
-        pv.PointSet
-        | pv.PolyData
-        | pv.UnstructuredGrid
-        | pv.StructuredGrid
-        | pv.ExplicitStructuredGrid,
-    ):
+    n = int(mesh.GetNumberOfPoints())
+    if n == 0 or not isinstance(mesh, vtkPointSet) or mesh.GetPoints() is None:
         return np.zeros(n, dtype=bool)
-    points = np.asarray(ds.points)
-    normals = ds.point_data.active_normals
+    points = vtk_to_numpy(mesh.GetPoints().GetData())
+    normals = mesh.GetPointData().GetNormals()
     if normals is not None:
-        normals = np.asarray(normals, dtype=np.float64)
+        normals = np.asarray(vtk_to_numpy(normals), dtype=np.float64)
     # The common case first: all finite (one pass over each array; the row-wise test
     # below costs ~10x as much: 2.4 ms for 159k points).
     if np.isfinite(points).all() and (normals is None or np.isfinite(normals).all()):
