@@ -188,7 +188,8 @@ def actor_departures(
             f"model by backend {backend!r}: {', '.join(lost)} are lost "
             f"(the colour, ambient/diffuse/specular coefficients are kept)"
         )
-    if getattr(actor, "GetBackfaceProperty", None) and actor.GetBackfaceProperty() is not None:
+    backface = getattr(actor, "GetBackfaceProperty", None) and actor.GetBackfaceProperty()
+    if backface is not None and backend != "vtk":  # VTK draws its own back-face property
         out.append(
             f"{label}: its back-face property is not used by backend {backend!r}: back faces "
             "get the front material (two-sided lighting decides their normal)"

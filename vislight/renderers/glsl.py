@@ -647,6 +647,18 @@ _COLORS = """\
 """
 
 
+#: VTK's flat normal for its SSAO G-buffer: the face normal turned towards the viewer
+_SSAO_NORMAL = """\
+vec3 vl_ssao_n(vec3 n, vec3 p) {
+  n = normalize(n);
+  return (dot(n, p) > 0.0) ? -n : n;
+}
+"""
+
+#: VTK's line for a uniform (not scalar) colour; marked so the material uniforms are used.
+UNIFORM_COLOR_MARK = "vec3 ambientColor = ambientIntensity * ambientColorUniform;"
+
+
 def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     """VTK shader replacements for ``spec``: ``(stage, original, replace_first) -> code``.
 
@@ -663,8 +675,8 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     out[("fragment", "in vec3 normalVCVSOutput;", False)] = (
         "in vec3 normalVCVSOutput;\n#define VL_POINT_NORMALS 1"
     )
-    out[("fragment", "vec3 ambientColor = ambientIntensity * ambientColorUniform;", False)] = (
-        "vec3 ambientColor = ambientIntensity * ambientColorUniform;\n#define VL_UNIFORM_COLOR 1"
+    out[("fragment", UNIFORM_COLOR_MARK, False)] = (
+        UNIFORM_COLOR_MARK + "\n#define VL_UNIFORM_COLOR 1"
     )
     out[("fragment", "float emix = clamp(", False)] = "\n#define VL_EDGES 1\nfloat emix = clamp("
     # Gouraud: the light sums travel from the vertex stage as varyings
@@ -672,7 +684,7 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
     # a shadowed light's own sums, to be multiplied by its pixel's factor)
     varyings = _sums(spec, "vertex")
     gouraud = spec.interpolation == "gouraud"
-    fs_dec = "//VTK::Light::Dec\n" + _HELPERS
+    fs_dec = "//VTK::Light::Dec\n" + _HELPERS + _SSAO_NORMAL
     if spec.has_shadows:
         fs_dec += f"uniform sampler2D {SAMPLER};  // visibility V per pixel and light\n"
     if gouraud:
@@ -729,6 +741,15 @@ def replacements(spec: ShaderSpec) -> dict[tuple[str, str, bool], str]:
         "  // show_edges: VTK's edge colour, unlit, over the lit surface\n"
         "  gl_FragData[0].rgb = mix(gl_FragData[0].rgb, edgeColor, emix * edgeOpacity);\n"
         "#endif\n"
+        # VTK's SSAO pass adds this tag after VTK's light code and fills it with its
+        # G-buffer writes (vtkSSAOPass::Pre/PostReplaceShaderValues); kept, so that
+        # enable_ssao() darkens the vislight-lit picture as it does VTK's
+        # (without point normals, its normalVCVSOutput is the face normal, as in VTK's
+        # flat path)
+        "#ifndef VL_POINT_NORMALS\n"
+        "#define normalVCVSOutput vl_ssao_n(vl_nraw, vertexVC.xyz)\n"
+        "#endif\n"
+        "  //VTK::SSAO::Impl\n"
     )
     if gouraud:
         out[("vertex", "out vec3 normalVCVSOutput;", False)] = (

@@ -58,6 +58,8 @@ def unlit_if_lines_only(actor: Any, unlit: dict[int, Any]) -> bool:
         return True
     if prop is None or not prop.GetLighting() or not lines_only(actor.GetMapper()):
         return False
+    if prop.GetRenderPointsAsSpheres() or prop.GetRenderLinesAsTubes():
+        return False  # VTK draws these as lit spheres and tubes: they have a normal
     prop.LightingOff()
     unlit[id(actor)] = actor
     return True

@@ -86,6 +86,18 @@ def _tiled_viewport(ren: Any) -> tuple[int, int, int, int]:
     return max(1, int(w[0])), max(1, int(h[0])), int(x0[0]), int(y0[0])
 
 
+def _composite(mapper: Any) -> bool:
+    """Whether ``mapper`` draws composite data (``vtkCompositePolyDataMapper``).
+
+    Its batched helper sets each block's colour (``multi_colors``, ``block_attr[i].color``,
+    the NaN colour of a block without the scalars) in VTK's ``ambientColorUniform`` /
+    ``diffuseColorUniform`` and its opacity in ``opacityUniform`` before drawing the
+    block (``vtkOpenGLBatchedPolyDataMapper::SetShaderValues``), so the shader must read
+    the colour from VTK's variables, not from one material uniform per actor.
+    """
+    return mapper is not None and bool(mapper.IsA("vtkCompositePolyDataMapper"))
+
+
 def _scalar_colored(mapper: Any) -> bool:
     """Whether VTK colours the mapper's surface by scalars (vtkMapper's own test).
 
@@ -93,6 +105,8 @@ def _scalar_colored(mapper: Any) -> bool:
     array; an input that is not a ``vtkDataSet`` (composite data) counts as
     coloured, so that it keeps the RGB path, which is right either way.
     """
+    if _composite(mapper):
+        return True  # block colours arrive in VTK's colour uniforms (see _composite)
     if mapper is None or not mapper.GetScalarVisibility():
         return False
     data = mapper.GetInputDataObject(0, 0) if mapper.GetNumberOfInputPorts() else None
@@ -120,6 +134,7 @@ class _ActorState:
     keys: list = dataclasses.field(default_factory=list)
     shader_observer: int = -1  # UpdateShaderEvent: points the sampler at the texture
     shader_target: Any = None  # the mapper that observer is on (the one that draws)
+    backface: Any = None  # the actor's back-face property, set aside while shaded
 
 
 class _ViewShadows:
@@ -183,7 +198,8 @@ class ShaderHandle(PlotterHandle):
         self._shader_callback = shader_callback
         super().__init__(plotter, lighting, on_start=self._on_start)
         self._vtk_shadows: list[Any] = []  # renderers whose VTK shadow pass is paused
-        for rstate in self._renderers:
+        self._vtk_ssaa: list[Any] = []  # renderers whose SSAA pass is paused
+        for number, rstate in enumerate(self._renderers):
             ren = rstate.renderer
             self._end_observers.append((ren, ren.AddObserver("EndEvent", self._on_end)))
             passes = getattr(ren, "_render_passes", None)
@@ -192,6 +208,25 @@ class ShaderHandle(PlotterHandle):
                 # own light code); vislight draws the shadows: pause it until remove()
                 ren.disable_shadows()
                 self._vtk_shadows.append(ren)
+                if self.shadows:
+                    self._warn(
+                        f"renderer {number}: enable_shadows(): VTK's shadow map is replaced "
+                        "by backend 'shader''s exact per-pixel shadows (docs/shader.md, "
+                        '"Shadows"); they differ from VTK\'s where its map lets light '
+                        "through the geometry or its bias and resolution blur the edges",
+                        stacklevel=3,
+                    )
+                if self.shadows and getattr(passes, "_ssaa_pass", None) is not None:
+                    # SSAA draws the scene at a larger size than the window, while the
+                    # shadow texture has one texel per window pixel: paused, and named
+                    passes.disable_ssaa_pass()
+                    self._vtk_ssaa.append(passes)
+                    self._warn(
+                        f"renderer {number}: enable_anti_aliasing('ssaa') is paused by backend "
+                        "'shader' while it draws shadows (its shadow texture has one texel "
+                        "per window pixel): edges are not anti-aliased",
+                        stacklevel=3,
+                    )
         try:
             self.update()
         except Exception:
@@ -458,6 +493,12 @@ class ShaderHandle(PlotterHandle):
             spec = glsl.general_spec(spec)
         if spec != state.spec:
             self._install(state, spec)
+        if actor.GetBackfaceProperty() is not None:
+            # VTK would draw the back faces with it in its own light code, which this
+            # backend replaces (they came out missing): set aside until remove(), so the
+            # back faces get the front material, as the departure warning says
+            state.backface = actor.GetBackfaceProperty()
+            actor.SetBackfaceProperty(None)
         state.material, state.lighting = material, lit
         interp = _VTK_FLAT if name == "flat" else _VTK_PHONG
         if prop.GetInterpolation() != interp:
@@ -474,7 +515,10 @@ class ShaderHandle(PlotterHandle):
         self._clear(state)
         actor = state.actor
         sp = actor.GetShaderProperty()
+        composite = _composite(actor.GetMapper())
         for (stage, original, first), code in glsl.replacements(spec).items():
+            if composite and original == glsl.UNIFORM_COLOR_MARK:
+                continue  # the colour of each block is VTK's (see _composite)
             if hasattr(actor, "add_shader_replacement"):  # pyvista >= 0.48 tracks conflicts
                 try:
                     actor.add_shader_replacement(
@@ -542,6 +586,9 @@ class ShaderHandle(PlotterHandle):
 
     def _teardown(self, state: _ActorState) -> None:
         self._clear(state)
+        if state.backface is not None:
+            state.actor.SetBackfaceProperty(state.backface)
+            state.backface = None
         prop = state.actor.GetProperty()
         if prop is not None and prop.GetInterpolation() != state.interpolation:
             prop.SetInterpolation(state.interpolation)
@@ -558,6 +605,9 @@ class ShaderHandle(PlotterHandle):
         for view in self._views.values():
             view.release()
         self._views.clear()
+        for passes in self._vtk_ssaa:
+            passes.enable_ssaa_pass()  # PyVista's SSAA as it was
+        self._vtk_ssaa = []
         for ren in self._vtk_shadows:
             ren.enable_shadows()  # PyVista's shadows as they were
         self._vtk_shadows = []
