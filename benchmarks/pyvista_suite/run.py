@@ -128,9 +128,10 @@ def take_over(pl: Any, backend: str, ref: np.ndarray, images: dict | None) -> di
 class Harness:
     """The ``before_close_callback`` every plot's ``show()`` calls before it closes."""
 
-    def __init__(self, backends: list[str], save: Path | None) -> None:
+    def __init__(self, backends: list[str], save: Path | None, journal: Any = None) -> None:
         self.backends = backends
         self.save = save
+        self.journal = journal  # a text file: one JSON line per image, as it is done
         self.records: list[dict[str, Any]] = []
         self.test = ""
         self.n = 0
@@ -150,6 +151,9 @@ class Harness:
             row = np.concatenate([im[..., :3] for im in images.values()], axis=1)
             Image.fromarray((row * 255).round().astype(np.uint8)).save(self.save / f"{name}.png")
         self.records.append(rec)
+        if self.journal is not None:
+            self.journal.write(json.dumps({"record": rec}) + "\n")
+            self.journal.flush()
         print(
             f"{name:55s} "
             + " ".join(
@@ -161,12 +165,19 @@ class Harness:
         )
 
 
-def run(backends: list[str], keyword: str | None, size: int, save: Path | None) -> dict:
+def run(
+    backends: list[str],
+    names: list[str],
+    size: int,
+    save: Path | None,
+    journal: Any = None,
+) -> dict:
+    """Draw the plots ``names`` in this process (see :func:`run_isolated`)."""
     import plots
     import pyvista as pv
     from pyvista.plotting import themes
 
-    harness = Harness(backends, save)
+    harness = Harness(backends, save, journal)
     original_show = pv.Plotter.show
 
     def show(self, *args, **kwargs):  # every show() hands its plotter to the harness
@@ -180,9 +191,11 @@ def run(backends: list[str], keyword: str | None, size: int, save: Path | None) 
     plots_run = 0
     t0 = time.perf_counter()
     try:
-        for name, body in plots.PLOTS.items():
-            if keyword and keyword not in name:
-                continue
+        for name in names:
+            body = plots.PLOTS[name]
+            if journal is not None:
+                journal.write(json.dumps({"start": name}) + "\n")
+                journal.flush()
             pv.global_theme.load_theme(themes._TestingTheme())
             pv.global_theme.window_size = [size, size]
             harness.test, harness.n = name, 0
@@ -193,6 +206,9 @@ def run(backends: list[str], keyword: str | None, size: int, save: Path | None) 
                     body()
             except Exception as exc:  # noqa: BLE001
                 failed_plots[name] = f"{type(exc).__name__}: {exc}"
+                if journal is not None:
+                    journal.write(json.dumps({"failed": name, "why": failed_plots[name]}) + "\n")
+                    journal.flush()
                 print(f"{name}: the plot itself failed: {exc}", flush=True)
             pv.close_all()
     finally:
@@ -211,6 +227,68 @@ def run(backends: list[str], keyword: str | None, size: int, save: Path | None) 
         "plots_failed_plainly": failed_plots,
         "left_out": plots.LEFT_OUT,
         "records": harness.records,
+    }
+
+
+def run_isolated(backends: list[str], names: list[str], size: int, save: Path | None) -> dict:
+    """Draw the plots in worker processes; a plot that crashes one is an error, not the end.
+
+    A worker draws the plots in order and writes each image's record as it is done; if it
+    dies (a segmentation fault in a GL driver, say), the image it was drawing is recorded
+    as an ``error`` for every backend and a new worker goes on with the next plot.
+    """
+    import subprocess
+    import tempfile
+
+    t0 = time.perf_counter()
+    records: list[dict] = []
+    failed: dict[str, str] = {}
+    todo = list(names)
+    while todo:
+        with tempfile.NamedTemporaryFile("r", suffix=".jsonl", delete=False) as tmp:
+            journal = Path(tmp.name)
+        cmd = [sys.executable, __file__, "--worker", str(journal), "--size", str(size)]
+        cmd += ["--backends", ",".join(backends), "--only", ",".join(todo)]
+        if save is not None:
+            cmd += ["--save-images", str(save)]
+        rc = subprocess.run(cmd, check=False).returncode
+        started, done = None, set()
+        for line in journal.read_text().splitlines():
+            item = json.loads(line)
+            if "start" in item:
+                started = item["start"]
+                done.add(started)
+            elif "record" in item:
+                records.append(item["record"])
+            elif "failed" in item:
+                failed[item["failed"]] = item["why"]
+        journal.unlink()
+        todo = [n for n in todo if n not in done]
+        if rc != 0 and started is not None:
+            crash = {"result": "error", "error": f"the process crashed (exit code {rc})"}
+            n = sum(1 for r in records if r["plot"].startswith(started))
+            plot = started if n == 0 else f"{started}_{n}"
+            records.append({"plot": plot, **{b: dict(crash) for b in backends}})
+            print(f"{plot}: crashed (exit code {rc}); going on with the next plot", flush=True)
+        elif rc != 0:
+            raise RuntimeError(f"a worker failed before drawing anything (exit code {rc})")
+    import plots
+    import pyvista as pv
+
+    import vislight
+
+    return {
+        "pyvista": pv.__version__,
+        "vtk": ".".join(map(str, pv.vtk_version_info)),
+        "vislight": getattr(vislight, "__version__", "?"),
+        "machine": f"{platform.machine()}, Mesa llvmpipe",
+        "window": [size, size],
+        "backends": backends,
+        "seconds": round(time.perf_counter() - t0, 1),
+        "plots_run": len(names),
+        "plots_failed_plainly": failed,
+        "left_out": plots.LEFT_OUT,
+        "records": records,
     }
 
 
@@ -279,12 +357,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=HERE / "results" / "latest.json")
     p.add_argument("--save-images", type=Path, default=None)
     p.add_argument("--no-docs", action="store_true")
+    p.add_argument("--in-process", action="store_true", help="no worker processes")
+    p.add_argument("--worker", type=Path, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--only", default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     backends = [b.strip() for b in args.backends.split(",") if b.strip()]
     for b in backends:
         if b not in ("vtk", "shader", "raytrace"):
             p.error(f"--backends: {b!r} is not one of vtk, shader, raytrace")
-    data = run(backends, args.keyword, args.size, args.save_images)
+    import plots
+
+    if args.only is not None:
+        names = args.only.split(",")
+    else:
+        names = [n for n in plots.PLOTS if args.keyword is None or args.keyword in n]
+    if args.worker is not None:  # one worker of run_isolated: its journal is the output
+        with args.worker.open("a") as journal:
+            run(backends, names, args.size, args.save_images, journal)
+        return 0
+    if args.in_process:
+        data = run(backends, names, args.size, args.save_images)
+    else:
+        data = run_isolated(backends, names, args.size, args.save_images)
     data["summary"] = summary(data)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(data, indent=1) + "\n")
