@@ -41,6 +41,7 @@ ROOT = HERE.parent.parent
 sys.path.insert(0, str(HERE))
 
 SAME = 2.0 / 255.0  # p99 threshold
+CHUNK = 20  # plots per worker process
 IOU_GOOD = 0.9
 
 
@@ -140,7 +141,12 @@ class Harness:
         name = self.test if self.n == 0 else f"{self.test}_{self.n}"
         self.n += 1
         rec: dict[str, Any] = {"plot": name, "window": list(pl.window_size)}
-        ref = _rgba(pl)
+        first = _rgba(pl)
+        pl.render()
+        ref = _rgba(pl)  # the steady picture: a few plots change after their first render
+        unsteady = compare(first, ref)["p99"]
+        if unsteady > SAME:
+            rec["unsteady_p99"] = round(unsteady, 4)
         images: dict[str, np.ndarray] | None = {"pyvista": ref} if self.save else None
         for backend in self.backends:
             rec[backend] = take_over(pl, backend, ref, images)
@@ -245,6 +251,9 @@ def run_isolated(backends: list[str], names: list[str], size: int, save: Path | 
     failed: dict[str, str] = {}
     todo = list(names)
     while todo:
+        # a fresh worker every CHUNK plots: a long-lived GL context crashed once in llvmpipe
+        batch, rest = todo[:CHUNK], todo[CHUNK:]
+        todo = batch
         with tempfile.NamedTemporaryFile("r", suffix=".jsonl", delete=False) as tmp:
             journal = Path(tmp.name)
         cmd = [sys.executable, __file__, "--worker", str(journal), "--size", str(size)]
@@ -263,7 +272,7 @@ def run_isolated(backends: list[str], names: list[str], size: int, save: Path | 
             elif "failed" in item:
                 failed[item["failed"]] = item["why"]
         journal.unlink()
-        todo = [n for n in todo if n not in done]
+        todo = [n for n in todo if n not in done] + rest
         if rc != 0 and started is not None:
             crash = {"result": "error", "error": f"the process crashed (exit code {rc})"}
             n = sum(1 for r in records if r["plot"].startswith(started))
