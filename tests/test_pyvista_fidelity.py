@@ -264,3 +264,26 @@ def test_points_as_spheres_stay_lit(backend):
     res = take_over(pl, backend)
     pl.close()
     assert res["p99"] <= 2.0
+
+
+def _translucent_edges(pl):
+    plane = pv.Plane(direction=(0, 0, -1))
+    pl.add_mesh(plane, color="r", opacity=np.linspace(0, 1, plane.n_cells), show_edges=True)
+
+
+def test_shader_names_edges_on_translucent_faces():
+    pl = plotter()
+    _translucent_edges(pl)
+    res = take_over(pl, "shader")
+    pl.close()
+    named = [w for w in res["warnings"] if "show_edges=True on translucent faces" in w]
+    assert named and "actor 0" in named[0]
+    assert res["p99"] > 2.0  # the warning is there because the picture differs
+
+
+def test_vtk_keeps_edges_on_translucent_faces():
+    pl = plotter()
+    _translucent_edges(pl)
+    res = take_over(pl, "vtk")
+    pl.close()
+    assert res["p99"] <= 2.0 and res["warnings"] == []

@@ -477,6 +477,15 @@ class ShaderHandle(PlotterHandle):
                 actor, index, backend="shader", renderer=ren, edges=False
             ):
                 self._warn(problem, stacklevel=5)
+            if prop.GetEdgeVisibility() and actor.HasTranslucentPolygonalGeometry():
+                # measured on PyVista's test_opacity_by_array_direct: the edge pixels of
+                # translucent faces up to 52/255 darker than VTK's; opaque faces match
+                self._warn(
+                    f"{actor_label(actor, index)}: show_edges=True on translucent faces: "
+                    "backend 'shader' blends the edge colour over the lit colour, VTK's "
+                    "translucent pass draws the edges lighter (up to about 50/255)",
+                    stacklevel=5,
+                )
         colored = _scalar_colored(actor.GetMapper())
         token = (id(getattr(actor, "_vislight_material", None)), prop.GetMTime(), colored)
         if token == state.token and state.spec is not None:
