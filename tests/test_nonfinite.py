@@ -68,6 +68,8 @@ def test_all_points_bad_is_an_empty_scene():
     s.points[:] = np.nan
     pl = pv.Plotter(off_screen=True, window_size=(16, 12))
     pl.add_mesh(s)
-    with pytest.warns(vl.NonFiniteGeometryWarning), pytest.raises(ValueError, match="empty"):
-        vl.raytrace(pl, LIGHTING)
+    pl.set_background("black")
+    with pytest.warns(vl.NonFiniteGeometryWarning):
+        img = vl.raytrace(pl, LIGHTING).linear
+    assert not img.any()  # the background alone, as VTK draws no point of it
     pl.close()

@@ -116,14 +116,28 @@ def test_no_layers_where_there_is_nothing_to_draw():
         Layer(np.zeros((1, 1, 3)), np.ones((1, 1, 3))).over(np.zeros((2, 2, 3)))
 
 
-def test_background_images_are_named_not_dropped(tmp_path):
+def test_background_images_lie_under_the_traced_image(tmp_path):
+    """A background image (its own renderer behind the plot's) is read from GL and the
+    missed rays return it: the figure's background is GL's, no warning, and the traced
+    sphere is traced (the layers do not hold a stale GL frame)."""
+    import warnings
+
     img = tmp_path / "bg.png"
     from PIL import Image
 
     Image.fromarray(np.full((8, 8, 3), 200, np.uint8)).save(img)
     pl = pv.Plotter(off_screen=True, window_size=(40, 30))
-    pl.add_mesh(pv.Sphere())
+    pl.ren_win.SetMultiSamples(0)
+    pl.add_mesh(pv.Sphere(), color="red")
     pl.add_title("t")
     pl.add_background_image(str(img))
-    with pytest.warns(vl.ApproximationWarning, match="background image"):
-        overlay_layer(pl, Window.from_plotter(pl))
+    gl = pl.screenshot(return_img=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", vl.ApproximationWarning)
+        res = vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0)
+    assert res.linear[4, 20] == pytest.approx([200 / 255] * 3)  # the image, under the trace
+    red, green = res.linear[15, 20, :2]
+    assert red > 0.3 and green < 0.05  # the sphere, traced
+    assert all(layer.coverage[15, 20] == 0 for layer in res.layers)
+    corner = (np.clip(res.image[1, 1], 0, 1) * 255 + 0.5).astype(int)  # letterbox: black
+    assert np.abs(corner - gl[1, 1, :3].astype(int)).max() <= 1

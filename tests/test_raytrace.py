@@ -522,13 +522,17 @@ def test_bad_input_is_a_clear_error():
         vl.raytrace("not a plotter", lights)
     with pytest.raises(TypeError, match="lighting"):
         vl.raytrace(pl, "bright")
+    # Nothing to trace is a valid plot: the figure is the background, as VTK draws it.
     empty = plotter()
-    with pytest.raises(ValueError, match="empty"):
-        vl.raytrace(empty, lights)
+    empty.set_background((0.2, 0.3, 0.4))
+    img = vl.raytrace(empty, lights).linear
+    np.testing.assert_allclose(img, np.broadcast_to((0.2, 0.3, 0.4), img.shape))
     hidden = plotter()
     hidden.add_mesh(pv.Sphere()).visibility = False
+    hidden.set_background((0.2, 0.3, 0.4))
+    np.testing.assert_allclose(vl.raytrace(hidden, lights).linear, img)
     with pytest.raises(ValueError, match="empty"):
-        vl.raytrace(hidden, lights)
+        vl.Scene.from_plotter(hidden)  # one scene's arrays: nothing to hold
     scene = vl.Scene.from_plotter(pl)
     with pytest.raises(TypeError, match="lighting"):
         Tracer(scene, lights)

@@ -31,9 +31,12 @@ per-channel coverage (subpixel text) is kept too. This is premultiplied alpha
 without reading the alpha plane (whose blending VTK does not guarantee) and without
 any assumption about how a prop blends.
 
-What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
+What lies behind the traced renderers where it is more than a colour or a vertical
+gradient (horizontal and radial gradients, textured backgrounds, PyVista's background
+images) is read from GL once (:func:`backgrounds`) and returned by the tracer's missed
+rays. What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
 the prop: GL props seen *through* a translucent traced surface (the stand-ins are
-opaque), and background images (not traced).
+opaque).
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ from numpy.typing import NDArray
 
 from vislight.core.diagnostics import ApproximationWarning
 
-__all__ = ["Layer", "gl_layer", "overlay_layer", "read_window"]
+__all__ = ["Layer", "backgrounds", "gl_layer", "overlay_layer", "read_window"]
 
 
 @dataclasses.dataclass
@@ -174,20 +177,59 @@ def _background_renderers(plotter: Any) -> list[Any]:
 
 
 @contextlib.contextmanager
-def _state(plotter: Any) -> Iterator[_Undo]:
+def _state(plotter: Any, traced: list[Any] = ()) -> Iterator[_Undo]:
+    """The window as the layers render it: background renderers off (the background is
+    under the traced image, :func:`backgrounds`), the ``traced`` renderers clearing their
+    own viewports (a renderer above a background image keeps the buffer otherwise) and
+    without render passes (the layers are GL's plain drawing of their props)."""
     undo = _Undo()
     try:
         for ren in _background_renderers(plotter):
-            if ren.GetDraw():
-                warnings.warn(
-                    "background image: not traced, left out of the ray-traced figure",
-                    ApproximationWarning,
-                    stacklevel=4,
-                )
             undo.set(ren, "Draw", False)
+        for ren in traced:
+            undo.set(ren, "PreserveColorBuffer", False)
+            undo.set(ren, "PreserveDepthBuffer", False)
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
         yield undo
     finally:
         undo.undo()
+
+
+def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
+    """Read what GL draws behind the traced renderers, where that is more than a colour.
+
+    Where a scene of ``window`` asks for it (:attr:`vislight.plots.scene.Scene.
+    background_from_gl`: a horizontal or radial gradient, a textured background) or a
+    background image lies behind the window (``add_background_image``), the window is
+    rendered once with every prop of the traced renderers hidden and the other
+    renderers (the axes widget, the border) off, and each scene gets its part as
+    :attr:`~vislight.plots.scene.Scene.background_pixels`: the tracer's missed rays
+    return it, so the background is exactly VTK's. Returns whether it read one.
+    """
+    ren_win = plotter.ren_win
+    traced = list(window.renderers)
+    images = [r for r in _background_renderers(plotter) if r.GetDraw() and _props(r)]
+    if not images and not any(s.background_from_gl for s in window.scenes):
+        return False
+    undo = _Undo()
+    try:
+        for r in _window_renderers(ren_win):
+            if all(r is not t for t in traced) and all(r is not b for b in images):
+                undo.set(r, "Draw", False)
+        for ren in traced:
+            for p in _props(ren):
+                if p.GetVisibility():
+                    undo.set(p, "Visibility", False)
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
+        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+    finally:
+        undo.undo()
+    for i, scene in enumerate(window.scenes):
+        x0, y0, w, h = window.pixel_box(i, scale)
+        scene.background_pixels = np.ascontiguousarray(img[y0 : y0 + h, x0 : x0 + w])
+    return True
 
 
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
@@ -209,7 +251,7 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     ]
     if not has_2d and not others:
         return None
-    with _state(plotter) as undo:
+    with _state(plotter, traced) as undo:
         for ren in traced:
             for p in _props(ren):
                 if p.GetVisibility() and p.IsA("vtkProp3D"):
@@ -312,7 +354,7 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
                 stacklevel=2,
             )
     try:
-        with _state(plotter) as undo:
+        with _state(plotter, traced) as undo:
             for r in _window_renderers(ren_win):
                 if all(r is not t for t in traced):
                     undo.set(r, "Draw", False)

@@ -331,6 +331,14 @@ class Scene:
     gl_props: list[str] = dataclasses.field(default_factory=list)
     #: The VTK props traced (for the GL passes of :mod:`vislight.plots.overlays`).
     traced_props: list[Any] = dataclasses.field(default_factory=list, repr=False)
+    #: What the renderer draws behind everything that is more than :attr:`background`
+    #: and :attr:`background_top` hold (a horizontal or radial gradient, a textured
+    #: background): it is then read from GL (:func:`vislight.plots.overlays.backgrounds`).
+    background_from_gl: bool = False
+    #: The background as GL draws it, ``(H, W, 3)`` in [0, 1] (read from GL where
+    #: :attr:`background_from_gl`, or where a background image lies behind the window);
+    #: :meth:`background_image` returns it.
+    background_pixels: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
 
     @classmethod
     def from_plotter(
@@ -397,7 +405,14 @@ class Scene:
             if ren.GetGradientBackground()
             else None
         )
-        scene = cls([], camera, size, bg, top, viewport=vp)  # type: ignore[arg-type]
+        # VTK_GRADIENT_VERTICAL is 0: the gradient traced from the two colours; the other
+        # modes (horizontal, radial) and textured backgrounds are read from GL.
+        vertical = not hasattr(ren, "GetGradientMode") or ren.GetGradientMode() == 0
+        scene = cls([], camera, size, bg, top if vertical else None, viewport=vp)  # type: ignore[arg-type]
+        scene.background_from_gl = bool(
+            (top is not None and not vertical)
+            or (ren.GetTexturedBackground() and ren.GetBackgroundTexture() is not None)
+        )
         pixel = scene.pixel_size()
         props = ren.GetViewProps()
         props.InitTraversal()
@@ -431,8 +446,8 @@ class Scene:
 
     @property
     def is_empty(self) -> bool:
-        """Nothing to trace: no mesh, point or tube."""
-        return not (self.meshes or self.points or self.tubes)
+        """Nothing to trace: no mesh, point or tube that is not fully transparent."""
+        return not any(o.opacity > 0 for o in (*self.meshes, *self.points, *self.tubes))
 
     def pixel_size(self) -> float:
         """World size of one pixel at the focal distance (the point-size rule).
@@ -494,9 +509,23 @@ class Scene:
         """Total number of triangles."""
         return sum(m.n_triangles for m in self.meshes)
 
+    @property
+    def uniform_background(self) -> bool:
+        """The background is one colour (:attr:`background`)."""
+        return self.background_top is None and self.background_pixels is None
+
     def background_image(self, width: int | None = None, height: int | None = None) -> NDArray:
-        """The background as an ``(H, W, 3)`` image (a vertical gradient if one is set)."""
+        """The background as an ``(H, W, 3)`` image: :attr:`background_pixels` where GL's
+        was read (resampled to the nearest pixel at another size), else a vertical
+        gradient if one is set, else the colour."""
         w, h = self.window_size if width is None else (int(width), int(height))
+        if self.background_pixels is not None:
+            px = self.background_pixels
+            if px.shape[:2] == (h, w):
+                return px.copy()
+            rows = np.minimum((np.arange(h) + 0.5) * px.shape[0] // h, px.shape[0] - 1)
+            cols = np.minimum((np.arange(w) + 0.5) * px.shape[1] // w, px.shape[1] - 1)
+            return px[rows.astype(int)][:, cols.astype(int)].copy()
         if self.background_top is None:
             return np.broadcast_to(self.background, (h, w, 3)).copy()
         # VTK's vertical gradient: Background at the bottom, Background2 at the top.
@@ -541,14 +570,14 @@ class Window:
 
         Renderers of the render window that are not the plotter's (the axes widget,
         PyVista's border and background renderers) are drawn by the GL pipeline
-        (:mod:`vislight.plots.overlays`).
+        (:mod:`vislight.plots.overlays`). A window with nothing to trace (a volume, text
+        or a background alone) gives scenes that are :attr:`Scene.is_empty`: the GL
+        layers then draw all of it.
 
         Raises
         ------
         TypeError
             If ``plotter`` is not a PyVista plotter.
-        ValueError
-            If no renderer holds anything to trace.
         """
         _check_plotter(plotter)
         if getattr(plotter, "_first_time", False) and hasattr(plotter, "_on_first_render_request"):
@@ -567,8 +596,6 @@ class Window:
                 continue
             scenes.append(Scene.from_renderer(ren, size, interpolation=interpolation))
             rens.append(ren)
-        if not scenes or all(s.is_empty for s in scenes):
-            raise ValueError("scene is empty: the plotter has no visible actor with triangles")
         return cls(scenes, size, rens)  # type: ignore[arg-type]
 
     def pixel_box(self, index: int, scale: int = 1) -> tuple[int, int, int, int]:

@@ -108,7 +108,7 @@ def raytrace(
     >>> res.image.shape, res.stats["rays"]["primary"]
     ((30, 40, 3), 1200)
     """
-    from vislight.plots.overlays import gl_layer, overlay_layer
+    from vislight.plots.overlays import backgrounds, gl_layer, overlay_layer
     from vislight.plots.scene import Window
 
     t0 = time.perf_counter()
@@ -137,7 +137,8 @@ def raytrace(
         plotter.window_size = list(size)
     try:
         window = Window.from_plotter(plotter, interpolation=lighting.interpolation)
-        _warn_departures(plotter, overlays)
+        _warn_departures(plotter, overlays, samples)
+        backgrounds(plotter, window, scale=scale)  # GL's, where it is more than a colour
         t_scene = time.perf_counter() - t0
         width, height = window.size
         out: NDArray | None = None  # the image, allocated unless one renderer fills it
@@ -251,12 +252,60 @@ def _merge_stats(parts: Sequence[RenderResult]) -> dict[str, Any]:
     return stats
 
 
-def _warn_departures(plotter: Any, overlays: bool) -> None:
-    """Name what the plotter's actors ask for that the tracer does not draw, once each."""
+def render_pass_departures(renderer: Any, index: int, samples: int = 1) -> list[str]:
+    """What the render passes of PyVista renderer ``index`` do that the tracer does not.
+
+    Eye-dome lighting, screen-space ambient occlusion, depth of field and blurring are
+    image passes over GL's own frame: the traced figure is drawn without them (and its
+    GL layers too). SSAA and FXAA smooth edges as ``samples`` rays per pixel do: named
+    where ``samples`` is 1.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> pl = pv.Plotter(off_screen=True)
+    >>> pl.enable_eye_dome_lighting()
+    >>> render_pass_departures(pl.renderer, 0)[0].split(":")[0]
+    'renderer 0'
+    """
+    rp = getattr(renderer, "_render_passes", None)
+    out: list[str] = []
+    if rp is None:
+        return out
+    lost = [
+        (getattr(rp, "_edl_pass", None), "eye-dome lighting (enable_eye_dome_lighting)"),
+        (getattr(rp, "_ssao_pass", None), "screen-space ambient occlusion (enable_ssao)"),
+        (getattr(rp, "_dof_pass", None), "depth of field (enable_depth_of_field)"),
+        (getattr(rp, "_blur_passes", None), "blurring (add_blurring)"),
+    ]
+    for obj, what in lost:
+        if obj:
+            out.append(
+                f"renderer {index}: {what} is a GL image pass; the ray-traced figure is "
+                "drawn without it"
+            )
+    smooth = getattr(rp, "_ssaa_pass", None) is not None or (
+        hasattr(renderer, "GetUseFXAA") and renderer.GetUseFXAA()
+    )
+    if smooth and samples == 1:
+        out.append(
+            f"renderer {index}: anti-aliasing (enable_anti_aliasing) is not traced with "
+            "samples=1 (one ray through each pixel centre); samples=4 or more smooth the "
+            "edges"
+        )
+    return out
+
+
+def _warn_departures(plotter: Any, overlays: bool, samples: int = 1) -> None:
+    """Name what the plotter's actors and render passes ask for that the tracer does not
+    draw, once each."""
     from vislight.core.diagnostics import WarnOnce
     from vislight.plots.actors import actor_departures
 
     warn = WarnOnce()
+    for i, ren in enumerate(plotter.renderers):
+        for problem in render_pass_departures(ren, i, samples):
+            warn(problem, stacklevel=4)
     for ren in plotter.renderers:
         for index, actor in enumerate(ren.GetActors()):
             if not actor.GetVisibility() or actor.GetProperty() is None:

@@ -116,7 +116,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         w, h = as_size(self.scene.window_size if size is None else size, "size")
         check_image_memory(w, h, "raytrace")  # before any allocation
         t_start = time.perf_counter()
-        if self.scene.background_top is None:  # one colour: a view, not an image
+        if self.scene.uniform_background:  # one colour: a view, not an image
             bg = np.broadcast_to(np.asarray(self.scene.background, np.float64), (w * h, 3))
         else:
             bg = self.scene.background_image(w, h).reshape(-1, 3)
