@@ -336,7 +336,7 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
     if not edges and not any(s.gl_props for s in window.scenes):
         return None
     for s in window.scenes:
-        if s.gl_props and any(m.opacity < 1 for m in s.meshes):
+        if s.gl_props and any(m.translucent for m in s.meshes):
             warnings.warn(
                 f"{', '.join(s.gl_props)}: seen through a translucent traced surface, "
                 "GL props are hidden by it (the stand-ins are opaque)",

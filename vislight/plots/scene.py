@@ -47,6 +47,7 @@ __all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"
 #: Name of the temporary array that carries the mapped colours through the filters.
 _RGB = "_vislight_rgb"
 _SCALAR = "_vislight_scalar"
+_ALPHA = "_vislight_alpha"
 
 
 @dataclasses.dataclass
@@ -82,6 +83,10 @@ class SceneMesh:
     texture : Texture or None
         The actor's texture, sampled at the interpolated ``tcoords``; it multiplies
         the lit colour (:func:`vislight.plots.textures.modulate`).
+    point_alpha, cell_alpha : ndarray or None
+        The scalars' mapped alpha per point ``(V,)`` (interpolated at a hit) or per
+        triangle ``(T,)`` (an opacity transfer function, ``opacity="linear"``, an opacity
+        array); a hit's opacity is ``opacity`` times it, as VTK blends the fragment.
     """
 
     points: NDArray[np.float64]
@@ -99,6 +104,13 @@ class SceneMesh:
     flat: bool = False
     tcoords: NDArray[np.float64] | None = None
     texture: Texture | None = None
+    point_alpha: NDArray[np.float64] | None = None
+    cell_alpha: NDArray[np.float64] | None = None
+
+    @property
+    def translucent(self) -> bool:
+        """Some of it lets light through: :attr:`opacity` below 1, or an alpha array."""
+        return self.opacity < 1.0 or self.point_alpha is not None or self.cell_alpha is not None
 
     @property
     def n_triangles(self) -> int:
@@ -428,19 +440,22 @@ class Scene:
                 if hasattr(prop, "GetProperty") and hasattr(prop.GetProperty(), "GetInterpolation")
                 else (interpolation or "phong")
             )
-            parts = _extract_actor(prop, interpolation=own, pixel=pixel)
-            if parts is None:
-                continue
-            mesh, pts, tubes, gl = parts
-            if mesh is not None:
-                scene.meshes.append(mesh)
-            if pts is not None:
-                scene.points.append(pts)
-            if tubes is not None:
-                scene.tubes.append(tubes)
+            traced = gl = False
+            for mesh, pts, tubes, leaf_gl in _extract_actor(
+                prop, interpolation=own, pixel=pixel, camera=camera
+            ):
+                for part, into in (
+                    (mesh, scene.meshes),
+                    (pts, scene.points),
+                    (tubes, scene.tubes),
+                ):
+                    if part is not None:
+                        into.append(part)
+                        traced = True
+                gl = gl or leaf_gl
             if gl:
                 scene.gl_props.append(_actor_name(prop))
-            if mesh is not None or pts is not None or tubes is not None:
+            if traced:
                 scene.traced_props.append(prop)
         return scene
 
@@ -638,8 +653,12 @@ def _traceable(prop: Any) -> bool:
     return bool(mapper.IsA("vtkPolyDataMapper") or mapper.IsA("vtkDataSetMapper"))
 
 
-def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tuple | None:
-    """One actor's traced parts ``(mesh, points, tubes, gl)``, or ``None`` if it shows none.
+def _extract_actor(
+    actor: Any, *, interpolation: str, pixel: float = 1.0, camera: Camera | None = None
+) -> list[tuple]:
+    """One actor's traced parts, one ``(mesh, points, tubes, gl)`` per dataset it draws
+    (a composite dataset's visible blocks, else its one dataset; none where it shows
+    nothing).
 
     ``mesh``: its triangles (surface representation); ``points``: its vertex cells, or
     every point in the points representation; ``tubes``: its line cells (or a
@@ -651,21 +670,85 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
     mapper = actor.GetMapper()
     prop = actor.GetProperty()
     if mapper is None or prop is None:
-        return None
+        return []
     mapper.Update()
     data = mapper.GetInputDataObject(0, 0)
     if data is None:
-        return None
-    ds = pv.wrap(data)
-    if isinstance(ds, pv.MultiBlock):
-        ds = ds.combine() if ds.n_blocks else None
-        if ds is None:
-            return None
+        return []
+    name = _actor_name(actor)
+    if isinstance(pv.wrap(data), pv.MultiBlock):
+        leaves = _blocks(mapper, data, name)
+    else:
+        leaves = [(data, name, None, None)]
+    out = []
+    for ds, leaf_name, color, opacity in leaves:
+        parts = _extract_data(
+            actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, color, opacity
+        )
+        if parts is not None:
+            out.append(parts)
+    return out
+
+
+def _blocks(mapper: Any, data: Any, name: str) -> list[tuple]:
+    """The visible leaves of a composite dataset as the composite mapper draws them:
+    ``(dataset, name, colour or None, opacity or None)`` per leaf, each block's colour,
+    opacity and visibility from the mapper's block attributes (``mapper.block_attr``),
+    a block without its own taking its parent's (as ``vtkCompositePolyDataMapper``)."""
+    attrs = (
+        mapper.GetCompositeDataDisplayAttributes()
+        if hasattr(mapper, "GetCompositeDataDisplayAttributes")
+        else None
+    )
+    out: list[tuple] = []
+
+    def walk(obj: Any, index: int, visible: bool, color: Any, opacity: Any) -> int:
+        if attrs is not None and obj is not None:
+            if attrs.HasBlockVisibility(obj):
+                visible = bool(attrs.GetBlockVisibility(obj))
+            if attrs.HasBlockColor(obj):
+                color = np.array(attrs.GetBlockColor(obj), dtype=np.float64)
+            if attrs.HasBlockOpacity(obj):
+                opacity = float(attrs.GetBlockOpacity(obj))
+        if obj is not None and obj.IsA("vtkMultiBlockDataSet"):
+            nxt = index + 1
+            for i in range(obj.GetNumberOfBlocks()):
+                nxt = walk(obj.GetBlock(i), nxt, visible, color, opacity)
+            return nxt
+        if obj is not None and visible and obj.IsA("vtkDataSet") and obj.GetNumberOfPoints():
+            out.append((obj, f"{name} block {index}", color, opacity))
+        return index + 1
+
+    walk(data, 0, True, None, None)
+    return out
+
+
+def _extract_data(
+    actor: Any,
+    ds: Any,
+    name: str,
+    interpolation: str,
+    pixel: float,
+    camera: Camera | None,
+    color: NDArray | None = None,
+    opacity: float | None = None,
+) -> tuple | None:
+    """The traced parts of one dataset ``ds`` drawn by ``actor`` (a composite block's
+    ``color`` and ``opacity`` replacing the property's), or ``None`` if it shows none."""
+    import pyvista as pv
+
+    mapper = actor.GetMapper()
+    prop = actor.GetProperty()
     if ds.n_points == 0:
         return None
     ds = ds.copy(deep=False)
-    name = _actor_name(actor)
     lut = _map_colors(ds, mapper)
+    if _RGB not in ds.point_data and _RGB not in ds.cell_data:
+        fill = _missing_scalars_color(ds, mapper) if color is None else color
+        if fill is not None:
+            ds.point_data[_RGB] = np.tile(np.asarray(fill[:3], np.float64), (ds.n_points, 1))
+            if len(fill) > 3 and fill[3] < 1:
+                ds.point_data[_ALPHA] = np.full(ds.n_points, float(fill[3]))
     M = np.array(
         [[actor.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)], dtype=float
     )
@@ -678,7 +761,7 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
         poly = ds if isinstance(ds, pv.PolyData) else None
         if rep == 2:
             if poly is None or poly.n_faces or poly.n_strips:
-                mesh = _surface(ds, actor, M, interpolation, lut, name)
+                mesh = _surface(ds, actor, M, interpolation, lut, name, camera)
             if poly is not None and poly.n_verts:
                 ids = _cell_points(poly.GetVerts())
                 pts = _points(ds, ids, actor, M, pixel, name)
@@ -693,9 +776,28 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
                 tubes = _tubes(line_ds, lines, actor, M, pixel, name)
             else:
                 gl = True
+    if opacity is not None:
+        for part in (mesh, pts, tubes):
+            if part is not None:
+                part.opacity = opacity
     if mesh is None and pts is None and tubes is None and not gl:
         return None
     return mesh, pts, tubes, gl
+
+
+def _missing_scalars_color(ds: Any, mapper: Any) -> NDArray | None:
+    """The lookup table's NaN colour (RGBA) for a block without the mapped array, where
+    the mapper colours missing arrays with it (``color_missing_with_nan=True``)."""
+    if not (
+        mapper.GetScalarVisibility()
+        and hasattr(mapper, "GetColorMissingArraysWithNanColor")
+        and mapper.GetColorMissingArraysWithNanColor()
+    ):
+        return None
+    lut = mapper.GetLookupTable()
+    if lut is None or not hasattr(lut, "GetNanColor"):
+        return None
+    return np.array(lut.GetNanColor(), dtype=np.float64)
 
 
 def _map_colors(ds: Any, mapper: Any) -> Any:
@@ -728,11 +830,21 @@ def _map_colors(ds: Any, mapper: Any) -> Any:
         return None
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    rgb = vtk_to_numpy(colors)[:, :3].astype(np.float64) / 255.0
+    rgba = vtk_to_numpy(colors)
+    rgb = rgba[:, :3].astype(np.float64) / 255.0
+    # The mapped alpha (an opacity transfer function, opacity="linear", an opacity
+    # array): VTK blends each fragment with it, times the property's opacity.
+    alpha = rgba[:, 3].astype(np.float64) / 255.0 if rgba.shape[1] == 4 else None
+    if alpha is not None and alpha.min() >= 1.0:
+        alpha = None
     if int(cell_flag) == 1:
         ds.cell_data[_RGB] = rgb
+        if alpha is not None:
+            ds.cell_data[_ALPHA] = alpha
     elif int(cell_flag) == 0:
         ds.point_data[_RGB] = rgb
+        if alpha is not None:
+            ds.point_data[_ALPHA] = alpha
         if (
             interp
             and scalars.GetNumberOfComponents() == 1
@@ -820,8 +932,20 @@ def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str)
     )
 
 
-def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name: str):
-    """The triangulated world-space surface of ``ds`` as a SceneMesh (or ``None``)."""
+def _surface(
+    ds: Any,
+    actor: Any,
+    M: NDArray,
+    interpolation: str,
+    lut: Any,
+    name: str,
+    camera: Camera | None = None,
+):
+    """The triangulated world-space surface of ``ds`` as a SceneMesh (or ``None``).
+
+    With ``camera``, the property's face culling (``culling="back"|"front"``) drops
+    the triangles GL would cull from that view: a triangle faces the camera where its
+    winding normal points to the eye (:func:`_facing_camera`)."""
     import pyvista as pv
 
     prop = actor.GetProperty()
@@ -840,6 +964,17 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
     identity = bool(np.array_equal(M, np.eye(4)))  # the common case: skip the transforms
     pts = _world(surf.points, M)
     fn = _face_normals(pts, tris)
+    back, front = bool(prop.GetBackfaceCulling()), bool(prop.GetFrontfaceCulling())
+    if camera is not None and (back or front):
+        facing = _facing_camera(pts, tris, fn, camera)
+        shown = np.zeros_like(facing) if back and front else (facing if back else ~facing)
+        shown |= ~fn.any(axis=1)  # degenerate: no face to cull (GL draws none either)
+        sel = np.flatnonzero(keep)[shown]
+        keep = np.zeros_like(keep)
+        keep[sel] = True
+        tris, fn = tris[shown], fn[shown]
+        if tris.shape[0] == 0:
+            return None
     if interpolation == "flat" or surf.point_data.active_normals is None:
         normals = np.zeros_like(pts)  # unused with flat shading
         flat = True
@@ -853,10 +988,14 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         flat = False
 
     pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
-    cc = None
+    cc = ca = None
+    # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
+    faces = slice(surf.n_cells - surf.n_faces, None)
     if _RGB in surf.cell_data:
-        # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
-        cc = np.asarray(surf.cell_data[_RGB])[surf.n_cells - surf.n_faces :][keep]
+        cc = np.asarray(surf.cell_data[_RGB])[faces][keep]
+    if _ALPHA in surf.cell_data:
+        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces][keep]
+    pa = np.asarray(surf.point_data[_ALPHA], np.float64) if _ALPHA in surf.point_data else None
     ps = np.asarray(surf.point_data[_SCALAR]) if _SCALAR in surf.point_data else None
     tex, tc = _texture(actor, surf, name)
     return SceneMesh(
@@ -875,7 +1014,20 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         flat=flat,
         tcoords=tc,
         texture=tex,
+        point_alpha=pa,
+        cell_alpha=ca,
     )
+
+
+def _facing_camera(pts: NDArray, tris: NDArray, fn: NDArray, camera: Camera) -> NDArray:
+    """Per triangle, whether its winding normal ``fn`` points to the camera: towards the
+    eye from the triangle's first corner (perspective), against the view direction
+    (parallel). A flat triangle faces one way all over, the way GL's winding test sees
+    it on screen."""
+    if camera.parallel_projection:
+        return fn @ -camera.direction > 0
+    to_eye = camera.position[None, :] - pts[tris[:, 0]]
+    return np.einsum("ij,ij->i", fn, to_eye) > 0
 
 
 #: Meshes of this many triangles or more get their face normals from the compiled pass of

@@ -47,7 +47,7 @@ class OnePassFrame:
         flat_all = self.lighting.interpolation == "flat"
         objs, cast = [], None
         for mi, mesh in enumerate(geo.meshes):
-            if geo.kinds[mi] != "mesh" or not mesh.lighting or mesh.opacity != 1.0:
+            if geo.kinds[mi] != "mesh" or not mesh.lighting or mesh.translucent:
                 return None
             if getattr(mesh, "texture", None) is not None or any(
                 getattr(mesh, k, None) is not None

@@ -346,6 +346,12 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                     local = (mat.ambient_coefficient + mat.diffuse_coefficient) * colors
             if getattr(mesh, "texture", None) is not None:  # VTK: lit colour * texel
                 local = modulate(local, mesh.texture.sample(self._tcoords(mesh, mi, pr, us, vs)))
+            # Per-hit opacity (mapped alpha times the actor's): blended as a constant is.
+            alpha = self._alpha(mesh, mi, pr, us, vs) if mesh_kind else None
+            scale = float(mesh.opacity)
+            if alpha is not None:
+                local = alpha[:, None] * local
+                scale = 1.0
             # Shading time, less the shadow rays cast from inside it (counted apart).
             counts.seconds["shade"] += time.perf_counter() - t0 - counts.pending_shadow
             counts.pending_shadow = 0.0
@@ -354,15 +360,15 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if unique and local.shape[0] == px.shape[0] and not _numpy_form():
                 kern = _kernels()
                 fn = kern.accumulate if self._parallel is None else kern.accumulate_serial
-                fn(out, px, float(mesh.opacity), w, np.ascontiguousarray(local, np.float64))
+                fn(out, px, scale, w, np.ascontiguousarray(local, np.float64))
             elif local.shape[0] == px.shape[0] and not _numpy_form():
                 _kernels().accumulate_repeated(
-                    out, px, np.arange(px.shape[0]), float(mesh.opacity), w,
+                    out, px, np.arange(px.shape[0]), scale, w,
                     np.ascontiguousarray(local, np.float64), _NO_BG, False,
                 )  # fmt: skip
             else:
-                _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
-            children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
+                _accumulate(out, px, (scale * w)[:, None] * local, unique=primary)
+            children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth, alpha=alpha)
         return children
 
 

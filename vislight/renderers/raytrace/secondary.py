@@ -13,17 +13,18 @@ from vislight.renderers.raytrace.options import _kernels, _numpy_form
 class SecondaryRays:
     """Reflected, refracted and transmitted rays (a part of :class:`Tracer`)."""
 
-    def _spawn(self, mesh, p, d, n, ng, pix, w, layers, depth) -> list[tuple]:
-        """Reflected, refracted and pass-through rays.
+    def _spawn(self, mesh, p, d, n, ng, pix, w, layers, depth, alpha=None) -> list[tuple]:
+        """Reflected, refracted and pass-through rays; ``alpha``: the opacity per hit
+        where it varies (else the mesh's).
 
         docs/model.md, "Reflection and transmission".
         """
         mat = mesh.material
-        a = mesh.opacity
+        a = mesh.opacity if alpha is None else alpha
         out: list[tuple] = []
         eps = self.geometry.eps
         thr = self.min_weight
-        if a < 1.0:
+        if np.any(a < 1.0):
             # Straight through a translucent surface (VTK-style opacity blending).
             wt = (1.0 - a) * w
             keep = (wt > thr) & (layers < options.MAX_LAYERS)

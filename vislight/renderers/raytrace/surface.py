@@ -81,6 +81,24 @@ class SurfaceShading:
             return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
         return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
 
+    def _alpha(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray | None:
+        """Opacity at the hit points where it varies (``None`` where it is the mesh's
+        constant :attr:`~SceneMesh.opacity`): the mapped alpha per point, interpolated
+        (as VTK interpolates the vertex colour's alpha), or per triangle, times the
+        opacity."""
+        pa = getattr(mesh, "point_alpha", None)
+        ca = getattr(mesh, "cell_alpha", None)
+        if pa is None and ca is None:
+            return None
+        geo = self.geometry
+        if pa is not None:
+            t = geo.tris[prim] - geo.point_offsets[mesh_index]
+            b0 = 1.0 - u - v
+            a = (b0 * pa[t[:, 0], None] + u * pa[t[:, 1], None] + v * pa[t[:, 2], None])[:, 0]
+        else:
+            a = ca[prim - geo.tri_offsets[mesh_index]]
+        return np.clip(a, 0.0, 1.0) * float(mesh.opacity)
+
     def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
         """The local colour at hit points, with shadow visibility ``V``.
 
