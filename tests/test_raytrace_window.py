@@ -50,26 +50,27 @@ def test_point_spheres_are_exact_spheres():
     assert errors[1] < errors[0] / 3 and errors[1] < 1e-2
 
 
-def test_discs_face_the_camera_and_tubes_are_cylinders():
+def test_plain_points_are_squares_and_tubes_are_cylinders():
+    """A plain point is VTK's square of point_size pixels, unlit; a tube a cylinder."""
     pl = _plotter()
     pl.add_points(np.array([[-0.8, 0, 0]]), point_size=20, color="w")  # a plain point
     line = pv.Line((0.0, -1, 0), (0.0, 1, 0))
     pl.add_mesh(line, render_lines_as_tubes=True, line_width=16, color="w")
     _top_down(pl)
     res = vl.raytrace(pl, LIGHT, max_depth=0, alpha=True)
-    assert res.stats["discs"] == 1 and res.stats["segments"] == 1
+    assert res.stats["triangles"] == 2 and res.stats["segments"] == 1
     cov = res.linear[..., 3] > 0
     px = 3.0 / 72  # world size of a pixel
     j, i = np.mgrid[0:72, 0:96]
     x, y = (i + 0.5 - 48) * px, (36 - j - 0.5) * px
-    disc = np.hypot(x + 0.8, y) < 10 * px
+    square = (np.abs(x + 0.8) < 10 * px) & (np.abs(y) < 10 * px)
     tube = (np.abs(x) < 8 * px) & (np.abs(y) < 1 + 8 * px) & (np.hypot(np.abs(y) - 1, x) < 8 * px)
     tube |= (np.abs(x) < 8 * px) & (np.abs(y) <= 1)
-    far = np.abs(np.hypot(x + 0.8, y) - 10 * px) > px  # away from the outlines
-    far &= np.abs(np.abs(x) - 8 * px) > px
-    assert np.array_equal(cov[far], (disc | tube)[far])
-    # A disc facing the camera is flat: the same colour over it (one normal).
-    assert np.ptp(res.linear[disc & far][:, 0]) < 1e-9
+    far = np.abs(np.abs(x) - 8 * px) > px  # away from the tube's outline
+    assert np.array_equal(cov[far], (square | tube)[far])
+    assert np.count_nonzero(square) == 400  # 20 x 20 pixels
+    # Unlit, as VTK draws points without normals: one colour, ambient + diffuse.
+    assert np.ptp(res.linear[square][:, 0]) == 0 and res.linear[square][0, 0] == 1.0
     # A tube's shading varies across it, as a cylinder's.
     across = res.linear[36, 40:56, 0]
     assert np.ptp(across[across > 0]) > 0.1

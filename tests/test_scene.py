@@ -39,26 +39,46 @@ def test_every_subplot_with_its_viewport_camera_and_background():
     pl2 = _plotter(shape=(1, 2), window_size=(40, 20))
     pl2.add_mesh(pv.Sphere())
     assert Window.from_plotter(pl2).scenes[1].is_empty
+    # A window with nothing to trace is a window of empty scenes (the GL layers draw it).
+    assert all(sc.is_empty for sc in Window.from_plotter(_plotter(window_size=(20, 20))).scenes)
     with pytest.raises(ValueError, match="scene is empty"):
-        Window.from_plotter(_plotter(window_size=(20, 20)))
+        Scene.from_plotter(_plotter(window_size=(20, 20)))
 
 
-@pytest.mark.parametrize("spheres", [True, False])
-def test_points_become_spheres_or_discs_of_the_gl_point_size(spheres):
+def test_points_as_spheres_are_the_gl_point_size_at_their_depth():
     pl = _plotter(window_size=(120, 100))
     pts = np.random.default_rng(0).random((50, 3))
-    pl.add_points(pts, point_size=12, render_points_as_spheres=spheres, scalars=pts[:, 0])
+    pl.add_points(pts, point_size=12, render_points_as_spheres=True, scalars=pts[:, 0])
     pl.camera_position = [(0.5, 0.5, 4), (0.5, 0.5, 0.5), (0, 1, 0)]
     scene = Scene.from_plotter(pl)
     assert not scene.meshes and len(scene.points) == 1
     p = scene.points[0]
-    assert p.spheres is spheres and p.n_points == 50
+    assert p.spheres and p.n_points == 50
     np.testing.assert_allclose(p.centers, pts)
-    # The documented rule: half the point size, in world units at the focal distance.
+    # The documented rule: half the point size, in world units at the point's depth.
     pixel = 2 * 3.5 * np.tan(np.radians(30) / 2) / 100
     assert scene.pixel_size() == pytest.approx(pixel)
-    assert p.radius == pytest.approx(6 * pixel)
+    np.testing.assert_allclose(p.radius, 6 * pixel * (4 - pts[:, 2]) / 3.5)
     assert p.colors.shape == (50, 3) and np.ptp(p.colors[:, 0]) > 0.3
+
+
+def test_plain_points_are_screen_squares_of_the_point_size():
+    """VTK draws a plain point as a square of point_size pixels at any depth: each point
+    is a camera-facing square of that many pixels at its depth, unlit (no normals)."""
+    pl = _plotter(window_size=(120, 100))
+    pts = np.random.default_rng(0).random((50, 3))
+    pl.add_points(pts, point_size=12, scalars=pts[:, 0])
+    pl.camera_position = [(0.5, 0.5, 4), (0.5, 0.5, 0.5), (0, 1, 0)]
+    scene = Scene.from_plotter(pl)
+    assert not scene.points and len(scene.meshes) == 1
+    sq = scene.meshes[0]
+    assert sq.n_triangles == 100 and not sq.lighting
+    corners = sq.points.reshape(50, 4, 3)
+    np.testing.assert_allclose(corners.mean(1), pts, atol=1e-12)
+    side = corners[:, 1, 0] - corners[:, 0, 0]
+    np.testing.assert_allclose(side, 12 * 2 * (4 - pts[:, 2]) * np.tan(np.radians(15)) / 100)
+    np.testing.assert_allclose(corners[:, :, 2], pts[:, None, 2].repeat(4, 1))  # facing
+    assert sq.point_colors.shape == (200, 3)
 
 
 def test_the_point_size_rule_matches_gl_sphere_coverage_at_the_focal_point():

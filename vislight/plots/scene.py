@@ -16,13 +16,25 @@ names of what it leaves to the GL pipeline (plain lines, volumes, other props:
 :attr:`Scene.gl_props`, composited by :mod:`vislight.plots.overlays`).
 
 **Point and line sizes.** VTK draws a point of size ``P`` (and a line of width
-``P``) as ``P`` pixels on screen at any depth. A traced sphere, disc or tube has a
-world-space radius instead: ``r = (P / 2) * pixel`` with ``pixel`` the world size of
-one pixel at the focal distance, ``2 d tan(view_angle / 2) / H`` for a perspective
-camera at distance ``d`` from its focal point, ``2 parallel_scale / H`` for a
-parallel one (``H``: the renderer's height in pixels, at scale 1). Points at the
-focal distance cover what GL covers; nearer points are larger, farther smaller, as
-real spheres are (:meth:`Scene.pixel_size`).
+``P``) as ``P`` pixels on screen at any depth. Plain points become what VTK draws: a
+square of ``P`` pixels facing the camera at each point's depth, two triangles in
+:attr:`Scene.meshes`, unlit unless they have normals and a smooth interpolation (as VTK
+lights points). Points rendered as spheres become spheres of radius ``r = (P / 2) *
+pixel(z)``, ``pixel(z)`` the world size of one pixel at the point's depth ``z`` along
+the view: ``2 z tan(view_angle / 2) / H`` for a perspective camera, ``2 parallel_scale /
+H`` for a parallel one (``H``: the renderer's height in pixels, at scale 1), so that
+each covers the ``P`` pixels VTK's sphere impostor covers. Tubes have one world-space
+radius, the line width at the focal distance (:meth:`Scene.pixel_size`): nearer parts
+are wider on screen, farther ones narrower, as real cylinders are.
+
+**Composite datasets** (``pv.MultiBlock``) are traced block by block, as the composite
+mapper draws them: each visible block with its own colour and opacity from the
+mapper's block attributes (``mapper.block_attr``; a block without its own takes its
+parent's), and a block without the coloured array in the lookup table's NaN colour
+where the mapper says so (``color_missing_with_nan=True``). Face culling
+(``culling="back"|"front"``) drops the triangles GL culls from the scene's camera, and
+the scalars' mapped alpha (``opacity="linear"``, opacity arrays) is kept per point or
+per triangle (:attr:`SceneMesh.point_alpha`).
 """
 
 from __future__ import annotations
@@ -230,11 +242,14 @@ class ScenePoints:
     ----------
     centers : ndarray, shape (N, 3)
         World-space centres.
-    radius : float
-        World-space radius: half the point size at the focal distance (module docs).
+    radius : float or ndarray, shape (N,)
+        World-space radius: half the point size at the focal distance (module docs);
+        per point (at its depth) for spheres seen by a perspective camera, which VTK
+        draws ``point_size`` pixels across at any depth.
     spheres : bool
-        ``True`` for ``render_points_as_spheres`` (true spheres), ``False`` for plain
-        points (discs facing the ray, of the same radius).
+        ``True`` for ``render_points_as_spheres`` (true spheres), ``False`` for
+        camera-facing discs of the same radius (a scene from a plotter holds plain
+        points as VTK's screen-space squares instead, in :attr:`Scene.meshes`).
     colors : ndarray or None, shape (N, 3)
         Scalar-mapped colours in [0, 1] per point.
     material : Material
@@ -246,7 +261,7 @@ class ScenePoints:
     """
 
     centers: NDArray[np.float64]
-    radius: float
+    radius: float | NDArray[np.float64]
     spheres: bool
     material: Material
     colors: NDArray[np.float64] | None = None
@@ -442,11 +457,12 @@ class Scene:
             )
             traced = gl = False
             for mesh, pts, tubes, leaf_gl in _extract_actor(
-                prop, interpolation=own, pixel=pixel, camera=camera
+                prop, interpolation=own, pixel=pixel, camera=camera, height=size[1]
             ):
+                squares = isinstance(pts, SceneMesh)  # plain points: VTK's squares
                 for part, into in (
                     (mesh, scene.meshes),
-                    (pts, scene.points),
+                    (pts, scene.meshes if squares else scene.points),
                     (tubes, scene.tubes),
                 ):
                     if part is not None:
@@ -489,7 +505,7 @@ class Scene:
     def _corners(self) -> list[NDArray]:
         out = [np.stack([m.points.min(0), m.points.max(0)]) for m in self.meshes]
         out += [
-            np.stack([p.centers.min(0) - p.radius, p.centers.max(0) + p.radius])
+            np.stack([p.centers.min(0) - np.max(p.radius), p.centers.max(0) + np.max(p.radius)])
             for p in self.points
             if p.n_points
         ]
@@ -654,7 +670,12 @@ def _traceable(prop: Any) -> bool:
 
 
 def _extract_actor(
-    actor: Any, *, interpolation: str, pixel: float = 1.0, camera: Camera | None = None
+    actor: Any,
+    *,
+    interpolation: str,
+    pixel: float = 1.0,
+    camera: Camera | None = None,
+    height: int = 1,
 ) -> list[tuple]:
     """One actor's traced parts, one ``(mesh, points, tubes, gl)`` per dataset it draws
     (a composite dataset's visible blocks, else its one dataset; none where it shows
@@ -683,7 +704,7 @@ def _extract_actor(
     out = []
     for ds, leaf_name, color, opacity in leaves:
         parts = _extract_data(
-            actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, color, opacity
+            actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, height, color, opacity
         )
         if parts is not None:
             out.append(parts)
@@ -730,6 +751,7 @@ def _extract_data(
     interpolation: str,
     pixel: float,
     camera: Camera | None,
+    height: int = 1,
     color: NDArray | None = None,
     opacity: float | None = None,
 ) -> tuple | None:
@@ -756,7 +778,7 @@ def _extract_data(
     mesh = pts = tubes = None
     gl = False
     if rep == 0:
-        pts = _points(ds, np.arange(ds.n_points), actor, M, pixel, name)
+        pts = _points(ds, np.arange(ds.n_points), actor, M, pixel, name, camera, height)
     else:
         poly = ds if isinstance(ds, pv.PolyData) else None
         if rep == 2:
@@ -764,7 +786,7 @@ def _extract_data(
                 mesh = _surface(ds, actor, M, interpolation, lut, name, camera)
             if poly is not None and poly.n_verts:
                 ids = _cell_points(poly.GetVerts())
-                pts = _points(ds, ids, actor, M, pixel, name)
+                pts = _points(ds, ids, actor, M, pixel, name, camera, height)
             lines = poly.GetLines() if poly is not None and poly.n_lines else None
             line_ds = poly
         else:  # wireframe: the polygons' edges (VTK draws edges, not triangles)
@@ -874,7 +896,19 @@ def _scale_of(M: NDArray) -> float:
     return float(np.cbrt(abs(np.linalg.det(M[:3, :3])))) or 1.0
 
 
-def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: str):
+def _points(
+    ds: Any,
+    ids: NDArray,
+    actor: Any,
+    M: NDArray,
+    pixel: float,
+    name: str,
+    camera: Camera | None = None,
+    window_height: int = 1,
+):
+    """Points ``ids`` of ``ds``: :class:`ScenePoints` spheres where the actor renders
+    points as spheres, else (with ``camera``) VTK's screen-space squares as a
+    :class:`SceneMesh` (:func:`_squares`)."""
     prop = actor.GetProperty()
     size = float(prop.GetPointSize())
     if ids.size == 0:
@@ -888,9 +922,25 @@ def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: s
             ApproximationWarning,
             stacklevel=4,
         )
+    if camera is not None and not prop.GetRenderPointsAsSpheres():
+        return _squares(ds, ids, actor, M, name, camera, window_height, colors)
+    centers = _world(np.asarray(ds.points)[ids], M)
+    radius: float | NDArray = 0.5 * size * pixel
+    if camera is not None and not camera.parallel_projection:
+        # VTK's sphere impostors are P pixels across at any depth: the radius at each
+        # point's depth z along the view (the focal distance's pixel scaled by z / d).
+        z = (centers - camera.position[None, :]) @ camera.direction
+        d = float(np.linalg.norm(camera.focal_point - camera.position))
+        front = z > 0
+        if not front.any():
+            return None
+        if not front.all():
+            centers, z = centers[front], z[front]
+            colors = None if colors is None else colors[front]
+        radius = 0.5 * size * pixel * z / d
     return ScenePoints(
-        centers=_world(np.asarray(ds.points)[ids], M),
-        radius=0.5 * size * pixel,
+        centers=centers,
+        radius=radius,
         spheres=bool(prop.GetRenderPointsAsSpheres()),
         material=get_material(actor),
         colors=colors,
@@ -898,6 +948,81 @@ def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: s
         lighting=bool(prop.GetLighting()),
         name=name,
         point_size=size,
+    )
+
+
+def _squares(
+    ds: Any,
+    ids: NDArray,
+    actor: Any,
+    M: NDArray,
+    name: str,
+    camera: Camera,
+    window_height: int,
+    colors: NDArray | None,
+) -> SceneMesh | None:
+    """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
+
+    Each point becomes a square facing the camera (two triangles) in the plane through
+    it parallel to the image, of side ``P`` pixels at its depth ``z`` along the view:
+    ``P * 2 z tan(view_angle / 2) / H`` (perspective), ``P * 2 parallel_scale / H``
+    (parallel), so that it covers the pixel centres GL's point of size ``P`` covers.
+    Lit as VTK lights points: only with point normals and an interpolation other than
+    flat, else unlit (``R_a + R_d``, as VTK draws points without normals).
+    """
+    prop = actor.GetProperty()
+    size = float(prop.GetPointSize())
+    centers = _world(np.asarray(ds.points)[ids], M)
+    right, up, fwd = camera.basis()
+    if camera.parallel_projection:
+        half = np.full(centers.shape[0], 0.5 * size * 2.0 * camera.parallel_scale / window_height)
+        front = np.ones(centers.shape[0], dtype=bool)
+    else:
+        z = (centers - camera.position[None, :]) @ fwd
+        t = np.tan(np.radians(camera.view_angle) / 2.0)
+        half = 0.5 * size * 2.0 * z * t / window_height
+        front = z > 0  # behind the eye: GL clips it
+    ok = front & np.isfinite(centers).all(axis=1)
+    if not ok.any():
+        return None
+    centers, half, ids = centers[ok], half[ok, None], ids[ok]
+    corners = np.stack(
+        [
+            centers - half * right - half * up,
+            centers + half * right - half * up,
+            centers + half * right + half * up,
+            centers - half * right + half * up,
+        ],
+        axis=1,
+    ).reshape(-1, 3)
+    base = 4 * np.arange(centers.shape[0], dtype=np.int64)[:, None]
+    tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
+    n_obj = ds.point_data.active_normals
+    lit = bool(prop.GetLighting()) and prop.GetInterpolation() != 0 and n_obj is not None
+    if lit:
+        n = np.asarray(n_obj, dtype=np.float64)[ids]
+        if not np.array_equal(M, np.eye(4)):
+            n = transform_normals(M[:3, :3], n)
+        nl = np.linalg.norm(n, axis=1, keepdims=True)
+        normals = np.repeat(np.divide(n, nl, out=np.zeros_like(n), where=nl > 0), 4, axis=0)
+    else:
+        normals = np.zeros_like(corners)
+    pc = None if colors is None else np.repeat(colors[ok], 4, axis=0)
+    pa = None
+    if _ALPHA in ds.point_data:
+        pa = np.repeat(np.asarray(ds.point_data[_ALPHA], np.float64)[ids], 4, axis=0)
+    return SceneMesh(
+        points=corners,
+        triangles=tris,
+        normals=normals,
+        face_normals=np.tile(-fwd, (tris.shape[0], 1)),
+        material=get_material(actor),
+        point_colors=pc,
+        opacity=float(prop.GetOpacity()),
+        lighting=lit,
+        name=f"{name} points",
+        flat=not lit,
+        point_alpha=pa,
     )
 
 
