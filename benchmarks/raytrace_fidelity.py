@@ -140,7 +140,11 @@ def culling_back(pl):
 
 def culling_front(pl):
     pl.add_mesh(pv.Sphere().clip("x"), color="w", culling="front")
-    pl.camera_position = [(3, 0.5, 0.3), (0, 0, 0), (0, 0, 1)]
+    pl.camera_position = [(-3, 0.5, 0.3), (0, 0, 0), (0, 0, 1)]  # the bowl's outside
+
+
+def culling_front_closed(pl):
+    pl.add_mesh(pv.Cube(), scalars=np.arange(6), culling="front", show_scalar_bar=False)
 
 
 def eye_dome_lighting(pl):
@@ -222,6 +226,7 @@ CASES = [
     Case("user_transform", user_transform, "opacity"),
     Case("culling_back", culling_back, "culling"),
     Case("culling_front", culling_front, "culling"),
+    Case("culling_front_closed", culling_front_closed, "culling"),
     Case("eye_dome_lighting", eye_dome_lighting, "passes"),
     Case("ssao", ssao, "passes"),
     Case("ssaa", ssaa, "passes"),
