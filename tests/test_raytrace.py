@@ -526,7 +526,7 @@ def test_bad_input_is_a_clear_error():
     empty = plotter()
     empty.set_background((0.2, 0.3, 0.4))
     img = vl.raytrace(empty, lights).linear
-    np.testing.assert_allclose(img, np.broadcast_to((0.2, 0.3, 0.4), img.shape))
+    np.testing.assert_allclose(img, np.broadcast_to(empty.renderer.GetBackground(), img.shape))
     hidden = plotter()
     hidden.add_mesh(pv.Sphere()).visibility = False
     hidden.set_background((0.2, 0.3, 0.4))

@@ -456,7 +456,7 @@ class Scene:
                 else (interpolation or "phong")
             )
             traced = gl = False
-            for mesh, pts, tubes, leaf_gl in _extract_actor(
+            for mesh, pts, tubes, leaf_gl in _extract_parts(
                 prop, interpolation=own, pixel=pixel, camera=camera, height=size[1]
             ):
                 squares = isinstance(pts, SceneMesh)  # plain points: VTK's squares
@@ -669,7 +669,36 @@ def _traceable(prop: Any) -> bool:
     return bool(mapper.IsA("vtkPolyDataMapper") or mapper.IsA("vtkDataSetMapper"))
 
 
-def _extract_actor(
+def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tuple | None:
+    """One actor's traced parts ``(mesh, points, tubes, gl)`` (no camera: no culling, points
+    as spheres or discs), or ``None`` if it shows none; a composite dataset's visible
+    blocks' triangles as one mesh (the shadow casters' geometry)."""
+    parts = _extract_parts(actor, interpolation=interpolation, pixel=pixel)
+    if not parts:
+        return None
+    meshes = [p[0] for p in parts if p[0] is not None]
+    if len(parts) == 1 or len(meshes) < 2:
+        return (meshes[0] if meshes else None, *parts[0][1:])
+    offsets = np.cumsum([0] + [m.points.shape[0] for m in meshes])
+    merged = dataclasses.replace(
+        meshes[0],
+        points=np.concatenate([m.points for m in meshes]),
+        triangles=np.concatenate([m.triangles + o for m, o in zip(meshes, offsets, strict=False)]),
+        normals=np.concatenate([m.normals for m in meshes]),
+        face_normals=np.concatenate([m.face_normals for m in meshes]),
+        point_colors=None,
+        cell_colors=None,
+        point_scalars=None,
+        point_alpha=None,
+        cell_alpha=None,
+        tcoords=None,
+        texture=None,
+        flat=any(m.flat for m in meshes),
+    )
+    return merged, parts[0][1], parts[0][2], any(p[3] for p in parts)
+
+
+def _extract_parts(
     actor: Any,
     *,
     interpolation: str,
