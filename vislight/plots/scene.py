@@ -500,7 +500,7 @@ class Scene:
         if cam.parallel_projection:
             return 2.0 * cam.parallel_scale / h
         d = float(np.linalg.norm(cam.focal_point - cam.position))
-        return 2.0 * d * np.tan(np.radians(cam.view_angle) / 2.0) / h
+        return float(2.0 * d * np.tan(np.radians(cam.view_angle) / 2.0) / h)
 
     def _corners(self) -> list[NDArray]:
         out = [np.stack([m.points.min(0), m.points.max(0)]) for m in self.meshes]
