@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
+import vislight as vl
 from vislight.plots.scene import Scene
 
 
@@ -146,3 +147,14 @@ def test_no_case_raises_or_differs_silently():
         warnings.simplefilter("ignore")
         verdicts = {c.name: rf.measure(c).verdict for c in rf.CASES}
     assert all(v in ("same", "warned") for v in verdicts.values()), verdicts
+
+
+def test_background_image_is_opaque_in_the_alpha_channel():
+    """As in PyVista's transparent screenshot: a background image counts as drawn."""
+    pl = rf.plotter()
+    rf.background_image(pl)
+    pl.screenshot(return_img=True)  # the first render places the camera
+    gl = pl.screenshot(transparent_background=True, return_img=True)[..., 3] / 255.0
+    res = vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0, alpha=True)
+    assert np.abs(res.linear[..., 3] - gl).max() <= 1 / 255 + 1e-12
+    assert 0.3 < gl.mean() < 1.0  # the image letterboxed: some of the window is not

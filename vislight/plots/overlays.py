@@ -199,13 +199,18 @@ def _state(plotter: Any, traced: list[Any] = ()) -> Iterator[_Undo]:
 def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
     """Read what GL draws behind the traced renderers, where that is more than a colour.
 
-    Where a scene of ``window`` asks for it (:attr:`vislight.plots.scene.Scene.
-    background_from_gl`: a horizontal or radial gradient, a textured background) or a
+    Where a scene of ``window`` asks for it
+    (:attr:`~vislight.plots.scene.Scene.background_from_gl`: a horizontal or radial
+    gradient, a textured background) or a
     background image lies behind the window (``add_background_image``), the window is
     rendered once with every prop of the traced renderers hidden and the other
     renderers (the axes widget, the border) off, and each scene gets its part as
     :attr:`~vislight.plots.scene.Scene.background_pixels`: the tracer's missed rays
-    return it, so the background is exactly VTK's. Returns whether it read one.
+    return it, so the background is exactly VTK's. A background image is opaque, as in
+    PyVista's ``screenshot(transparent_background=True)``: where it is drawn (the same
+    over black and over white renderer backgrounds, two more renders) the scene's
+    :attr:`~vislight.plots.scene.Scene.background_alpha` is 1, and the tracer's alpha
+    channel counts it. Returns whether it read one.
     """
     ren_win = plotter.ren_win
     traced = list(window.renderers)
@@ -224,11 +229,24 @@ def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
             if ren.GetPass() is not None:
                 undo.set(ren, "Pass", None)
         img = read_window(ren_win, scale).astype(np.float64) / 255.0
+        cover = None
+        if images:  # where an image is drawn: the same over black and over white
+            # every background colour black, then white (the images' renderers clear too)
+            _backgrounds(undo, traced + images, 0.0)
+            for ren in images:  # none of the window's renderers may keep the buffer
+                undo.set(ren, "PreserveColorBuffer", False)
+            black = read_window(ren_win, scale).astype(np.float64) / 255.0
+            for ren in traced + images:
+                ren.SetBackground(1.0, 1.0, 1.0)
+            white = read_window(ren_win, scale).astype(np.float64) / 255.0
+            cover = 1.0 - np.clip(white - black, 0.0, 1.0).mean(-1)
     finally:
         undo.undo()
     for i, scene in enumerate(window.scenes):
         x0, y0, w, h = window.pixel_box(i, scale)
         scene.background_pixels = np.ascontiguousarray(img[y0 : y0 + h, x0 : x0 + w])
+        if cover is not None:
+            scene.background_alpha = np.ascontiguousarray(cover[y0 : y0 + h, x0 : x0 + w])
     return True
 
 

@@ -366,6 +366,9 @@ class Scene:
     #: :attr:`background_from_gl`, or where a background image lies behind the window);
     #: :meth:`background_image` returns it.
     background_pixels: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
+    #: ``(H, W)``: how opaque the background is where a background image is drawn (1
+    #: there, 0 elsewhere; ``None`` without one): the alpha channel of missed rays.
+    background_alpha: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
 
     @classmethod
     def from_plotter(
@@ -544,6 +547,17 @@ class Scene:
     def uniform_background(self) -> bool:
         """The background is one colour (:attr:`background`)."""
         return self.background_top is None and self.background_pixels is None
+
+    def background_coverage(self, width: int, height: int) -> NDArray[np.float64]:
+        """``(H, W)``: :attr:`background_alpha` at this size (zeros without one)."""
+        if self.background_alpha is None:
+            return np.zeros((int(height), int(width)))
+        a = self.background_alpha
+        if a.shape != (height, width):
+            rows = np.minimum((np.arange(height) + 0.5) * a.shape[0] // height, a.shape[0] - 1)
+            cols = np.minimum((np.arange(width) + 0.5) * a.shape[1] // width, a.shape[1] - 1)
+            a = a[rows.astype(int)][:, cols.astype(int)]
+        return np.array(a, dtype=np.float64)
 
     def background_image(self, width: int | None = None, height: int | None = None) -> NDArray:
         """The background as an ``(H, W, 3)`` image: :attr:`background_pixels` where GL's

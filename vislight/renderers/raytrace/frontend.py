@@ -148,7 +148,7 @@ def raytrace(
             if scene.is_empty:
                 img = scene.background_image(w, h)
                 if alpha:
-                    img = np.concatenate([img, np.zeros((h, w, 1))], axis=-1)
+                    img = np.concatenate([img, scene.background_coverage(w, h)[..., None]], -1)
             else:
                 tracer = Tracer(
                     scene,

@@ -186,6 +186,9 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             acc /= samples
             acc_cov /= samples
         if alpha:
+            if getattr(self.scene, "background_alpha", None) is not None:  # an image behind
+                under = self.scene.background_coverage(w, h).reshape(-1)[first:last]
+                acc_cov = acc_cov + (1.0 - acc_cov) * under
             acc = np.concatenate([acc, acc_cov[:, None]], axis=1)
         img = acc.reshape(h, w, acc.shape[1]) if tile is None else acc
         t_total = time.perf_counter() - t_start
