@@ -152,6 +152,12 @@ def eye_dome_lighting(pl):
     pl.enable_eye_dome_lighting()
 
 
+def eye_dome_points(pl):
+    rng = np.random.default_rng(1)
+    pl.add_points(rng.normal(size=(400, 3)), point_size=6, color="w")
+    pl.enable_eye_dome_lighting()
+
+
 def ssao(pl):
     pl.add_mesh(pv.Cube(), color="w")
     pl.add_mesh(pv.Plane(center=(0, 0, -0.5), i_size=4, j_size=4), color="w")
@@ -228,6 +234,7 @@ CASES = [
     Case("culling_front", culling_front, "culling"),
     Case("culling_front_closed", culling_front_closed, "culling"),
     Case("eye_dome_lighting", eye_dome_lighting, "passes"),
+    Case("eye_dome_points", eye_dome_points, "passes"),
     Case("ssao", ssao, "passes"),
     Case("ssaa", ssaa, "passes"),
     Case("point_squares", point_squares, "points"),

@@ -110,11 +110,24 @@ def test_culling_drops_the_faces_gl_culls():
     assert 0.3 * plain.n_triangles < front.n_triangles < 0.7 * plain.n_triangles
 
 
+@pytest.mark.parametrize("name", ["eye_dome_lighting", "eye_dome_points"])
+def test_eye_dome_lighting_is_kept(name):
+    """The pass's factor read from GL over white stand-ins, times the traced figure."""
+    out = _same(name)
+    assert out.colour <= 2 and not out.warnings
+
+
+def test_eye_dome_lighting_is_named_without_overlays():
+    pl = rf.plotter()
+    rf.eye_dome_lighting(pl)
+    with pytest.warns(vl.ApproximationWarning, match="renderer 0: eye-dome lighting"):
+        vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0, overlays=False)
+
+
 @pytest.mark.parametrize(
     ("name", "feature"),
-    [("eye_dome_lighting", "eye-dome lighting"), ("ssao", "screen-space ambient occlusion"),
-     ("ssaa", "anti-aliasing")],
-)  # fmt: skip
+    [("ssao", "screen-space ambient occlusion"), ("ssaa", "anti-aliasing")],
+)
 def test_render_passes_are_named(name, feature):
     out = rf.measure(CASES[name])
     assert out.error is None

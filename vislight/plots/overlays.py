@@ -52,7 +52,14 @@ from numpy.typing import NDArray
 
 from vislight.core.diagnostics import ApproximationWarning
 
-__all__ = ["Layer", "backgrounds", "gl_layer", "overlay_layer", "read_window"]
+__all__ = [
+    "Layer",
+    "backgrounds",
+    "eye_dome_shading",
+    "gl_layer",
+    "overlay_layer",
+    "read_window",
+]
 
 
 @dataclasses.dataclass
@@ -248,6 +255,51 @@ def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
         if cover is not None:
             scene.background_alpha = np.ascontiguousarray(cover[y0 : y0 + h, x0 : x0 + w])
     return True
+
+
+def eye_dome_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None:
+    """The factor eye-dome lighting multiplies each pixel by, from GL; ``None`` without it.
+
+    VTK's eye-dome lighting pass (``enable_eye_dome_lighting``) shades the frame its
+    delegate drew by a factor of the depth buffer alone (``vtkEDLShading``: the colour
+    times a function of the depth differences around each pixel). Rendering the traced
+    props as white, unlit stand-ins (the same data, matrix, representation, point size
+    and line width) over white backgrounds, with the pass on, gives that factor per
+    pixel and channel, ``(H, W, 3)`` in [0, 1]; the traced image times it is the pass
+    applied to the traced figure (exact where the traced surfaces are opaque, as the
+    stand-ins are). One render, only where a traced renderer has the pass.
+    """
+    traced = list(window.renderers)
+    if not any(
+        getattr(getattr(ren, "_render_passes", None), "_edl_pass", None) is not None
+        for ren in traced
+    ):
+        return None
+    ren_win = plotter.ren_win
+    undo = _Undo()
+    added: list[tuple[Any, Any]] = []
+    try:
+        for r in _window_renderers(ren_win):
+            if all(r is not t for t in traced):
+                undo.set(r, "Draw", False)
+        for ren, scene in zip(traced, window.scenes, strict=True):
+            undo.set(ren, "PreserveColorBuffer", False)
+            undo.set(ren, "PreserveDepthBuffer", False)
+            for p in _props(ren):
+                if p.GetVisibility():
+                    undo.set(p, "Visibility", False)
+            for actor in scene.traced_props:
+                rest, _ = _lines_apart(actor)
+                matte = _stand_in(actor, 1.0, rest)
+                ren.AddActor(matte)
+                added.append((ren, matte))
+        _backgrounds(undo, traced, 1.0)
+        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+    finally:
+        for ren, actor in added:
+            ren.RemoveActor(actor)
+        undo.undo()
+    return img
 
 
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
