@@ -164,6 +164,12 @@ def ssao(pl):
     pl.enable_ssao()
 
 
+def depth_of_field(pl):
+    pl.add_mesh(pv.Sphere(), color="w")
+    pl.add_mesh(pv.Cube(center=(0, 0, -2)), color="w")
+    pl.enable_depth_of_field()
+
+
 def ssaa(pl):
     pl.add_mesh(pv.Sphere(), color="w")
     pl.enable_anti_aliasing("ssaa")
@@ -236,6 +242,7 @@ CASES = [
     Case("eye_dome_lighting", eye_dome_lighting, "passes"),
     Case("eye_dome_points", eye_dome_points, "passes"),
     Case("ssao", ssao, "passes"),
+    Case("depth_of_field", depth_of_field, "passes"),
     Case("ssaa", ssaa, "passes"),
     Case("point_squares", point_squares, "points"),
     Case("point_spheres", point_spheres, "points"),

@@ -110,23 +110,27 @@ def test_culling_drops_the_faces_gl_culls():
     assert 0.3 * plain.n_triangles < front.n_triangles < 0.7 * plain.n_triangles
 
 
-@pytest.mark.parametrize("name", ["eye_dome_lighting", "eye_dome_points"])
-def test_eye_dome_lighting_is_kept(name):
-    """The pass's factor read from GL over white stand-ins, times the traced figure."""
+@pytest.mark.parametrize("name", ["eye_dome_lighting", "eye_dome_points", "ssao"])
+def test_eye_dome_lighting_and_ssao_are_kept(name):
+    """The passes' factor read from GL over white stand-ins, times the traced figure."""
     out = _same(name)
     assert out.colour <= 2 and not out.warnings
 
 
-def test_eye_dome_lighting_is_named_without_overlays():
+@pytest.mark.parametrize(
+    ("build", "feature"),
+    [(rf.eye_dome_lighting, "eye-dome lighting"), (rf.ssao, "screen-space ambient occlusion")],
+)
+def test_shading_passes_are_named_without_overlays(build, feature):
     pl = rf.plotter()
-    rf.eye_dome_lighting(pl)
-    with pytest.warns(vl.ApproximationWarning, match="renderer 0: eye-dome lighting"):
+    build(pl)
+    with pytest.warns(vl.ApproximationWarning, match=f"renderer 0: {feature}"):
         vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0, overlays=False)
 
 
 @pytest.mark.parametrize(
     ("name", "feature"),
-    [("ssao", "screen-space ambient occlusion"), ("ssaa", "anti-aliasing")],
+    [("depth_of_field", "depth of field"), ("ssaa", "anti-aliasing")],
 )
 def test_render_passes_are_named(name, feature):
     out = rf.measure(CASES[name])

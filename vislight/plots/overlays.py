@@ -55,7 +55,7 @@ from vislight.core.diagnostics import ApproximationWarning
 __all__ = [
     "Layer",
     "backgrounds",
-    "eye_dome_shading",
+    "pass_shading",
     "gl_layer",
     "overlay_layer",
     "read_window",
@@ -257,23 +257,26 @@ def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
     return True
 
 
-def eye_dome_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None:
-    """The factor eye-dome lighting multiplies each pixel by, from GL; ``None`` without it.
+def _has_pass(ren: Any, name: str) -> bool:
+    return getattr(getattr(ren, "_render_passes", None), name, None) is not None
 
-    VTK's eye-dome lighting pass (``enable_eye_dome_lighting``) shades the frame its
-    delegate drew by a factor of the depth buffer alone (``vtkEDLShading``: the colour
-    times a function of the depth differences around each pixel). Rendering the traced
-    props as white, unlit stand-ins (the same data, matrix, representation, point size
-    and line width) over white backgrounds, with the pass on, gives that factor per
-    pixel and channel, ``(H, W, 3)`` in [0, 1]; the traced image times it is the pass
-    applied to the traced figure (exact where the traced surfaces are opaque, as the
-    stand-ins are). One render, only where a traced renderer has the pass.
+
+def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None:
+    """The factor GL's shading passes multiply each pixel by; ``None`` without them.
+
+    Eye-dome lighting (``enable_eye_dome_lighting``, ``vtkEDLShading``) and screen-space
+    ambient occlusion (``enable_ssao``, ``vtkSSAOPass``, whose combine step writes
+    ``col.rgb * ao``) multiply the frame their delegate drew by a factor of the depth
+    buffer (and, for SSAO, of the positions and normals). Rendering the traced props as
+    white stand-ins (the same data, matrix, representation, point size and line width;
+    lit by the ambient term alone, 1, so that VTK's shaders keep the normals SSAO reads)
+    over white backgrounds, with the passes on, gives that factor per pixel and channel,
+    ``(H, W, 3)`` in [0, 1]; the traced image times it is the passes applied to the
+    traced figure (exact where the traced surfaces are opaque, as the stand-ins are). One
+    render, only where a traced renderer has one of the passes.
     """
     traced = list(window.renderers)
-    if not any(
-        getattr(getattr(ren, "_render_passes", None), "_edl_pass", None) is not None
-        for ren in traced
-    ):
+    if not any(_has_pass(ren, "_edl_pass") or _has_pass(ren, "_ssao_pass") for ren in traced):
         return None
     ren_win = plotter.ren_win
     undo = _Undo()
@@ -291,6 +294,11 @@ def eye_dome_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | 
             for actor in scene.traced_props:
                 rest, _ = _lines_apart(actor)
                 matte = _stand_in(actor, 1.0, rest)
+                prop = matte.GetProperty()
+                prop.LightingOn()  # ambient 1 of white: 1, with the normals in the shader
+                prop.SetAmbient(1.0)
+                prop.SetAmbientColor(1.0, 1.0, 1.0)
+                prop.SetDiffuse(0.0)
                 ren.AddActor(matte)
                 added.append((ren, matte))
         _backgrounds(undo, traced, 1.0)

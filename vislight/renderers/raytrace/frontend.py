@@ -108,7 +108,7 @@ def raytrace(
     >>> res.image.shape, res.stats["rays"]["primary"]
     ((30, 40, 3), 1200)
     """
-    from vislight.plots.overlays import backgrounds, eye_dome_shading, gl_layer, overlay_layer
+    from vislight.plots.overlays import backgrounds, gl_layer, overlay_layer, pass_shading
     from vislight.plots.scene import Window
 
     t0 = time.perf_counter()
@@ -180,10 +180,10 @@ def raytrace(
         if out is None:
             out = np.zeros((height * scale, width * scale, 4 if alpha else 3))
         t1 = time.perf_counter()
-        edl = eye_dome_shading(plotter, window, scale=scale) if overlays else None
-        if edl is not None:  # the eye-dome lighting pass, on the traced figure
+        shading = pass_shading(plotter, window, scale=scale) if overlays else None
+        if shading is not None:  # eye-dome lighting and SSAO, on the traced figure
             out = out.copy()
-            out[..., :3] *= edl
+            out[..., :3] *= shading
         layers = []
         if overlays:
             layers = [
@@ -261,18 +261,17 @@ def render_pass_departures(
 ) -> list[str]:
     """What the render passes of PyVista renderer ``index`` do that the tracer does not.
 
-    Screen-space ambient occlusion, depth of field and blurring are image passes over
-    GL's own frame: the traced figure is drawn without them (and its GL layers too).
-    Eye-dome lighting is kept (its factor read from GL,
-    :func:`vislight.plots.overlays.eye_dome_shading`), and named only with
-    ``overlays=False``, where no GL render is made. SSAA and FXAA smooth edges as
-    ``samples`` rays per pixel do: named where ``samples`` is 1.
+    Depth of field and blurring are image passes over GL's own frame: the traced figure
+    is drawn without them (and its GL layers too). Eye-dome lighting and SSAO are kept
+    (their factor read from GL, :func:`vislight.plots.overlays.pass_shading`), and named
+    only with ``overlays=False``, where no GL render is made. SSAA and FXAA smooth edges
+    as ``samples`` rays per pixel do: named where ``samples`` is 1.
 
     Examples
     --------
     >>> import pyvista as pv
     >>> pl = pv.Plotter(off_screen=True)
-    >>> pl.enable_ssao()
+    >>> pl.enable_depth_of_field()
     >>> render_pass_departures(pl.renderer, 0)[0].split(":")[0]
     'renderer 0'
     """
@@ -281,14 +280,14 @@ def render_pass_departures(
     if rp is None:
         return out
     lost = [
-        (getattr(rp, "_ssao_pass", None), "screen-space ambient occlusion (enable_ssao)"),
         (getattr(rp, "_dof_pass", None), "depth of field (enable_depth_of_field)"),
         (getattr(rp, "_blur_passes", None), "blurring (add_blurring)"),
     ]
     if not overlays:
-        lost.append(
-            (getattr(rp, "_edl_pass", None), "eye-dome lighting (enable_eye_dome_lighting)")
-        )
+        lost += [
+            (getattr(rp, "_edl_pass", None), "eye-dome lighting (enable_eye_dome_lighting)"),
+            (getattr(rp, "_ssao_pass", None), "screen-space ambient occlusion (enable_ssao)"),
+        ]
     for obj, what in lost:
         if obj:
             out.append(
