@@ -125,6 +125,14 @@ def opacity_cell_array(pl):
     pl.add_mesh(s, color="w", opacity=np.linspace(0.0, 1.0, s.n_cells))
 
 
+def nan_opacity(pl):
+    grid = pv.ImageData(dimensions=(10, 10, 10))
+    s = grid.points[:, 0] + grid.points[:, 1] + grid.points[:, 2]
+    s[s < s.mean()] = np.nan
+    grid["s"] = s
+    pl.add_mesh(grid, scalars="s", nan_opacity=0, show_scalar_bar=False)
+
+
 def user_transform(pl):
     actor = pl.add_mesh(pv.Cube(), color="w", opacity=0.5)
     m = np.eye(4)
@@ -235,6 +243,7 @@ CASES = [
     Case("opacity_linear", opacity_linear, "opacity"),
     Case("opacity_point_array", opacity_point_array, "opacity"),
     Case("opacity_cell_array", opacity_cell_array, "opacity"),
+    Case("nan_opacity", nan_opacity, "opacity"),
     Case("user_transform", user_transform, "opacity"),
     Case("culling_back", culling_back, "culling"),
     Case("culling_front", culling_front, "culling"),

@@ -84,8 +84,10 @@ def test_scenes_without_triangles_are_traced_and_composited(name):
 
 
 @pytest.mark.parametrize(
-    "name", ["opacity_linear", "opacity_point_array", "opacity_cell_array", "user_transform"]
-)
+    "name",
+    ["opacity_linear", "opacity_point_array", "opacity_cell_array", "nan_opacity",
+     "user_transform"],
+)  # fmt: skip
 def test_per_point_and_per_cell_opacity_is_traced(name):
     _same(name)
 
@@ -175,3 +177,20 @@ def test_background_image_is_opaque_in_the_alpha_channel():
     res = vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=0, alpha=True)
     assert np.abs(res.linear[..., 3] - gl).max() <= 1 / 255 + 1e-12
     assert 0.3 < gl.mean() < 1.0  # the image letterboxed: some of the window is not
+
+
+def test_nan_scalars_follow_vtks_colour_texture():
+    """Interpolated before mapping, a hit takes the NaN colour where its NaN corners
+    weigh 1/51 or more (VTK's texture: t = 1 at NaN points, 0.49 elsewhere)."""
+    pl = rf.plotter()
+    rf.nan_opacity(pl)
+    mesh = Scene.from_plotter(pl).meshes[0]
+    nan = np.isnan(mesh.point_scalars)[mesh.triangles]
+    k = np.flatnonzero(nan.sum(1) == 1)[:1]
+    corner = int(np.argmax(nan[k[0]]))
+    bary = np.zeros((3, 3))
+    bary[:, corner] = [1 / 51 + 1e-9, 1 / 51 - 1e-6, 0.0]  # the NaN corner's weight
+    rest = [i for i in range(3) if i != corner][0]
+    bary[:, rest] = 1.0 - bary[:, corner]
+    _, flag = mesh.scalars_at(mesh.triangles[np.repeat(k, 3)], bary[:, 1:2], bary[:, 2:3])
+    assert flag.tolist() == [True, False, False]

@@ -129,14 +129,42 @@ class SceneMesh:
         """Number of triangles."""
         return int(self.triangles.shape[0])
 
-    def map_scalars(self, scalars: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Map interpolated scalars through this mesh's lookup table: ``(N, 3)`` in [0, 1]."""
+    def map_scalars(self, scalars: NDArray[np.float64], alpha: bool = False) -> NDArray:
+        """Map interpolated scalars through this mesh's lookup table: ``(N, 3)`` in [0, 1]
+        (``(N, 4)`` with the alpha where ``alpha``)."""
         from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
         arr = numpy_to_vtk(np.ascontiguousarray(scalars, dtype=np.float64), deep=True)
-        # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB = 3
-        rgb = self.lookup_table.MapScalars(arr, 1, -1, 3)
-        return vtk_to_numpy(rgb)[:, :3].astype(np.float64) / 255.0
+        # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB(A) = 3, 4
+        out = self.lookup_table.MapScalars(arr, 1, -1, 4 if alpha else 3)
+        return vtk_to_numpy(out)[:, : 4 if alpha else 3].astype(np.float64) / 255.0
+
+    def scalars_at(
+        self, corners: NDArray, u: NDArray, v: NDArray
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_] | None]:
+        """The scalars interpolated at hits on triangles of point ids ``corners``
+        ``(N, 3)`` with barycentrics ``u``, ``v`` ``(N, 1)``, and where VTK draws the NaN
+        colour (``None``: no NaN scalar).
+
+        As VTK's colour texture (``vtkMapper::MapScalarsToTexture``): a NaN point's
+        texture coordinate is the middle of the range with ``t = 1``, a number's
+        ``t = 0.49``; the texture's NaN row is looked up where the interpolated
+        ``t >= 0.5``, i.e. where the NaN corners' weight is at least 1/51.
+        """
+        s = self.point_scalars
+        b0 = 1.0 - u - v
+        nan_pts = np.isnan(s)
+        if not nan_pts.any():
+            sv = b0 * s[corners[:, 0], None] + u * s[corners[:, 1], None]
+            return (sv + v * s[corners[:, 2], None])[:, 0], None
+        lo, hi = self.lookup_table.GetRange()
+        f = np.where(nan_pts, 0.5 * (lo + hi), s)
+        sv = (b0 * f[corners[:, 0], None] + u * f[corners[:, 1], None])[:, 0]
+        sv = sv + (v * f[corners[:, 2], None])[:, 0]
+        w = nan_pts.astype(np.float64)
+        wv = (b0 * w[corners[:, 0], None] + u * w[corners[:, 1], None])[:, 0]
+        wv = wv + (v * w[corners[:, 2], None])[:, 0]
+        return sv, 0.49 + 0.51 * wv >= 0.5
 
 
 @dataclasses.dataclass

@@ -72,10 +72,12 @@ class SurfaceShading:
         t = geo.tris[prim] - geo.point_offsets[mesh_index]
         b0 = 1.0 - u - v
         if mesh.point_scalars is not None:
-            s = mesh.point_scalars
-            sv = (b0 * s[t[:, 0], None] + u * s[t[:, 1], None] + v * s[t[:, 2], None])[:, 0]
+            sv, nan = mesh.scalars_at(t, u, v)
             with self._lut_lock:  # VTK's lookup table is not documented thread-safe
-                return mesh.map_scalars(sv)
+                c = mesh.map_scalars(sv)
+                if nan is not None:
+                    c[nan] = np.array(mesh.lookup_table.GetNanColor())[:3]
+            return c
         if mesh.point_colors is not None:
             c = mesh.point_colors
             return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
@@ -91,7 +93,14 @@ class SurfaceShading:
         if pa is None and ca is None:
             return None
         geo = self.geometry
-        if pa is not None:
+        if pa is not None and mesh.point_scalars is not None:  # the lookup table's alpha
+            t = geo.tris[prim] - geo.point_offsets[mesh_index]
+            sv, nan = mesh.scalars_at(t, u, v)
+            with self._lut_lock:
+                a = mesh.map_scalars(sv, alpha=True)[:, 3]
+                if nan is not None:
+                    a[nan] = mesh.lookup_table.GetNanColor()[3]
+        elif pa is not None:
             t = geo.tris[prim] - geo.point_offsets[mesh_index]
             b0 = 1.0 - u - v
             a = (b0 * pa[t[:, 0], None] + u * pa[t[:, 1], None] + v * pa[t[:, 2], None])[:, 0]
