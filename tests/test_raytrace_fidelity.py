@@ -194,3 +194,11 @@ def test_nan_scalars_follow_vtks_colour_texture():
     bary[:, rest] = 1.0 - bary[:, corner]
     _, flag = mesh.scalars_at(mesh.triangles[np.repeat(k, 3)], bary[:, 1:2], bary[:, 2:3])
     assert flag.tolist() == [True, False, False]
+
+
+def test_spectral_tracing_names_a_background_it_cannot_draw():
+    pl = rf.plotter()
+    pl.add_mesh(pv.Sphere())
+    rf.background_radial(pl)
+    with pytest.warns(vl.ApproximationWarning, match="raytrace_spectral: the renderer's back"):
+        vl.raytrace_spectral(pl, [vl.PointLight((0, 0, 5))], bands=2, max_depth=0)

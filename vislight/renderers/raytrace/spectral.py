@@ -83,9 +83,20 @@ def raytrace_spectral(
     for m in scene.meshes:
         if any(x is not None for x in (m.point_colors, m.cell_colors, m.point_scalars)):
             raise TypeError(
-                f"raytrace_spectral: mesh {m.name!r} is coloured by scalars (RGB without a "
-                "spectrum); give it a spectral material instead"
+                f"raytrace_spectral: mesh {m.name!r} is coloured by scalars or a block colour "
+                "(RGB without a spectrum); give it a spectral material instead"
             )
+    if scene.background_from_gl:
+        import warnings
+
+        from vislight.core.diagnostics import ApproximationWarning
+
+        warnings.warn(
+            "raytrace_spectral: the renderer's background (a horizontal or radial gradient, "
+            "or a texture) is drawn as its first colour, Background",
+            ApproximationWarning,
+            stacklevel=2,
+        )
     lights = tuple(lighting.lights)
     split = [spectral_bands(lights, m.material, bands) for m in scene.meshes]
     if not split:
