@@ -206,6 +206,10 @@ def vertices_opacity(pl):
     )
 
 
+def translucent_edges(pl):
+    pl.add_mesh(pv.Sphere(), color="w", opacity=0.4, show_edges=True, name="ball")
+
+
 def background_image(pl, path=None):
     import tempfile
 
@@ -257,6 +261,7 @@ CASES = [
     Case("point_spheres", point_spheres, "points"),
     Case("vertices_opacity", vertices_opacity, "points"),
     Case("background_image", background_image, "warnings"),
+    Case("translucent_edges", translucent_edges, "warnings"),
 ]
 
 

@@ -160,6 +160,12 @@ def test_background_image_is_in_the_figure_and_no_warning_says_otherwise():
     assert out.colour == 0
 
 
+def test_edges_of_a_translucent_surface_are_named():
+    out = rf.measure(CASES["translucent_edges"])
+    assert out.verdict == "warned"
+    assert any(w.startswith("ball: the edges (show_edges)") for w in out.warnings)
+
+
 def test_no_case_raises_or_differs_silently():
     """The whole table: every case the same as GL, or warned about."""
     with warnings.catch_warnings():

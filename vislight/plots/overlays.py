@@ -413,7 +413,22 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
     )
     if not edges and not any(s.gl_props for s in window.scenes):
         return None
+    from vislight.plots.actors import actor_name
+
     for s in window.scenes:
+        for p in s.traced_props:
+            prop = p.GetProperty()
+            name = actor_name(p)
+            if not (prop.GetEdgeVisibility() and prop.GetRepresentation() == 2):
+                continue
+            mine = [m for m in s.meshes if m.name == name or m.name.startswith(name + " block")]
+            if any(m.translucent for m in mine):
+                warnings.warn(
+                    f"{name}: the edges (show_edges) of a translucent traced surface are drawn "
+                    "opaque over it (GL blends them with the surface's opacity)",
+                    ApproximationWarning,
+                    stacklevel=2,
+                )
         if s.gl_props and any(m.translucent for m in s.meshes):
             warnings.warn(
                 f"{', '.join(s.gl_props)}: seen through a translucent traced surface, "
