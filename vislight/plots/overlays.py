@@ -31,9 +31,12 @@ per-channel coverage (subpixel text) is kept too. This is premultiplied alpha
 without reading the alpha plane (whose blending VTK does not guarantee) and without
 any assumption about how a prop blends.
 
-What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
+What lies behind the traced renderers where it is more than a colour or a vertical
+gradient (horizontal and radial gradients, textured backgrounds, PyVista's background
+images) is read from GL once (:func:`backgrounds`) and returned by the tracer's missed
+rays. What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
 the prop: GL props seen *through* a translucent traced surface (the stand-ins are
-opaque), and background images (not traced).
+opaque).
 """
 
 from __future__ import annotations
@@ -49,7 +52,14 @@ from numpy.typing import NDArray
 
 from vislight.core.diagnostics import ApproximationWarning
 
-__all__ = ["Layer", "gl_layer", "overlay_layer", "read_window"]
+__all__ = [
+    "Layer",
+    "backgrounds",
+    "pass_shading",
+    "gl_layer",
+    "overlay_layer",
+    "read_window",
+]
 
 
 @dataclasses.dataclass
@@ -174,20 +184,130 @@ def _background_renderers(plotter: Any) -> list[Any]:
 
 
 @contextlib.contextmanager
-def _state(plotter: Any) -> Iterator[_Undo]:
+def _state(plotter: Any, traced: list[Any] = ()) -> Iterator[_Undo]:
+    """The window as the layers render it: background renderers off (the background is
+    under the traced image, :func:`backgrounds`), the ``traced`` renderers clearing their
+    own viewports (a renderer above a background image keeps the buffer otherwise) and
+    without render passes (the layers are GL's plain drawing of their props)."""
     undo = _Undo()
     try:
         for ren in _background_renderers(plotter):
-            if ren.GetDraw():
-                warnings.warn(
-                    "background image: not traced, left out of the ray-traced figure",
-                    ApproximationWarning,
-                    stacklevel=4,
-                )
             undo.set(ren, "Draw", False)
+        for ren in traced:
+            undo.set(ren, "PreserveColorBuffer", False)
+            undo.set(ren, "PreserveDepthBuffer", False)
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
         yield undo
     finally:
         undo.undo()
+
+
+def backgrounds(plotter: Any, window: Any, *, scale: int = 1) -> bool:
+    """Read what GL draws behind the traced renderers, where that is more than a colour.
+
+    Where a scene of ``window`` asks for it
+    (:attr:`~vislight.plots.scene.Scene.background_from_gl`: a horizontal or radial
+    gradient, a textured background) or a
+    background image lies behind the window (``add_background_image``), the window is
+    rendered once with every prop of the traced renderers hidden and the other
+    renderers (the axes widget, the border) off, and each scene gets its part as
+    :attr:`~vislight.plots.scene.Scene.background_pixels`: the tracer's missed rays
+    return it, so the background is exactly VTK's. A background image is opaque, as in
+    PyVista's ``screenshot(transparent_background=True)``: where it is drawn (the same
+    over black and over white renderer backgrounds, two more renders) the scene's
+    :attr:`~vislight.plots.scene.Scene.background_alpha` is 1, and the tracer's alpha
+    channel counts it. Returns whether it read one.
+    """
+    ren_win = plotter.ren_win
+    traced = list(window.renderers)
+    images = [r for r in _background_renderers(plotter) if r.GetDraw() and _props(r)]
+    if not images and not any(s.background_from_gl for s in window.scenes):
+        return False
+    undo = _Undo()
+    try:
+        for r in _window_renderers(ren_win):
+            if all(r is not t for t in traced) and all(r is not b for b in images):
+                undo.set(r, "Draw", False)
+        for ren in traced:
+            for p in _props(ren):
+                if p.GetVisibility():
+                    undo.set(p, "Visibility", False)
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
+        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+        cover = None
+        if images:  # where an image is drawn: the same over black and over white
+            # every background colour black, then white (the images' renderers clear too)
+            _backgrounds(undo, traced + images, 0.0)
+            for ren in images:  # none of the window's renderers may keep the buffer
+                undo.set(ren, "PreserveColorBuffer", False)
+            black = read_window(ren_win, scale).astype(np.float64) / 255.0
+            for ren in traced + images:
+                ren.SetBackground(1.0, 1.0, 1.0)
+            white = read_window(ren_win, scale).astype(np.float64) / 255.0
+            cover = 1.0 - np.clip(white - black, 0.0, 1.0).mean(-1)
+    finally:
+        undo.undo()
+    for i, scene in enumerate(window.scenes):
+        x0, y0, w, h = window.pixel_box(i, scale)
+        scene.background_pixels = np.ascontiguousarray(img[y0 : y0 + h, x0 : x0 + w])
+        if cover is not None:
+            scene.background_alpha = np.ascontiguousarray(cover[y0 : y0 + h, x0 : x0 + w])
+    return True
+
+
+def _has_pass(ren: Any, name: str) -> bool:
+    return getattr(getattr(ren, "_render_passes", None), name, None) is not None
+
+
+def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None:
+    """The factor GL's shading passes multiply each pixel by; ``None`` without them.
+
+    Eye-dome lighting (``enable_eye_dome_lighting``, ``vtkEDLShading``) and screen-space
+    ambient occlusion (``enable_ssao``, ``vtkSSAOPass``, whose combine step writes
+    ``col.rgb * ao``) multiply the frame their delegate drew by a factor of the depth
+    buffer (and, for SSAO, of the positions and normals). Rendering the traced props as
+    white stand-ins (the same data, matrix, representation, point size and line width;
+    lit by the ambient term alone, 1, so that VTK's shaders keep the normals SSAO reads)
+    over white backgrounds, with the passes on, gives that factor per pixel and channel,
+    ``(H, W, 3)`` in [0, 1]; the traced image times it is the passes applied to the
+    traced figure (exact where the traced surfaces are opaque, as the stand-ins are). One
+    render, only where a traced renderer has one of the passes.
+    """
+    traced = list(window.renderers)
+    if not any(_has_pass(ren, "_edl_pass") or _has_pass(ren, "_ssao_pass") for ren in traced):
+        return None
+    ren_win = plotter.ren_win
+    undo = _Undo()
+    added: list[tuple[Any, Any]] = []
+    try:
+        for r in _window_renderers(ren_win):
+            if all(r is not t for t in traced):
+                undo.set(r, "Draw", False)
+        for ren, scene in zip(traced, window.scenes, strict=True):
+            undo.set(ren, "PreserveColorBuffer", False)
+            undo.set(ren, "PreserveDepthBuffer", False)
+            for p in _props(ren):
+                if p.GetVisibility():
+                    undo.set(p, "Visibility", False)
+            for actor in scene.traced_props:
+                rest, _ = _lines_apart(actor)
+                matte = _stand_in(actor, 1.0, rest)
+                prop = matte.GetProperty()
+                prop.LightingOn()  # ambient 1 of white: 1, with the normals in the shader
+                prop.SetAmbient(1.0)
+                prop.SetAmbientColor(1.0, 1.0, 1.0)
+                prop.SetDiffuse(0.0)
+                ren.AddActor(matte)
+                added.append((ren, matte))
+        _backgrounds(undo, traced, 1.0)
+        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+    finally:
+        for ren, actor in added:
+            ren.RemoveActor(actor)
+        undo.undo()
+    return img
 
 
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
@@ -209,7 +329,7 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     ]
     if not has_2d and not others:
         return None
-    with _state(plotter) as undo:
+    with _state(plotter, traced) as undo:
         for ren in traced:
             for p in _props(ren):
                 if p.GetVisibility() and p.IsA("vtkProp3D"):
@@ -293,8 +413,23 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
     )
     if not edges and not any(s.gl_props for s in window.scenes):
         return None
+    from vislight.plots.actors import actor_name
+
     for s in window.scenes:
-        if s.gl_props and any(m.opacity < 1 for m in s.meshes):
+        for p in s.traced_props:
+            prop = p.GetProperty()
+            name = actor_name(p)
+            if not (prop.GetEdgeVisibility() and prop.GetRepresentation() == 2):
+                continue
+            mine = [m for m in s.meshes if m.name == name or m.name.startswith(name + " block")]
+            if any(m.translucent for m in mine):
+                warnings.warn(
+                    f"{name}: the edges (show_edges) of a translucent traced surface are drawn "
+                    "opaque over it (GL blends them with the surface's opacity)",
+                    ApproximationWarning,
+                    stacklevel=2,
+                )
+        if s.gl_props and any(m.translucent for m in s.meshes):
             warnings.warn(
                 f"{', '.join(s.gl_props)}: seen through a translucent traced surface, "
                 "GL props are hidden by it (the stand-ins are opaque)",
@@ -312,7 +447,7 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
                 stacklevel=2,
             )
     try:
-        with _state(plotter) as undo:
+        with _state(plotter, traced) as undo:
             for r in _window_renderers(ren_win):
                 if all(r is not t for t in traced):
                     undo.set(r, "Draw", False)

@@ -16,13 +16,25 @@ names of what it leaves to the GL pipeline (plain lines, volumes, other props:
 :attr:`Scene.gl_props`, composited by :mod:`vislight.plots.overlays`).
 
 **Point and line sizes.** VTK draws a point of size ``P`` (and a line of width
-``P``) as ``P`` pixels on screen at any depth. A traced sphere, disc or tube has a
-world-space radius instead: ``r = (P / 2) * pixel`` with ``pixel`` the world size of
-one pixel at the focal distance, ``2 d tan(view_angle / 2) / H`` for a perspective
-camera at distance ``d`` from its focal point, ``2 parallel_scale / H`` for a
-parallel one (``H``: the renderer's height in pixels, at scale 1). Points at the
-focal distance cover what GL covers; nearer points are larger, farther smaller, as
-real spheres are (:meth:`Scene.pixel_size`).
+``P``) as ``P`` pixels on screen at any depth. Plain points become what VTK draws: a
+square of ``P`` pixels facing the camera at each point's depth, two triangles in
+:attr:`Scene.meshes`, unlit unless they have normals and a smooth interpolation (as VTK
+lights points). Points rendered as spheres become spheres of radius ``r = (P / 2) *
+pixel(z)``, ``pixel(z)`` the world size of one pixel at the point's depth ``z`` along
+the view: ``2 z tan(view_angle / 2) / H`` for a perspective camera, ``2 parallel_scale /
+H`` for a parallel one (``H``: the renderer's height in pixels, at scale 1), so that
+each covers the ``P`` pixels VTK's sphere impostor covers. Tubes have one world-space
+radius, the line width at the focal distance (:meth:`Scene.pixel_size`): nearer parts
+are wider on screen, farther ones narrower, as real cylinders are.
+
+**Composite datasets** (``pv.MultiBlock``) are traced block by block, as the composite
+mapper draws them: each visible block with its own colour and opacity from the
+mapper's block attributes (``mapper.block_attr``; a block without its own takes its
+parent's), and a block without the coloured array in the lookup table's NaN colour
+where the mapper says so (``color_missing_with_nan=True``). Face culling
+(``culling="back"|"front"``) drops the triangles GL culls from the scene's camera, and
+the scalars' mapped alpha (``opacity="linear"``, opacity arrays) is kept per point or
+per triangle (:attr:`SceneMesh.point_alpha`).
 """
 
 from __future__ import annotations
@@ -47,6 +59,7 @@ __all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"
 #: Name of the temporary array that carries the mapped colours through the filters.
 _RGB = "_vislight_rgb"
 _SCALAR = "_vislight_scalar"
+_ALPHA = "_vislight_alpha"
 
 
 @dataclasses.dataclass
@@ -85,6 +98,10 @@ class SceneMesh:
     casts_shadows : bool
         ``False``: drawn and shadowed, but hides no light
         (``vl.set_material(actor, casts_shadows=False)``).
+    point_alpha, cell_alpha : ndarray or None
+        The scalars' mapped alpha per point ``(V,)`` (interpolated at a hit) or per
+        triangle ``(T,)`` (an opacity transfer function, ``opacity="linear"``, an opacity
+        array); a hit's opacity is ``opacity`` times it, as VTK blends the fragment.
     """
 
     points: NDArray[np.float64]
@@ -103,20 +120,55 @@ class SceneMesh:
     tcoords: NDArray[np.float64] | None = None
     texture: Texture | None = None
     casts_shadows: bool = True
+    point_alpha: NDArray[np.float64] | None = None
+    cell_alpha: NDArray[np.float64] | None = None
+
+    @property
+    def translucent(self) -> bool:
+        """Some of it lets light through: :attr:`opacity` below 1, or an alpha array."""
+        return self.opacity < 1.0 or self.point_alpha is not None or self.cell_alpha is not None
 
     @property
     def n_triangles(self) -> int:
         """Number of triangles."""
         return int(self.triangles.shape[0])
 
-    def map_scalars(self, scalars: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Map interpolated scalars through this mesh's lookup table: ``(N, 3)`` in [0, 1]."""
+    def map_scalars(self, scalars: NDArray[np.float64], alpha: bool = False) -> NDArray:
+        """Map interpolated scalars through this mesh's lookup table: ``(N, 3)`` in [0, 1]
+        (``(N, 4)`` with the alpha where ``alpha``)."""
         from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
         arr = numpy_to_vtk(np.ascontiguousarray(scalars, dtype=np.float64), deep=True)
-        # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB = 3
-        rgb = self.lookup_table.MapScalars(arr, 1, -1, 3)
-        return vtk_to_numpy(rgb)[:, :3].astype(np.float64) / 255.0
+        # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB(A) = 3, 4
+        out = self.lookup_table.MapScalars(arr, 1, -1, 4 if alpha else 3)
+        return vtk_to_numpy(out)[:, : 4 if alpha else 3].astype(np.float64) / 255.0
+
+    def scalars_at(
+        self, corners: NDArray, u: NDArray, v: NDArray
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_] | None]:
+        """The scalars interpolated at hits on triangles of point ids ``corners``
+        ``(N, 3)`` with barycentrics ``u``, ``v`` ``(N, 1)``, and where VTK draws the NaN
+        colour (``None``: no NaN scalar).
+
+        As VTK's colour texture (``vtkMapper::MapScalarsToTexture``): a NaN point's
+        texture coordinate is the middle of the range with ``t = 1``, a number's
+        ``t = 0.49``; the texture's NaN row is looked up where the interpolated
+        ``t >= 0.5``, i.e. where the NaN corners' weight is at least 1/51.
+        """
+        s = self.point_scalars
+        b0 = 1.0 - u - v
+        nan_pts = np.isnan(s)
+        if not nan_pts.any():
+            sv = b0 * s[corners[:, 0], None] + u * s[corners[:, 1], None]
+            return (sv + v * s[corners[:, 2], None])[:, 0], None
+        lo, hi = self.lookup_table.GetRange()
+        f = np.where(nan_pts, 0.5 * (lo + hi), s)
+        sv = (b0 * f[corners[:, 0], None] + u * f[corners[:, 1], None])[:, 0]
+        sv = sv + (v * f[corners[:, 2], None])[:, 0]
+        w = nan_pts.astype(np.float64)
+        wv = (b0 * w[corners[:, 0], None] + u * w[corners[:, 1], None])[:, 0]
+        wv = wv + (v * w[corners[:, 2], None])[:, 0]
+        return sv, 0.49 + 0.51 * wv >= 0.5
 
 
 @dataclasses.dataclass
@@ -222,11 +274,14 @@ class ScenePoints:
     ----------
     centers : ndarray, shape (N, 3)
         World-space centres.
-    radius : float
-        World-space radius: half the point size at the focal distance (module docs).
+    radius : float or ndarray, shape (N,)
+        World-space radius: half the point size at the focal distance (module docs);
+        per point (at its depth) for spheres seen by a perspective camera, which VTK
+        draws ``point_size`` pixels across at any depth.
     spheres : bool
-        ``True`` for ``render_points_as_spheres`` (true spheres), ``False`` for plain
-        points (discs facing the ray, of the same radius).
+        ``True`` for ``render_points_as_spheres`` (true spheres), ``False`` for
+        camera-facing discs of the same radius (a scene from a plotter holds plain
+        points as VTK's screen-space squares instead, in :attr:`Scene.meshes`).
     colors : ndarray or None, shape (N, 3)
         Scalar-mapped colours in [0, 1] per point.
     material : Material
@@ -238,7 +293,7 @@ class ScenePoints:
     """
 
     centers: NDArray[np.float64]
-    radius: float
+    radius: float | NDArray[np.float64]
     spheres: bool
     material: Material
     colors: NDArray[np.float64] | None = None
@@ -337,6 +392,17 @@ class Scene:
     gl_props: list[str] = dataclasses.field(default_factory=list)
     #: The VTK props traced (for the GL passes of :mod:`vislight.plots.overlays`).
     traced_props: list[Any] = dataclasses.field(default_factory=list, repr=False)
+    #: What the renderer draws behind everything that is more than :attr:`background`
+    #: and :attr:`background_top` hold (a horizontal or radial gradient, a textured
+    #: background): it is then read from GL (:func:`vislight.plots.overlays.backgrounds`).
+    background_from_gl: bool = False
+    #: The background as GL draws it, ``(H, W, 3)`` in [0, 1] (read from GL where
+    #: :attr:`background_from_gl`, or where a background image lies behind the window);
+    #: :meth:`background_image` returns it.
+    background_pixels: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
+    #: ``(H, W)``: how opaque the background is where a background image is drawn (1
+    #: there, 0 elsewhere; ``None`` without one): the alpha channel of missed rays.
+    background_alpha: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
 
     @classmethod
     def from_plotter(
@@ -403,7 +469,14 @@ class Scene:
             if ren.GetGradientBackground()
             else None
         )
-        scene = cls([], camera, size, bg, top, viewport=vp)  # type: ignore[arg-type]
+        # VTK_GRADIENT_VERTICAL is 0: the gradient traced from the two colours; the other
+        # modes (horizontal, radial) and textured backgrounds are read from GL.
+        vertical = not hasattr(ren, "GetGradientMode") or ren.GetGradientMode() == 0
+        scene = cls([], camera, size, bg, top if vertical else None, viewport=vp)  # type: ignore[arg-type]
+        scene.background_from_gl = bool(
+            (top is not None and not vertical)
+            or (ren.GetTexturedBackground() and ren.GetBackgroundTexture() is not None)
+        )
         pixel = scene.pixel_size()
         props = ren.GetViewProps()
         props.InitTraversal()
@@ -419,26 +492,30 @@ class Scene:
                 if hasattr(prop, "GetProperty") and hasattr(prop.GetProperty(), "GetInterpolation")
                 else (interpolation or "phong")
             )
-            parts = _extract_actor(prop, interpolation=own, pixel=pixel)
-            if parts is None:
-                continue
-            mesh, pts, tubes, gl = parts
-            if mesh is not None:
-                scene.meshes.append(mesh)
-            if pts is not None:
-                scene.points.append(pts)
-            if tubes is not None:
-                scene.tubes.append(tubes)
+            traced = gl = False
+            for mesh, pts, tubes, leaf_gl in _extract_parts(
+                prop, interpolation=own, pixel=pixel, camera=camera, height=size[1]
+            ):
+                squares = isinstance(pts, SceneMesh)  # plain points: VTK's squares
+                for part, into in (
+                    (mesh, scene.meshes),
+                    (pts, scene.meshes if squares else scene.points),
+                    (tubes, scene.tubes),
+                ):
+                    if part is not None:
+                        into.append(part)
+                        traced = True
+                gl = gl or leaf_gl
             if gl:
                 scene.gl_props.append(_actor_name(prop))
-            if mesh is not None or pts is not None or tubes is not None:
+            if traced:
                 scene.traced_props.append(prop)
         return scene
 
     @property
     def is_empty(self) -> bool:
-        """Nothing to trace: no mesh, point or tube."""
-        return not (self.meshes or self.points or self.tubes)
+        """Nothing to trace: no mesh, point or tube that is not fully transparent."""
+        return not any(o.opacity > 0 for o in (*self.meshes, *self.points, *self.tubes))
 
     def pixel_size(self) -> float:
         """World size of one pixel at the focal distance (the point-size rule).
@@ -460,12 +537,12 @@ class Scene:
         if cam.parallel_projection:
             return 2.0 * cam.parallel_scale / h
         d = float(np.linalg.norm(cam.focal_point - cam.position))
-        return 2.0 * d * np.tan(np.radians(cam.view_angle) / 2.0) / h
+        return float(2.0 * d * np.tan(np.radians(cam.view_angle) / 2.0) / h)
 
     def _corners(self) -> list[NDArray]:
         out = [np.stack([m.points.min(0), m.points.max(0)]) for m in self.meshes]
         out += [
-            np.stack([p.centers.min(0) - p.radius, p.centers.max(0) + p.radius])
+            np.stack([p.centers.min(0) - np.max(p.radius), p.centers.max(0) + np.max(p.radius)])
             for p in self.points
             if p.n_points
         ]
@@ -500,9 +577,34 @@ class Scene:
         """Total number of triangles."""
         return sum(m.n_triangles for m in self.meshes)
 
+    @property
+    def uniform_background(self) -> bool:
+        """The background is one colour (:attr:`background`)."""
+        return self.background_top is None and self.background_pixels is None
+
+    def background_coverage(self, width: int, height: int) -> NDArray[np.float64]:
+        """``(H, W)``: :attr:`background_alpha` at this size (zeros without one)."""
+        if self.background_alpha is None:
+            return np.zeros((int(height), int(width)))
+        a = self.background_alpha
+        if a.shape != (height, width):
+            rows = np.minimum((np.arange(height) + 0.5) * a.shape[0] // height, a.shape[0] - 1)
+            cols = np.minimum((np.arange(width) + 0.5) * a.shape[1] // width, a.shape[1] - 1)
+            a = a[rows.astype(int)][:, cols.astype(int)]
+        return np.array(a, dtype=np.float64)
+
     def background_image(self, width: int | None = None, height: int | None = None) -> NDArray:
-        """The background as an ``(H, W, 3)`` image (a vertical gradient if one is set)."""
+        """The background as an ``(H, W, 3)`` image: :attr:`background_pixels` where GL's
+        was read (resampled to the nearest pixel at another size), else a vertical
+        gradient if one is set, else the colour."""
         w, h = self.window_size if width is None else (int(width), int(height))
+        if self.background_pixels is not None:
+            px = self.background_pixels
+            if px.shape[:2] == (h, w):
+                return px.copy()
+            rows = np.minimum((np.arange(h) + 0.5) * px.shape[0] // h, px.shape[0] - 1)
+            cols = np.minimum((np.arange(w) + 0.5) * px.shape[1] // w, px.shape[1] - 1)
+            return px[rows.astype(int)][:, cols.astype(int)].copy()
         if self.background_top is None:
             return np.broadcast_to(self.background, (h, w, 3)).copy()
         # VTK's vertical gradient: Background at the bottom, Background2 at the top.
@@ -547,14 +649,14 @@ class Window:
 
         Renderers of the render window that are not the plotter's (the axes widget,
         PyVista's border and background renderers) are drawn by the GL pipeline
-        (:mod:`vislight.plots.overlays`).
+        (:mod:`vislight.plots.overlays`). A window with nothing to trace (a volume, text
+        or a background alone) gives scenes that are :attr:`Scene.is_empty`: the GL
+        layers then draw all of it.
 
         Raises
         ------
         TypeError
             If ``plotter`` is not a PyVista plotter.
-        ValueError
-            If no renderer holds anything to trace.
         """
         _check_plotter(plotter)
         if getattr(plotter, "_first_time", False) and hasattr(plotter, "_on_first_render_request"):
@@ -573,8 +675,6 @@ class Window:
                 continue
             scenes.append(Scene.from_renderer(ren, size, interpolation=interpolation))
             rens.append(ren)
-        if not scenes or all(s.is_empty for s in scenes):
-            raise ValueError("scene is empty: the plotter has no visible actor with triangles")
         return cls(scenes, size, rens)  # type: ignore[arg-type]
 
     def pixel_box(self, index: int, scale: int = 1) -> tuple[int, int, int, int]:
@@ -618,7 +718,45 @@ def _traceable(prop: Any) -> bool:
 
 
 def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tuple | None:
-    """One actor's traced parts ``(mesh, points, tubes, gl)``, or ``None`` if it shows none.
+    """One actor's traced parts ``(mesh, points, tubes, gl)`` (no camera: no culling, points
+    as spheres or discs), or ``None`` if it shows none; a composite dataset's visible
+    blocks' triangles as one mesh (the shadow casters' geometry)."""
+    parts = _extract_parts(actor, interpolation=interpolation, pixel=pixel)
+    if not parts:
+        return None
+    meshes = [p[0] for p in parts if p[0] is not None]
+    if len(parts) == 1 or len(meshes) < 2:
+        return (meshes[0] if meshes else None, *parts[0][1:])
+    offsets = np.cumsum([0] + [m.points.shape[0] for m in meshes])
+    merged = dataclasses.replace(
+        meshes[0],
+        points=np.concatenate([m.points for m in meshes]),
+        triangles=np.concatenate([m.triangles + o for m, o in zip(meshes, offsets, strict=False)]),
+        normals=np.concatenate([m.normals for m in meshes]),
+        face_normals=np.concatenate([m.face_normals for m in meshes]),
+        point_colors=None,
+        cell_colors=None,
+        point_scalars=None,
+        point_alpha=None,
+        cell_alpha=None,
+        tcoords=None,
+        texture=None,
+        flat=any(m.flat for m in meshes),
+    )
+    return merged, parts[0][1], parts[0][2], any(p[3] for p in parts)
+
+
+def _extract_parts(
+    actor: Any,
+    *,
+    interpolation: str,
+    pixel: float = 1.0,
+    camera: Camera | None = None,
+    height: int = 1,
+) -> list[tuple]:
+    """One actor's traced parts, one ``(mesh, points, tubes, gl)`` per dataset it draws
+    (a composite dataset's visible blocks, else its one dataset; none where it shows
+    nothing).
 
     ``mesh``: its triangles (surface representation); ``points``: its vertex cells, or
     every point in the points representation; ``tubes``: its line cells (or a
@@ -630,21 +768,86 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
     mapper = actor.GetMapper()
     prop = actor.GetProperty()
     if mapper is None or prop is None:
-        return None
+        return []
     mapper.Update()
     data = mapper.GetInputDataObject(0, 0)
     if data is None:
-        return None
-    ds = pv.wrap(data)
-    if isinstance(ds, pv.MultiBlock):
-        ds = ds.combine() if ds.n_blocks else None
-        if ds is None:
-            return None
+        return []
+    name = _actor_name(actor)
+    if isinstance(pv.wrap(data), pv.MultiBlock):
+        leaves = _blocks(mapper, data, name)
+    else:
+        leaves = [(data, name, None, None)]
+    out = []
+    for ds, leaf_name, color, opacity in leaves:
+        parts = _extract_data(
+            actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, height, color, opacity
+        )
+        if parts is not None:
+            out.append(parts)
+    return out
+
+
+def _blocks(mapper: Any, data: Any, name: str) -> list[tuple]:
+    """The visible leaves of a composite dataset as the composite mapper draws them:
+    ``(dataset, name, colour or None, opacity or None)`` per leaf, each block's colour,
+    opacity and visibility from the mapper's block attributes (``mapper.block_attr``),
+    a block without its own taking its parent's (as ``vtkCompositePolyDataMapper``)."""
+    attrs = (
+        mapper.GetCompositeDataDisplayAttributes()
+        if hasattr(mapper, "GetCompositeDataDisplayAttributes")
+        else None
+    )
+    out: list[tuple] = []
+
+    def walk(obj: Any, index: int, visible: bool, color: Any, opacity: Any) -> int:
+        if attrs is not None and obj is not None:
+            if attrs.HasBlockVisibility(obj):
+                visible = bool(attrs.GetBlockVisibility(obj))
+            if attrs.HasBlockColor(obj):
+                color = np.array(attrs.GetBlockColor(obj), dtype=np.float64)
+            if attrs.HasBlockOpacity(obj):
+                opacity = float(attrs.GetBlockOpacity(obj))
+        if obj is not None and obj.IsA("vtkMultiBlockDataSet"):
+            nxt = index + 1
+            for i in range(obj.GetNumberOfBlocks()):
+                nxt = walk(obj.GetBlock(i), nxt, visible, color, opacity)
+            return nxt
+        if obj is not None and visible and obj.IsA("vtkDataSet") and obj.GetNumberOfPoints():
+            out.append((obj, f"{name} block {index}", color, opacity))
+        return index + 1
+
+    walk(data, 0, True, None, None)
+    return out
+
+
+def _extract_data(
+    actor: Any,
+    ds: Any,
+    name: str,
+    interpolation: str,
+    pixel: float,
+    camera: Camera | None,
+    height: int = 1,
+    color: NDArray | None = None,
+    opacity: float | None = None,
+) -> tuple | None:
+    """The traced parts of one dataset ``ds`` drawn by ``actor`` (a composite block's
+    ``color`` and ``opacity`` replacing the property's), or ``None`` if it shows none."""
+    import pyvista as pv
+
+    mapper = actor.GetMapper()
+    prop = actor.GetProperty()
     if ds.n_points == 0:
         return None
     ds = ds.copy(deep=False)
-    name = _actor_name(actor)
     lut = _map_colors(ds, mapper)
+    if _RGB not in ds.point_data and _RGB not in ds.cell_data:
+        fill = _missing_scalars_color(ds, mapper) if color is None else color
+        if fill is not None:
+            ds.point_data[_RGB] = np.tile(np.asarray(fill[:3], np.float64), (ds.n_points, 1))
+            if len(fill) > 3 and fill[3] < 1:
+                ds.point_data[_ALPHA] = np.full(ds.n_points, float(fill[3]))
     M = np.array(
         [[actor.GetMatrix().GetElement(i, j) for j in range(4)] for i in range(4)], dtype=float
     )
@@ -652,15 +855,15 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
     mesh = pts = tubes = None
     gl = False
     if rep == 0:
-        pts = _points(ds, np.arange(ds.n_points), actor, M, pixel, name)
+        pts = _points(ds, np.arange(ds.n_points), actor, M, pixel, name, camera, height)
     else:
         poly = ds if isinstance(ds, pv.PolyData) else None
         if rep == 2:
             if poly is None or poly.n_faces or poly.n_strips:
-                mesh = _surface(ds, actor, M, interpolation, lut, name)
+                mesh = _surface(ds, actor, M, interpolation, lut, name, camera)
             if poly is not None and poly.n_verts:
                 ids = _cell_points(poly.GetVerts())
-                pts = _points(ds, ids, actor, M, pixel, name)
+                pts = _points(ds, ids, actor, M, pixel, name, camera, height)
             lines = poly.GetLines() if poly is not None and poly.n_lines else None
             line_ds = poly
         else:  # wireframe: the polygons' edges (VTK draws edges, not triangles)
@@ -672,9 +875,28 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
                 tubes = _tubes(line_ds, lines, actor, M, pixel, name)
             else:
                 gl = True
+    if opacity is not None:
+        for part in (mesh, pts, tubes):
+            if part is not None:
+                part.opacity = opacity
     if mesh is None and pts is None and tubes is None and not gl:
         return None
     return mesh, pts, tubes, gl
+
+
+def _missing_scalars_color(ds: Any, mapper: Any) -> NDArray | None:
+    """The lookup table's NaN colour (RGBA) for a block without the mapped array, where
+    the mapper colours missing arrays with it (``color_missing_with_nan=True``)."""
+    if not (
+        mapper.GetScalarVisibility()
+        and hasattr(mapper, "GetColorMissingArraysWithNanColor")
+        and mapper.GetColorMissingArraysWithNanColor()
+    ):
+        return None
+    lut = mapper.GetLookupTable()
+    if lut is None or not hasattr(lut, "GetNanColor"):
+        return None
+    return np.array(lut.GetNanColor(), dtype=np.float64)
 
 
 def _map_colors(ds: Any, mapper: Any) -> Any:
@@ -707,11 +929,21 @@ def _map_colors(ds: Any, mapper: Any) -> Any:
         return None
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    rgb = vtk_to_numpy(colors)[:, :3].astype(np.float64) / 255.0
+    rgba = vtk_to_numpy(colors)
+    rgb = rgba[:, :3].astype(np.float64) / 255.0
+    # The mapped alpha (an opacity transfer function, opacity="linear", an opacity
+    # array): VTK blends each fragment with it, times the property's opacity.
+    alpha = rgba[:, 3].astype(np.float64) / 255.0 if rgba.shape[1] == 4 else None
+    if alpha is not None and alpha.min() >= 1.0:
+        alpha = None
     if int(cell_flag) == 1:
         ds.cell_data[_RGB] = rgb
+        if alpha is not None:
+            ds.cell_data[_ALPHA] = alpha
     elif int(cell_flag) == 0:
         ds.point_data[_RGB] = rgb
+        if alpha is not None:
+            ds.point_data[_ALPHA] = alpha
         if (
             interp
             and scalars.GetNumberOfComponents() == 1
@@ -741,7 +973,19 @@ def _scale_of(M: NDArray) -> float:
     return float(np.cbrt(abs(np.linalg.det(M[:3, :3])))) or 1.0
 
 
-def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: str):
+def _points(
+    ds: Any,
+    ids: NDArray,
+    actor: Any,
+    M: NDArray,
+    pixel: float,
+    name: str,
+    camera: Camera | None = None,
+    window_height: int = 1,
+):
+    """Points ``ids`` of ``ds``: :class:`ScenePoints` spheres where the actor renders
+    points as spheres, else (with ``camera``) VTK's screen-space squares as a
+    :class:`SceneMesh` (:func:`_squares`)."""
     prop = actor.GetProperty()
     size = float(prop.GetPointSize())
     if ids.size == 0:
@@ -755,9 +999,25 @@ def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: s
             ApproximationWarning,
             stacklevel=4,
         )
+    if camera is not None and not prop.GetRenderPointsAsSpheres():
+        return _squares(ds, ids, actor, M, name, camera, window_height, colors)
+    centers = _world(np.asarray(ds.points)[ids], M)
+    radius: float | NDArray = 0.5 * size * pixel
+    if camera is not None and not camera.parallel_projection:
+        # VTK's sphere impostors are P pixels across at any depth: the radius at each
+        # point's depth z along the view (the focal distance's pixel scaled by z / d).
+        z = (centers - camera.position[None, :]) @ camera.direction
+        d = float(np.linalg.norm(camera.focal_point - camera.position))
+        front = z > 0
+        if not front.any():
+            return None
+        if not front.all():
+            centers, z = centers[front], z[front]
+            colors = None if colors is None else colors[front]
+        radius = 0.5 * size * pixel * z / d
     return ScenePoints(
-        centers=_world(np.asarray(ds.points)[ids], M),
-        radius=0.5 * size * pixel,
+        centers=centers,
+        radius=radius,
         spheres=bool(prop.GetRenderPointsAsSpheres()),
         material=get_material(actor),
         colors=colors,
@@ -766,6 +1026,81 @@ def _points(ds: Any, ids: NDArray, actor: Any, M: NDArray, pixel: float, name: s
         name=name,
         point_size=size,
         casts_shadows=get_casts_shadows(actor),
+    )
+
+
+def _squares(
+    ds: Any,
+    ids: NDArray,
+    actor: Any,
+    M: NDArray,
+    name: str,
+    camera: Camera,
+    window_height: int,
+    colors: NDArray | None,
+) -> SceneMesh | None:
+    """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
+
+    Each point becomes a square facing the camera (two triangles) in the plane through
+    it parallel to the image, of side ``P`` pixels at its depth ``z`` along the view:
+    ``P * 2 z tan(view_angle / 2) / H`` (perspective), ``P * 2 parallel_scale / H``
+    (parallel), so that it covers the pixel centres GL's point of size ``P`` covers.
+    Lit as VTK lights points: only with point normals and an interpolation other than
+    flat, else unlit (``R_a + R_d``, as VTK draws points without normals).
+    """
+    prop = actor.GetProperty()
+    size = float(prop.GetPointSize())
+    centers = _world(np.asarray(ds.points)[ids], M)
+    right, up, fwd = camera.basis()
+    if camera.parallel_projection:
+        half = np.full(centers.shape[0], 0.5 * size * 2.0 * camera.parallel_scale / window_height)
+        front = np.ones(centers.shape[0], dtype=bool)
+    else:
+        z = (centers - camera.position[None, :]) @ fwd
+        t = np.tan(np.radians(camera.view_angle) / 2.0)
+        half = 0.5 * size * 2.0 * z * t / window_height
+        front = z > 0  # behind the eye: GL clips it
+    ok = front & np.isfinite(centers).all(axis=1)
+    if not ok.any():
+        return None
+    centers, half, ids = centers[ok], half[ok, None], ids[ok]
+    corners = np.stack(
+        [
+            centers - half * right - half * up,
+            centers + half * right - half * up,
+            centers + half * right + half * up,
+            centers - half * right + half * up,
+        ],
+        axis=1,
+    ).reshape(-1, 3)
+    base = 4 * np.arange(centers.shape[0], dtype=np.int64)[:, None]
+    tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
+    n_obj = ds.point_data.active_normals
+    lit = bool(prop.GetLighting()) and prop.GetInterpolation() != 0 and n_obj is not None
+    if lit:
+        n = np.asarray(n_obj, dtype=np.float64)[ids]
+        if not np.array_equal(M, np.eye(4)):
+            n = transform_normals(M[:3, :3], n)
+        nl = np.linalg.norm(n, axis=1, keepdims=True)
+        normals = np.repeat(np.divide(n, nl, out=np.zeros_like(n), where=nl > 0), 4, axis=0)
+    else:
+        normals = np.zeros_like(corners)
+    pc = None if colors is None else np.repeat(colors[ok], 4, axis=0)
+    pa = None
+    if _ALPHA in ds.point_data:
+        pa = np.repeat(np.asarray(ds.point_data[_ALPHA], np.float64)[ids], 4, axis=0)
+    return SceneMesh(
+        points=corners,
+        triangles=tris,
+        normals=normals,
+        face_normals=np.tile(-fwd, (tris.shape[0], 1)),
+        material=get_material(actor),
+        point_colors=pc,
+        opacity=float(prop.GetOpacity()),
+        lighting=lit,
+        name=f"{name} points",
+        flat=not lit,
+        point_alpha=pa,
     )
 
 
@@ -801,8 +1136,20 @@ def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str)
     )
 
 
-def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name: str):
-    """The triangulated world-space surface of ``ds`` as a SceneMesh (or ``None``)."""
+def _surface(
+    ds: Any,
+    actor: Any,
+    M: NDArray,
+    interpolation: str,
+    lut: Any,
+    name: str,
+    camera: Camera | None = None,
+):
+    """The triangulated world-space surface of ``ds`` as a SceneMesh (or ``None``).
+
+    With ``camera``, the property's face culling (``culling="back"|"front"``) drops
+    the triangles GL would cull from that view: a triangle faces the camera where its
+    winding normal points to the eye (:func:`_facing_camera`)."""
     import pyvista as pv
 
     prop = actor.GetProperty()
@@ -821,6 +1168,17 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
     identity = bool(np.array_equal(M, np.eye(4)))  # the common case: skip the transforms
     pts = _world(surf.points, M)
     fn = _face_normals(pts, tris)
+    back, front = bool(prop.GetBackfaceCulling()), bool(prop.GetFrontfaceCulling())
+    if camera is not None and (back or front):
+        facing = _facing_camera(pts, tris, fn, camera)
+        shown = np.zeros_like(facing) if back and front else (facing if back else ~facing)
+        shown |= ~fn.any(axis=1)  # degenerate: no face to cull (GL draws none either)
+        sel = np.flatnonzero(keep)[shown]
+        keep = np.zeros_like(keep)
+        keep[sel] = True
+        tris, fn = tris[shown], fn[shown]
+        if tris.shape[0] == 0:
+            return None
     if interpolation == "flat" or surf.point_data.active_normals is None:
         normals = np.zeros_like(pts)  # unused with flat shading
         flat = True
@@ -834,10 +1192,14 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         flat = False
 
     pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
-    cc = None
+    cc = ca = None
+    # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
+    faces = slice(surf.n_cells - surf.n_faces, None)
     if _RGB in surf.cell_data:
-        # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
-        cc = np.asarray(surf.cell_data[_RGB])[surf.n_cells - surf.n_faces :][keep]
+        cc = np.asarray(surf.cell_data[_RGB])[faces][keep]
+    if _ALPHA in surf.cell_data:
+        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces][keep]
+    pa = np.asarray(surf.point_data[_ALPHA], np.float64) if _ALPHA in surf.point_data else None
     ps = np.asarray(surf.point_data[_SCALAR]) if _SCALAR in surf.point_data else None
     tex, tc = _texture(actor, surf, name)
     return SceneMesh(
@@ -857,7 +1219,20 @@ def _surface(ds: Any, actor: Any, M: NDArray, interpolation: str, lut: Any, name
         tcoords=tc,
         texture=tex,
         casts_shadows=get_casts_shadows(actor),
+        point_alpha=pa,
+        cell_alpha=ca,
     )
+
+
+def _facing_camera(pts: NDArray, tris: NDArray, fn: NDArray, camera: Camera) -> NDArray:
+    """Per triangle, whether its winding normal ``fn`` points to the camera: towards the
+    eye from the triangle's first corner (perspective), against the view direction
+    (parallel). A flat triangle faces one way all over, the way GL's winding test sees
+    it on screen."""
+    if camera.parallel_projection:
+        return fn @ -camera.direction > 0
+    to_eye = camera.position[None, :] - pts[tris[:, 0]]
+    return np.einsum("ij,ij->i", fn, to_eye) > 0
 
 
 #: Meshes of this many triangles or more get their face normals from the compiled pass of

@@ -116,7 +116,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         w, h = as_size(self.scene.window_size if size is None else size, "size")
         check_image_memory(w, h, "raytrace")  # before any allocation
         t_start = time.perf_counter()
-        if self.scene.background_top is None:  # one colour: a view, not an image
+        if self.scene.uniform_background:  # one colour: a view, not an image
             bg = np.broadcast_to(np.asarray(self.scene.background, np.float64), (w * h, 3))
         else:
             bg = self.scene.background_image(w, h).reshape(-1, 3)
@@ -186,6 +186,9 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             acc /= samples
             acc_cov /= samples
         if alpha:
+            if getattr(self.scene, "background_alpha", None) is not None:  # an image behind
+                under = self.scene.background_coverage(w, h).reshape(-1)[first:last]
+                acc_cov = acc_cov + (1.0 - acc_cov) * under
             acc = np.concatenate([acc, acc_cov[:, None]], axis=1)
         img = acc.reshape(h, w, acc.shape[1]) if tile is None else acc
         t_total = time.perf_counter() - t_start
@@ -346,6 +349,12 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                     local = (mat.ambient_coefficient + mat.diffuse_coefficient) * colors
             if getattr(mesh, "texture", None) is not None:  # VTK: lit colour * texel
                 local = modulate(local, mesh.texture.sample(self._tcoords(mesh, mi, pr, us, vs)))
+            # Per-hit opacity (mapped alpha times the actor's): blended as a constant is.
+            alpha = self._alpha(mesh, mi, pr, us, vs) if mesh_kind else None
+            scale = float(mesh.opacity)
+            if alpha is not None:
+                local = alpha[:, None] * local
+                scale = 1.0
             # Shading time, less the shadow rays cast from inside it (counted apart).
             counts.seconds["shade"] += time.perf_counter() - t0 - counts.pending_shadow
             counts.pending_shadow = 0.0
@@ -354,15 +363,15 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if unique and local.shape[0] == px.shape[0] and not _numpy_form():
                 kern = _kernels()
                 fn = kern.accumulate if self._parallel is None else kern.accumulate_serial
-                fn(out, px, float(mesh.opacity), w, np.ascontiguousarray(local, np.float64))
+                fn(out, px, scale, w, np.ascontiguousarray(local, np.float64))
             elif local.shape[0] == px.shape[0] and not _numpy_form():
                 _kernels().accumulate_repeated(
-                    out, px, np.arange(px.shape[0]), float(mesh.opacity), w,
+                    out, px, np.arange(px.shape[0]), scale, w,
                     np.ascontiguousarray(local, np.float64), _NO_BG, False,
                 )  # fmt: skip
             else:
-                _accumulate(out, px, (mesh.opacity * w)[:, None] * local, unique=primary)
-            children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth)
+                _accumulate(out, px, (scale * w)[:, None] * local, unique=primary)
+            children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth, alpha=alpha)
         return children
 
 
