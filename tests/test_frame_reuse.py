@@ -63,6 +63,10 @@ def test_a_traced_figure_without_gl_layers_renders_nothing_in_gl():
     res = vl.raytrace(pl, vl.Lighting([vl.PointLight((2, -2, 3))]), max_depth=0)
     assert renders == [] and res.layers == []
     assert (res.linear.max(-1) > 0).mean() > 0.3  # the sphere and the floor are there
+    # PyVista's own first screenshot still renders, with the cameras the tracer saw
+    camera = pl.camera_position
+    assert pl.screenshot(return_img=True).shape == (48, 64, 3) and len(renders) >= 1
+    assert pl.camera_position == camera
 
 
 def test_a_figure_with_an_overlay_renders_it():

@@ -121,6 +121,10 @@ def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 
+    if ren_win.GetNeverRendered():
+        # A window's first frame is not its steady one (a scalar bar's labels move on the
+        # next): the frame PyVista's screenshot shows is its second.
+        ren_win.Render()
     ren_win.Render()
     f = vtkWindowToImageFilter()
     f.SetInput(ren_win)

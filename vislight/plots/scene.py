@@ -663,7 +663,10 @@ class Window:
             # What PyVista does before its first screenshot places the cameras (the figure
             # traced is the figure PyVista would show); its GL render is left to the layers
             # that need one (vislight.plots.overlays): the data come from the mappers.
+            # PyVista's own first screenshot or show() still renders (and finds the cameras
+            # placed): its first-time flag is left as it was.
             plotter._on_first_render_request()
+            plotter._first_time = True
         size = tuple(int(v) for v in plotter.window_size)
         mine = {id(r): r for r in plotter.renderers}
         scenes, rens = [], []
