@@ -234,19 +234,35 @@ def test_shader_occlusion_distance_and_plain_light() -> None:
     pl.close()
 
 
-def test_shader_pauses_vtk_ssao_and_restores_it() -> None:
+def test_shader_keeps_the_plots_own_ssao_and_replaces_another() -> None:
     pl = scene(size=(80, 60))
     pl.enable_ssao(radius=0.7, kernel_size=32)
     lighting = vl.Lighting.from_plotter(pl)
     ambient = lighting.lights[0]
     assert ambient.occlusion and ambient.occlusion_distance == 0.7 and ambient.samples == 32
     handle = lighting.apply(pl, backend="shader")
-    assert pl.renderer._render_passes._ssao_pass is None  # vislight draws the occlusion
+    # the plot's own pass draws it (PyVista's picture), no exact occlusion on top
+    assert pl.renderer._render_passes._ssao_pass is not None
+    assert not glsl_occlusion(handle)
+    handle.remove()
+    # an occluding light set by hand: vislight draws the occlusion, VTK's pass is paused
+    mine = vl.Lighting([vl.AmbientLight(0.4, occlusion=True, samples=16),
+                        vl.DistantLight((0, 0, -1))])  # fmt: skip
+    with pytest.warns(vl.ApproximationWarning, match="enable_ssao"):
+        handle = mine.apply(pl, backend="shader")
+    assert pl.renderer._render_passes._ssao_pass is None
+    assert glsl_occlusion(handle)
     pl.screenshot(return_img=True)
     handle.remove()
     restored = pl.renderer._render_passes._ssao_pass
     assert restored is not None and restored.GetKernelSize() == 32
     pl.close()
+
+
+def glsl_occlusion(handle) -> bool:
+    """The handle's GLSL computes ambient occlusion (a texture channel for it)."""
+    return any(i in handle._channels for i, x in enumerate(handle.lighting.lights)
+               if getattr(x, "occlusion", False))  # fmt: skip
 
 
 # --- the vtk backend ---------------------------------------------------------------------

@@ -147,13 +147,14 @@ def test_render_passes_are_kept(name, backend):
 
 
 def test_ssao_darkening_is_really_there():
-    # the pass kept under the shader is not a no-op: without it the picture changes
+    # the plot's SSAO, drawn under the shader as exact occlusion, is not a no-op
     pl = plotter()
     _ssao(pl)
     with_ssao = take_over(pl, "shader")["img"]
-    pl.renderer.disable_ssao()
-    pl.render()
-    without, _ = _shot(pl)
+    pl.close()
+    pl = plotter()
+    pl.add_mesh(pv.ImageData(dimensions=(2, 2, 2)).to_tetrahedra(5).explode())
+    without = take_over(pl, "shader")["img"]
     pl.close()
     assert np.abs(with_ssao - without).max() > 40
 

@@ -262,6 +262,13 @@ class BuiltinHandle(PlotterHandle):
                     else (float(current.GetRadius()), int(current.GetKernelSize()))
                 )
                 self._ssao[id(ren)] = (ren, before)
+            if current is not None and (
+                float(current.GetRadius()),
+                int(current.GetKernelSize()),
+            ) == (float(radius), int(kernel)):
+                # the plot's own SSAO pass, as Lighting.from_plotter read it: PyVista's
+                # picture, unchanged (nothing to warn about)
+                continue
             if current is None:
                 ren.enable_ssao(radius=radius, kernel_size=kernel)
             else:

@@ -161,6 +161,15 @@ class _ViewShadows:
         self.texture = None
 
 
+def _plots_own_ssao(ssao: Any, light: Any) -> bool:
+    """``ssao`` (a renderer's ``vtkSSAOPass``) is the pass ``light`` was read from by
+    :meth:`Lighting.from_plotter` (its radius and kernel size)."""
+    return (float(ssao.GetRadius()), int(ssao.GetKernelSize())) == (
+        float(light.occlusion_distance),
+        int(light.samples),
+    )
+
+
 class ShaderHandle(PlotterHandle):
     """What :func:`apply` did to a plotter, so it can be updated and undone.
 
@@ -218,6 +227,7 @@ class ShaderHandle(PlotterHandle):
         self._vtk_shadows: list[Any] = []  # renderers whose VTK shadow pass is paused
         self._vtk_ssao: list[tuple] = []  # renderers whose SSAO pass is paused, its settings
         self._vtk_ssaa: list[Any] = []  # renderers whose SSAA pass is paused
+        self._kept_ssao = False  # the plot's own SSAO pass draws the occlusion
         for number, rstate in enumerate(self._renderers):
             ren = rstate.renderer
             self._end_observers.append((ren, ren.AddObserver("EndEvent", self._on_end)))
@@ -247,13 +257,26 @@ class ShaderHandle(PlotterHandle):
                         stacklevel=3,
                     )
             ssao = getattr(passes, "_ssao_pass", None)
-            if ssao is not None and glsl.occlusion_channels(lighting):
-                # vislight draws occlusion itself (an AmbientLight with occlusion=True,
-                # as Lighting.from_plotter reads the pass): pause VTK's screen-space pass
+            occluding = [x for x in lighting.lights if getattr(x, "occlusion", False)]
+            if ssao is not None and occluding:
+                if _plots_own_ssao(ssao, occluding[0]):
+                    # the plot's own pass, as Lighting.from_plotter read it: VTK's SSAO
+                    # stays (PyVista's picture), and no occlusion of vislight's on top
+                    self._kept_ssao = True
+                    continue
+                # vislight draws occlusion itself (an AmbientLight with occlusion=True
+                # set by hand): pause VTK's screen-space pass until remove()
                 self._vtk_ssao.append(
                     (ren, ssao.GetRadius(), ssao.GetBias(), ssao.GetKernelSize(), ssao.GetBlur())
                 )
                 ren.disable_ssao()
+                self._warn(
+                    f"renderer {number}: enable_ssao(): VTK's screen-space ambient occlusion "
+                    "is replaced by backend 'shader''s exact occlusion of the ambient term "
+                    '(docs/model.md, "Ambient occlusion"): darker where geometry hides the '
+                    "sky, off screen included; no darkening of the lit terms",
+                    stacklevel=3,
+                )
         try:
             self.update()
         except Exception:
@@ -301,7 +324,8 @@ class ShaderHandle(PlotterHandle):
             return
         lighting = self.lighting
         self._channels = glsl.shadow_channels(lighting) if self.shadows else {}
-        self._channels.update(glsl.occlusion_channels(lighting, len(self._channels)))
+        if not self._kept_ssao:
+            self._channels.update(glsl.occlusion_channels(lighting, len(self._channels)))
         for view in self._views.values():
             view.view_token = None  # the lights may have moved
         for state in self._renderers:

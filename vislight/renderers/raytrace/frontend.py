@@ -137,6 +137,8 @@ def raytrace(
         plotter.window_size = list(size)
     try:
         window = Window.from_plotter(plotter, interpolation=lighting.interpolation)
+        if overlays:
+            lighting = _without_plots_own_ssao(lighting, window)
         _warn_departures(plotter, overlays, samples)
         backgrounds(plotter, window, scale=scale)  # GL's, where it is more than a colour
         t_scene = time.perf_counter() - t0
@@ -324,3 +326,26 @@ def _warn_departures(plotter: Any, overlays: bool, samples: int = 1) -> None:
                 actor, index, backend="raytrace", renderer=ren, edges=not overlays
             ):
                 warn(problem, stacklevel=4)
+
+
+def _without_plots_own_ssao(lighting: Lighting, window: Any) -> Lighting:
+    """``lighting`` without occlusion where the window's own SSAO pass draws it.
+
+    :meth:`Lighting.from_plotter` reads a plot's ``enable_ssao()`` as an occluding ambient
+    light; the traced figure keeps that pass as GL draws it (its shading factor composited,
+    :func:`vislight.plots.overlays.pass_shading`), so the tracer adds no occlusion of its
+    own on top. An occluding light set by hand (other radius or kernel size) is traced.
+    """
+    passes = [getattr(r, "_render_passes", None) for r in window.renderers]
+    own = [getattr(p, "_ssao_pass", None) for p in passes if p is not None]
+    own = [p for p in own if p is not None]
+    if not own:
+        return lighting
+    keys = {(float(p.GetRadius()), int(p.GetKernelSize())) for p in own}
+    lights = [
+        x.replace(occlusion=False)
+        if getattr(x, "occlusion", False) and (float(x.occlusion_distance), int(x.samples)) in keys
+        else x
+        for x in lighting.lights
+    ]
+    return lighting.replace(lights=lights)
