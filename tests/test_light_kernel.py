@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import vislight as vl
+from vislight.core.geometry import unit_rows
 from vislight.kernel import specification as lk
 
 FIELDS = ("l", "distance", "f_att", "f_spot", "n_dot_l", "specular")
@@ -75,8 +76,8 @@ def surfaces(draw):
 )
 def test_sample_compiled_equals_numpy(light, surf, shininess, model, k):
     p, normals, views = surf
-    n, _ = lk.unit_rows(normals)
-    v, _ = lk.unit_rows(views)
+    n = unit_rows(normals, lk.TINY)
+    v = unit_rows(views, lk.TINY)
     kw = dict(shininess=shininess, model=model, blinn_scale=k)
     _assert_same(
         lk.sample_light(light, p, n, v, **kw), lk.sample_light_compiled(light, p, n, v, **kw)

@@ -7,7 +7,8 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-from vislight.core.validate import as_direction, as_finite, as_size, unit_rows
+from vislight.core.geometry import as_direction, unit_rows
+from vislight.core.validate import as_finite, as_size
 
 P, N, EYE = [[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]], (0.0, 0.0, 5.0)
 

@@ -1,13 +1,18 @@
-"""Geometry helpers of docs/model.md: face normals and the normal matrix."""
+"""Geometry helpers of docs/model.md: unit vectors, face normals and the normal matrix.
+
+:func:`unit_rows` is the package's one unit-vector rule (robust at any scale; a zero
+vector stays zero, docs/model.md, "Hard cases"); :func:`as_direction` validates a
+direction with it.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from vislight.core.validate import as_finite, unit_rows
+from vislight.core.validate import _short, as_finite, as_vec3
 
-__all__ = ["face_normals", "normal_matrix", "transform_normals", "unit_vectors"]
+__all__ = ["as_direction", "face_normals", "normal_matrix", "transform_normals", "unit_rows"]
 
 
 def normal_matrix(M: ArrayLike) -> NDArray[np.float64]:
@@ -114,19 +119,62 @@ def face_normals(points: ArrayLike, triangles: ArrayLike) -> NDArray[np.float64]
     return out
 
 
-def unit_vectors(v: ArrayLike, eps: float = 1e-12) -> NDArray[np.float64]:
-    """Vectors scaled to unit length along the last axis; those shorter than ``eps`` are zero.
+def unit_rows(v: ArrayLike, tiny: float = 0.0) -> NDArray[np.float64]:
+    """Vectors scaled to unit length along the last axis; those not longer than ``tiny`` -> 0.
 
-    One vector ``(3,)`` or rows ``(N, 3)``. A zero (or degenerate) vector stays zero
-    instead of becoming NaN (docs/model.md, "Hard cases"). The one normalisation of the
-    package, robust at any scale (:func:`vislight.core.validate.unit_rows`).
+    One vector ``(3,)`` or rows ``(N, 3)``. Each vector is first divided by its largest
+    absolute component, so neither the squares (overflow above ~1e154, underflow below
+    ~1e-162) nor the sum can leave float64's range: the direction of a vector never
+    depends on its scale. The length compared with ``tiny`` is the true one
+    (``max|v| * |v / max|v||``). A zero (or degenerate) vector stays zero instead of
+    becoming NaN (docs/model.md, "Hard cases"). The one normalisation of the package
+    (the compiled kernel's ``unit`` does the same arithmetic).
 
     Examples
     --------
-    >>> from vislight.core.geometry import unit_vectors
-    >>> unit_vectors([3.0, 0.0, 4.0]).tolist()
+    >>> import numpy as np
+    >>> from vislight.core.geometry import unit_rows
+    >>> unit_rows(np.array([[3e200, 4e200, 0.0], [0, 0, 0], [1e-300, 0, 0]])).tolist()
+    [[0.6, 0.8, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    >>> unit_rows(np.array([[0.0, 1e-13, 0.0]]), tiny=1e-12).tolist()
+    [[0.0, 0.0, 0.0]]
+    >>> unit_rows([3.0, 0.0, 4.0]).tolist()
     [0.6, 0.0, 0.8]
-    >>> unit_vectors([[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]).tolist()
-    [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
     """
-    return unit_rows(np.asarray(v, dtype=np.float64), eps)
+    v = np.asarray(v, dtype=np.float64)
+    out = np.zeros_like(v)
+    if v.ndim == 2 and v.shape[0] > _BLOCK:  # bounded temporaries: one block at a time
+        for a in range(0, v.shape[0], _BLOCK):
+            out[a : a + _BLOCK] = unit_rows(v[a : a + _BLOCK], tiny)
+        return out
+    big = np.max(np.abs(v), axis=-1, keepdims=True)
+    scaled = np.zeros_like(v)
+    np.divide(v, big, out=scaled, where=big > 0)
+    norm = np.sqrt(np.einsum("...i,...i->...", scaled, scaled))[..., None]  # in [1, sqrt 3]
+    with np.errstate(over="ignore"):
+        keep = (big > 0) & (big * norm > tiny)
+    np.divide(scaled, norm, out=out, where=keep)
+    return out
+
+
+#: Rows per block of :func:`unit_rows` (its temporaries stay below ~10 MB).
+_BLOCK = 1 << 16
+
+
+def as_direction(value: ArrayLike, field: str) -> NDArray[np.float64]:
+    """Validate a non-zero finite 3-vector and return it normalised (:func:`unit_rows`).
+
+    Normalised without overflow or underflow: a direction's length does not matter,
+    ``(1e300, 1e300, 0)`` and ``(1e-300, 0, 0)`` are valid.
+
+    Examples
+    --------
+    >>> from vislight.core.geometry import as_direction
+    >>> as_direction((1e300, 1e300, 0), "direction").round(4).tolist()
+    [0.7071, 0.7071, 0.0]
+    """
+    v = as_vec3(value, field)
+    unit = unit_rows(v[None, :])[0]
+    if not np.any(unit):
+        raise ValueError(f"{field} must be a non-zero direction, got {_short(value)}")
+    return unit

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vislight.core.diagnostics import plain
-from vislight.core.validate import as_color, as_direction, as_scalar, as_vec3, frozen
+from vislight.core.geometry import as_direction
+from vislight.core.validate import as_color, as_scalar, as_vec3, frozen
 
 __all__ = [
     "FRAMES",

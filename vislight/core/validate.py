@@ -16,7 +16,6 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "as_bool",
     "as_color",
-    "as_direction",
     "as_finite",
     "as_scalar",
     "as_size",
@@ -24,7 +23,6 @@ __all__ = [
     "check_open_plotter",
     "check_shade_arguments",
     "frozen",
-    "unit_rows",
 ]
 
 
@@ -111,62 +109,6 @@ def as_vec3(value: ArrayLike, field: str) -> NDArray[np.float64]:
     return as_finite(value, field, shape=(3,))
 
 
-def as_direction(value: ArrayLike, field: str) -> NDArray[np.float64]:
-    """Validate a non-zero finite 3-vector and return it normalised.
-
-    Normalised without overflow or underflow (:func:`unit_rows`): a direction's
-    length does not matter, ``(1e300, 1e300, 0)`` and ``(1e-300, 0, 0)`` are valid.
-
-    Examples
-    --------
-    >>> from vislight.core.validate import as_direction
-    >>> as_direction((1e300, 1e300, 0), "direction").round(4).tolist()
-    [0.7071, 0.7071, 0.0]
-    """
-    v = as_vec3(value, field)
-    unit = unit_rows(v[None, :])[0]
-    if not np.any(unit):
-        raise ValueError(f"{field} must be a non-zero direction, got {_short(value)}")
-    return unit
-
-
-def unit_rows(v: NDArray[np.float64], tiny: float = 0.0) -> NDArray[np.float64]:
-    """Normalise the rows of an ``(N, 3)`` array robustly; rows of length <= ``tiny`` -> 0.
-
-    Each row is first divided by its largest absolute component, so neither the
-    squares (overflow above ~1e154, underflow below ~1e-162) nor the sum can leave
-    float64's range: the direction of a vector never depends on its scale. The
-    length compared with ``tiny`` is the true one (``max|v| * |v / max|v||``).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from vislight.core.validate import unit_rows
-    >>> unit_rows(np.array([[3e200, 4e200, 0.0], [0, 0, 0], [1e-300, 0, 0]])).tolist()
-    [[0.6, 0.8, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
-    >>> unit_rows(np.array([[0.0, 1e-13, 0.0]]), tiny=1e-12).tolist()
-    [[0.0, 0.0, 0.0]]
-    """
-    v = np.asarray(v, dtype=np.float64)
-    out = np.zeros_like(v)
-    if v.ndim == 2 and v.shape[0] > _BLOCK:  # bounded temporaries: one block at a time
-        for a in range(0, v.shape[0], _BLOCK):
-            out[a : a + _BLOCK] = unit_rows(v[a : a + _BLOCK], tiny)
-        return out
-    big = np.max(np.abs(v), axis=-1, keepdims=True)
-    scaled = np.zeros_like(v)
-    np.divide(v, big, out=scaled, where=big > 0)
-    norm = np.sqrt(np.einsum("...i,...i->...", scaled, scaled))[..., None]  # in [1, sqrt 3]
-    with np.errstate(over="ignore"):
-        keep = (big > 0) & (big * norm > tiny)
-    np.divide(scaled, norm, out=out, where=keep)
-    return out
-
-
-#: Rows per block of :func:`unit_rows` (its temporaries stay below ~10 MB).
-_BLOCK = 1 << 16
-
-
 def as_bool(value: Any, field: str) -> bool:
     """Validate ``True`` or ``False`` (numpy booleans too; not ``"yes"``, not ``1``)."""
     if not isinstance(value, bool | np.bool_):
@@ -237,18 +179,14 @@ def check_shade_arguments(
     two_sided: Any,
     visibility: Any,
     *,
-    tiny: float,
-    normalize: bool = True,
     defer_finite: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], bool, tuple | None]:
     """The checks of :func:`vislight.shade` on its array and flag arguments.
 
-    Returns ``points`` ``(N, 3)``, ``normals`` normalised robustly (:func:`unit_rows`;
-    rows of length ``<= tiny`` become zero: the zero normal of docs/model.md,
-    "Hard cases"), ``two_sided`` as a bool, and ``visibility`` as a tuple of ``(N,)``
-    arrays in [0, 1] or ``None`` each (its length against the lights is checked by the
-    caller). ``normalize=False`` returns the normals as given (for a caller that
-    normalises them with the same rule itself: the light kernel).
+    Returns ``points`` ``(N, 3)``, ``normals`` as given (the light kernel normalises
+    them with :func:`vislight.core.geometry.unit_rows` in its own pass), ``two_sided``
+    as a bool, and ``visibility`` as a tuple of ``(N,)`` arrays in [0, 1] or ``None``
+    each (its length against the lights is checked by the caller).
 
     ``defer_finite=True``: where ``points`` and ``normals`` are float64 arrays of
     shape ``(N, 3)``, their finiteness is left to the caller, who checks it in the
@@ -258,23 +196,23 @@ def check_shade_arguments(
     """
     if defer_finite and _float_rows(points) and _float_rows(normals):
         if normals.shape != points.shape:
-            return check_shade_arguments(points, normals, two_sided, visibility, tiny=tiny)
+            return check_shade_arguments(points, normals, two_sided, visibility)
         p, n = np.asarray(points), np.asarray(normals)  # a subclass as a plain array
-        return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
+        return _shade_flags(p, n, two_sided, visibility)
     p = as_finite(points, "points")
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got shape {p.shape}")
     n = as_finite(normals, "normals")
     if n.shape != p.shape:
         raise ValueError(f"normals must have the shape of points {p.shape}, got shape {n.shape}")
-    return _shade_flags(p, n, two_sided, visibility, tiny, normalize)
+    return _shade_flags(p, n, two_sided, visibility)
 
 
 def _float_rows(x: Any) -> bool:
     return isinstance(x, np.ndarray) and x.dtype == np.float64 and x.ndim == 2 and x.shape[1] == 3
 
 
-def _shade_flags(p, n, two_sided, visibility, tiny, normalize):
+def _shade_flags(p, n, two_sided, visibility):
     """The rest of :func:`check_shade_arguments`, once ``p`` and ``n`` have their shapes."""
     flag = as_bool(two_sided, "two_sided")
     vis = None
@@ -301,7 +239,7 @@ def _shade_flags(p, n, two_sided, visibility, tiny, normalize):
                 )
             vis_list.append(v)
         vis = tuple(vis_list)
-    return p, (unit_rows(n, tiny) if normalize else n), flag, vis
+    return p, n, flag, vis
 
 
 def as_color(value: Any, field: str, *, maximum: float | None = None) -> NDArray[np.float64]:

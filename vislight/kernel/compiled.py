@@ -124,7 +124,7 @@ def one(lp, px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, full):  #
 def unit(x, y, z, tiny):  # pragma: no cover
     """``(x, y, z)`` normalised at any scale, zero if not longer than ``tiny``; and ``!= 0``.
 
-    The rule of :func:`vislight.core.validate.unit_rows`: a vector whose squares could leave
+    The rule of :func:`vislight.core.geometry.unit_rows`: a vector whose squares could leave
     float64's range is divided by its largest component first. In ``[1e-150, 1e150]``
     the squares and their sum cannot overflow or lose the result to underflow, so the
     vector is divided by its length directly (the same value to rounding, 3 divisions

@@ -20,7 +20,7 @@ from vislight.core.diagnostics import plain
 from vislight.core.lights import AmbientLight, Light
 from vislight.core.materials import Material
 from vislight.core.validate import as_scalar, as_vec3, check_shade_arguments
-from vislight.kernel.specification import TINY, light_weights, shade_sum
+from vislight.kernel.specification import light_weights, shade_sum
 
 __all__ = ["MODELS", "Terms", "shade", "shade_terms", "check_model", "check_lights"]
 
@@ -147,7 +147,7 @@ def _check(
     # Shapes, finiteness (``defer``: that of float64 points and normals is left to the
     # kernel's pass), real values, two_sided a bool, visibility in [0, 1].
     p, n_raw, two_sided, visibility = check_shade_arguments(
-        points, normals, two_sided, visibility, tiny=TINY, normalize=False, defer_finite=defer
+        points, normals, two_sided, visibility, defer_finite=defer
     )  # the light kernel normalises n robustly in its own pass
     return model, lights, k, p, n_raw, two_sided, visibility
 

@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vislight.core.geometry import unit_rows
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from vislight.core.validate import as_finite
-from vislight.core.validate import unit_rows as _robust_unit
 
 __all__ = [
     "TINY",
@@ -53,7 +53,6 @@ __all__ = [
     "specular_exponent",
     "surface_frame",
     "surface_inputs",
-    "unit_rows",
 ]
 
 #: Below this length a vector counts as zero (docs/model.md, "Hard cases": zero normal,
@@ -129,25 +128,6 @@ def pack_lights(lights: Sequence[Light]) -> NDArray[np.float64]:
             raise TypeError(f"unsupported light {light!r}")
         rows.append(row)
     return np.array(rows).reshape(-1, _NCOL)
-
-
-def unit_rows(v: NDArray, eps: float = TINY) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Rows of an ``(N, 3)`` array normalised; rows not longer than ``eps`` stay zero.
-
-    Returns the unit rows and the mask of the non-zero ones (docs/model.md, "Hard cases").
-    Robust at any scale: :func:`vislight.core.validate.unit_rows` divides each row by its
-    largest component first (the compiled form does the same arithmetic).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from vislight.kernel.specification import unit_rows
-    >>> u, ok = unit_rows(np.array([[0.0, 0, 2], [0, 0, 0], [3e200, 4e200, 0]]))
-    >>> u.tolist(), ok.tolist()
-    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.6, 0.8, 0.0]], [True, False, True])
-    """
-    out = _robust_unit(np.asarray(v, dtype=np.float64), eps)
-    return out, np.any(out != 0.0, axis=-1)
 
 
 def _dot(a: NDArray, b: NDArray) -> NDArray:
@@ -442,11 +422,11 @@ def surface_inputs(
 
 def _frame_numpy(g: _Geometry) -> tuple[NDArray, NDArray, NDArray | None]:
     """Unit normals (flipped for two-sided lighting), unit views and the flipped mask."""
-    n, _ = unit_rows(g.N)
+    n = unit_rows(g.N, TINY)
     if g.eye_mode:
-        v, _ = unit_rows(g.V[0] - g.P, TINY * g.escale)
+        v = unit_rows(g.V[0] - g.P, TINY * g.escale)
     else:
-        v, _ = unit_rows(np.broadcast_to(g.V, g.P.shape))
+        v = unit_rows(np.broadcast_to(g.V, g.P.shape), TINY)
     flip = None
     if g.two_sided:
         flip = (g.ff == 0) if g.ff.shape[0] else (_dot(n, v) < 0)

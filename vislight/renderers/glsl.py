@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.core.geometry import unit_vectors
+from vislight.core.geometry import unit_rows
 from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
 from vislight.core.limits import gl_light_scale
 from vislight.core.materials import Material
@@ -387,7 +387,7 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
     ]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         if isinstance(light, DistantLight):
-            l_vc = unit_vectors(rot @ -light.direction)
+            l_vc = unit_rows(rot @ -light.direction, 1e-12)
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
             else:
@@ -400,7 +400,7 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
                 out[f"vl_P{i}"] = q_vc
         if ls.kind in ("spot", "general"):
             axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
-            out[f"vl_U{i}"] = unit_vectors(rot @ axis)
+            out[f"vl_U{i}"] = unit_rows(rot @ axis, 1e-12)
     return out
 
 

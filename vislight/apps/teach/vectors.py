@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from vislight.core.geometry import unit_vectors
+from vislight.core.geometry import unit_rows
 from vislight.core.lights import AmbientLight, Light, PointLight, SpotLight
 from vislight.core.materials import Material
 from vislight.core.validate import as_finite, as_vec3
@@ -154,7 +154,7 @@ def point_vectors(
     cos_t = float(light.direction @ -l_vec) if isinstance(light, SpotLight) else float("nan")
     n_dot_l = float(s.n_dot_l[0])
     r = 2.0 * n_dot_l * n - l_vec  # r = 2 (n.l) n - l
-    h = unit_vectors(v + l_vec)  # h = normalize(v + l)
+    h = unit_rows(v + l_vec, 1e-12)  # h = normalize(v + l)
     return PointVectors(
         point=p,
         n=n,
