@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vislight.core.diagnostics import plain
 from vislight.core.geometry import as_direction
-from vislight.core.validate import as_color, as_scalar, as_vec3, frozen
+from vislight.core.validate import as_bool, as_color, as_scalar, as_vec3, frozen
 
 __all__ = [
     "FRAMES",
@@ -284,9 +284,7 @@ class Light:
                 f"{kind}.intensity x colour must be finite in float64, got {self.intensity!r} "
                 f"x {max(float(a.max()), float(d.max()), float(s.max()))!r}"
             )
-        if not isinstance(shadows, bool | np.bool_):
-            raise TypeError(f"{kind}.shadows must be True or False, got {shadows!r}")
-        set_(self, "shadows", bool(shadows))
+        set_(self, "shadows", as_bool(shadows, f"{kind}.shadows"))
         strength = as_scalar(shadow_strength, f"{kind}.shadow_strength", minimum=0.0, maximum=1.0)
         set_(self, "shadow_strength", strength)
         set_(self, "frame", _check_frame(kind, frame))

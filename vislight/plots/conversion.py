@@ -36,6 +36,7 @@ import numpy as np
 
 from vislight.core.diagnostics import ApproximationWarning
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from vislight.core.validate import as_bool
 
 __all__ = ["from_pyvista", "has_shadows", "plotter_lights", "vtk_lights"]
 
@@ -92,8 +93,7 @@ def from_pyvista(light: Any, *, shadows: bool = False) -> Light:
     'camera'
     """
     _check_vtk_light(light)
-    if not isinstance(shadows, bool):
-        raise TypeError(f"shadows must be True or False, got {shadows!r}")
+    shadows = as_bool(shadows, "shadows")
     kind = int(light.GetLightType())
     if kind == _HEADLIGHT:  # VTK places it at the camera, looking at the focal point
         position, focal = np.array([0.0, 0.0, 1.0]), np.zeros(3)

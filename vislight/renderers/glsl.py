@@ -42,6 +42,7 @@ from vislight.core.geometry import unit_rows
 from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
 from vislight.core.limits import gl_light_scale
 from vislight.core.materials import Material
+from vislight.core.validate import as_bool
 from vislight.kernel.specification import specular_exponent
 from vislight.renderers.builtin import total_ambient
 
@@ -798,7 +799,6 @@ def glsl(lighting: Any, material: Material | None = None, *, general: bool = Fal
     >>> "f_att" in glsl(Lighting([PointLight((0, 0, 5), attenuation=(0, 0, 1))]))
     True
     """
-    if not isinstance(general, bool):
-        raise TypeError(f"general must be True or False, got {general!r}")
+    general = as_bool(general, "general")
     spec = spec_for(*effective(lighting, material))  # the rows the shader feeds
     return source(general_spec(spec) if general else spec)

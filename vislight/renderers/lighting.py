@@ -7,7 +7,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from vislight.core.lights import Light
-from vislight.core.validate import as_scalar
+from vislight.core.validate import as_bool, as_scalar
 from vislight.kernel.model import check_lights, check_model
 from vislight.plots.conversion import plotter_lights
 
@@ -74,7 +74,7 @@ class Lighting:
             blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True
         )
         self._interpolation = check_interpolation(interpolation)
-        self._two_sided = _check_bool(two_sided, "two_sided")
+        self._two_sided = as_bool(two_sided, "two_sided")
         # plotter -> backend handle; weak on plotters so a closed plot is not kept alive
         self._applied: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
 
@@ -146,7 +146,7 @@ class Lighting:
 
     @two_sided.setter
     def two_sided(self, value: bool) -> None:
-        self._two_sided = _check_bool(value, "two_sided")
+        self._two_sided = as_bool(value, "two_sided")
         self._changed()
 
     #: The fields of a lighting set-up, as :meth:`replace` and :meth:`__init__` take them.
@@ -335,9 +335,3 @@ class Lighting:
     def _changed(self) -> None:
         for handle in list(self._applied.values()):
             handle.update()
-
-
-def _check_bool(value: Any, field: str) -> bool:
-    if not isinstance(value, bool):
-        raise TypeError(f"{field} must be True or False, got {value!r}")
-    return value

@@ -51,6 +51,7 @@ import vtk
 from vislight.core.diagnostics import actor_label
 from vislight.core.lights import resolve_lights
 from vislight.core.materials import Material
+from vislight.core.validate import as_bool
 from vislight.plots.actors import actor_departures, get_interpolation, get_material
 from vislight.renderers import glsl
 from vislight.renderers.builtin import install_lights
@@ -164,12 +165,8 @@ class ShaderHandle(PlotterHandle):
     def __init__(
         self, plotter: Any, lighting: Any, *, specialize: bool = True, shadows: bool = True
     ) -> None:
-        if not isinstance(specialize, bool):
-            raise TypeError(f"specialize must be True or False, got {specialize!r}")
-        if not isinstance(shadows, bool):
-            raise TypeError(f"shadows must be True or False, got {shadows!r}")
-        self.specialize = specialize
-        self.shadows = shadows
+        self.specialize = as_bool(specialize, "specialize")
+        self.shadows = as_bool(shadows, "shadows")
         self._removed = False
         self._channels: dict[int, int] = {}
         self._current: _ViewShadows | None = None  # the renderer being rendered
