@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from vislight.core.color import ENCODINGS
 from vislight.core.lights import Light
 from vislight.core.limits import check_image_memory
-from vislight.core.validate import as_size, check_open_plotter
+from vislight.core.validate import as_bool, as_size, check_open_plotter
 from vislight.renderers.lighting import Lighting
 from vislight.renderers.raytrace.counts import KINDS
 from vislight.renderers.raytrace.integrator import Tracer
@@ -123,8 +123,7 @@ def raytrace(
     _check_int(max_depth, "max_depth", 0)
     _check_int(samples, "samples", 1)
     scale = _check_int(scale, "scale", 1)
-    if not isinstance(overlays, bool):
-        raise TypeError(f"overlays must be True or False, got {overlays!r}")
+    overlays = as_bool(overlays, "overlays")
     check_open_plotter(plotter)
     if not hasattr(plotter, "renderer") or not hasattr(plotter, "window_size"):
         raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")

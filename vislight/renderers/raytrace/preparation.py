@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from vislight.core.lights import AmbientLight, Light, resolve_lights
 from vislight.core.limits import check_scene_extent
 from vislight.core.materials import Material
+from vislight.core.validate import as_bool
 from vislight.plots.scene import Scene
 from vislight.rays.embree import shared_geometry
 from vislight.renderers.lighting import Lighting
@@ -37,13 +38,11 @@ class Prepared:
         if not isinstance(lighting, Lighting):
             raise TypeError(f"lighting must be a vislight Lighting, got {lighting!r}")
         self.max_depth = _check_int(max_depth, "max_depth", 0)
-        if not isinstance(shadows, bool):
-            raise TypeError(f"shadows must be True or False, got {shadows!r}")
+        shadows = as_bool(shadows, "shadows")
         if not (isinstance(min_weight, int | float) and 0.0 <= float(min_weight) < 1.0):
             raise ValueError(f"min_weight must be in [0, 1), got {min_weight!r}")
         self.min_weight = float(min_weight)
-        if not isinstance(spectral, bool):
-            raise TypeError(f"spectral must be True or False, got {spectral!r}")
+        spectral = as_bool(spectral, "spectral")
         meshes = [m for m in scene.meshes if m.opacity > 0.0]
         if not meshes and not any(p.opacity > 0 for p in scene.points + scene.tubes):
             raise ValueError("scene is empty: every mesh has opacity 0")
