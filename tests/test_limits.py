@@ -1,4 +1,4 @@
-"""vislight.core.limits: what cannot work is refused early, with the numbers."""
+"""Each backend's limits (vislight.renderers.registry): what cannot work is refused early."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pyvista as pv
 import vislight as vl
 from vislight.core import limits
 from vislight.core.limits import ResourceLimitError
+from vislight.renderers import registry
 
 
 def test_huge_raytrace_refused_before_allocating():
@@ -23,7 +24,7 @@ def test_huge_raytrace_refused_before_allocating():
 
 @pytest.mark.parametrize("backend", ["vtk", "shader"])
 def test_gl_window_past_the_framebuffer_limit_refused(backend):
-    pl = pv.Plotter(off_screen=True, window_size=(limits.GL_MAX_SIZE + 1, 16))
+    pl = pv.Plotter(off_screen=True, window_size=(registry.GL_MAX_SIZE + 1, 16))
     pl.add_mesh(pv.Sphere(theta_resolution=6, phi_resolution=6))
     lighting = vl.Lighting([vl.PointLight((0, 0, 5))])
     match = r"16385x16 is larger than the GL backends.*raytrace"
@@ -43,14 +44,17 @@ def test_gl_window_beyond_memory_refused(backend, monkeypatch):
 
 
 def test_memory_estimate_grows_with_pixels_and_samples():
-    per_px = limits.BYTES_PER_PIXEL["raytrace"]
-    assert limits.image_bytes(200, 100, "raytrace") == 200 * 100 * per_px
-    assert limits.image_bytes(10, 10, "vtk", multi_samples=8) > limits.image_bytes(10, 10, "vtk")
+    per_px = registry.REGISTRY["raytrace"].limits.bytes_per_pixel
+    assert registry.image_bytes(200, 100, "raytrace") == 200 * 100 * per_px
+    assert registry.image_bytes(10, 10, "vtk", multi_samples=8) > registry.image_bytes(
+        10, 10, "vtk"
+    )
+    assert registry.image_bytes(10, 10, "raytrace", multi_samples=8) == 100 * per_px
 
 
 @pytest.mark.parametrize("backend", ["vtk", "shader"])
 def test_too_many_lights_refused_with_the_alternative(backend):
-    n = limits.MAX_LIGHTS[backend] + 1
+    n = registry.REGISTRY[backend].limits.max_lights + 1
     lights = [vl.PointLight((i, 0, 5), intensity=0.01) for i in range(n)]
     pl = pv.Plotter(off_screen=True, window_size=(16, 12))
     pl.add_mesh(pv.Sphere(theta_resolution=6, phi_resolution=6))
@@ -61,7 +65,7 @@ def test_too_many_lights_refused_with_the_alternative(backend):
 
 
 def test_ambient_lights_do_not_count():
-    limit = limits.MAX_LIGHTS["vtk"]
+    limit = registry.REGISTRY["vtk"].limits.max_lights
     lights = [vl.AmbientLight(0.001) for _ in range(limit + 5)] + [vl.PointLight((0, 0, 5))]
     pl = pv.Plotter(off_screen=True, window_size=(16, 12))
     pl.add_mesh(pv.Sphere(theta_resolution=6, phi_resolution=6))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib
+import dataclasses
 import logging
 
 import numpy as np
@@ -10,9 +10,7 @@ import pytest
 import pyvista as pv
 
 import vislight as vl
-
-# The module of vl.render (vislight.renderers.dispatch).
-render_module = importlib.import_module("vislight.renderers.dispatch")
+from vislight.renderers import registry
 
 
 def scene(reflective: bool = False, glass: bool = False) -> pv.Plotter:
@@ -63,18 +61,24 @@ def test_effects_ignores_hidden_actors_and_needs_a_lit_surface_for_shadows():
 def test_auto_uses_the_gpu_pipeline_without_global_effects():
     pl = scene()
     res = vl.render(pl, LOCAL)
-    ok, _ = render_module._shader_available()
-    assert res.backend == ("shader" if ok else "vtk")
+    assert res.backend == ("shader" if registry.available("shader") else "vtk")
     assert "no global effect" in res.reason
     assert res.image.shape == (48, 64, 3)
     assert res.image.max() > 0.1
 
 
 def test_auto_falls_back_to_vtk_when_the_shader_backend_cannot_import(monkeypatch):
-    monkeypatch.setattr(render_module, "_shader_available", lambda: (False, "ImportError: x"))
+    def missing():
+        raise ImportError("x")
+
+    shader = dataclasses.replace(registry.REGISTRY["shader"], loader=missing)
+    monkeypatch.setitem(registry.REGISTRY, "shader", shader)
     res = vl.render(scene(), LOCAL)
     assert res.backend == "vtk"
-    assert "shader backend unavailable" in res.reason
+    assert "shader backend unavailable, ImportError: x; VTK's built-in pipeline" in res.reason
+    # shadows alone then go to the ray tracer, and the reason says why
+    res = vl.render(scene(), [vl.PointLight((2, -2, 3))], max_depth=0)
+    assert res.backend == "raytrace" and "shader backend unavailable" in res.reason
 
 
 def test_auto_ray_traces_global_effects_and_says_why(caplog):

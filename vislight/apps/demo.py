@@ -18,10 +18,9 @@ from vislight.renderers import registry
 
 __all__ = ["demo_lighting", "demo_plotter", "parse_size", "render_demo"]
 
-PLOTTER_BACKENDS = registry.PLOTTER_BACKENDS
-#: ``vislight demo --backend``: the plotter backends, the ray tracer, and "auto"
-#: (the ray tracer when a global effect is called for, see :func:`vislight.render`).
-BACKENDS = (*PLOTTER_BACKENDS, *registry.names("image"), "auto")
+#: ``vislight demo --backend``: "auto", the plotter backends and the ray tracer
+#: (:func:`vislight.renderers.registry.choices`; "auto" is :func:`vislight.render`'s rule).
+CHOICES = registry.choices("plotter", "image")
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -158,11 +157,11 @@ def render_demo(
     from vislight.io.output import check_output, image_path, write_image
 
     t0 = time.perf_counter()
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend not in CHOICES:
+        raise ValueError(f"backend must be one of {CHOICES}, got {backend!r}")
     output = check_output(image_path(output))  # refused before any work
     lighting = demo_lighting()
-    if backend not in PLOTTER_BACKENDS:
+    if backend not in registry.names("plotter"):
         from vislight.renderers.dispatch import render
 
         pl = demo_plotter(size, multi_samples=0, reflective_floor=True)
@@ -191,7 +190,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--backend",
         default="shader",
-        choices=BACKENDS,
+        choices=CHOICES,
         help="shader (docs/model.md exactly; default), vtk (VTK's own pipeline), raytrace "
         "(shadows and a reflective floor), auto (the cheapest that gives the effects)",
     )

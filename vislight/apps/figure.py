@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.apps.demo import BACKENDS, parse_size
+from vislight.apps.demo import CHOICES, parse_size
 from vislight.core.diagnostics import plain
 
 __all__ = ["render_file", "report_plotter", "studio_lighting"]
@@ -197,8 +197,8 @@ def render_file(
     from vislight.renderers.dispatch import render
 
     t0 = time.perf_counter()
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend not in CHOICES:
+        raise ValueError(f"backend must be one of {CHOICES}, got {backend!r}")
     out = check_output(image_path(output))  # refused before any work
     src = Path(path)
     mesh = read_mesh(src)  # one named error for a missing, empty, corrupt or unknown file
@@ -282,7 +282,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scalars", default=None, help="colour by this point or cell array")
     parser.add_argument("--cmap", default="viridis", help="colormap for --scalars")
     parser.add_argument("--size", default="1600x1200", help="WxH in pixels (default 1600x1200)")
-    parser.add_argument("--backend", default="auto", choices=BACKENDS)
+    parser.add_argument("--backend", default="auto", choices=CHOICES)
     parser.add_argument("--samples", type=int, default=4, help="rays per pixel when ray tracing")
     parser.add_argument("--material", default=None, help="a preset name, e.g. gold")
     parser.add_argument("--no-shadows", action="store_true", help="no shadow from the key light")

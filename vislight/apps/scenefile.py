@@ -41,6 +41,8 @@ from typing import Any
 
 import numpy as np
 
+from vislight.renderers import registry
+
 __all__ = [
     "SceneFileError",
     "SceneSpec",
@@ -57,8 +59,9 @@ __all__ = [
 #: Scene-file format version written by :func:`save_scene`.
 VERSION = 1
 
-#: Renderers a scene may ask for (as :func:`vislight.render`, plus ``"vtk"``/``"shader"``).
-BACKENDS = ("auto", "raytrace", "shader", "vtk")
+#: Renderers a scene may ask for: those of :func:`vislight.render` (the registry's plotter
+#: and image backends, and "auto").
+RENDERERS = registry.choices("plotter", "image")
 
 #: Camera views a scene may name (PyVista's ``camera_position`` strings).
 VIEWS = ("iso", "xy", "xz", "yz", "yx", "zx", "zy")
@@ -465,7 +468,7 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
     if "version" in raw:
         chk.check(("version",), raw["version"], _choice([VERSION]))
     out: dict[str, Any] = {}
-    rules = {"size": _size, "backend": _choice(BACKENDS), "samples": _int(1, 4096),
+    rules = {"size": _size, "backend": _choice(RENDERERS), "samples": _int(1, 4096),
              "max_depth": _int(0, 64), "seed": _int(0), "shadows": _bool,
              "encoding": _choice(("linear", "srgb")), "background": _colour}  # fmt: skip
     for key, default in DEFAULTS.items():

@@ -7,6 +7,6 @@ VTK's own state). The registry of backends is :mod:`vislight.renderers.registry`
 
 from __future__ import annotations
 
-from vislight.renderers.registry import BACKENDS, get_backend
+from vislight.renderers.registry import BACKENDS, REGISTRY, Backend
 
-__all__ = ["BACKENDS", "get_backend"]
+__all__ = ["BACKENDS", "REGISTRY", "Backend"]

@@ -24,11 +24,7 @@ from vislight.renderers import registry
 from vislight.renderers.lighting import Lighting
 from vislight.renderers.result import RenderResult
 
-__all__ = ["BACKENDS", "GLOBAL_EFFECTS", "Effects", "RenderResult", "effects", "render"]
-
-#: What :func:`render` accepts as ``backend``: ``"auto"`` and the registry's image and
-#: plotter backends (:mod:`vislight.renderers.registry`).
-BACKENDS = ("auto", *sorted(registry.names("image", "plotter")))
+__all__ = ["GLOBAL_EFFECTS", "Effects", "RenderResult", "effects", "render"]
 
 _log = logging.getLogger("vislight")
 
@@ -41,15 +37,6 @@ def _as_lighting(lighting: Lighting | Light | Sequence[Light]) -> Lighting:
     ):
         return Lighting(lighting)
     raise TypeError(f"lighting must be a Lighting or lights, got {lighting!r}")
-
-
-def _shader_available() -> tuple[bool, str]:
-    try:
-        registry.load("shader")
-    except registry.BackendUnavailable as exc:  # any import failure: not usable here
-        cause = exc.__cause__
-        return False, f"{type(cause).__name__}: {cause}"
-    return True, ""
 
 
 def render(
@@ -68,11 +55,12 @@ def render(
     ----------
     plotter : pyvista.Plotter
     lighting : Lighting, Light or sequence of Light
-    backend : {"auto", "raytrace", "shader", "vtk"}
-        ``"auto"``: the ray tracer when :func:`effects` names a global effect other
-        than shadows (reflection, refraction), else the ``"shader"`` backend, which
-        draws exact shadows (``"vtk"`` if it cannot be imported: then shadows are
-        ray traced).
+    backend : {"auto", "vtk", "shader", "raytrace"}
+        ``"auto"``: the registry's one rule (:func:`vislight.renderers.registry.auto`),
+        the cheapest backend that draws every global effect :func:`effects` names: the
+        ray tracer for reflection and refraction, else the ``"shader"`` backend, which
+        draws exact shadows (``"vtk"`` if it cannot be imported: then shadows are ray
+        traced).
     shadows : bool, optional
         ``False`` turns shadows off (they then call for nothing); ``None`` or
         ``True`` leaves them to each light's ``shadows`` flag: on by default for the
@@ -105,8 +93,9 @@ def render(
     >>> res.backend, res.effects.global_effects
     ('raytrace', ('shadows', 'reflection'))
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    allowed = registry.choices("plotter", "image")
+    if backend not in allowed:
+        raise ValueError(f"backend must be one of {allowed}, got {backend!r}")
     if shadows is not None and not isinstance(shadows, bool):
         raise TypeError(f"shadows must be True, False or None, got {shadows!r}")
     lighting = _as_lighting(lighting)
@@ -115,24 +104,10 @@ def render(
         eff = eff.without_shadows()
     chosen = backend
     if backend == "auto":
-        shader_ok = _shader_available()
-        if eff.global_effects == ("shadows",) and shader_ok[0]:
-            # the shader backend draws exact shadows (docs/shader.md, "Shadows")
-            chosen = "shader"
-            reason = "only shadows called for: the shader backend draws them exactly"
-        elif eff.needs_raytracing:
-            chosen = "raytrace"
-            reason = f"global effects called for: {', '.join(eff.global_effects)}"
-        else:
-            ok, why = shader_ok
-            chosen = "shader" if ok else "vtk"
-            reason = "no global effect called for: the local model on the GPU pipeline"
-            if not ok:
-                reason += f" (shader backend unavailable, {why}; VTK's built-in pipeline)"
+        chosen, reason = registry.auto(eff.global_effects)
     else:
         reason = f"backend {backend!r} asked for"
-        drawn = {"raytrace": eff.global_effects, "shader": ("shadows",)}.get(backend, ())
-        missing = [e for e in eff.global_effects if e not in drawn]
+        missing = registry.REGISTRY[backend].missing(eff.global_effects)
         if missing:
             reason += f" (global effects not rendered by it: {', '.join(missing)})"
     # scale and alpha mean the same on every backend (a GL screenshot scaled as PyVista's

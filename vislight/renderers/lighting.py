@@ -246,17 +246,17 @@ class Lighting:
         Applying again with another backend replaces the first. Returns the
         backend's handle.
         """
-        from vislight.core.limits import check_backend_limits
         from vislight.core.validate import check_open_plotter
         from vislight.plots.nonfinite import clean_plotter
-        from vislight.renderers.registry import get_backend
+        from vislight.renderers.registry import backend as registered
 
-        module = get_backend(backend)
+        entry = registered(backend, "plotter")
+        apply = entry.load()
         check_open_plotter(plotter)  # a pyvista.Plotter, not closed
-        check_backend_limits(plotter, self, backend)  # light count, window size, memory
+        entry.check(plotter, self)  # light count, window size, memory
         clean_plotter(plotter)  # NaN/Inf points are not drawn, with a warning
         self.remove(plotter)
-        handle = module.apply(plotter, self)
+        handle = apply(plotter, self)
         self._applied[plotter] = handle
         return handle
 

@@ -45,16 +45,17 @@ import numpy as np
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from vislight.core.materials import PRESETS, Material
 from vislight.kernel.model import MODELS
+from vislight.renderers import registry
 from vislight.renderers.lighting import INTERPOLATIONS, Lighting
 
 __all__ = [
-    "BACKENDS",
     "COMPARISONS",
     "IGNORED",
     "LIGHT_KINDS",
     "MAX_LIGHTS",
     "MESHES",
     "PARAMETERS",
+    "RENDERERS",
     "SCENES",
     "LabError",
     "LabState",
@@ -65,8 +66,8 @@ __all__ = [
 
 #: Meshes of the lab (each generated, none downloaded).
 MESHES = ("sphere", "plane", "torus")
-#: Renderers a view can use.
-BACKENDS = ("shader", "vtk")
+#: Renderers a view can use: the registry's plotter backends, cheapest first.
+RENDERERS = tuple(n for n in registry.AUTO_ORDER if n in registry.names("plotter"))
 #: What the right-hand view may change (``none``: one view).
 COMPARISONS = ("none", "model", "interpolation", "backend", "resolution")
 #: Kinds of a light (a second light may also be ``none``).
@@ -328,7 +329,7 @@ PARAMETERS: tuple[Param, ...] = (
           "Flat, Gouraud, Phong", minimum=3, maximum=512, slider=(3, 160, 1)),
     Param("backend", "choice", "shader",
           "renderer: vislight's GLSL (the model exactly) or VTK's built-in pipeline",
-          choices=BACKENDS),
+          choices=RENDERERS),
     Param("model", "choice", "phong", "specular model: (r.v)^alpha or (n.h)^(k alpha)",
           "The colour of a point", choices=MODELS, group="model"),
     Param("k", "float", 4.0, "Blinn-Phong's k in (n.h)^(k alpha)", "The colour of a point",
@@ -366,7 +367,7 @@ PARAMETERS: tuple[Param, ...] = (
     Param("against", "choice", "auto",
           "the right-hand view's value of that choice (auto: the other one, or a quarter of "
           "the resolution)",
-          choices=tuple(dict.fromkeys(("auto", *MODELS, *INTERPOLATIONS, *BACKENDS))),
+          choices=tuple(dict.fromkeys(("auto", *MODELS, *INTERPOLATIONS, *RENDERERS))),
           group="compare"),
 )  # fmt: skip
 
@@ -662,7 +663,7 @@ def _cross_checks(values: Mapping[str, Any]) -> list[str]:
     """Checks between parameters (each message names them)."""
     out = []
     choice, against = values["compare"], values["against"]
-    domains = {"model": MODELS, "interpolation": INTERPOLATIONS, "backend": BACKENDS}
+    domains = {"model": MODELS, "interpolation": INTERPOLATIONS, "backend": RENDERERS}
     if choice in domains and against != "auto" and against not in domains[choice]:
         out.append(
             f"against must be auto or one of {', '.join(domains[choice])} when compare is "

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 from vislight.renderers import registry
-from vislight.renderers.registry import BackendUnavailable
+from vislight.renderers.registry import BACKENDS, BackendUnavailable
 
 __all__ = [
     "BACKENDS",
@@ -20,10 +20,6 @@ __all__ = [
     "load",
     "resolve_backend",
 ]
-
-#: Backends :func:`render_panel` knows: ``"auto"`` and every backend of the one registry
-#: (:mod:`vislight.renderers.registry`).
-BACKENDS = ("auto", *registry.names())
 
 
 def available(backend: str) -> bool:
@@ -40,7 +36,9 @@ def available(backend: str) -> bool:
 
 
 def resolve_backend(backend: str) -> str:
-    """``"auto"`` -> ``"shader"`` when installed, else ``"vtk"``; others unchanged.
+    """``"auto"`` -> the registry's rule for a panel (no global effect: ``"shader"``
+    when installed, else ``"vtk"``; :func:`vislight.renderers.registry.auto`); others
+    unchanged.
 
     Examples
     --------
@@ -50,7 +48,7 @@ def resolve_backend(backend: str) -> str:
     """
     _check_backend(backend)
     if backend == "auto":
-        return "shader" if available("shader") else "vtk"
+        return registry.auto()[0]
     return backend
 
 

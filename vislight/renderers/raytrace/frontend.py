@@ -12,12 +12,12 @@ from numpy.typing import NDArray
 
 from vislight.core.color import ENCODINGS
 from vislight.core.lights import Light
-from vislight.core.limits import check_image_memory
 from vislight.core.validate import as_bool, as_size, check_open_plotter
 from vislight.renderers.lighting import Lighting
 from vislight.renderers.raytrace.counts import KINDS
 from vislight.renderers.raytrace.integrator import Tracer
 from vislight.renderers.raytrace.preparation import _check_int
+from vislight.renderers.registry import check_image_memory
 from vislight.renderers.result import RenderResult
 
 

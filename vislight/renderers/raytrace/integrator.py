@@ -38,7 +38,6 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from vislight.core.limits import check_image_memory
 from vislight.core.validate import as_size
 from vislight.plots.textures import modulate
 from vislight.rays.threads import default_threads, sample_offsets
@@ -50,6 +49,7 @@ from vislight.renderers.raytrace.preparation import Prepared, _check_int
 from vislight.renderers.raytrace.secondary import SecondaryRays
 from vislight.renderers.raytrace.shadow import ShadowRays
 from vislight.renderers.raytrace.surface import SurfaceShading, _primitive_colors
+from vislight.renderers.registry import check_image_memory
 from vislight.renderers.result import RenderResult
 
 

@@ -11,12 +11,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vislight.core.lights import AmbientLight, Light, resolve_lights
-from vislight.core.limits import check_scene_extent
 from vislight.core.materials import Material
 from vislight.core.validate import as_bool
 from vislight.plots.scene import Scene
 from vislight.rays.embree import shared_geometry
 from vislight.renderers.lighting import Lighting
+from vislight.renderers.registry import check_scene_extent
 from vislight.spectral.products import effective_lights
 
 
