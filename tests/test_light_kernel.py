@@ -24,6 +24,8 @@ def _assert_same(a: lk.LightSample, b: lk.LightSample) -> None:
         np.testing.assert_allclose(y, x, err_msg=f, **TOL)
     np.testing.assert_array_equal(a.reach, b.reach)
     np.testing.assert_array_equal(a.front, b.front)
+    np.testing.assert_array_equal(a.point, b.point)
+    assert a.distant is b.distant
 
 
 coord = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
@@ -140,6 +142,17 @@ def sample(request):
 
 UP = np.array([[0.0, 0.0, 1.0]])
 ORIGIN = np.zeros((1, 3))
+
+
+def test_the_sample_carries_the_lights_point_and_whether_it_is_distant(sample):
+    # pbrt's SampleLi: the light's point, so that no renderer asks the light's type again
+    spot = sample(vl.SpotLight((0, 0, 2), (0, 0, -1)), ORIGIN, UP, UP)
+    assert spot.point.tolist() == [0.0, 0.0, 2.0] and spot.distant is False
+    assert spot.distance.tolist() == [2.0]
+    sun = sample(vl.DistantLight((1, 0, -1)), ORIGIN, UP, UP)
+    assert sun.distant is True and np.isinf(sun.distance).all()
+    np.testing.assert_allclose(sun.point, [-(0.5**0.5), 0.0, 0.5**0.5])
+    np.testing.assert_array_equal(sun.point, sun.l[0])  # the direction to it
 
 
 def test_zero_normal_gives_nothing(sample):

@@ -203,7 +203,12 @@ def saturate(r0, g0, b0):  # pragma: no cover
 
 
 def sample(lp, P, N, V, blinn, expo, L, D, F, R, out_reach, out_front):  # pragma: no cover
-    """:func:`one` at every point; ``N``, ``V`` unit (or zero) rows; ``R``: f_spot, n.l, S."""
+    """:func:`one` at every point; ``N``, ``V`` unit (or zero) rows; ``R``: f_spot, n.l, S.
+
+    ``D`` is the distance to the light (``inf`` for a distant one); the light's point and
+    the distant flag of :class:`~vislight.kernel.specification.LightSample` are the packed
+    row's ``lp[1:4]`` and ``lp[0] == 0``, read by the caller.
+    """
     for i in prange(P.shape[0]):
         j = i if V.shape[0] > 1 else i - i
         nx, ny, nz = N[i, 0], N[i, 1], N[i, 2]

@@ -42,6 +42,10 @@ from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, 
 from vislight.core.validate import as_finite
 
 __all__ = [
+    "DISTANT",
+    "KIND_NAMES",
+    "POINT",
+    "SPOT",
     "TINY",
     "LightSample",
     "compiled",
@@ -62,6 +66,8 @@ TINY = 1e-12
 
 #: Light kinds in a packed light row (:func:`pack_lights`).
 DISTANT, POINT, SPOT = 0.0, 1.0, 2.0
+#: A packed row's kind -> the light's ``kind`` name.
+KIND_NAMES = {DISTANT: "distant", POINT: "point", SPOT: "spot"}
 #: Columns of a packed row: kind; q (point, spot) or l (distant); spot axis u;
 #: cos(theta_c); spot exponent e; a, b, c; attenuated (0/1); max(1, |q|_inf).
 _NCOL = 14
@@ -158,6 +164,14 @@ class LightSample:
     specular : ndarray
         ``S``: ``max(r.v, 0)^alpha`` or ``max(n.h, 0)^(k alpha)`` where ``front`` (and
         ``v + l != 0``), 1 there for a zero exponent, else 0.
+    point : ndarray, (3,)
+        The light's point ``q`` (point and spot lights); for a distant light ``l``, the
+        direction to its point at infinity (OpenGL's light position with ``w = 0``).
+    distant : bool
+        The light is distant: ``point`` is a direction and ``distance`` is ``inf``.
+        With ``point`` and ``distance``, what pbrt's ``SampleLi`` gives of the light's
+        point: a shadow ray runs from ``p`` along ``l`` for ``distance`` (no end if
+        ``distant``); no renderer asks the light's type again.
     """
 
     l: NDArray[np.float64]  # noqa: E741 - the model's name
@@ -168,6 +182,8 @@ class LightSample:
     reach: NDArray[np.bool_]
     front: NDArray[np.bool_]
     specular: NDArray[np.float64]
+    point: NDArray[np.float64]
+    distant: bool
 
     @property
     def weight(self) -> NDArray[np.float64]:
@@ -216,6 +232,8 @@ def sample_light(
     ...                  np.array([[0.0, 0, 1], [0, 0, -1]]), np.array([0.0, 0, 1]))
     >>> s.front.tolist(), s.n_dot_l.tolist()
     ([True, False], [1.0, -1.0])
+    >>> s.distant, s.point.tolist()  # the direction to the light's point at infinity
+    (True, [-0.0, -0.0, 1.0])
     """
     (row,) = pack_lights([light])
     p = np.asarray(points, dtype=np.float64)
@@ -272,7 +290,8 @@ def sample_light(
             spec = np.where(defined, 1.0, 0.0)  # alpha = 0: S = 1 where n.l > 0
         else:
             spec = np.where(defined, np.power(base, expo), 0.0)  # underflows to 0
-    return LightSample(l_vec, dist, f_att, f_spot, n_dot_l, reach, front, spec)
+    q, far = row[1:4].copy(), bool(kind == DISTANT)
+    return LightSample(l_vec, dist, f_att, f_spot, n_dot_l, reach, front, spec, q, far)
 
 
 # --- the compiled form (vislight/kernel/compiled.py) -------------------------------------
@@ -371,7 +390,10 @@ def sample_light_compiled(
     par = npts >= PARALLEL_MIN if parallel is None else parallel
     fn = compiled()["sample" if par else "sample_serial"]
     fn(lp, p, n, v, model == "blinn-phong", expo, L, D, F, R, reach, front)
-    return LightSample(L, D, F, R[:, 0].copy(), R[:, 1].copy(), reach, front, R[:, 2].copy())
+    return LightSample(
+        L, D, F, R[:, 0].copy(), R[:, 1].copy(), reach, front, R[:, 2].copy(), lp[1:4].copy(),
+        bool(lp[0] == DISTANT),
+    )  # fmt: skip
 
 
 @dataclasses.dataclass
