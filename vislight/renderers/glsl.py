@@ -39,11 +39,11 @@ from typing import Any
 import numpy as np
 
 from vislight.core.geometry import unit_rows
-from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
+from vislight.core.lights import resolve_lights
 from vislight.core.limits import gl_light_scale
 from vislight.core.materials import Material
 from vislight.core.validate import as_bool
-from vislight.kernel.specification import specular_exponent
+from vislight.kernel.specification import DISTANT, KIND_NAMES, SPOT, pack_lights, specular_exponent
 from vislight.renderers.builtin import total_ambient
 
 __all__ = [
@@ -236,17 +236,10 @@ def spec_for(
     mat_spec = True if material is None else material.has_specular
     out = []
     channels = shadow_channels(lighting) if shadows is None else dict(shadows)
-    for index, light in enumerate(lighting.lights):
-        if isinstance(light, AmbientLight):
-            continue  # folded into the ambient uniform vl_A
-        if isinstance(light, SpotLight):
-            kind = "spot"
-        elif isinstance(light, PointLight):
-            kind = "point"
-        elif isinstance(light, DistantLight):
-            kind = "distant"
-        else:  # pragma: no cover - Lighting admits only these
-            raise TypeError(f"unsupported light {light!r}")
+    lit = [(i, x) for i, x in enumerate(lighting.lights) if x.kind != "ambient"]  # A: vl_A
+    rows = pack_lights([x for _, x in lit])  # the one light-kind dispatch
+    for (index, light), row in zip(lit, rows, strict=True):
+        kind = KIND_NAMES[row[0]]
         specular = bool(mat_spec and light.matrix[2].any())
         lit = specular or bool(light.matrix[1].any())  # no terms: nothing to shadow
         out.append(
@@ -345,18 +338,19 @@ def light_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
     [0.3, 0.3, 0.3]
     """
     out: dict[str, Any] = {"vl_A": total_ambient(lighting.lights)}
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
+    lights = [x for x in lighting.lights if x.kind != "ambient"]
+    rows = pack_lights(lights)
+    for i, (light, ls, row) in enumerate(zip(lights, spec.lights, rows, strict=True)):
         m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
         out[f"vl_Ld{i}"] = m[1]
         if ls.specular:
             out[f"vl_Ls{i}"] = m[2]
         if ls.attenuated:
-            out[f"vl_att{i}"] = np.asarray(light.attenuation)
+            out[f"vl_att{i}"] = np.asarray(light.attenuation)  # (1, 0, 0) for a distant light
         if ls.kind in ("spot", "general"):
-            is_spot = isinstance(light, SpotLight)
-            out[f"vl_cos{i}"] = light.cos_cutoff if is_spot else _NO_CONE
-            out[f"vl_exp{i}"] = light.exponent if is_spot else 0.0
+            is_spot = row[0] == SPOT
+            out[f"vl_cos{i}"] = float(row[7]) if is_spot else _NO_CONE
+            out[f"vl_exp{i}"] = float(row[8]) if is_spot else 0.0
     return out
 
 
@@ -383,24 +377,22 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
     rot, shift = view[:3, :3], view[:3, 3]
     out: dict[str, Any] = {"vl_parallel": 1.0 if camera.GetParallelProjection() else 0.0}
     # camera-frame lights placed at this camera (docs/model.md), every render
-    lights = [
-        x for x in resolve_lights(lighting.lights, camera) if not isinstance(x, AmbientLight)
-    ]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
-        if isinstance(light, DistantLight):
-            l_vc = unit_rows(rot @ -light.direction, 1e-12)
+    rows = pack_lights(resolve_lights(lighting.lights, camera))  # ambient lights skipped
+    for i, (row, ls) in enumerate(zip(rows, spec.lights, strict=True)):
+        if row[0] == DISTANT:
+            l_vc = unit_rows(rot @ row[1:4], 1e-12)  # l = -normalize(w)
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
             else:
                 out[f"vl_W{i}"] = l_vc
         else:
-            q_vc = rot @ light.position + shift
+            q_vc = rot @ row[1:4] + shift
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(q_vc, 1.0)
             else:
                 out[f"vl_P{i}"] = q_vc
         if ls.kind in ("spot", "general"):
-            axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
+            axis = row[4:7] if row[0] == SPOT else np.array([0.0, 0, -1])
             out[f"vl_U{i}"] = unit_rows(rot @ axis, 1e-12)
     return out
 
@@ -446,7 +438,7 @@ def shadow_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
     {'vl_str0': 1.0}
     """
     out: dict[str, Any] = {}
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
+    lights = [x for x in lighting.lights if x.kind != "ambient"]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         if ls.shadow >= 0:
             out[f"vl_str{i}"] = float(light.shadow_strength)
