@@ -29,9 +29,10 @@ import numpy as np
 import pyvista as pv
 
 from vislight.core.diagnostics import actor_label, plain
-from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from vislight.core.lights import Light
 from vislight.core.limits import GL_MAX_LIGHT_VALUE, gl_light_scale
 from vislight.core.materials import Material
+from vislight.kernel.specification import DISTANT, SPOT, pack_lights
 from vislight.plots.actors import actor_departures, get_interpolation, get_material, has_material
 from vislight.renderers.handle import PlotterHandle, unlit_if_lines_only
 
@@ -59,8 +60,9 @@ def to_vtk_light(light: Light) -> pv.Light:
     >>> to_vtk_light(SpotLight((0, 0, 5), (0, 0, -1), cutoff=25)).cone_angle
     25.0
     """
-    if isinstance(light, AmbientLight):
+    if light.kind == "ambient":
         raise TypeError("an AmbientLight has no vtkLight; it is folded into the materials")
+    (row,) = pack_lights([light])  # kind, q or l, spot axis u, cos, e, a, b, c
     camera = light.frame == "camera"
     if is_headlight(light):
         vl = pv.Light(light_type="headlight")  # VTK places it at the camera every render
@@ -71,23 +73,21 @@ def to_vtk_light(light: Light) -> pv.Light:
     vl.SetSpecularColor(*light.specular)
     vl.SetIntensity(light.intensity * gl_light_scale(light))  # float32 in VTK's shaders
     vl.SetShadowAttenuation(light.shadow_strength)  # docs/model.md "Shadows"
-    if isinstance(light, DistantLight):
+    if row[0] == DISTANT:
         vl.SetPositional(False)
-        vl.SetPosition(*(-light.direction))
+        vl.SetPosition(*row[1:4])  # l = -w: VTK's light shines from its position to 0
         vl.SetFocalPoint(0.0, 0.0, 0.0)
-    elif isinstance(light, PointLight):
+    else:
         vl.SetPositional(True)
-        vl.SetPosition(*light.position)
-        vl.SetAttenuationValues(*light.attenuation)
-        if isinstance(light, SpotLight):
-            vl.SetFocalPoint(*(light.position + light.direction))
+        vl.SetPosition(*row[1:4])
+        vl.SetAttenuationValues(*row[9:12])
+        if row[0] == SPOT:
+            vl.SetFocalPoint(*(row[1:4] + row[4:7]))
             vl.SetConeAngle(min(light.cutoff, _MAX_VTK_CONE))
-            vl.SetExponent(light.exponent)
+            vl.SetExponent(row[8])
         else:
-            vl.SetFocalPoint(*(light.position + np.array([0.0, 0.0, -1.0])))
+            vl.SetFocalPoint(*(row[1:4] + np.array([0.0, 0.0, -1.0])))
             vl.SetConeAngle(180.0)  # >= 90: a point light, no cone
-    else:  # pragma: no cover
-        raise TypeError(f"unsupported light {light!r}")
     return vl
 
 
@@ -101,7 +101,7 @@ def is_headlight(light: Light) -> bool:
     True
     """
     return (
-        isinstance(light, DistantLight)
+        light.kind == "distant"
         and light.frame == "camera"
         and bool(np.allclose(light.direction, (0.0, 0.0, -1.0), rtol=0.0, atol=1e-12))
     )
@@ -119,7 +119,7 @@ def install_lights(renderer: Any, lighting: Any) -> None:
     renderer.AutomaticLightCreationOff()
     count = 0
     for light in lighting.lights:
-        if not isinstance(light, AmbientLight):
+        if light.kind != "ambient":
             renderer.AddLight(to_vtk_light(light))
             count += 1
     if count == 0:
@@ -234,7 +234,7 @@ def departures(lighting: Any) -> list[str]:
             "VTK's OpenGL2 mapper has no per-vertex (Gouraud) stage: it renders per-fragment "
             "Phong; use backend='shader' for Gouraud"
         )
-    lit = [(i, x) for i, x in enumerate(lighting.lights) if not isinstance(x, AmbientLight)]
+    lit = [(i, x) for i, x in enumerate(lighting.lights) if x.kind != "ambient"]
     for i, light in lit:
         if not np.array_equal(light.specular, light.diffuse):
             out.append(
