@@ -38,8 +38,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from vislight.core.lights import AmbientLight, DistantLight, Light
-from vislight.kernel.specification import pack_lights
+from vislight.core.lights import Light
+from vislight.kernel.specification import DISTANT, pack_lights
 
 __all__ = [
     "Occluders",
@@ -68,7 +68,7 @@ def casts_shadows(light: Light) -> bool:
     >>> casts_shadows(vl.PointLight()), casts_shadows(vl.PointLight(shadows=False))
     (True, False)
     """
-    if isinstance(light, AmbientLight) or not light.shadows:
+    if light.kind == "ambient" or not light.shadows:
         return False
     return light.shadow_strength > 0.0 and bool(light.matrix[1:].any())
 
@@ -95,8 +95,8 @@ def light_samples(light: Light, samples: int | None = None) -> int:
 
 def _half_angle(light: Light) -> float | None:
     """Half the angular diameter of a sun in radians (``None``: no size)."""
-    angle = float(getattr(light, "angle", 0.0) or 0.0)
-    return np.radians(angle) / 2.0 if isinstance(light, DistantLight) and angle > 0 else None
+    angle = float(getattr(light, "angle", 0.0) or 0.0)  # a DistantLight's only
+    return np.radians(angle) / 2.0 if angle > 0 else None
 
 
 def cone_directions(axis: NDArray, cos_max: NDArray | float, samples: int) -> NDArray:
@@ -331,7 +331,8 @@ def sampled_visibility(
     from vislight.shadows import _kernels as kern
 
     n_s = light_samples(light, samples)
-    distant = isinstance(light, DistantLight)
+    row = pack_lights([light])[0]  # kind, q or l, ...
+    distant = bool(row[0] == DISTANT)
     half = _half_angle(light)
     radius = 0.0 if distant else float(getattr(light, "radius", 0.0) or 0.0)
     fr, phi = _spiral(n_s)
@@ -341,7 +342,7 @@ def sampled_visibility(
     o, d, t, below, need = kern.light_rays(
         np.asarray(idx, dtype=np.int64), np.ascontiguousarray(p, dtype=np.float64),
         np.ascontiguousarray(face_normals, dtype=np.float64),
-        np.ascontiguousarray(origins, dtype=np.float64), pack_lights([light])[0], distant,
+        np.ascontiguousarray(origins, dtype=np.float64), row, distant,
         radius, float(np.cos(half)) if half is not None else 1.0, fr, phi,
         np.asarray(geometry.center, dtype=np.float64), float(geometry.eps),
         np.asarray(home, dtype=np.int64), boxes, planar,
@@ -398,9 +399,10 @@ def _spiral(samples: int) -> tuple[NDArray, NDArray]:
 
 def _towards(light: Light, p: NDArray) -> NDArray:
     """Unit vectors from the points towards the light (its centre)."""
-    if isinstance(light, DistantLight):
-        return np.ascontiguousarray(np.broadcast_to(-light.direction, p.shape), dtype=np.float64)
-    to = light.position - p
+    row = pack_lights([light])[0]  # q, or l = -w for a distant light
+    if row[0] == DISTANT:
+        return np.ascontiguousarray(np.broadcast_to(row[1:4], p.shape), dtype=np.float64)
+    to = row[1:4] - p
     d = np.sqrt(np.einsum("ij,ij->i", to, to))[:, None]
     return np.divide(to, d, out=np.tile([0.0, 0.0, 1.0], (p.shape[0], 1)), where=d > 0)
 
@@ -807,12 +809,13 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
     cache = geometry.__dict__.setdefault("_vislight_light_maps", {})
     keys, kinds = [], np.zeros(len(lights), np.int64)
     frames = np.zeros((len(lights), 12))
-    for k, light in enumerate(lights):
-        if counts[k] != 1 or k >= _MAPS_PER_FRAME:
+    rows = pack_lights(lights)  # kind, q or l = -w, ...
+    for k, (count, row) in enumerate(zip(counts, rows, strict=True)):
+        if count != 1 or k >= _MAPS_PER_FRAME:
             keys.append(None)
             continue
-        distant = isinstance(light, DistantLight)
-        vec = light.direction if distant else light.position
+        distant = bool(row[0] == DISTANT)
+        vec = -row[1:4] if distant else row[1:4]  # w or q
         key = ("distant" if distant else "point", *np.asarray(vec, dtype=np.float64).tolist())
         keys.append(key)
         if key not in cache:
@@ -828,8 +831,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
             lo, hi = np.asarray(toff[:-1], np.int64), np.asarray(toff[1:], np.int64)
             near = 64.0 * float(geometry.eps)
             if distant:
-                wdir = np.asarray(light.direction, dtype=np.float64)
-                wdir = wdir / np.linalg.norm(wdir)
+                wdir = vec / np.linalg.norm(vec)
                 e1, e2 = (b[0] for b in _basis(-wdir[None, :]))
                 x, y = geometry.points @ e1, geometry.points @ e2
                 span = max(float(np.ptp(x)), float(np.ptp(y)), 1e-300) * (1.0 + 1e-6)
@@ -840,7 +842,7 @@ def _light_maps(geometry: Any, lights: Sequence[Light], counts: NDArray) -> tupl
                                           lo, hi, *edges, size, near, parts)  # fmt: skip
                 entry = (2, frame, depth)
             else:
-                pos = np.array(light.position, dtype=np.float64)  # writable: one signature
+                pos = np.array(vec, dtype=np.float64)  # writable: one signature
                 depth = kern.light_depths(1, pos, np.zeros(12), geometry.points, geometry.tris,
                                           lo, hi, *edges, size, near, parts)  # fmt: skip
                 entry = (1, np.zeros(12), depth)
@@ -874,11 +876,12 @@ def _light_arrays(lights: Sequence[Light], samples: int | None) -> tuple:
     cos_sun = np.ones(k)
     fr = np.zeros((k, top))
     phi = np.zeros((k, top))
-    for i, light in enumerate(lights):
-        distant[i] = isinstance(light, DistantLight)
+    rows = pack_lights(lights)  # kind, q or l, ...
+    for i, (light, row) in enumerate(zip(lights, rows, strict=True)):
+        distant[i] = row[0] == DISTANT
         half = _half_angle(light)
         if not distant[i]:
-            pos[i] = light.position
+            pos[i] = row[1:4]
             radius[i] = float(getattr(light, "radius", 0.0) or 0.0)
         if half is not None:
             cos_sun[i] = np.cos(half)
