@@ -7,7 +7,6 @@ import time
 
 import numpy as np
 
-from vislight.core.lights import AmbientLight
 from vislight.kernel.specification import (
     pack_lights,
     specular_exponent,
@@ -57,7 +56,7 @@ class OnePassFrame:
             lights, material, _ = self.shading[mi]
             if mesh.material.transmission != 0:  # the global terms: the mesh's own, as _spawn
                 return None
-            kept = [i for i, x in enumerate(lights) if not isinstance(x, AmbientLight)]
+            kept = [i for i, x in enumerate(lights) if x.kind != "ambient"]
             c = tuple(i in self.shadow_set for i in kept)
             if cast is None:
                 cast = c

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vislight.core.lights import AmbientLight, Light, resolve_lights
+from vislight.core.lights import Light, resolve_lights
 from vislight.core.materials import Material
 from vislight.core.validate import as_bool
 from vislight.plots.scene import Scene
@@ -58,7 +58,7 @@ class Prepared:
             for i, light in enumerate(self.lights)
             if shadows
             and light.shadows
-            and not isinstance(light, AmbientLight)
+            and light.kind != "ambient"
             and bool(np.any(light.matrix[1:] > 0))
         )
         # Per mesh, the light rows and material its local shading uses (issue 6): the

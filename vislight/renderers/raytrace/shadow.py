@@ -7,7 +7,6 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from vislight.core.lights import AmbientLight
 from vislight.kernel.specification import (
     pack_lights,
     surface_inputs,
@@ -98,7 +97,7 @@ class ShadowRays:
         dt = time.perf_counter() - t0
         counts.seconds["shadow"] += dt
         counts.pending_shadow = dt
-        return [found.get(i) for i, x in enumerate(lights) if not isinstance(x, AmbientLight)]
+        return [found.get(i) for i, x in enumerate(lights) if x.kind != "ambient"]
 
     def _occluded(self, orig: NDArray, dirs: NDArray, tfar: NDArray) -> NDArray:
         """Whether each float32 segment (Embree's frame) is blocked: one query."""

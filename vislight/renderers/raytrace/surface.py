@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vislight.core.lights import AmbientLight, DistantLight, Light
+from vislight.core.lights import Light
 from vislight.core.materials import Material
 from vislight.kernel.specification import (
     light_weights,
@@ -115,7 +115,7 @@ class SurfaceShading:
             geom = []
             for i in casting:
                 s = sample_light_compiled(lights[i], p, nu, vu, parallel=self._parallel)
-                dist = None if isinstance(lights[i], DistantLight) else s.distance
+                dist = None if s.distant else s.distance  # the sample says
                 geom.append((i, lights[i], s.l, dist, s.n_dot_l, s.front, True, s.reach))
             found = dict(
                 zip(casting, self._visibility(p, ng, geom, counts, bary, flip), strict=True)
@@ -124,7 +124,7 @@ class SurfaceShading:
             vis = [
                 None if found.get(i) is None else light.shadow_factor(found[i])
                 for i, light in enumerate(lights)
-                if not isinstance(light, AmbientLight)
+                if light.kind != "ambient"
             ]
         if colors is not None:  # scalar colours replace the colour, coefficients kept
             tint = colors
@@ -183,13 +183,13 @@ def specular_per_view(
     >>> specular_per_view(p, n, n, [PointLight((0, 0, 5))], Material()).round(3).tolist()
     [[0.3, 0.3, 0.3]]
     """
-    kept = [x for x in lights if not isinstance(x, AmbientLight)]
+    kept = [x for x in lights if x.kind != "ambient"]
     vis = None
     if visibility is not None:
         vis = [
             None if v is None else light.shadow_factor(v)
             for light, v in zip(lights, visibility, strict=True)
-            if not isinstance(light, AmbientLight)
+            if light.kind != "ambient"
         ]
     _, ws = light_weights(
         points, normals, kept, views=views, shininess=material.shininess, model=model,
