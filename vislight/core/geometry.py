@@ -128,7 +128,8 @@ def unit_rows(v: ArrayLike, tiny: float = 0.0) -> NDArray[np.float64]:
     depends on its scale. The length compared with ``tiny`` is the true one
     (``max|v| * |v / max|v||``). A zero (or degenerate) vector stays zero instead of
     becoming NaN (docs/model.md, "Hard cases"). The one normalisation of the package
-    (the compiled kernel's ``unit`` does the same arithmetic).
+    (the compiled kernel's ``unit`` does the same arithmetic). float32 vectors stay float32
+    (the kernel evaluated in float32); anything else is computed in float64.
 
     Examples
     --------
@@ -141,7 +142,8 @@ def unit_rows(v: ArrayLike, tiny: float = 0.0) -> NDArray[np.float64]:
     >>> unit_rows([3.0, 0.0, 4.0]).tolist()
     [0.6, 0.0, 0.8]
     """
-    v = np.asarray(v, dtype=np.float64)
+    v = np.asarray(v)
+    v = v if v.dtype == np.float32 else v.astype(np.float64, copy=False)
     out = np.zeros_like(v)
     if v.ndim == 2 and v.shape[0] > _BLOCK:  # bounded temporaries: one block at a time
         for a in range(0, v.shape[0], _BLOCK):

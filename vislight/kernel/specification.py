@@ -205,6 +205,7 @@ def sample_light(
     shininess: float = 0.0,
     model: str = "phong",
     blinn_scale: float = 4.0,
+    dtype: Any = np.float64,
 ) -> LightSample:
     """The kernel, as vectorised float64 numpy: the readable specification.
 
@@ -218,6 +219,9 @@ def sample_light(
         Unit vectors towards the viewer (one for all points under a parallel projection).
     shininess, model, blinn_scale
         ``alpha``, ``"phong"`` or ``"blinn-phong"``, and ``k``.
+    dtype : numpy float type
+        The arithmetic: float64 (every renderer), or float32 to see what a shader's
+        float32 does with the same inputs (:mod:`vislight.apps.study.precision`).
 
     Returns
     -------
@@ -236,19 +240,21 @@ def sample_light(
     (True, [-0.0, -0.0, 1.0])
     """
     (row,) = pack_lights([light])
-    p = np.asarray(points, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    v = np.broadcast_to(np.asarray(views, dtype=np.float64), p.shape)
+    kind = row[0]
+    row = row.astype(dtype, copy=False)
+    p = np.asarray(points, dtype=dtype)
+    n = np.asarray(normals, dtype=dtype)
+    v = np.broadcast_to(np.asarray(views, dtype=dtype), p.shape)
     npts = p.shape[0]
     expo = specular_exponent(model, shininess, blinn_scale)
-    kind = row[0]
+    one, zero = np.ones(1, dtype), np.zeros(1, dtype)
     with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
         if kind == DISTANT:
             l_vec = np.broadcast_to(row[1:4], p.shape).copy()
-            dist = np.full(npts, np.inf)
+            dist = np.full(npts, np.inf, dtype)
             reach = np.ones(npts, dtype=bool)
-            f_att = np.ones(npts)
-            f_spot = np.ones(npts)
+            f_att = np.ones(npts, dtype)
+            f_spot = np.ones(npts, dtype)
         else:
             to = row[1:4] - p
             dist = np.sqrt(_dot(to, to))
@@ -257,39 +263,39 @@ def sample_light(
             reach = dist > TINY * scale
             l_vec = np.zeros_like(p)
             np.divide(to, dist[:, None], out=l_vec, where=reach[:, None])
-            f_att = np.where(reach, 1.0, 0.0)
+            f_att = np.where(reach, one, zero)
             if row[12]:
                 a, b, c = row[9:12]
                 denom = a + b * dist + c * dist * dist  # f_att = 1/(a + b d + c d^2)
                 reach &= denom > 0
-                f_att = np.zeros(npts)
-                np.divide(1.0, denom, out=f_att, where=reach)
+                f_att = np.zeros(npts, dtype)
+                np.divide(one, denom, out=f_att, where=reach)
             if kind == SPOT:
                 cos_t = -_dot(l_vec, row[4:7])  # cos(theta) = u.(-l)
                 reach &= cos_t >= row[7]
-                f_spot = np.zeros(npts)
+                f_spot = np.zeros(npts, dtype)
                 # Inside the cone cos(theta) >= cos(90 deg) = 0; 0 ** 0 = 1.
                 f_spot[reach] = np.power(np.maximum(cos_t[reach], 0.0), row[8])
             else:
-                f_spot = np.ones(npts)
+                f_spot = np.ones(npts, dtype)
         n_dot_l = _dot(n, l_vec)
         n_ok = _dot(n, n) > 0.25  # unit or zero rows
         front = reach & n_ok & (n_dot_l > 0)
         if model == "phong":
             # r = 2 (n.l) n - l, so r.v = 2 (n.l)(n.v) - l.v
-            base = np.maximum(2.0 * n_dot_l * _dot(n, v) - _dot(l_vec, v), 0.0)
+            base = np.maximum(2 * n_dot_l * _dot(n, v) - _dot(l_vec, v), zero)
             defined = front
         else:
             h = v + l_vec  # h = normalize(v + l); v + l = 0: S = 0
             h_len = np.sqrt(_dot(h, h))
             defined = front & (h_len > TINY)
-            base = np.zeros(npts)
+            base = np.zeros(npts, dtype)
             np.divide(_dot(n, h), h_len, out=base, where=defined)
-            base = np.maximum(base, 0.0)
+            base = np.maximum(base, zero)
         if expo == 0.0:
-            spec = np.where(defined, 1.0, 0.0)  # alpha = 0: S = 1 where n.l > 0
+            spec = np.where(defined, one, zero)  # alpha = 0: S = 1 where n.l > 0
         else:
-            spec = np.where(defined, np.power(base, expo), 0.0)  # underflows to 0
+            spec = np.where(defined, np.power(base, row.dtype.type(expo)), zero)  # underflows
     q, far = row[1:4].copy(), bool(kind == DISTANT)
     return LightSample(l_vec, dist, f_att, f_spot, n_dot_l, reach, front, spec, q, far)
 

@@ -14,8 +14,8 @@ exact hit points relative to the camera (eye space). The variants:
 - ``vtk-builtin``: VTK's GPU pipeline (float32 on the GPU, with VTK's own
   coordinate shift) rendering a fine mesh of the moved sphere.
 
-:func:`local_phong` is the float32-capable evaluation: docs/model.md for ambient
-and point lights with Phong specular, written for any float dtype; in
+:func:`local_phong` is the float32-capable evaluation: the light kernel's
+specification evaluated in float32 (or any float dtype), with Phong specular; in
 float64 it equals :func:`vislight.shade` (tested).
 """
 
@@ -33,10 +33,12 @@ from vislight.apps.study import common
 from vislight.apps.study.common import TWO_SIDED, Config, image_error, make_row
 from vislight.apps.study.exact import AnalyticSphere, camera_rays, exact_image, sphere_scene
 from vislight.apps.study.plotting import column
-from vislight.core.lights import AmbientLight, Light, PointLight
+from vislight.core.geometry import unit_rows
+from vislight.core.lights import Light
 from vislight.core.materials import Material
 from vislight.io.output import save_figure
 from vislight.kernel.model import shade
+from vislight.kernel.specification import sample_light
 from vislight.plots.actors import set_material
 from vislight.renderers.lighting import Lighting
 
@@ -53,14 +55,15 @@ def local_phong(
     material: Material,
     dtype: Any = np.float32,
 ) -> NDArray:
-    """The local Phong model computed entirely in ``dtype``.
+    """The local Phong model computed entirely in ``dtype``: the light kernel in ``dtype``.
 
-    The model is docs/model.md, "The colour of a point".
-
-    Supports :class:`~vislight.AmbientLight` and :class:`~vislight.PointLight`
-    (with attenuation) and the Phong specular ``S = max(r.v, 0)^alpha``
-    (``S = 0`` where ``n.l <= 0``). The inputs are cast to ``dtype`` as they
-    are, so world-space coordinates lose what ``dtype`` cannot hold.
+    docs/model.md, "The colour of a point": ``I = R_a A + sum_i f_att f_spot V
+    (R_d L_d max(n.l, 0) + R_s L_s S)`` with every light's factors from the light kernel's
+    specification (:func:`vislight.kernel.specification.sample_light`) evaluated in
+    ``dtype``, so there is one definition of the physics. The inputs are cast to
+    ``dtype`` as they are, so world-space coordinates lose what ``dtype`` cannot hold
+    (what a shader does with world-space inputs); normals and views are normalised in
+    ``dtype`` (:func:`vislight.core.geometry.unit_rows`).
 
     Examples
     --------
@@ -70,42 +73,27 @@ def local_phong(
     >>> local_phong([[0, 0, 0]], [[0, 0, 1]], (0, 0, 5), [light], vl.Material()).dtype
     dtype('float32')
     """
-    f = np.dtype(dtype).type
     P = np.asarray(points, dtype=dtype)
-    N = np.asarray(normals, dtype=dtype)
-    N = N / np.linalg.norm(N, axis=-1, keepdims=True).astype(dtype)
-    e = np.asarray(eye, dtype=dtype)
-    V = e - P
-    V = V / np.linalg.norm(V, axis=-1, keepdims=True)
+    N = unit_rows(np.asarray(normals, dtype=dtype))
+    V = unit_rows(np.asarray(eye, dtype=dtype) - P)
     Ra, Rd, Rs = (np.asarray(r, dtype=dtype) for r in material.matrix)
-    alpha = f(material.shininess)
     out = np.zeros(P.shape, dtype=dtype)
     for light in lights:
         L = np.asarray(light.matrix, dtype=dtype)
         out += Ra * L[0]
-        if isinstance(light, AmbientLight):
+        if light.kind == "ambient":
             continue
-        if not isinstance(light, PointLight):
-            raise TypeError(f"local_phong supports ambient and point lights, got {light!r}")
-        to_light = np.asarray(light.position, dtype=dtype) - P
-        d = np.linalg.norm(to_light, axis=-1, keepdims=True)
-        lv = to_light / d
-        a, b, c = (f(x) for x in light.attenuation)
-        att = f(1) / (a + b * d + c * d * d)
-        ndotl = np.sum(N * lv, axis=-1, keepdims=True)
-        front = ndotl > 0
-        R = f(2) * ndotl * N - lv
-        rv = np.maximum(np.sum(R * V, axis=-1, keepdims=True), f(0))
-        with np.errstate(under="ignore"):
-            S = np.where(front, rv**alpha if alpha > 0 else f(1), f(0))
-        out += att * (Rd * L[1] * np.maximum(ndotl, f(0)) + Rs * L[2] * S)
+        s = sample_light(light, P, N, V, shininess=material.shininess, dtype=dtype)
+        w = s.weight[:, None]  # f_att f_spot where n.l > 0
+        diffuse = Rd * L[1] * np.maximum(s.n_dot_l, 0)[:, None]
+        out += w * (diffuse + Rs * L[2] * s.specular[:, None])
     return out
 
 
 def _moved(lights: Sequence[Light], offset: NDArray) -> tuple[Light, ...]:
     return tuple(
         light.replace(position=tuple(light.position + offset))
-        if isinstance(light, PointLight)
+        if light.kind in ("point", "spot")
         else light
         for light in lights
     )
