@@ -17,8 +17,8 @@ Measured, in one run on this machine:
 4. **BVH reuse**: a sweep of 6 camera azimuths over a 200k-triangle sphere, serially,
    with the worker's geometry cache on (one BVH) and off (six), alternating.
 
-The machine is shared (2 cores, other processes running): absolute times vary by 2x or
-more from run to run; the ratios are the figures to quote. Run
+Absolute times vary from run to run (2 cores, Mesa llvmpipe); the ratios within a run
+are the figures to quote (docs/benchmarks.md). Run
 ``python benchmarks/bench_batch.py`` (``--quick`` for a short check, ``--json FILE``).
 """
 
@@ -163,8 +163,7 @@ def main(argv=None) -> int:
     n = 6 if args.quick else 12
     size = (160, 120) if args.quick else (320, 240)
     repeats = 1 if args.quick else args.repeats
-    out: dict = {"machine": f"{platform.node()}, {os.cpu_count()} cores, load "
-                 f"{os.getloadavg()[0]:.1f} at start (shared)"}  # fmt: skip
+    out: dict = {"machine": f"{platform.machine()}, {os.cpu_count()} cores"}
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         t0 = time.perf_counter()
@@ -175,7 +174,6 @@ def main(argv=None) -> int:
             out["overhead"] = scheduler_overhead(client, 50 if args.quick else 200)
         out["first"] = first_task(folder, n, size)
         out["bvh"] = bvh_reuse(folder, repeats, size)
-    out["load_at_end"] = os.getloadavg()[0]
     f, o, fi, b = out["fpm"], out["overhead"], out["first"], out["bvh"]
     print(out["machine"])
     print(

@@ -1,9 +1,8 @@
 """What a ray-traced report figure costs, against the GL render of the same figure.
 
-Measurements, each a median of repeats after a warm-up, in one process. The machine is
-shared and noisy (2 cores, Mesa llvmpipe): what counts are ratios taken in the same run,
-and the things compared are timed interleaved (a, b, a, b, ...), so that a change of load
-hits them alike.
+Measurements, each a median of repeats after a warm-up, in one process (2 cores, Mesa
+llvmpipe): what counts are ratios taken in the same run, and the things compared are timed
+interleaved (a, b, a, b, ...), so that a drift of the machine hits them alike.
 
 1. **The figure.** :func:`vislight.apps.figure.report_plotter` (two subplots: a textured
    sphere, a point cloud drawn as spheres, tubes, a floor, a title; a scalar-coloured
@@ -162,7 +161,7 @@ def main(argv=None) -> int:
     repeats = 1 if args.quick else 3
     size = (400, 300) if args.quick else (1600, 1200)
     small = (200, 150) if args.quick else (800, 600)
-    results: dict = {"machine": {"cpus": os.cpu_count(), "load_average_before": os.getloadavg()}}
+    results: dict = {"machine": {"cpus": os.cpu_count()}}
     if args.only in (None, "figure"):
         results["figure"] = figure(size, repeats, args.image)
         print("figure", json.dumps(results["figure"], indent=1, default=float))
@@ -171,7 +170,6 @@ def main(argv=None) -> int:
             key = f"spheres_{n}"
             results[key] = spheres(n, small, repeats)
             print(key, json.dumps(results[key], indent=1, default=float))
-    results["machine"]["load_average_after"] = os.getloadavg()
     if args.json:
         write_text(args.json, json.dumps(results, indent=1, default=float))
     return 0

@@ -4,8 +4,8 @@
 the shortest numba kernel a user would write for the same model and the same inputs
 (one fused loop over points and lights, ``parallel=True``, float64), without any of
 ``vl.shade``'s input checks. Both are compiled before timing. Timed interleaved
-(a, b, a, b, ...), median of repeats, in one process: the machine is shared (2 cores,
-8 agents at once), so the ratios taken in the same run are what count.
+(a, b, a, b, ...), median of repeats, in one process: the ratios taken in the same run
+are what count (docs/benchmarks.md).
 
 Also measured: the light kernel alone (``light_kernel.shade_sum``, what ``vl.shade`` runs
 after its checks) against the same baseline; the growth of ``vl.shade``'s time with points
@@ -193,7 +193,7 @@ def main() -> None:
     reps = 5 if args.quick else 15
     res = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, numba {numba.__version__} "
-        f"({numba.config.NUMBA_NUM_THREADS} threads), load {os.getloadavg()[0]:.1f} at start",
+        f"({numba.config.NUMBA_NUM_THREADS} threads)",
         "vs_hand": [ratio_vs_hand(N_FRAME, k, reps) for k in (1, 8)],
         "first_call": first_call(3 if args.quick else 7, 1 if args.quick else 3),
         "growth": growth(3 if args.quick else 7, args.quick),

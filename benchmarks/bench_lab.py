@@ -16,7 +16,7 @@ through Playwright) opens it with ``?size=1024x768``, so each view renders
    - ``shader, side by side``: two views (``compare=model``), each 1024x768.
 
    Each change waits until the previous one's follow-up work (ΔE to the exact
-   sphere) is done, so a change meets an idle server.
+   sphere) is done, so a change meets a server with nothing left to do.
 2. **Memory**: the server's resident set size (``/proc/PID/status`` VmRSS)
    with 0 to 5 pages open (each a new browser page at 1024x768), and the
    latency on the first page with all 5 open (every image goes to every page).
@@ -151,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     port = free_port()
     proc = start(port)
     url = f"http://127.0.0.1:{port}/"
-    out: dict = {"machine": f"{platform.machine()}, {os.cpu_count()} cores (shared, loaded)",
+    out: dict = {"machine": f"{platform.machine()}, {os.cpu_count()} cores",
                  "size": SIZE, "rounds": rounds}  # fmt: skip
     try:
         with sync_playwright() as p:

@@ -31,7 +31,7 @@ scenes: **direct** light with shadows (``max_depth=0``), and a **mirror floor** 
 
 All timed interleaved (vislight, Mitsuba, vislight, ...), after a warm-up of each
 (numba's and Dr.Jit's kernels compiled and cached), median of repeats, in one process.
-The machine is shared (2 cores, 8 agents at once): the ratios are what count.
+The ratios taken in the same run are what count (docs/benchmarks.md).
 
 Also: the growth of vislight's figure time with the number of triangles, as the
 exponent ``b`` of ``t ~ c n^b``.
@@ -280,8 +280,7 @@ def main() -> None:
     args = ap.parse_args()
     reps = 3 if args.quick else 7
     res = {
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, shared; load "
-        f"{os.getloadavg()[0]:.1f} at start",
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores",
         "scenes": [bench_scene(False, reps), bench_scene(True, reps)],
         "growth": growth_triangles(max(reps // 2, 2), args.quick),
     }

@@ -1,9 +1,8 @@
 """What the ray tracer costs, against raw Embree and against VTK's shadow maps.
 
 Four measurements, each a median of repeats after a warm-up, in one process
-(the machine is shared and noisy: ratios taken in the same run are what count;
-in 1 and 2 the things compared are timed interleaved, a, b, a, b, ..., so that a
-change of load hits them alike):
+(ratios taken in the same run are what count; in 1 and 2 the things compared are
+timed interleaved, a, b, a, b, ..., so that a drift of the machine hits them alike):
 
 1. **Shading overhead.** The demo scene (46k triangles, 4 lights, a reflective
    floor) traced at 1024x768 with shadows and 2 bounces; every batch of rays it
@@ -502,7 +501,6 @@ def main(argv=None) -> int:
         if args.only and name != args.only:
             continue
         results[name] = step()
-        results[name]["load_average_after"] = os.getloadavg()
         print(name, json.dumps(results[name], indent=1, default=float))
     if args.images:
         write_images(args.images)

@@ -3,7 +3,7 @@
 Both backends render the same mesh in the same process, in two plotters,
 alternating frame by frame (A B A B ...), after a warm-up; each figure is the
 median of the repeats, and the ratio is taken from these medians, so the
-machine's drift (shared CPUs) hits both sides alike. A frame is
+machine's drift hits both sides alike. A frame is
 ``render()`` plus ``WaitForCompletion()`` (glFinish), at 1024x768 with MSAA off.
 
 Two comparisons:

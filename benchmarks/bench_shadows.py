@@ -238,7 +238,6 @@ def main(argv: list[str] | None = None) -> int:
         "machine": {
             "platform": platform.platform(),
             "cpus": os.cpu_count(),
-            "load_before": os.getloadavg()[0],
             "gl": "Mesa llvmpipe via EGL",
         },
         "frames": bench_frames(sizes, (1, 4), reps, args.warmup),
@@ -247,7 +246,6 @@ def main(argv: list[str] | None = None) -> int:
         out["soft"] = bench_soft(reps, args.warmup)
     if args.accuracy:
         out["accuracy"] = accuracy()
-    out["machine"]["load_after"] = os.getloadavg()[0]
     if args.json:
         write_text(args.json, json.dumps(out, indent=2))
     return 0

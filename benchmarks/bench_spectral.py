@@ -95,7 +95,7 @@ def _render(mode: str, pts, nrm, patch, lights, mats) -> np.ndarray:
 
 
 def _interleaved(fns: dict[str, Callable[[], np.ndarray]], repeats: int):
-    """Median ms of each function, runs interleaved (fair under a noisy, shared machine)."""
+    """Median ms of each function, runs interleaved (a drift of the machine hits them alike)."""
     imgs = {k: f() for k, f in fns.items()}  # warm-up, and the images
     times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(repeats):
