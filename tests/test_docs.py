@@ -98,9 +98,31 @@ def test_example_is_a_gallery_page(script):
     assert "__doc__" not in source, f"{script.name}: sphinx-gallery runs the code without it"
 
 
+def _toctree_entries(page: str) -> list[str]:
+    """The documents a Markdown page's toctrees list (``Title <doc>`` or ``doc``)."""
+    text = (DOCS / f"{page}.md").read_text()
+    lines = "\n".join(re.findall(r"```\{toctree\}(.*?)```", text, flags=re.S)).splitlines()
+    entries = [re.sub(r"^.*<(.*)>$", r"\1", x.strip()) for x in lines]
+    return [x for x in entries if x and not x.startswith(":")]
+
+
 def test_every_guide_page_is_in_the_site():
-    index = (DOCS / "index.md").read_text()
-    toctree = "\n".join(re.findall(r"```\{toctree\}(.*?)```", index, flags=re.S))
+    # the top bar (index.md's toctree) holds short section labels; each section page
+    # (getting-started, user-guide, development) lists its pages
+    top = _toctree_entries("index")
+    assert {"getting-started", "user-guide", "api", "development"} <= set(top)
+    listed = set(top)
+    for section in top:
+        if (DOCS / f"{section}.md").exists():
+            listed |= set(_toctree_entries(section))
     pages = {p.stem for p in DOCS.glob("*.md")} - {"index"}
-    missing = sorted(p for p in pages if not re.search(rf"^{re.escape(p)}$", toctree, re.M))
-    assert not missing, f"docs/index.md's toctree lacks: {missing}"
+    missing = sorted(pages - listed)
+    assert not missing, f"no toctree of the site lists: {missing}"
+
+
+def test_the_top_bar_has_short_labels():
+    # PyVista's: Getting Started, User Guide, Examples, API Reference (one row)
+    text = (DOCS / "index.md").read_text()
+    labels = re.findall(r"^(.+?) <[^>]+>$", text, flags=re.M)
+    assert labels[:4] == ["Getting Started", "User Guide", "Examples", "API Reference"]
+    assert all(len(x) <= 16 for x in labels), labels
