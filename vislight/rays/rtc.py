@@ -15,7 +15,7 @@ module gives them Embree without a Python call per batch:
   building blocks (one ``RTCRayHit``, ``rtcore_ray.h``).
 - :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
 
-Measured (docs/performance.md): the hits are bit-identical to embreex's ``run()``;
+Measured (docs/benchmarks.md): the hits are bit-identical to embreex's ``run()``;
 Embree's 16-ray packets (``rtcIntersect16``) were no faster in robust mode on these
 cores and crash Embree 4.4 on point geometries there, so rays go one by one.
 
