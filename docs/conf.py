@@ -103,7 +103,10 @@ html_title = f"vislight {release}"
 html_static_path: list[str] = []
 html_theme_options = {
     "navigation_with_keys": False,
-    "header_links_before_dropdown": 4,
+    # the top bar's labels are the section pages' short titles (index.md's toctree):
+    # Getting Started, User Guide, Examples, API Reference, Development, on one row
+    "header_links_before_dropdown": 5,
+    "navbar_persistent": ["search-button"],
     "show_toc_level": 2,
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],
