@@ -1,4 +1,4 @@
-"""The GL backends' memory estimate (vislight.core.limits.check_image_memory): a poster
+"""The GL backends' memory estimate (vislight.renderers.registry.check_image_memory): a poster
 of 8192x8192 is accepted on a machine with 22 GiB available, what cannot fit is refused
 with the numbers, and the rasteriser's buffers are the ones the estimate counts."""
 
@@ -9,6 +9,7 @@ import pytest
 import pyvista as pv
 
 from vislight.core import limits
+from vislight.renderers import registry
 
 GIB = 2**30
 
@@ -16,24 +17,24 @@ GIB = 2**30
 @pytest.mark.parametrize("backend", ["vtk", "shader"])
 def test_a_poster_of_8192_squared_fits_in_22_gib(backend, monkeypatch):
     monkeypatch.setattr(limits, "available_memory", lambda: 22 * GIB)
-    limits.check_image_memory(8192, 8192, backend)  # no error
-    need = limits.image_bytes(8192, 8192, backend)
+    registry.check_image_memory(8192, 8192, backend)  # no error
+    need = registry.image_bytes(8192, 8192, backend)
     assert need < 0.5 * 22 * GIB
     # measured 45 (vtk) and 50 (shader) bytes a pixel (benchmarks/gl_memory.py): the
     # estimate is above what is allocated, and not three times it as it was (160)
-    assert 45 <= limits.BYTES_PER_PIXEL[backend] <= 64
+    assert 45 <= registry.REGISTRY[backend].limits.bytes_per_pixel <= 64
 
 
 @pytest.mark.parametrize("backend", ["vtk", "shader"])
 def test_what_does_not_fit_is_refused_with_the_numbers(backend, monkeypatch):
     monkeypatch.setattr(limits, "available_memory", lambda: 4 * GIB)
     with pytest.raises(limits.ResourceLimitError, match=r"size 8192x8192 needs about .* GiB"):
-        limits.check_image_memory(8192, 8192, backend)
+        registry.check_image_memory(8192, 8192, backend)
 
 
 def test_multisampling_adds_to_the_estimate():
-    plain = limits.image_bytes(1000, 1000, "shader")
-    assert limits.image_bytes(1000, 1000, "shader", multi_samples=4) == plain + 32 * 10**6
+    plain = registry.image_bytes(1000, 1000, "shader")
+    assert registry.image_bytes(1000, 1000, "shader", multi_samples=4) == plain + 32 * 10**6
 
 
 def test_the_rasteriser_draws_into_the_callers_depth_buffer():

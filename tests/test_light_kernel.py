@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import vislight as vl
+from vislight.core.geometry import unit_rows
 from vislight.kernel import specification as lk
 
 FIELDS = ("l", "distance", "f_att", "f_spot", "n_dot_l", "specular")
@@ -23,6 +24,8 @@ def _assert_same(a: lk.LightSample, b: lk.LightSample) -> None:
         np.testing.assert_allclose(y, x, err_msg=f, **TOL)
     np.testing.assert_array_equal(a.reach, b.reach)
     np.testing.assert_array_equal(a.front, b.front)
+    np.testing.assert_array_equal(a.point, b.point)
+    assert a.distant is b.distant
 
 
 coord = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
@@ -75,8 +78,8 @@ def surfaces(draw):
 )
 def test_sample_compiled_equals_numpy(light, surf, shininess, model, k):
     p, normals, views = surf
-    n, _ = lk.unit_rows(normals)
-    v, _ = lk.unit_rows(views)
+    n = unit_rows(normals, lk.TINY)
+    v = unit_rows(views, lk.TINY)
     kw = dict(shininess=shininess, model=model, blinn_scale=k)
     _assert_same(
         lk.sample_light(light, p, n, v, **kw), lk.sample_light_compiled(light, p, n, v, **kw)
@@ -139,6 +142,17 @@ def sample(request):
 
 UP = np.array([[0.0, 0.0, 1.0]])
 ORIGIN = np.zeros((1, 3))
+
+
+def test_the_sample_carries_the_lights_point_and_whether_it_is_distant(sample):
+    # pbrt's SampleLi: the light's point, so that no renderer asks the light's type again
+    spot = sample(vl.SpotLight((0, 0, 2), (0, 0, -1)), ORIGIN, UP, UP)
+    assert spot.point.tolist() == [0.0, 0.0, 2.0] and spot.distant is False
+    assert spot.distance.tolist() == [2.0]
+    sun = sample(vl.DistantLight((1, 0, -1)), ORIGIN, UP, UP)
+    assert sun.distant is True and np.isinf(sun.distance).all()
+    np.testing.assert_allclose(sun.point, [-(0.5**0.5), 0.0, 0.5**0.5])
+    np.testing.assert_array_equal(sun.point, sun.l[0])  # the direction to it
 
 
 def test_zero_normal_gives_nothing(sample):

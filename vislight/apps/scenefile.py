@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from vislight.core.limits import MAX_NESTING, MAX_SAMPLES, MAX_SWEEP_FIGURES, ZOOM_RANGE
+from vislight.renderers import registry
 
 __all__ = [
     "SceneFileError",
@@ -59,8 +60,9 @@ __all__ = [
 #: Scene-file format version written by :func:`save_scene`.
 VERSION = 1
 
-#: Renderers a scene may ask for (as :func:`vislight.render`, plus ``"vtk"``/``"shader"``).
-BACKENDS = ("auto", "raytrace", "shader", "vtk")
+#: Renderers a scene may ask for: those of :func:`vislight.render` (the registry's plotter
+#: and image backends, and "auto").
+RENDERERS = registry.choices("plotter", "image")
 
 #: Camera views a scene may name (PyVista's ``camera_position`` strings).
 VIEWS = ("iso", "xy", "xz", "yz", "yx", "zx", "zy")
@@ -490,7 +492,7 @@ def _validate(raw: dict, chk: _Checker) -> dict[str, Any]:
     if "version" in raw:
         chk.check(("version",), raw["version"], _choice([VERSION]))
     out: dict[str, Any] = {}
-    rules = {"size": _size, "backend": _choice(BACKENDS), "samples": _int(1, MAX_SAMPLES),
+    rules = {"size": _size, "backend": _choice(RENDERERS), "samples": _int(1, MAX_SAMPLES),
              "max_depth": _int(0, 64), "seed": _int(0), "shadows": _bool,
              "encoding": _choice(("linear", "srgb")), "background": _colour}  # fmt: skip
     for key, default in DEFAULTS.items():

@@ -124,7 +124,7 @@ def one(lp, px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz, blinn, expo, full):  #
 def unit(x, y, z, tiny):  # pragma: no cover
     """``(x, y, z)`` normalised at any scale, zero if not longer than ``tiny``; and ``!= 0``.
 
-    The rule of :func:`vislight.core.validate.unit_rows`: a vector whose squares could leave
+    The rule of :func:`vislight.core.geometry.unit_rows`: a vector whose squares could leave
     float64's range is divided by its largest component first. In ``[1e-150, 1e150]``
     the squares and their sum cannot overflow or lose the result to underflow, so the
     vector is divided by its length directly (the same value to rounding, 3 divisions
@@ -203,7 +203,12 @@ def saturate(r0, g0, b0):  # pragma: no cover
 
 
 def sample(lp, P, N, V, blinn, expo, L, D, F, R, out_reach, out_front):  # pragma: no cover
-    """:func:`one` at every point; ``N``, ``V`` unit (or zero) rows; ``R``: f_spot, n.l, S."""
+    """:func:`one` at every point; ``N``, ``V`` unit (or zero) rows; ``R``: f_spot, n.l, S.
+
+    ``D`` is the distance to the light (``inf`` for a distant one); the light's point and
+    the distant flag of :class:`~vislight.kernel.specification.LightSample` are the packed
+    row's ``lp[1:4]`` and ``lp[0] == 0``, read by the caller.
+    """
     for i in prange(P.shape[0]):
         j = i if V.shape[0] > 1 else i - i
         nx, ny, nz = N[i, 0], N[i, 1], N[i, 2]

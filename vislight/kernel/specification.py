@@ -37,11 +37,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vislight.core.geometry import unit_rows
 from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
 from vislight.core.validate import as_finite
-from vislight.core.validate import unit_rows as _robust_unit
 
 __all__ = [
+    "DISTANT",
+    "KIND_NAMES",
+    "POINT",
+    "SPOT",
     "TINY",
     "LightSample",
     "compiled",
@@ -53,7 +57,6 @@ __all__ = [
     "specular_exponent",
     "surface_frame",
     "surface_inputs",
-    "unit_rows",
 ]
 
 #: Below this length a vector counts as zero (docs/model.md, "Hard cases": zero normal,
@@ -63,6 +66,8 @@ TINY = 1e-12
 
 #: Light kinds in a packed light row (:func:`pack_lights`).
 DISTANT, POINT, SPOT = 0.0, 1.0, 2.0
+#: A packed row's kind -> the light's ``kind`` name.
+KIND_NAMES = {DISTANT: "distant", POINT: "point", SPOT: "spot"}
 #: Columns of a packed row: kind; q (point, spot) or l (distant); spot axis u;
 #: cos(theta_c); spot exponent e; a, b, c; attenuated (0/1); max(1, |q|_inf).
 _NCOL = 14
@@ -131,25 +136,6 @@ def pack_lights(lights: Sequence[Light]) -> NDArray[np.float64]:
     return np.array(rows).reshape(-1, _NCOL)
 
 
-def unit_rows(v: NDArray, eps: float = TINY) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Rows of an ``(N, 3)`` array normalised; rows not longer than ``eps`` stay zero.
-
-    Returns the unit rows and the mask of the non-zero ones (docs/model.md, "Hard cases").
-    Robust at any scale: :func:`vislight.core.validate.unit_rows` divides each row by its
-    largest component first (the compiled form does the same arithmetic).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from vislight.kernel.specification import unit_rows
-    >>> u, ok = unit_rows(np.array([[0.0, 0, 2], [0, 0, 0], [3e200, 4e200, 0]]))
-    >>> u.tolist(), ok.tolist()
-    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.6, 0.8, 0.0]], [True, False, True])
-    """
-    out = _robust_unit(np.asarray(v, dtype=np.float64), eps)
-    return out, np.any(out != 0.0, axis=-1)
-
-
 def _dot(a: NDArray, b: NDArray) -> NDArray:
     """Row dot products, summed x, y, z in that order (as the compiled form does)."""
     return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
@@ -178,6 +164,14 @@ class LightSample:
     specular : ndarray
         ``S``: ``max(r.v, 0)^alpha`` or ``max(n.h, 0)^(k alpha)`` where ``front`` (and
         ``v + l != 0``), 1 there for a zero exponent, else 0.
+    point : ndarray, (3,)
+        The light's point ``q`` (point and spot lights); for a distant light ``l``, the
+        direction to its point at infinity (OpenGL's light position with ``w = 0``).
+    distant : bool
+        The light is distant: ``point`` is a direction and ``distance`` is ``inf``.
+        With ``point`` and ``distance``, what pbrt's ``SampleLi`` gives of the light's
+        point: a shadow ray runs from ``p`` along ``l`` for ``distance`` (no end if
+        ``distant``); no renderer asks the light's type again.
     """
 
     l: NDArray[np.float64]  # noqa: E741 - the model's name
@@ -188,6 +182,8 @@ class LightSample:
     reach: NDArray[np.bool_]
     front: NDArray[np.bool_]
     specular: NDArray[np.float64]
+    point: NDArray[np.float64]
+    distant: bool
 
     @property
     def weight(self) -> NDArray[np.float64]:
@@ -209,6 +205,7 @@ def sample_light(
     shininess: float = 0.0,
     model: str = "phong",
     blinn_scale: float = 4.0,
+    dtype: Any = np.float64,
 ) -> LightSample:
     """The kernel, as vectorised float64 numpy: the readable specification.
 
@@ -222,6 +219,9 @@ def sample_light(
         Unit vectors towards the viewer (one for all points under a parallel projection).
     shininess, model, blinn_scale
         ``alpha``, ``"phong"`` or ``"blinn-phong"``, and ``k``.
+    dtype : numpy float type
+        The arithmetic: float64 (every renderer), or float32 to see what a shader's
+        float32 does with the same inputs (:mod:`vislight.apps.study.precision`).
 
     Returns
     -------
@@ -236,21 +236,25 @@ def sample_light(
     ...                  np.array([[0.0, 0, 1], [0, 0, -1]]), np.array([0.0, 0, 1]))
     >>> s.front.tolist(), s.n_dot_l.tolist()
     ([True, False], [1.0, -1.0])
+    >>> s.distant, s.point.tolist()  # the direction to the light's point at infinity
+    (True, [-0.0, -0.0, 1.0])
     """
     (row,) = pack_lights([light])
-    p = np.asarray(points, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    v = np.broadcast_to(np.asarray(views, dtype=np.float64), p.shape)
+    kind = row[0]
+    row = row.astype(dtype, copy=False)
+    p = np.asarray(points, dtype=dtype)
+    n = np.asarray(normals, dtype=dtype)
+    v = np.broadcast_to(np.asarray(views, dtype=dtype), p.shape)
     npts = p.shape[0]
     expo = specular_exponent(model, shininess, blinn_scale)
-    kind = row[0]
+    one, zero = np.ones(1, dtype), np.zeros(1, dtype)
     with np.errstate(under="ignore", over="ignore", invalid="ignore", divide="ignore"):
         if kind == DISTANT:
             l_vec = np.broadcast_to(row[1:4], p.shape).copy()
-            dist = np.full(npts, np.inf)
+            dist = np.full(npts, np.inf, dtype)
             reach = np.ones(npts, dtype=bool)
-            f_att = np.ones(npts)
-            f_spot = np.ones(npts)
+            f_att = np.ones(npts, dtype)
+            f_spot = np.ones(npts, dtype)
         else:
             to = row[1:4] - p
             dist = np.sqrt(_dot(to, to))
@@ -259,40 +263,41 @@ def sample_light(
             reach = dist > TINY * scale
             l_vec = np.zeros_like(p)
             np.divide(to, dist[:, None], out=l_vec, where=reach[:, None])
-            f_att = np.where(reach, 1.0, 0.0)
+            f_att = np.where(reach, one, zero)
             if row[12]:
                 a, b, c = row[9:12]
                 denom = a + b * dist + c * dist * dist  # f_att = 1/(a + b d + c d^2)
                 reach &= denom > 0
-                f_att = np.zeros(npts)
-                np.divide(1.0, denom, out=f_att, where=reach)
+                f_att = np.zeros(npts, dtype)
+                np.divide(one, denom, out=f_att, where=reach)
             if kind == SPOT:
                 cos_t = -_dot(l_vec, row[4:7])  # cos(theta) = u.(-l)
                 reach &= cos_t >= row[7]
-                f_spot = np.zeros(npts)
+                f_spot = np.zeros(npts, dtype)
                 # Inside the cone cos(theta) >= cos(90 deg) = 0; 0 ** 0 = 1.
                 f_spot[reach] = np.power(np.maximum(cos_t[reach], 0.0), row[8])
             else:
-                f_spot = np.ones(npts)
+                f_spot = np.ones(npts, dtype)
         n_dot_l = _dot(n, l_vec)
         n_ok = _dot(n, n) > 0.25  # unit or zero rows
         front = reach & n_ok & (n_dot_l > 0)
         if model == "phong":
             # r = 2 (n.l) n - l, so r.v = 2 (n.l)(n.v) - l.v
-            base = np.maximum(2.0 * n_dot_l * _dot(n, v) - _dot(l_vec, v), 0.0)
+            base = np.maximum(2 * n_dot_l * _dot(n, v) - _dot(l_vec, v), zero)
             defined = front
         else:
             h = v + l_vec  # h = normalize(v + l); v + l = 0: S = 0
             h_len = np.sqrt(_dot(h, h))
             defined = front & (h_len > TINY)
-            base = np.zeros(npts)
+            base = np.zeros(npts, dtype)
             np.divide(_dot(n, h), h_len, out=base, where=defined)
-            base = np.maximum(base, 0.0)
+            base = np.maximum(base, zero)
         if expo == 0.0:
-            spec = np.where(defined, 1.0, 0.0)  # alpha = 0: S = 1 where n.l > 0
+            spec = np.where(defined, one, zero)  # alpha = 0: S = 1 where n.l > 0
         else:
-            spec = np.where(defined, np.power(base, expo), 0.0)  # underflows to 0
-    return LightSample(l_vec, dist, f_att, f_spot, n_dot_l, reach, front, spec)
+            spec = np.where(defined, np.power(base, row.dtype.type(expo)), zero)  # underflows
+    q, far = row[1:4].copy(), bool(kind == DISTANT)
+    return LightSample(l_vec, dist, f_att, f_spot, n_dot_l, reach, front, spec, q, far)
 
 
 # --- the compiled form (vislight/kernel/compiled.py) -------------------------------------
@@ -391,7 +396,10 @@ def sample_light_compiled(
     par = npts >= PARALLEL_MIN if parallel is None else parallel
     fn = compiled()["sample" if par else "sample_serial"]
     fn(lp, p, n, v, model == "blinn-phong", expo, L, D, F, R, reach, front)
-    return LightSample(L, D, F, R[:, 0].copy(), R[:, 1].copy(), reach, front, R[:, 2].copy())
+    return LightSample(
+        L, D, F, R[:, 0].copy(), R[:, 1].copy(), reach, front, R[:, 2].copy(), lp[1:4].copy(),
+        bool(lp[0] == DISTANT),
+    )  # fmt: skip
 
 
 @dataclasses.dataclass
@@ -442,11 +450,11 @@ def surface_inputs(
 
 def _frame_numpy(g: _Geometry) -> tuple[NDArray, NDArray, NDArray | None]:
     """Unit normals (flipped for two-sided lighting), unit views and the flipped mask."""
-    n, _ = unit_rows(g.N)
+    n = unit_rows(g.N, TINY)
     if g.eye_mode:
-        v, _ = unit_rows(g.V[0] - g.P, TINY * g.escale)
+        v = unit_rows(g.V[0] - g.P, TINY * g.escale)
     else:
-        v, _ = unit_rows(np.broadcast_to(g.V, g.P.shape))
+        v = unit_rows(np.broadcast_to(g.V, g.P.shape), TINY)
     flip = None
     if g.two_sided:
         flip = (g.ff == 0) if g.ff.shape[0] else (_dot(n, v) < 0)

@@ -41,9 +41,10 @@ import numpy as np
 import pyvista as pv
 
 from vislight.core.diagnostics import actor_label, plain
-from vislight.core.lights import AmbientLight, DistantLight, Light, PointLight, SpotLight
+from vislight.core.lights import Light
 from vislight.core.limits import GL_MAX_LIGHT_VALUE, gl_light_scale
 from vislight.core.materials import Material
+from vislight.kernel.specification import DISTANT, SPOT, pack_lights
 from vislight.plots.actors import (
     actor_departures,
     get_casts_shadows,
@@ -84,8 +85,9 @@ def to_vtk_light(light: Light) -> pv.Light:
     >>> to_vtk_light(SpotLight((0, 0, 5), (0, 0, -1), cutoff=25)).cone_angle
     25.0
     """
-    if isinstance(light, AmbientLight):
+    if light.kind == "ambient":
         raise TypeError("an AmbientLight has no vtkLight; it is folded into the materials")
+    (row,) = pack_lights([light])  # kind, q or l, spot axis u, cos, e, a, b, c
     camera = light.frame == "camera"
     if is_headlight(light):
         vl = pv.Light(light_type="headlight")  # VTK places it at the camera every render
@@ -96,23 +98,21 @@ def to_vtk_light(light: Light) -> pv.Light:
     vl.SetSpecularColor(*light.specular)
     vl.SetIntensity(light.intensity * gl_light_scale(light))  # float32 in VTK's shaders
     vl.SetShadowAttenuation(light.shadow_strength)  # docs/model.md "Shadows"
-    if isinstance(light, DistantLight):
+    if row[0] == DISTANT:
         vl.SetPositional(False)
-        vl.SetPosition(*(-light.direction))
+        vl.SetPosition(*row[1:4])  # l = -w: VTK's light shines from its position to 0
         vl.SetFocalPoint(0.0, 0.0, 0.0)
-    elif isinstance(light, PointLight):
+    else:
         vl.SetPositional(True)
-        vl.SetPosition(*light.position)
-        vl.SetAttenuationValues(*light.attenuation)
-        if isinstance(light, SpotLight):
-            vl.SetFocalPoint(*(light.position + light.direction))
+        vl.SetPosition(*row[1:4])
+        vl.SetAttenuationValues(*row[9:12])
+        if row[0] == SPOT:
+            vl.SetFocalPoint(*(row[1:4] + row[4:7]))
             vl.SetConeAngle(min(light.cutoff, _MAX_VTK_CONE))
-            vl.SetExponent(light.exponent)
+            vl.SetExponent(row[8])
         else:
-            vl.SetFocalPoint(*(light.position + np.array([0.0, 0.0, -1.0])))
+            vl.SetFocalPoint(*(row[1:4] + np.array([0.0, 0.0, -1.0])))
             vl.SetConeAngle(180.0)  # >= 90: a point light, no cone
-    else:  # pragma: no cover
-        raise TypeError(f"unsupported light {light!r}")
     return vl
 
 
@@ -126,7 +126,7 @@ def is_headlight(light: Light) -> bool:
     True
     """
     return (
-        isinstance(light, DistantLight)
+        light.kind == "distant"
         and light.frame == "camera"
         and bool(np.allclose(light.direction, (0.0, 0.0, -1.0), rtol=0.0, atol=1e-12))
     )
@@ -144,7 +144,7 @@ def install_lights(renderer: Any, lighting: Any) -> None:
     renderer.AutomaticLightCreationOff()
     count = 0
     for light in lighting.lights:
-        if not isinstance(light, AmbientLight):
+        if light.kind != "ambient":
             renderer.AddLight(to_vtk_light(light))
             count += 1
     if count == 0:
@@ -172,7 +172,7 @@ class _ActorState:
     written: int | None = None  # the code this backend wrote, if any
 
 
-def ssao_parameters(renderer: Any, light: AmbientLight) -> tuple[float, int]:
+def ssao_parameters(renderer: Any, light: Any) -> tuple[float, int]:
     """VTK's SSAO radius and kernel size for an occluding ambient light: its
     ``occlusion_distance`` (a quarter of the visible bounds' diagonal where infinite)
     and its ``samples``.
@@ -224,10 +224,10 @@ class BuiltinHandle(PlotterHandle):
         from vislight.core.diagnostics import LightingWarning
 
         passes = getattr(ren, "_render_passes", None)
-        spots = [x for x in self.lighting.lights if isinstance(x, SpotLight)]
+        spots = [x for x in self.lighting.lights if x.kind == "spot"]
         if getattr(passes, "_shadow_map_pass", None) is None or not spots:
             return
-        from vislight.core.lights import resolve_lights
+        from vislight.core.lights import SpotLight, resolve_lights
         from vislight.shadows.enclosure import enclosure_messages
         from vislight.shadows.visibility import _caster_mesh, casters
 
@@ -239,9 +239,7 @@ class BuiltinHandle(PlotterHandle):
     def _occlusion(self, lighting: Any) -> None:
         """Map an occluding ambient light to VTK's SSAO pass on every renderer."""
         occluding = [
-            (i, x)
-            for i, x in enumerate(lighting.lights)
-            if isinstance(x, AmbientLight) and x.occlusion
+            (i, x) for i, x in enumerate(lighting.lights) if x.kind == "ambient" and x.occlusion
         ]
         for state in self._renderers:
             ren = state.renderer
@@ -394,7 +392,7 @@ def departures(lighting: Any) -> list[str]:
             "VTK's OpenGL2 mapper has no per-vertex (Gouraud) stage: it renders per-fragment "
             "Phong; use backend='shader' for Gouraud"
         )
-    lit = [(i, x) for i, x in enumerate(lighting.lights) if not isinstance(x, AmbientLight)]
+    lit = [(i, x) for i, x in enumerate(lighting.lights) if x.kind != "ambient"]
     for i, light in lit:
         if not np.array_equal(light.specular, light.diffuse):
             out.append(

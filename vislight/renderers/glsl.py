@@ -38,11 +38,12 @@ from typing import Any
 
 import numpy as np
 
-from vislight.core.geometry import unit_vectors
-from vislight.core.lights import AmbientLight, DistantLight, PointLight, SpotLight, resolve_lights
+from vislight.core.geometry import unit_rows
+from vislight.core.lights import resolve_lights
 from vislight.core.limits import gl_light_scale
 from vislight.core.materials import Material
-from vislight.kernel.specification import specular_exponent
+from vislight.core.validate import as_bool
+from vislight.kernel.specification import DISTANT, KIND_NAMES, SPOT, pack_lights, specular_exponent
 from vislight.renderers.builtin import total_ambient
 
 __all__ = [
@@ -231,7 +232,7 @@ def occlusion_channels(lighting: Any, first: int = 0) -> dict[int, int]:
     """
     out: dict[int, int] = {}
     for i, light in enumerate(lighting.lights):
-        if isinstance(light, AmbientLight) and light.occlusion and light.matrix[0].any():
+        if light.kind == "ambient" and light.occlusion and light.matrix[0].any():
             out[i] = first + len(out)
     return out
 
@@ -271,20 +272,18 @@ def spec_for(
         channels.update(occlusion_channels(lighting, len(channels)))
     else:
         channels = dict(shadows)
-    occlusion = []
-    for index, light in enumerate(lighting.lights):
-        if isinstance(light, AmbientLight):
-            if light.occlusion and index in channels and light.matrix[0].any():
-                occlusion.append(channels[index])  # R_a L_a A (uniform vl_Ao{k})
-            continue  # folded into the ambient uniform vl_A
-        if isinstance(light, SpotLight):
-            kind = "spot"
-        elif isinstance(light, PointLight):
-            kind = "point"
-        elif isinstance(light, DistantLight):
-            kind = "distant"
-        else:  # pragma: no cover - Lighting admits only these
-            raise TypeError(f"unsupported light {light!r}")
+    occlusion = [
+        channels[index]  # R_a L_a A (uniform vl_Ao{k})
+        for index, light in enumerate(lighting.lights)
+        if light.kind == "ambient"
+        and light.occlusion
+        and index in channels
+        and light.matrix[0].any()
+    ]
+    lit = [(i, x) for i, x in enumerate(lighting.lights) if x.kind != "ambient"]  # A: vl_A
+    rows = pack_lights([x for _, x in lit])  # the one light-kind dispatch
+    for (index, light), row in zip(lit, rows, strict=True):
+        kind = KIND_NAMES[row[0]]
         specular = bool(mat_spec and light.matrix[2].any())
         lit = specular or bool(light.matrix[1].any())  # no terms: nothing to shadow
         out.append(
@@ -394,18 +393,19 @@ def light_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
     }
     for k, light in enumerate(occluding):
         out[f"vl_Ao{k}"] = total_ambient((light,))
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
+    lights = [x for x in lighting.lights if x.kind != "ambient"]
+    rows = pack_lights(lights)
+    for i, (light, ls, row) in enumerate(zip(lights, spec.lights, rows, strict=True)):
         m = light.matrix * gl_light_scale(light, f"lights[{i}]")  # float32 uniforms
         out[f"vl_Ld{i}"] = m[1]
         if ls.specular:
             out[f"vl_Ls{i}"] = m[2]
         if ls.attenuated:
-            out[f"vl_att{i}"] = np.asarray(light.attenuation)
+            out[f"vl_att{i}"] = np.asarray(light.attenuation)  # (1, 0, 0) for a distant light
         if ls.kind in ("spot", "general"):
-            is_spot = isinstance(light, SpotLight)
-            out[f"vl_cos{i}"] = light.cos_cutoff if is_spot else _NO_CONE
-            out[f"vl_exp{i}"] = light.exponent if is_spot else 0.0
+            is_spot = row[0] == SPOT
+            out[f"vl_cos{i}"] = float(row[7]) if is_spot else _NO_CONE
+            out[f"vl_exp{i}"] = float(row[8]) if is_spot else 0.0
     return out
 
 
@@ -413,7 +413,7 @@ def _occluding(lights: Any, spec: ShaderSpec) -> list:
     """The ambient lights whose term ``spec`` multiplies by ``A`` (in order)."""
     if not spec.occlusion:
         return []
-    out = [x for x in lights if isinstance(x, AmbientLight) and x.occlusion and x.matrix[0].any()]
+    out = [x for x in lights if x.kind == "ambient" and x.occlusion and x.matrix[0].any()]
     if len(out) != len(spec.occlusion):
         raise ValueError(
             f"spec.occlusion has {len(spec.occlusion)} channel(s) for {len(out)} occluding "
@@ -445,25 +445,23 @@ def view_geometry(lighting: Any, spec: ShaderSpec, camera: Any) -> dict[str, Any
     rot, shift = view[:3, :3], view[:3, 3]
     out: dict[str, Any] = {"vl_parallel": 1.0 if camera.GetParallelProjection() else 0.0}
     # camera-frame lights placed at this camera (docs/model.md), every render
-    lights = [
-        x for x in resolve_lights(lighting.lights, camera) if not isinstance(x, AmbientLight)
-    ]
-    for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
-        if isinstance(light, DistantLight):
-            l_vc = unit_vectors(rot @ -light.direction)
+    rows = pack_lights(resolve_lights(lighting.lights, camera))  # ambient lights skipped
+    for i, (row, ls) in enumerate(zip(rows, spec.lights, strict=True)):
+        if row[0] == DISTANT:
+            l_vc = unit_rows(rot @ row[1:4], 1e-12)  # l = -normalize(w)
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(l_vc, 0.0)
             else:
                 out[f"vl_W{i}"] = l_vc
         else:
-            q_vc = rot @ light.position + shift
+            q_vc = rot @ row[1:4] + shift
             if ls.kind == "general":
                 out[f"vl_Q{i}"] = np.append(q_vc, 1.0)
             else:
                 out[f"vl_P{i}"] = q_vc
         if ls.kind in ("spot", "general"):
-            axis = light.direction if isinstance(light, SpotLight) else np.array([0.0, 0, -1])
-            out[f"vl_U{i}"] = unit_vectors(rot @ axis)
+            axis = row[4:7] if row[0] == SPOT else np.array([0.0, 0, -1])
+            out[f"vl_U{i}"] = unit_rows(rot @ axis, 1e-12)
     return out
 
 
@@ -508,7 +506,7 @@ def shadow_values(lighting: Any, spec: ShaderSpec) -> dict[str, Any]:
     {'vl_str0': 1.0}
     """
     out: dict[str, Any] = {}
-    lights = [x for x in lighting.lights if not isinstance(x, AmbientLight)]
+    lights = [x for x in lighting.lights if x.kind != "ambient"]
     for i, (light, ls) in enumerate(zip(lights, spec.lights, strict=True)):
         if ls.shadow >= 0:
             out[f"vl_str{i}"] = float(light.shadow_strength)
@@ -899,7 +897,6 @@ def glsl(lighting: Any, material: Material | None = None, *, general: bool = Fal
     >>> "f_att" in glsl(Lighting([PointLight((0, 0, 5), attenuation=(0, 0, 1))]))
     True
     """
-    if not isinstance(general, bool):
-        raise TypeError(f"general must be True or False, got {general!r}")
+    general = as_bool(general, "general")
     spec = spec_for(*effective(lighting, material))  # the rows the shader feeds
     return source(general_spec(spec) if general else spec)

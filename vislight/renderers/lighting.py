@@ -7,7 +7,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from vislight.core.lights import Light
-from vislight.core.validate import as_scalar
+from vislight.core.validate import as_bool, as_scalar
 from vislight.kernel.model import check_lights, check_model
 from vislight.plots.conversion import plotter_lights
 
@@ -74,7 +74,7 @@ class Lighting:
             blinn_scale, "blinn_scale", minimum=0.0, exclusive_minimum=True
         )
         self._interpolation = check_interpolation(interpolation)
-        self._two_sided = _check_bool(two_sided, "two_sided")
+        self._two_sided = as_bool(two_sided, "two_sided")
         # plotter -> backend handle; weak on plotters so a closed plot is not kept alive
         self._applied: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
 
@@ -146,7 +146,7 @@ class Lighting:
 
     @two_sided.setter
     def two_sided(self, value: bool) -> None:
-        self._two_sided = _check_bool(value, "two_sided")
+        self._two_sided = as_bool(value, "two_sided")
         self._changed()
 
     #: The fields of a lighting set-up, as :meth:`replace` and :meth:`__init__` take them.
@@ -246,17 +246,17 @@ class Lighting:
         Applying again with another backend replaces the first. Returns the
         backend's handle.
         """
-        from vislight.core.limits import check_backend_limits
         from vislight.core.validate import check_open_plotter
         from vislight.plots.nonfinite import clean_plotter
-        from vislight.renderers.registry import get_backend
+        from vislight.renderers.registry import backend as registered
 
-        module = get_backend(backend)
+        entry = registered(backend, "plotter")
+        apply = entry.load()
         check_open_plotter(plotter)  # a pyvista.Plotter, not closed
-        check_backend_limits(plotter, self, backend)  # light count, window size, memory
+        entry.check(plotter, self)  # light count, window size, memory
         clean_plotter(plotter)  # NaN/Inf points are not drawn, with a warning
         self.remove(plotter)
-        handle = module.apply(plotter, self)
+        handle = apply(plotter, self)
         self._applied[plotter] = handle
         return handle
 
@@ -335,9 +335,3 @@ class Lighting:
     def _changed(self) -> None:
         for handle in list(self._applied.values()):
             handle.update()
-
-
-def _check_bool(value: Any, field: str) -> bool:
-    if not isinstance(value, bool):
-        raise TypeError(f"{field} must be True or False, got {value!r}")
-    return value

@@ -51,6 +51,7 @@ import vtk
 from vislight.core.diagnostics import actor_label
 from vislight.core.lights import AmbientLight, resolve_lights
 from vislight.core.materials import Material
+from vislight.core.validate import as_bool
 from vislight.plots.actors import actor_departures, get_interpolation, get_material
 from vislight.renderers import glsl
 from vislight.renderers.builtin import install_lights
@@ -201,17 +202,13 @@ class ShaderHandle(PlotterHandle):
         shadows: bool = True,
         occlusion: str = "cached",
     ) -> None:
-        if not isinstance(specialize, bool):
-            raise TypeError(f"specialize must be True or False, got {specialize!r}")
-        if not isinstance(shadows, bool):
-            raise TypeError(f"shadows must be True or False, got {shadows!r}")
+        self.specialize = as_bool(specialize, "specialize")
+        self.shadows = as_bool(shadows, "shadows")
         from vislight.shadows.occlusion import VARIANTS
 
         if occlusion not in VARIANTS:
             raise ValueError(f"occlusion must be one of {VARIANTS}, got {occlusion!r}")
         self.occlusion = occlusion
-        self.specialize = specialize
-        self.shadows = shadows
         self._removed = False
         self._channels: dict[int, int] = {}
         self._current: _ViewShadows | None = None  # the renderer being rendered

@@ -10,12 +10,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vislight.core.lights import AmbientLight, Light, resolve_lights
-from vislight.core.limits import check_scene_extent
+from vislight.core.lights import Light, resolve_lights
 from vislight.core.materials import Material
+from vislight.core.validate import as_bool
 from vislight.plots.scene import Scene
 from vislight.rays.embree import shared_geometry
 from vislight.renderers.lighting import Lighting
+from vislight.renderers.registry import check_scene_extent
 from vislight.spectral.products import effective_lights
 
 
@@ -37,13 +38,11 @@ class Prepared:
         if not isinstance(lighting, Lighting):
             raise TypeError(f"lighting must be a vislight Lighting, got {lighting!r}")
         self.max_depth = _check_int(max_depth, "max_depth", 0)
-        if not isinstance(shadows, bool):
-            raise TypeError(f"shadows must be True or False, got {shadows!r}")
+        shadows = as_bool(shadows, "shadows")
         if not (isinstance(min_weight, int | float) and 0.0 <= float(min_weight) < 1.0):
             raise ValueError(f"min_weight must be in [0, 1), got {min_weight!r}")
         self.min_weight = float(min_weight)
-        if not isinstance(spectral, bool):
-            raise TypeError(f"spectral must be True or False, got {spectral!r}")
+        spectral = as_bool(spectral, "spectral")
         meshes = [m for m in scene.meshes if m.opacity > 0.0]
         if not meshes and not any(p.opacity > 0 for p in scene.points + scene.tubes):
             raise ValueError("scene is empty: every mesh has opacity 0")
@@ -59,7 +58,7 @@ class Prepared:
             for i, light in enumerate(self.lights)
             if shadows
             and light.shadows
-            and not isinstance(light, AmbientLight)
+            and light.kind != "ambient"
             and bool(np.any(light.matrix[1:] > 0))
         )
         # Per mesh, the light rows and material its local shading uses (issue 6): the
