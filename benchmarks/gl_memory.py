@@ -4,7 +4,8 @@ Each size renders in a fresh process (a shadowed scene: a floor, hills, a ball, 
 and a distant light; MSAA off unless ``--msaa N``), written as a PNG; the process's maximum
 resident memory (``ru_maxrss``) is read at its end. The bytes per pixel are the growth from
 the smaller size to the larger one (what a pixel more costs; the libraries and the compiled kernels
-are the same at both sizes). A backend's ``Limits.bytes_per_pixel`` (vislight.renderers.registry) must not be below it.
+are the same at both sizes). A backend's ``Limits.bytes_per_pixel``
+(vislight.renderers.registry) must not be below it.
 
 Run ``python benchmarks/gl_memory.py [--sizes 2048 4096] [--backends vtk shader] [--msaa 4]``.
 """
@@ -68,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{backend}: {per_px:.1f} bytes a pixel (peak {a / 2**20:.0f} MiB at {small}^2, "
             f"{b / 2**20:.0f} MiB at {large}^2, {t:.1f} s); estimate "
-            f"{REGISTRY[backend].limits.bytes_per_pixel + 8 * args.msaa} bytes a pixel (MSAA {args.msaa})"
+            f"{REGISTRY[backend].limits.bytes_per_pixel + 8 * args.msaa} bytes a pixel "
+            f"(MSAA {args.msaa})"
         )
     return 0
 
