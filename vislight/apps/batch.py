@@ -125,11 +125,11 @@ def _digest(path: str | Path) -> str:
 
 @functools.cache
 def _versions() -> dict[str, str]:
-    import vtk
+    from vtkmodules.vtkCommonCore import vtkVersion
 
     import vislight
 
-    return {"vislight": vislight.__version__, "vtk": vtk.vtkVersion.GetVTKVersion(),
+    return {"vislight": vislight.__version__, "vtk": vtkVersion.GetVTKVersion(),
             "numpy": np.__version__}  # fmt: skip
 
 

@@ -83,14 +83,14 @@ def check_binary_stl(path: str | os.PathLike[str]) -> int | None:
 @contextlib.contextmanager
 def _vtk_quiet() -> Iterator[list[str]]:
     """Silence VTK's error output and log; yield the list its messages are collected in."""
-    import vtk
+    from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
 
     messages: list[str] = []
-    out = vtk.vtkStringOutputWindow()
-    previous = vtk.vtkOutputWindow.GetInstance()
-    vtk.vtkOutputWindow.SetInstance(out)
-    verbosity = vtk.vtkLogger.GetCurrentVerbosityCutoff()
-    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    out = vtkStringOutputWindow()
+    previous = vtkOutputWindow.GetInstance()
+    vtkOutputWindow.SetInstance(out)
+    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
     import logging
 
     root = logging.getLogger()
@@ -105,8 +105,8 @@ def _vtk_quiet() -> Iterator[list[str]]:
         text = out.GetOutput()
         if text:
             messages.append(text)
-        vtk.vtkOutputWindow.SetInstance(previous)
-        vtk.vtkLogger.SetStderrVerbosity(verbosity)
+        vtkOutputWindow.SetInstance(previous)
+        vtkLogger.SetStderrVerbosity(verbosity)
         root.setLevel(level)
 
 

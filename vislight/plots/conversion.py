@@ -45,9 +45,9 @@ _HEADLIGHT, _CAMERA_LIGHT, _SCENE_LIGHT = 1, 2, 3
 
 
 def _check_vtk_light(light: Any) -> None:
-    import vtk
+    from vtkmodules.vtkRenderingCore import vtkLight
 
-    if not isinstance(light, vtk.vtkLight):
+    if not isinstance(light, vtkLight):
         raise TypeError(f"light must be a pyvista.Light or vtkLight, got {type(light).__name__}")
 
 
@@ -165,25 +165,25 @@ def has_shadows(renderer: Any) -> bool:
         return True
     if getattr(renderer, "_shadow_pass", None) is not None:
         return True
-    import vtk
-
     top = renderer.GetPass() if hasattr(renderer, "GetPass") else None
-    return _contains_shadow_pass(top, vtk, depth=0)
+    return _contains_shadow_pass(top, depth=0)
 
 
-def _contains_shadow_pass(node: Any, vtk: Any, depth: int) -> bool:
+def _contains_shadow_pass(node: Any, depth: int) -> bool:
+    from vtkmodules.vtkRenderingOpenGL2 import vtkShadowMapPass
+
     if node is None or depth > 8:
         return False
-    if isinstance(node, vtk.vtkShadowMapPass):
+    if isinstance(node, vtkShadowMapPass):
         return True
     for getter in ("GetDelegatePass", "GetOpaquePass", "GetShadowMapBakerPass"):
         child = getattr(node, getter, None)
-        if child is not None and _contains_shadow_pass(child(), vtk, depth + 1):
+        if child is not None and _contains_shadow_pass(child(), depth + 1):
             return True
     passes = node.GetPasses() if hasattr(node, "GetPasses") else None
     if passes is not None:
         for i in range(passes.GetNumberOfItems()):
-            if _contains_shadow_pass(passes.GetItemAsObject(i), vtk, depth + 1):
+            if _contains_shadow_pass(passes.GetItemAsObject(i), depth + 1):
                 return True
     return False
 
@@ -195,11 +195,11 @@ def vtk_lights(renderer: Any) -> list[Any]:
     ``lighting=None``) gets a headlight from VTK on its first render
     (``vtkRenderer::CreateLight``); it is returned here even before that render.
     """
-    import vtk
+    from vtkmodules.vtkRenderingCore import vtkLight
 
     lights = [x for x in renderer.GetLights() if x.GetSwitch()]
     if not lights and renderer.GetAutomaticLightCreation():
-        head = vtk.vtkLight()
+        head = vtkLight()
         head.SetLightTypeToHeadlight()
         lights = [head]
     return lights

@@ -51,15 +51,15 @@ def world_points(plotter: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     >>> bool(covered.any()), pts.shape
     (True, (24, 32, 3))
     """
-    import vtk
-    from vtk.util.numpy_support import vtk_to_numpy
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonCore import vtkFloatArray
 
     # A screenshot, not plotter.render(): PyVista renders nothing before a plotter's first
     # show or screenshot, and the depth buffer would be uninitialised memory.
     plotter.screenshot(return_img=True)
     ren_win = plotter.ren_win
     w, h = ren_win.GetSize()
-    z = vtk.vtkFloatArray()
+    z = vtkFloatArray()
     ren_win.GetZbufferData(0, 0, w - 1, h - 1, z)
     # Row 0 at the top, like screenshots; float64, so that junk in pixels nothing was drawn
     # on (llvmpipe can leave FLT_MAX there) cannot overflow.

@@ -46,7 +46,10 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import vtk
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.vtkCommonCore import VTK_OBJECT, VTK_UNSIGNED_CHAR, reference, vtkCommand
+from vtkmodules.vtkRenderingCore import vtkAbstractMapper
+from vtkmodules.vtkRenderingOpenGL2 import vtkShader, vtkTextureObject
 
 from vislight.core.diagnostics import actor_label
 from vislight.core.lights import AmbientLight, resolve_lights
@@ -62,9 +65,9 @@ __all__ = ["ShaderHandle", "apply", "light_values", "material_values", "view_geo
 
 _FEATURE = "vislight"
 _STAGES = {
-    "vertex": vtk.vtkShader.Vertex,
-    "fragment": vtk.vtkShader.Fragment,
-    "geometry": vtk.vtkShader.Geometry,
+    "vertex": vtkShader.Vertex,
+    "fragment": vtkShader.Fragment,
+    "geometry": vtkShader.Geometry,
 }
 _SURFACE = 2  # VTK_SURFACE
 _VTK_FLAT, _VTK_PHONG = 0, 2
@@ -115,9 +118,9 @@ def _scalar_colored(mapper: Any) -> bool:
         return False
     if not data.IsA("vtkDataSet"):
         return True
-    scalars = vtk.vtkAbstractMapper.GetAbstractScalars(
+    scalars = vtkAbstractMapper.GetAbstractScalars(
         data, mapper.GetScalarMode(), mapper.GetArrayAccessMode(), mapper.GetArrayId(),
-        mapper.GetArrayName(), vtk.reference(0),
+        mapper.GetArrayName(), reference(0),
     )  # fmt: skip
     return scalars is not None
 
@@ -215,7 +218,7 @@ class ShaderHandle(PlotterHandle):
         self._views: dict[int, _ViewShadows] = {}  # id(renderer) -> its shadows
         self._end_observers: list[tuple[Any, int]] = []
 
-        @vtk.calldata_type(vtk.VTK_OBJECT)
+        @calldata_type(VTK_OBJECT)
         def shader_callback(_mapper: Any, _event: str, program: Any) -> None:
             self._bind_texture(program)
 
@@ -398,7 +401,7 @@ class ShaderHandle(PlotterHandle):
         if state.shader_observer >= 0 and state.shader_target is not None:
             state.shader_target.RemoveObserver(state.shader_observer)
         state.shader_observer = mapper.AddObserver(
-            vtk.vtkCommand.UpdateShaderEvent, self._shader_callback
+            vtkCommand.UpdateShaderEvent, self._shader_callback
         )
         state.shader_target = mapper
 
@@ -495,14 +498,14 @@ class ShaderHandle(PlotterHandle):
         component ``m % 4``; :func:`vislight.shadows.visibility.pixel_visibility` writes it)."""
         h, blocks, w = texels.shape[:3]
         if view.texture is None:
-            view.texture = vtk.vtkTextureObject()
+            view.texture = vtkTextureObject()
             view.texture.SetContext(ren.GetRenderWindow())
         tex = view.texture
-        tex.Create2DFromRaw(w * blocks, h, 4, vtk.VTK_UNSIGNED_CHAR, texels.reshape(h, -1, 4))
-        tex.SetMinificationFilter(vtk.vtkTextureObject.Nearest)
-        tex.SetMagnificationFilter(vtk.vtkTextureObject.Nearest)
-        tex.SetWrapS(vtk.vtkTextureObject.ClampToEdge)
-        tex.SetWrapT(vtk.vtkTextureObject.ClampToEdge)
+        tex.Create2DFromRaw(w * blocks, h, 4, VTK_UNSIGNED_CHAR, texels.reshape(h, -1, 4))
+        tex.SetMinificationFilter(vtkTextureObject.Nearest)
+        tex.SetMagnificationFilter(vtkTextureObject.Nearest)
+        tex.SetWrapS(vtkTextureObject.ClampToEdge)
+        tex.SetWrapT(vtkTextureObject.ClampToEdge)
         view.size = (w, h)
 
     def _bind_texture(self, program: Any) -> None:

@@ -191,13 +191,13 @@ def pick(view: Any, x: float, y: float, *, side: str = "left") -> Pick | None:
     ``(x, y)`` are VTK display coordinates (origin bottom left), as trame's
     remote view reports a click; the pixel's centre is picked.
     """
-    import vtk
+    from vtkmodules.vtkRenderingCore import vtkCellPicker
 
     state = view.state
     if state is None or view.actor is None:
         return None
     xi, yi = int(np.floor(x)), int(np.floor(y))
-    picker = vtk.vtkCellPicker()
+    picker = vtkCellPicker()
     picker.SetTolerance(1e-6)
     picker.PickFromListOn()
     picker.AddPickList(view.actor)

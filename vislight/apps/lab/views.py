@@ -245,16 +245,17 @@ class View:
 
     def __init__(self, size: tuple[int, int] = (640, 480), camera: Any = None) -> None:
         import pyvista as pv
-        import vtk
+        from vtkmodules.vtkInteractionStyle import vtkInteractorStyleTrackballCamera
+        from vtkmodules.vtkRenderingUI import vtkGenericRenderWindowInteractor
 
         pl = pv.Plotter(off_screen=True, window_size=list(size))
         pl.ren_win.SetMultiSamples(0)  # pixel-exact: ΔE and the picked pixel
         pl.set_background(BACKGROUND)
         if camera is not None:
             pl.renderer.SetActiveCamera(camera)
-        iren = vtk.vtkGenericRenderWindowInteractor()
+        iren = vtkGenericRenderWindowInteractor()
         iren.SetRenderWindow(pl.ren_win)
-        iren.SetInteractorStyle(vtk.vtkInteractorStyleTrackballCamera())
+        iren.SetInteractorStyle(vtkInteractorStyleTrackballCamera())
         self.interactor = iren
         self.plotter = pl
         self.actor: Any = None
