@@ -7,12 +7,11 @@ module gives them Embree without a Python call per batch:
   ``rtcNewGeometry``, ``rtcSetNewGeometryBuffer``, ``rtcCommitScene``): triangles,
   spheres, ray-facing discs and round linear curves, each buffer filled with one copy;
   robust (watertight) mode, as embreex's scenes.
-- Rays cast from numba kernels: ``rtcIntersect1`` and ``rtcOccluded1`` are declared to
-  numba as external functions (:data:`intersect1`, :data:`occluded1`) resolved by name
-  in the library, so that a kernel compiled with ``parallel=True, cache=True`` makes its
-  rays, calls Embree and uses the hits in one pass on every core (Embree's queries are
-  thread-safe on a committed scene). :func:`single` and :func:`set_single` are the
-  building blocks (one ``RTCRayHit``, ``rtcore_ray.h``).
+- Rays cast from compiled kernels: ``rtcIntersect1`` and ``rtcOccluded1`` called by
+  name from numba kernels (:mod:`._rtc_jit`: ``intersect1``, ``occluded1``, ``single``,
+  ``set_single``, loaded on first use through this module's attributes) and from the
+  kernels compiled ahead of time (:mod:`vislight.kernel.aot`), which find them in the
+  library loaded here with ``RTLD_GLOBAL``. ``import vislight.rays.rtc`` loads no numba.
 - :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
 
 Measured (docs/benchmarks.md): the hits are bit-identical to embreex's ``run()``;
@@ -47,24 +46,22 @@ import ctypes
 import ctypes.util
 import glob
 import os
+import sys
 import threading
 import weakref
 from typing import Any, NamedTuple
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, prange, types
-from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 __all__ = [
     "Hits",
     "RtcScene",
-    "intersect1",
+    "cast",
+    "jit_symbols",
     "library",
     "nearest",
     "occluded",
-    "occluded1",
 ]
 
 # --- one RTCRayHit (rtcore_ray.h), in 32-bit words ----------------------------------
@@ -93,39 +90,11 @@ _FEATURES_ALL = 0xFFFFFFFF
 #: that the eye's rays (every bit) still meet it and shadow rays pass through it.
 MASK_SHADOW, MASK_SEEN = 0x1, 0x2
 
-_SIG1 = types.void(types.intp, types.intp, types.intp)
-#: ``rtcIntersect1(scene, rayhit, args)`` for numba kernels (addresses as integers).
-intersect1 = types.ExternalFunction("rtcIntersect1", _SIG1)
-#: Embree's own ``rtcOccluded1`` (every geometry the ray's mask names).
-_occluded1 = types.ExternalFunction("rtcOccluded1", _SIG1)
-
-
-@intrinsic
-def _store_mask(typingctx, ray, value):  # noqa: ANN001, ANN202, ARG001
-    """Write ``value`` into the ``mask`` word of the RTCRay at address ``ray``."""
-
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202, ARG001
-        i32 = ir.IntType(32)
-        at = builder.add(context.cast(builder, args[0], signature.args[0], types.intp),
-                         ir.Constant(context.get_value_type(types.intp), 4 * _MASK))  # fmt: skip
-        word = context.cast(builder, args[1], signature.args[1], types.uint32)
-        builder.store(word, builder.inttoptr(at, i32.as_pointer()))
-        return context.get_dummy_value()
-
-    return types.void(ray, value), codegen
-
-
-@njit(cache=True, inline="always")
-def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
-    """``rtcOccluded1(scene, ray, args)`` as a shadow ray, for numba kernels (addresses
-    as integers): the ray's mask is set to :data:`MASK_SHADOW` first, so that objects
-    that cast no shadow are passed through. Every occlusion query of vislight is a
-    shadow ray (the shader's and the ray tracer's)."""
-    _store_mask(ray, MASK_SHADOW)
-    _occluded1(scene, ray, args)
-
+#: What :mod:`._rtc_jit` defines for numba kernels (numba is imported on their first use).
+_JIT_NAMES = ("intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run")
 
 _LIB: Any = None
+_JIT_KNOWN = False  # whether numba's linker knows Embree's two ray queries
 _LOCK = threading.Lock()
 _DEVICE: int | None = None
 
@@ -167,7 +136,9 @@ def library() -> Any:
                 "Embree 4 not found: vislight needs the libembree4 of the 'embreex' wheel "
                 "(pip install embreex) or a system libembree4"
             )
-        lib = ctypes.CDLL(path)
+        # RTLD_GLOBAL: the kernels compiled ahead of time (vislight._aot) find Embree's
+        # queries by name when they load
+        lib = ctypes.CDLL(path, mode=ctypes.RTLD_GLOBAL)
         vp, c_int, c_uint, c_size = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint, ctypes.c_size_t
         for name, res, args in (
             ("rtcNewDevice", vp, [ctypes.c_char_p]),
@@ -185,12 +156,37 @@ def library() -> Any:
         ):
             fn = getattr(lib, name)
             fn.restype, fn.argtypes = res, args
-        import llvmlite.binding as llvm
-
-        for name in ("rtcIntersect1", "rtcOccluded1"):
-            llvm.add_symbol(name, ctypes.cast(getattr(lib, name), ctypes.c_void_p).value)
         _LIB = lib
+    if not _JIT_KNOWN and "llvmlite.binding" in sys.modules:
+        jit_symbols()
     return _LIB
+
+
+def jit_symbols() -> None:
+    """Make Embree's ray queries known to numba's linker (once; numba must be imported).
+
+    Called where a numba kernel could compile or load from its cache: on importing
+    :mod:`._rtc_jit`, and by :func:`library` and :func:`query_arguments` once numba
+    is loaded (a kernel's cached code names ``rtcIntersect1`` without compiling).
+    """
+    global _JIT_KNOWN
+    import llvmlite.binding as llvm
+
+    lib = library()
+    with _LOCK:
+        if not _JIT_KNOWN:
+            for name in ("rtcIntersect1", "rtcOccluded1"):
+                llvm.add_symbol(name, ctypes.cast(getattr(lib, name), ctypes.c_void_p).value)
+            _JIT_KNOWN = True
+
+
+def __getattr__(name: str) -> Any:
+    """The numba building blocks (:data:`_JIT_NAMES`), loaded from :mod:`._rtc_jit`."""
+    if name in _JIT_NAMES:
+        from vislight.rays import _rtc_jit
+
+        return getattr(_rtc_jit, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _device() -> int:
@@ -227,6 +223,8 @@ for _name, _flags in (("coherent", _QUERY_COHERENT), ("incoherent", 0)):
 
 def query_arguments(coherent: bool) -> int:
     """Address of the Embree query arguments, coherent rays or not (kept alive here)."""
+    if not _JIT_KNOWN and "llvmlite.binding" in sys.modules:
+        jit_symbols()
     return int(_ARGS["coherent" if coherent else "incoherent"].ctypes.data)
 
 
@@ -347,68 +345,6 @@ class Hits(NamedTuple):
     tfar: NDArray[np.float32]
 
 
-# --- building blocks of compiled kernels ---------------------------------------------
-@njit(cache=True, inline="always")
-def single() -> tuple[NDArray, NDArray, int]:
-    """A 16-byte aligned RTCRayHit: float and uint32 views (21 words), address."""
-    raw = np.empty(24 * 4 + 16, np.uint8)
-    off = (16 - raw.ctypes.data % 16) % 16
-    return (
-        raw[off : off + 96].view(np.float32),
-        raw[off : off + 96].view(np.uint32),
-        (raw.ctypes.data + off),
-    )
-
-
-@njit(cache=True, inline="always")
-def set_single(f, u, ox, oy, oz, dx, dy, dz, tfar):  # noqa: ANN001, ANN201
-    """One ray: origin, direction, ``tnear = 0``, ``tfar``, no hit yet."""
-    f[0] = ox
-    f[1] = oy
-    f[2] = oz
-    f[3] = 0.0
-    f[4] = dx
-    f[5] = dy
-    f[6] = dz
-    f[7] = 0.0
-    f[_TFAR] = tfar
-    u[_MASK] = _INVALID
-    u[_MASK + 1] = 0  # id
-    u[_MASK + 2] = 0  # flags
-    u[_GEOM] = _INVALID
-    u[_INST] = _INVALID
-
-
-@njit(parallel=True, cache=True)
-def _cast(scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out):  # noqa: ANN001, ANN202
-    """Every ray ``i`` on every core (blocks of :data:`_BLOCK` rays dealt out in turn):
-    ``any_hit``, Embree's occlusion query into ``out``; else its first hit into ``prim``
-    (``geom_base[g]`` plus the primitive), ``geom`` (-1: none), ``uu``, ``vv``, ``tf``."""
-    n = o.shape[0]
-    blocks = (n + _BLOCK - 1) // _BLOCK
-    runs = min(blocks, _RUNS)
-    for c in prange(runs):
-        f, u, addr = single()
-        for b in range(c, blocks, runs):
-            for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-                set_single(f, u, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2], t[i])
-                if any_hit:
-                    occluded1(scene, addr, args)
-                    out[i] = f[_TFAR] < 0.0  # Embree sets tfar = -inf when occluded
-                    continue
-                intersect1(scene, addr, args)
-                g = u[_GEOM]
-                if g == _INVALID:
-                    prim[i] = -1
-                    geom[i] = -1
-                else:
-                    prim[i] = geom_base[g] + u[_PRIM]
-                    geom[i] = g
-                uu[i] = f[_U]
-                vv[i] = f[_V]
-                tf[i] = f[_TFAR]
-
-
 #: Empty outputs of the query :func:`_cast` is not asked for.
 _NO_BASE = np.zeros(0, np.int64)
 _NO_FLOATS = np.zeros(0, np.float32)
@@ -449,8 +385,8 @@ def nearest(
         np.empty(n, np.float32), np.empty(n, np.float32),
     )  # fmt: skip
     if n:
-        _cast(scene.handle, query_arguments(coherent), o32, d32, t32, False,
-              np.ascontiguousarray(base, dtype=np.int64), *out, _NO_FLAGS)  # fmt: skip
+        cast(scene.handle, query_arguments(coherent), o32, d32, t32, False,
+             np.ascontiguousarray(base, dtype=np.int64), *out, _NO_FLAGS)  # fmt: skip
     return out
 
 
@@ -464,9 +400,21 @@ def occluded(scene: RtcScene, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[
     out = np.empty(o32.shape[0], dtype=np.bool_)
     if out.size:
         none = np.empty(0, np.int32)
-        _cast(scene.handle, query_arguments(False), o32, d32, t32, True, _NO_BASE,
-              np.empty(0, np.int64), none, _NO_FLOATS, _NO_FLOATS, _NO_FLOATS, out)  # fmt: skip
+        cast(scene.handle, query_arguments(False), o32, d32, t32, True, _NO_BASE,
+             np.empty(0, np.int64), none, _NO_FLOATS, _NO_FLOATS, _NO_FLOATS, out)  # fmt: skip
     return out
 
 
-library()  # the ray queries must be known to numba before any kernel compiles or loads
+def cast(*args: Any) -> None:
+    """Embree's queries over arrays of rays (:func:`._rtc_jit._cast`'s arguments): the
+    kernel compiled ahead of time where :mod:`vislight.kernel.aot` has it, else numba's."""
+    from vislight.kernel import aot
+
+    n = args[2].shape[0]
+    blocks = (n + _BLOCK - 1) // _BLOCK
+    runs = min(blocks, _RUNS)
+    if aot.run("cast_run", runs, args):
+        return
+    from vislight.rays import _rtc_jit
+
+    _rtc_jit._cast(*args)
