@@ -1,0 +1,147 @@
+"""The kernels compiled ahead of time (vislight.rays._aot) against numba's, to the bit."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+import vislight as vl
+from vislight.core.lights import resolve_lights
+from vislight.rays import aot, rtc
+from vislight.shadows import _kernels as kern
+from vislight.shadows.visibility import Occluders, pixel_visibility
+
+
+def test_extension_is_built_from_these_sources():
+    """``pip install`` built the extension, from exactly the files in this tree."""
+    module = aot._module()
+    assert module is not None, "vislight.rays._aot was not built (see setup.py)"
+    assert tuple(module.stamp()) == aot.source_digest()
+    assert sorted(aot.EXPORTS) == sorted(n for n in aot.EXPORTS if hasattr(module, n))
+
+
+def test_constants_are_the_numba_kernels():
+    from vislight.shadows import _kernels_jit as jit
+
+    assert (kern.TILE, kern.RASTER_RUNS, kern.MAP_SIZE) == (
+        jit.TILE,
+        jit.RASTER_RUNS,
+        jit.MAP_SIZE,
+    )
+
+
+def test_argument_types_are_checked():
+    """An argument of another type than the export's goes to numba (which compiles a
+    specialisation for it); the check names dtype, dimensions, order and writability."""
+    a = np.zeros((4, 3))
+    assert aot.matches(("f8[:, ::1]", "i8", "b1", "f8"), (a, 3, True, 1.0))
+    assert not aot.matches(("f8[:, ::1]",), (a.astype(np.float32),))
+    assert not aot.matches(("f8[:, ::1]",), (a[:, :2],))  # not C-contiguous
+    assert not aot.matches(("f8[::1]",), (a,))  # 2 dimensions
+    assert not aot.matches(("i8",), (True,))  # a bool is not an integer to numba
+    assert not aot.matches(("f8",), (1,))  # nor an integer a float
+    ro = a.copy()
+    ro.flags.writeable = False
+    assert not aot.matches(("f8[:, ::1]",), (ro,))
+
+
+def _scene(size=(96, 72)):
+    pl = pv.Plotter(off_screen=True, window_size=size)
+    pl.add_mesh(pv.Plane(i_size=6, j_size=6, i_resolution=4, j_resolution=4))
+    pl.add_mesh(pv.Sphere(radius=0.5, center=(0, 0, 0.8)), smooth_shading=True)
+    pl.add_mesh(pv.Cube(center=(1.2, 0.6, 0.4), x_length=0.5, y_length=0.5, z_length=0.8))
+    pl.camera_position = [(3.5, -4.0, 3.0), (0, 0, 0.4), (0, 0, 1)]
+    lights = [
+        vl.SpotLight((1.5, -1.0, 4.0), (-1.5, 1.0, -4.0), cutoff=45),
+        vl.PointLight((-2.0, 1.0, 3.0), radius=0.2, samples=4),
+        vl.DistantLight((0.4, 0.3, -1.0)),
+    ]
+    return pl, lights
+
+
+@pytest.mark.parametrize("primary", ["raster", "rays"])
+@pytest.mark.parametrize("texels", [0, 1])
+def test_frame_visibility_is_numbas_to_the_bit(monkeypatch, primary, texels):
+    """The whole pixel pass (rasteriser, shadow rays, texture bytes) of the extension
+    equals numba's parallel kernels bit for bit."""
+    pl, lights = _scene()
+    pl.screenshot(return_img=True)
+    occ = Occluders.from_renderer(pl.renderer)
+    cam = pl.renderer.GetActiveCamera()
+    resolved = resolve_lights(lights, cam)
+    kw = dict(size=(96, 72), primary=primary, texels=texels)
+    fast = pixel_visibility(occ, pl.renderer, resolved, **kw)
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    assert not aot.available()
+    slow = pixel_visibility(occ, pl.renderer, resolved, **kw)
+    if texels:
+        assert np.array_equal(fast.texels, slow.texels)
+        assert 0 < (fast.texels[..., :3] < 255).mean() < 1  # shadows, and light
+    else:
+        assert np.array_equal(fast.visibility, slow.visibility)
+        assert np.array_equal(fast.covered, slow.covered)
+        assert np.array_equal(fast.reached, slow.reached)
+        assert 0 < fast.visibility.mean() < 1
+    pl.close()
+
+
+def test_rasterize_is_numbas_to_the_bit(monkeypatch):
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-1, 1, (300, 3))
+    tris = rng.integers(0, 300, (400, 3)).astype(np.int64)
+    mat = np.eye(4)
+    mat[3, 2] = -0.5
+    mat[3, 3] = 2.0
+    args = (mat, 64, 48, pts, tris, 4, np.zeros(0, np.int64))
+    rest = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    z_fast = np.zeros(64 * 48)
+    fast = kern.rasterize(*args, z_fast, *rest)
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    z_slow = np.zeros(64 * 48)
+    slow = kern.rasterize(*args, z_slow, *rest)
+    assert np.array_equal(fast, slow) and np.array_equal(z_fast, z_slow)
+    assert 0.1 < (fast >= 0).mean() < 0.9  # triangles, and background
+
+
+def test_ray_queries_are_numbas_to_the_bit(monkeypatch):
+    scene = rtc.RtcScene()
+    ball = pv.Sphere(theta_resolution=40, phi_resolution=40)
+    scene.add_triangles(np.asarray(ball.points), ball.regular_faces)
+    scene.commit()
+    rng = np.random.default_rng(0)
+    o = rng.uniform(-1, 1, (5000, 3)) + [0, 0, 3]
+    d = np.tile([0.0, 0.0, -1.0], (5000, 1))
+    fast = rtc.nearest(scene, o, d, np.full(5000, np.inf))
+    fast_any = rtc.occluded(scene, o, d, np.full(5000, 2.6))
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    slow = rtc.nearest(scene, o, d, np.full(5000, np.inf))
+    slow_any = rtc.occluded(scene, o, d, np.full(5000, 2.6))
+    for a, b in zip(fast, slow, strict=True):
+        assert np.array_equal(a, b)
+    assert np.array_equal(fast_any, slow_any)
+    assert 0 < (fast.prim >= 0).mean() < 1 and 0 < fast_any.mean() < 1
+
+
+def test_a_shadowed_figure_loads_no_numba(tmp_path):
+    """A new process's first shadowed figure of the shader backend imports neither numba
+    nor the whole of VTK (docs/performance.md, "Start-up")."""
+    script = (
+        "import sys, pyvista as pv, vislight as vl\n"
+        "pl = pv.Plotter(off_screen=True, window_size=(80, 60))\n"
+        "pl.add_mesh(pv.Plane(i_size=6, j_size=6)); pl.add_mesh(pv.Sphere(center=(0, 0, 1)))\n"
+        "vl.Lighting([vl.SpotLight((2, -2, 5), (-2, 2, -5), cutoff=50)]).apply(pl, 'shader')\n"
+        "img = pl.screenshot(return_img=True)\n"
+        "assert img.min() < 60 < img.max(), 'a shadow on a lit floor'\n"
+        "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "VISLIGHT_KERNELS"}
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]"
