@@ -121,8 +121,10 @@ def test_ray_queries_are_numbas_to_the_bit(monkeypatch):
     monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
     slow = rtc.nearest(scene, o, d, np.full(5000, np.inf))
     slow_any = rtc.occluded(scene, o, d, np.full(5000, 2.6))
-    for a, b in zip(fast, slow, strict=True):
-        assert np.array_equal(a, b)
+    hit = fast.prim >= 0  # Embree leaves u and v as they were on a miss
+    assert np.array_equal(fast.prim, slow.prim) and np.array_equal(fast.geom, slow.geom)
+    assert np.array_equal(fast.tfar, slow.tfar)
+    assert np.array_equal(fast.u[hit], slow.u[hit]) and np.array_equal(fast.v[hit], slow.v[hit])
     assert np.array_equal(fast_any, slow_any)
     assert 0 < (fast.prim >= 0).mean() < 1 and 0 < fast_any.mean() < 1
 

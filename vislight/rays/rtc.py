@@ -408,7 +408,7 @@ def occluded(scene: RtcScene, o: NDArray, d: NDArray, tfar: NDArray) -> NDArray[
 def cast(*args: Any) -> None:
     """Embree's queries over arrays of rays (:func:`._rtc_jit._cast`'s arguments): the
     kernel compiled ahead of time where :mod:`vislight.kernel.aot` has it, else numba's."""
-    from vislight.kernel import aot
+    from vislight.rays import aot
 
     n = args[2].shape[0]
     blocks = (n + _BLOCK - 1) // _BLOCK
