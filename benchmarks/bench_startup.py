@@ -21,7 +21,9 @@ Each in three states of the caches:
   (``vislight.rays._aot``) are used and numba compiles the rest;
 - ``jit``: numba's cache empty and ``VISLIGHT_KERNELS=jit``: what a new environment
   pays with every kernel compiled by numba on first use (vislight without the install
-  step).
+  step);
+- ``jitwarm``: ``VISLIGHT_KERNELS=jit`` with numba's cache filled: numba's start and its
+  cached code, what every new process paid before the install step.
 
 The states and figures are timed interleaved (each repeat runs every one in turn), so a
 change of load hits them alike; the figures are medians, the ratios taken from them.
@@ -86,7 +88,7 @@ def _env(state: str, scratch: str) -> dict[str, str]:
     env["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkEGLRenderWindow"  # both sides headless EGL
     if state in ("cold", "jit"):
         env["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="numba-", dir=scratch)
-    if state == "jit":
+    if state in ("jit", "jitwarm"):
         env["VISLIGHT_KERNELS"] = "jit"
     return env
 
@@ -109,7 +111,8 @@ def measure(figures: list[str], states: list[str], repeats: int, python: str) ->
     scratch = tempfile.mkdtemp(prefix="bench-startup-")
     try:
         for figure in figures:  # warm numba's own cache (and the OS's file cache)
-            _time(figure, "warm", python, scratch)
+            for state in {"warm", "jitwarm"} & {"warm", *states}:
+                _time(figure, state, python, scratch)
         runs: dict[str, list[float]] = {}
         for _ in range(repeats):
             for state in states:
@@ -177,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
             ratios[f"{key} / pyvista"] = value / base
     if "import/warm" in res and "import_pyvista/warm" in res:
         ratios["import vislight beyond pyvista"] = res["import/warm"] - res["import_pyvista/warm"]
-    for state in ("cold", "jit"):
+    for state in ("cold", "jit", "jitwarm"):
         if f"demo/{state}" in res and "demo/warm" in res:
             ratios[f"demo/{state} / demo/warm"] = res[f"demo/{state}"] / res["demo/warm"]
     out = {"seconds": res, "ratios": ratios, "load": os.getloadavg()[0]}

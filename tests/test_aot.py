@@ -147,3 +147,25 @@ def test_a_shadowed_figure_loads_no_numba(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("kind", ["point", "distant"])
+def test_light_maps_are_numbas_to_the_bit(monkeypatch, kind):
+    """A light's maps (the caster meshes' depths per texel) of the extension equal
+    numba's parallel kernel bit for bit."""
+    from vislight.shadows.visibility import _light_maps
+
+    pl, _ = _scene()
+    geo = Occluders.from_renderer(pl.renderer).geometry
+    light = vl.PointLight((0.3, 0.2, 3.0)) if kind == "point" else vl.DistantLight((-0.3, 0.2, -1))
+    for _ in range(2):  # the maps come on the light's second frame
+        fast, kinds, frames = _light_maps(geo, [light], np.array([1]))
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    geo.__dict__.pop("_vislight_light_maps")
+    for _ in range(2):
+        slow, kinds_slow, frames_slow = _light_maps(geo, [light], np.array([1]))
+    assert kinds.tolist() == kinds_slow.tolist() == [1 if kind == "point" else 2]
+    assert np.array_equal(frames, frames_slow)
+    assert np.array_equal(fast, slow, equal_nan=True)
+    assert np.isfinite(fast[0, 1]).mean() > 0.01  # the casters mark texels
+    pl.close()

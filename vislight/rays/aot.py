@@ -77,6 +77,20 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
          "f8[:, ::1]", "i8[::1]", "f8[::1]", "i4[::1]"),
         "void",
     ),
+    "depth_part_run": (
+        "vislight.shadows._kernels_jit", "_depth_part_run",
+        (*_RUN, "i8", "i8", "i8", "f8[::1]", "f8[::1]", "f8[:, ::1]", "i8[:, ::1]", "i8[::1]",
+         "i8[::1]", "i8[::1]", "i8[::1]", "i8[::1]", "i8[::1]", "i8[::1]", "i8[::1]", "i8",
+         "f8", "f8[:, :, :, ::1]", "f8[:, :, :, ::1]", "b1[:, :, :, ::1]", "b1[:, :, :, ::1]",
+         "i8[:, :, ::1]"),
+        "void",
+    ),
+    "depth_fold_run": (
+        "vislight.shadows._kernels_jit", "_depth_fold_run",
+        (*_RUN, "i8", "i8", "i8", "f8[:, :, :, ::1]", "f8[:, :, :, ::1]", "b1[:, :, :, ::1]",
+         "b1[:, :, :, ::1]", "i8[:, :, ::1]", "f4[:, :, :, ::1]"),
+        "void",
+    ),
     "edge_keys": (
         "vislight.shadows._kernels_jit", "edge_keys", ("i8[:, ::1]", "i8"),
         "Tuple((i8[::1], i8[::1], b1[::1]))",

@@ -25,7 +25,9 @@ import numpy as np
 
 from vislight.rays import aot, rtc
 
-__all__ = ["edge_groups", "edge_keys", "frame_visibility", "rasterize", "signed_volume"]
+__all__ = [
+    "edge_groups", "edge_keys", "frame_visibility", "light_depths", "rasterize", "signed_volume",
+]  # fmt: skip
 
 #: :data:`vislight.shadows._kernels_jit.TILE`, ``RASTER_RUNS`` and ``MAP_SIZE``
 #: (the same values, without numba's import; ``tests/test_aot.py`` holds them equal)
@@ -103,3 +105,31 @@ def rasterize(mat: Any, w: Any, h: Any, pts: Any, tris: Any, bands: Any, ids: An
     tri = np.full(w * h, -1, np.int32)  # as numba's kernel
     aot.run("raster_band", bands, (rows, w, h, n, first, last, tris, clip, scr, ids, zbuf, tri))
     return tri
+
+
+def light_depths(kind: Any, pos: Any, frame: Any, pts: Any, tris: Any, mesh_lo: Any,
+                 mesh_hi: Any, ea: Any, eb: Any, c1: Any, c2: Any, edge_lo: Any, edge_hi: Any,
+                 size: Any, near: Any, parts: Any) -> Any:  # fmt: skip
+    """:func:`vislight.shadows._kernels_jit.light_depths`: per caster mesh, its parts
+    and then its faces on a pool of threads (the same steps, in the same order)."""
+    args = (kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, edge_lo, edge_hi,
+            size, near)  # fmt: skip
+    kinds = aot.EXPORTS["depth_part_run"][2][3:18]
+    if not (aot.available() and aot.matches(kinds, args) and aot.matches(("i8",), (parts,))):
+        return _jit().light_depths(*args, parts)
+    faces = 6 if kind == 1 else 1
+    out = np.full((4, 6, size, size), np.inf, np.float32)
+    out[2] = -1.0
+    Z = np.full((parts, faces, size, size), -np.inf)
+    Zn = np.full((parts, faces, size, size), np.inf)
+    C = np.zeros((parts, faces, size, size), np.bool_)
+    B = np.zeros((parts, faces, size, size), np.bool_)
+    span = np.empty((parts, faces, 4), np.int64)
+    for m in range(mesh_lo.shape[0]):
+        span[:, :, 0] = size
+        span[:, :, 1] = -1
+        span[:, :, 2] = size
+        span[:, :, 3] = -1
+        aot.run("depth_part_run", parts, (m, parts, *args, Z, Zn, C, B, span))
+        aot.run("depth_fold_run", faces, (m, parts, size, Z, Zn, C, B, span, out))
+    return out

@@ -988,6 +988,20 @@ def _depth_fold(m, f, parts, size, Z, Zn, C, B, span, out):
                 B[part, f, j, i] = False
 
 
+@njit(cache=True)
+def _depth_part_run(part, m, parts, kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1,
+                    c2, edge_lo, edge_hi, size, near, Z, Zn, C, B, span):  # fmt: skip
+    """:func:`_depth_part` with its part first (a run of :mod:`vislight.rays.aot`)."""
+    _depth_part(m, part, parts, kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2,
+                edge_lo, edge_hi, size, near, Z, Zn, C, B, span)  # fmt: skip
+
+
+@njit(cache=True)
+def _depth_fold_run(f, m, parts, size, Z, Zn, C, B, span, out):
+    """:func:`_depth_fold` with its face first (a run of :mod:`vislight.rays.aot`)."""
+    _depth_fold(m, f, parts, size, Z, Zn, C, B, span, out)
+
+
 @njit(parallel=True, cache=True)
 def light_depths(kind, pos, frame, pts, tris, mesh_lo, mesh_hi, ea, eb, c1, c2, edge_lo,
                  edge_hi, size, near, parts):  # fmt: skip
