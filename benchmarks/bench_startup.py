@@ -31,6 +31,10 @@ change of load hits them alike; the figures are medians, the ratios taken from t
 tree into it (the install-time compile included) and its first ``vislight demo``
 against a second one.
 
+``--kernels`` times, in one process per figure with numba's cache empty and
+``VISLIGHT_KERNELS=jit``, the first call of every numba dispatcher (its compilation):
+where a new environment's time goes, kernel by kernel.
+
 Run ``python benchmarks/bench_startup.py`` (``--quick``: 1 repeat, no ``jit`` demo;
 ``--json FILE`` keeps the numbers). On 2 shared cores a cold ``jit`` figure takes
 minutes: ``--states warm,cold`` leaves it out.
@@ -156,6 +160,52 @@ def fresh_venv(root: str) -> dict:
 
 QUICK = False
 
+#: Runs a figure's script with every numba dispatcher's first call timed (compile or load).
+KERNEL_TIMER = """
+import sys, time
+from numba.core import dispatcher
+orig = dispatcher.Dispatcher._compile_for_args
+depth, rec = [0], []
+def timed(self, *a, **k):
+    depth[0] += 1
+    t0 = time.perf_counter()
+    try:
+        return orig(self, *a, **k)
+    finally:
+        depth[0] -= 1
+        rec.append((depth[0], self.py_func.__module__ + "." + self.py_func.__qualname__,
+                    time.perf_counter() - t0))
+dispatcher.Dispatcher._compile_for_args = timed
+import atexit
+atexit.register(lambda: print("KERNELS", repr(rec), file=sys.stderr))
+"""
+
+
+def kernel_compile_times(figure: str, python: str) -> dict:
+    """Seconds of each numba dispatcher's first call in a new environment (nested calls
+    are part of their caller's), and of the whole process."""
+    scratch = tempfile.mkdtemp(prefix="bench-kernels-")
+    try:
+        out = os.path.join(scratch, "out.png")
+        env = _env("jit", scratch)
+        if figure == "demo":
+            code = KERNEL_TIMER + f"sys.argv = ['vislight', 'demo', '-o', {out!r}]\n"
+            code += "from vislight.apps.cli import main\nmain()\n"
+        else:
+            code = KERNEL_TIMER + f"OUT = {out!r}\n" + SCRIPTS[figure]
+        t0 = time.perf_counter()
+        done = subprocess.run([python, "-c", code], env=env, capture_output=True, text=True)
+        total = time.perf_counter() - t0
+        line = [x for x in done.stderr.splitlines() if x.startswith("KERNELS ")]
+        if done.returncode or not line:
+            raise RuntimeError(f"{figure} failed:\n{done.stderr[-2000:]}")
+        import ast
+
+        rec = ast.literal_eval(line[-1][len("KERNELS ") :])
+        return {"process": total, **{name: s for d, name, s in rec if d == 0}}
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
 
 def main(argv: list[str] | None = None) -> int:
     global QUICK
@@ -167,6 +217,7 @@ def main(argv: list[str] | None = None) -> int:
         "--figures", default="import,import_pyvista,pyvista,shadowed,raytraced,demo"
     )
     parser.add_argument("--fresh-venv", action="store_true")
+    parser.add_argument("--kernels", action="store_true")
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
     QUICK = args.quick
@@ -184,6 +235,10 @@ def main(argv: list[str] | None = None) -> int:
         if f"demo/{state}" in res and "demo/warm" in res:
             ratios[f"demo/{state} / demo/warm"] = res[f"demo/{state}"] / res["demo/warm"]
     out = {"seconds": res, "ratios": ratios, "load": os.getloadavg()[0]}
+    if args.kernels:
+        out["kernels"] = {
+            f: kernel_compile_times(f, sys.executable) for f in ("shadowed", "raytraced")
+        }
     if args.fresh_venv:
         out["fresh_venv"] = fresh_venv(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     print(json.dumps(out, indent=1))
