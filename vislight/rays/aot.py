@@ -23,7 +23,7 @@ Examples
 --------
 >>> from vislight.rays import aot
 >>> sorted(aot.EXPORTS)[:2]
-['cast_run', 'edge_groups']
+['cast_run', 'depth_fold_run']
 >>> aot.matches(("i8", "f8[::1]"), (3, __import__("numpy").zeros(2)))
 True
 """
