@@ -1,9 +1,10 @@
 """The ray-origin offset of :func:`.optics.offset_origins`, compiled for numba kernels.
 
 Imported only by the compiled passes (:mod:`vislight.renderers.raytrace._kernels`,
-:mod:`vislight.shadows._kernels`), which inline it: numba caches each kernel keyed on its
-own file, so after editing this file alone in a working tree, delete those modules'
-caches (an install replaces every file and so every cache).
+:mod:`vislight.shadows._kernels_jit`), which inline it: numba caches each kernel keyed on
+its own file, so after editing this file alone in a working tree, delete those modules'
+caches (an install replaces every file and so every cache); the kernels compiled at
+install time (:mod:`vislight.rays.aot`) notice the edit by their digest.
 """
 
 from __future__ import annotations
