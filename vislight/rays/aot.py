@@ -214,10 +214,10 @@ def run(name: str, runs: int, args: Sequence[Any]) -> bool:
     """The run function ``name`` for every run ``0 .. runs - 1`` (``name(run, *args)``),
     on :func:`threads` threads; ``False`` (nothing run) where it is not available or
     ``args`` do not match its types."""
-    if runs <= 0:
-        return available()
     if not available() or not matches(EXPORTS[name][2][1:], args):
         return False
+    if runs <= 0:
+        return True  # nothing to run, as numba's loop over no runs
     fn = getattr(_module(), name)
     count = min(runs, threads())
     if count == 1:

@@ -71,8 +71,8 @@ def frame_visibility(*args: Any) -> None:
     """:func:`vislight.shadows._kernels_jit.frame_visibility` (the same arguments): its
     runs of tile rows on a pool of threads."""
     h = args[4]
-    runs = min((h + TILE - 1) // TILE, rtc._RUNS) if isinstance(h, int) else 0
-    if not aot.run("frame_run", runs, (runs, *args)):
+    runs = min((h + TILE - 1) // TILE, rtc._RUNS) if isinstance(h, int) else -1
+    if runs < 0 or not aot.run("frame_run", runs, (runs, *args)):
         _jit().frame_visibility(*args)
 
 
