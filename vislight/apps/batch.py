@@ -940,24 +940,24 @@ def _vtk_messages():
     field), not printed on stderr. Python warnings pass as they are."""
     import logging
 
-    import vtk
+    from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
 
     from vislight.io.meshfile import _first_reason
 
     said: list[str] = []
-    out = vtk.vtkStringOutputWindow()
-    previous = vtk.vtkOutputWindow.GetInstance()
-    vtk.vtkOutputWindow.SetInstance(out)
-    verbosity = vtk.vtkLogger.GetCurrentVerbosityCutoff()
-    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    out = vtkStringOutputWindow()
+    previous = vtkOutputWindow.GetInstance()
+    vtkOutputWindow.SetInstance(out)
+    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
     root = logging.getLogger()
     level = root.level
     root.setLevel(logging.CRITICAL)  # pyvista's VtkErrorCatcher logs on the root logger
     try:
         yield said
     finally:
-        vtk.vtkOutputWindow.SetInstance(previous)
-        vtk.vtkLogger.SetStderrVerbosity(verbosity)
+        vtkOutputWindow.SetInstance(previous)
+        vtkLogger.SetStderrVerbosity(verbosity)
         root.setLevel(level)
         reason = _first_reason([out.GetOutput()])
         if reason:
