@@ -311,6 +311,13 @@ def summary(data: dict) -> dict[str, dict[str, int]]:
             counts["iou<0.9"] = sum(
                 1 for rec in data["records"] if rec[b].get("iou", 0.0) < IOU_GOOD
             )
+            # the goal for the tracer: its coverage is GL's (IoU >= 0.9) on every
+            # plot, apart from what it warns about
+            counts["iou<0.9 silent"] = sum(
+                1
+                for rec in data["records"]
+                if rec[b].get("iou", 0.0) < IOU_GOOD and not rec[b].get("warnings")
+            )
         out[b] = counts
     return out
 
@@ -319,13 +326,13 @@ def markdown(data: dict) -> str:
     s = summary(data)
     lines = [
         "| backend | same (p99 <= 2/255) | differs, a warning says why | differs silently "
-        "| error | raytrace IoU < 0.9 |",
-        "|---|---|---|---|---|---|",
+        "| error | raytrace IoU < 0.9 | of which without a warning |",
+        "|---|---|---|---|---|---|---|",
     ]
     for b, c in s.items():
         lines.append(
             f"| {b} | {c['same']} | {c['warned']} | {c['silent']} | {c['error']} "
-            f"| {c.get('iou<0.9', '')} |"
+            f"| {c.get('iou<0.9', '')} | {c.get('iou<0.9 silent', '')} |"
         )
     lines += ["", "| plot | " + " | ".join(data["backends"]) + " |"]
     lines.append("|---" * (len(data["backends"]) + 1) + "|")
