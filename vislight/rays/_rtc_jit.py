@@ -20,8 +20,8 @@ from numba import njit, prange, types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from vislight.rays import rtc
-from vislight.rays.rtc import (
+from vislight.rays import abi
+from vislight.rays.abi import (
     _BLOCK,
     _GEOM,
     _INST,
@@ -70,7 +70,7 @@ def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
 
 
 try:
-    rtc.jit_symbols()  # known to numba's linker before any kernel compiles or loads
+    abi.jit_symbols()  # known to numba's linker before any kernel compiles or loads
 except RuntimeError:  # no Embree here (a build that compiles ahead of time): nothing to link
     pass
 

@@ -109,7 +109,7 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
 #: inline): the extension carries their digest (:func:`source_digest`), and is used only
 #: while the files are those it was built from (an edited working tree falls back to numba).
 SOURCES = (
-    "rays/aot.py", "rays/rtc.py", "rays/_rtc_jit.py", "rays/_optics_jit.py",
+    "rays/aot.py", "rays/abi.py", "rays/rtc.py", "rays/_rtc_jit.py", "rays/_optics_jit.py",
     "kernel/compiled.py", "shadows/_kernels_jit.py",
 )  # fmt: skip
 
@@ -143,11 +143,11 @@ def _module() -> Any:
     if not _LOADED:
         with _LOCK:
             if not _LOADED:
-                from vislight.rays import rtc
+                from vislight.rays import abi
 
                 module = None
                 try:
-                    rtc.library()  # Embree first (RTLD_GLOBAL): the module calls its queries
+                    abi.library()  # Embree first (RTLD_GLOBAL): the module calls its queries
                     from vislight.rays import _aot as module
                 except (ImportError, OSError, RuntimeError):
                     module = None
