@@ -130,8 +130,9 @@ def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
     >>> [light.kind for light in studio_lighting((0, 1, 0, 1, 0, 1)).lights]
     ['ambient', 'point', 'distant', 'distant']
     """
-    import vislight as vl
+    from vislight.core.lights import AmbientLight, DistantLight, PointLight
     from vislight.core.validate import as_finite, as_vec3
+    from vislight.renderers.lighting import Lighting
 
     b = as_finite(bounds, "bounds", shape=(6,))
     if np.any(b[1::2] < b[0::2]):
@@ -150,13 +151,13 @@ def studio_lighting(bounds: Any, eye: Any = None, *, shadows: bool = True):
     key = centre + 2.0 * diag * (-f - 0.6 * right + 0.8 * up) / np.linalg.norm(
         -f - 0.6 * right + 0.8 * up
     )
-    return vl.Lighting(
+    return Lighting(
         [
-            vl.AmbientLight(0.15),
-            vl.PointLight(key, color=(1.0, 0.97, 0.92), intensity=0.85, shadows=shadows),
-            vl.DistantLight(f - 0.9 * right, color=(0.8, 0.86, 1.0), intensity=0.35,
+            AmbientLight(0.15),
+            PointLight(key, color=(1.0, 0.97, 0.92), intensity=0.85, shadows=shadows),
+            DistantLight(f - 0.9 * right, color=(0.8, 0.86, 1.0), intensity=0.35,
                             shadows=False),
-            vl.DistantLight(-f + 0.3 * up, intensity=0.3, shadows=False),
+            DistantLight(-f + 0.3 * up, intensity=0.3, shadows=False),
         ]
     )  # fmt: skip
 
@@ -200,7 +201,10 @@ def report_plotter(
     """
     import pyvista as pv
 
-    import vislight as vl
+    from vislight.core.lights import AmbientLight, DistantLight, PointLight
+    from vislight.core.materials import Material
+    from vislight.plots.actors import set_material
+    from vislight.renderers.lighting import Lighting
 
     rng = np.random.default_rng(seed)
     pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=list(window_size), border=False)
@@ -208,11 +212,11 @@ def report_plotter(
     pl.subplot(0, 0)
     pl.set_background((0.93, 0.94, 0.96), top=(0.75, 0.8, 0.9), all_renderers=False)
     floor = pl.add_mesh(pv.Plane(i_size=6, j_size=6), color=(0.85, 0.85, 0.85), name="floor")
-    vl.set_material(floor, vl.Material(ambient=0.3, diffuse=0.7, specular=0.0))
+    set_material(floor, Material(ambient=0.3, diffuse=0.7, specular=0.0))
     globe = pv.Sphere(radius=0.8, center=(-1.1, 0.4, 0.8), theta_resolution=60,
                       phi_resolution=60).texture_map_to_sphere(inplace=False)  # fmt: skip
     a = pl.add_mesh(globe, texture=checker_texture(), color="white", name="globe")
-    vl.set_material(a, vl.Material(ambient=0.25, diffuse=0.75, specular=0.2, shininess=20.0))
+    set_material(a, Material(ambient=0.25, diffuse=0.75, specular=0.2, shininess=20.0))
     cloud = rng.normal(size=(n_points, 3)) * (0.35, 0.35, 0.25) + (1.0, -0.4, 0.9)
     pl.add_points(cloud, scalars=cloud[:, 2], cmap="plasma", point_size=10,
                   render_points_as_spheres=True, show_scalar_bar=False,
@@ -235,11 +239,11 @@ def report_plotter(
                                  "position_y": 0.2, "height": 0.6, "width": 0.1,
                                  "fmt": "%.1f", "n_labels": 3})  # fmt: skip
     pl.camera_position = [(5.0, -6.0, 5.0), (0.0, 0.0, 0.0), (0, 0, 1)]
-    lighting = vl.Lighting(
+    lighting = Lighting(
         [
-            vl.AmbientLight(0.2),
-            vl.PointLight((2.5, -3.0, 6.0), intensity=0.9),
-            vl.DistantLight((0.4, 0.6, -1.0), intensity=0.3, shadows=False),
+            AmbientLight(0.2),
+            PointLight((2.5, -3.0, 6.0), intensity=0.9),
+            DistantLight((0.4, 0.6, -1.0), intensity=0.3, shadows=False),
         ]
     )
     return pl, lighting
@@ -286,10 +290,11 @@ def render_file(
     """
     import pyvista as pv
 
-    import vislight as vl
     from vislight.core.limits import MAX_SAMPLES, check_count
+    from vislight.core.materials import Material
     from vislight.io.meshfile import check_drawable, read_mesh
     from vislight.io.output import check_output, image_path, write_image
+    from vislight.plots.actors import set_material
     from vislight.plots.nonfinite import without_nonfinite
     from vislight.renderers.dispatch import render
 
@@ -335,8 +340,8 @@ def render_file(
     # Lines and vertices are drawn unlit, R_a + R_d (docs/model.md, "Lines and
     # vertices"): the grey of the surface colour, not white on the white background.
     grey = (0.8, 0.8, 0.82) if drawn_lines else (1.0, 1.0, 1.0)
-    m = vl.Material.preset(material) if material else vl.Material(0.3, 0.7, 0.3, 30.0, color=grey)
-    vl.set_material(actor, m)
+    m = Material.preset(material) if material else Material(0.3, 0.7, 0.3, 30.0, color=grey)
+    set_material(actor, m)
     pl.camera_position = "iso"
     pl.reset_camera()
     # Lines cast no shadow vislight traces: "auto" then draws them on the GL pipeline.
@@ -351,7 +356,7 @@ def render_file(
             )
         check_not_empty(img, (1.0, 1.0, 1.0), [str(src)])
         out = write_image(out, np.ascontiguousarray(img))
-    else:  # auto or raytrace: vl.render picks and says why; scale and alpha on any backend
+    else:  # auto or raytrace: render picks and says why; scale and alpha on any backend
         with render_errors(f"figure of {str(src)!r}"):
             res = render(
                 pl, lighting, backend=backend, samples=samples, max_depth=2, scale=scale,
