@@ -6,7 +6,8 @@ picture is compared with PyVista's:
 
 - ``vtk`` / ``shader``: ``vl.Lighting.from_plotter(pl).apply(pl, backend=...)`` and a
   screenshot;
-- ``raytrace``: ``vl.raytrace(pl, vl.Lighting.from_plotter(pl), alpha=True)``.
+- ``raytrace``: ``vl.raytrace(pl, vl.Lighting.from_plotter(pl))``, the coverage from a
+  second trace with ``alpha=True``.
 
 Each result is one of ``same`` (p99 of the per-pixel difference over the covered pixels
 <= 2/255), ``warned`` (differs, and a ``vl.ApproximationWarning`` was given),
@@ -92,11 +93,12 @@ def take_over(pl: Any, backend: str, ref: np.ndarray, images: dict | None) -> di
         try:
             lighting = vl.Lighting.from_plotter(pl)
             if backend == "raytrace":
-                res = vl.raytrace(pl, lighting, alpha=True, progress=False)
-                img = res.encoded("linear")
-                if img.shape[-1] == 3:
-                    img = np.concatenate([img, np.ones(img.shape[:2] + (1,))], axis=-1)
-                img = np.round(np.clip(img, 0, 1) * 255) / 255
+                # the picture a user gets (no alpha: colours not premultiplied, as GL's
+                # screenshot), and the coverage from a second trace with alpha=True
+                rgb = vl.raytrace(pl, lighting, progress=False).encoded("linear")[..., :3]
+                cover = vl.raytrace(pl, lighting, alpha=True, progress=False).image
+                alpha = cover[..., 3:] if cover.shape[-1] == 4 else np.ones(rgb.shape[:2] + (1,))
+                img = np.round(np.clip(np.concatenate([rgb, alpha], axis=-1), 0, 1) * 255) / 255
             else:
                 lighting.apply(pl, backend=backend)
                 try:
