@@ -938,28 +938,15 @@ def folder_lock(outdir: str | Path):
 def _vtk_messages():
     """What VTK says while a figure renders: kept for the figure's record (its ``vtk``
     field), not printed on stderr. Python warnings pass as they are."""
-    import logging
-
-    from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
-
-    from vislight.io.meshfile import _first_reason
+    from vislight.io.meshfile import _first_reason, vtk_quiet
 
     said: list[str] = []
-    out = vtkStringOutputWindow()
-    previous = vtkOutputWindow.GetInstance()
-    vtkOutputWindow.SetInstance(out)
-    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
-    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
-    root = logging.getLogger()
-    level = root.level
-    root.setLevel(logging.CRITICAL)  # pyvista's VtkErrorCatcher logs on the root logger
+    raw: list[str] = []
     try:
-        yield said
+        with vtk_quiet(python_warnings=False) as raw:
+            yield said
     finally:
-        vtkOutputWindow.SetInstance(previous)
-        vtkLogger.SetStderrVerbosity(verbosity)
-        root.setLevel(level)
-        reason = _first_reason([out.GetOutput()])
+        reason = _first_reason(raw)
         if reason:
             said.append(reason)
 

@@ -81,8 +81,10 @@ def check_binary_stl(path: str | os.PathLike[str]) -> int | None:
 
 
 @contextlib.contextmanager
-def _vtk_quiet() -> Iterator[list[str]]:
-    """Silence VTK's error output and log; yield the list its messages are collected in."""
+def _vtk_quiet(python_warnings: bool = True) -> Iterator[list[str]]:
+    """Silence VTK's error output and log; yield the list its messages are collected in
+    (with the Python warnings raised meanwhile, unless ``python_warnings`` is False: then
+    they pass as they are)."""
     from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
 
     messages: list[str] = []
@@ -97,10 +99,13 @@ def _vtk_quiet() -> Iterator[list[str]]:
     level = root.level
     root.setLevel(logging.CRITICAL)  # pyvista's VtkErrorCatcher logs on the root logger
     try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
+        if not python_warnings:
             yield messages
-        messages.extend(str(w.message) for w in caught)
+        else:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                yield messages
+            messages.extend(str(w.message) for w in caught)
     finally:
         text = out.GetOutput()
         if text:
