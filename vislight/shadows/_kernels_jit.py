@@ -151,6 +151,30 @@ def planar_of(planar, mesh):
     return mesh < planar.shape[0] and planar[mesh]
 
 
+@njit(cache=True, inline="always")
+def segment_meets_box(ox, oy, oz, d0, d1, d2, reach, boxes, b, eps):
+    """Whether the segment ``o + t d``, ``0 <= t <= reach``, meets box ``b`` of ``boxes``
+    (``(M, 2, 3)``: lower and upper corners) grown by ``eps``: the slab test."""
+    t_in = 0.0
+    t_out = reach
+    for c in range(3):
+        o_c = ox if c == 0 else (oy if c == 1 else oz)
+        d_c = d0 if c == 0 else (d1 if c == 1 else d2)
+        lo = boxes[b, 0, c] - eps
+        hi = boxes[b, 1, c] + eps
+        if d_c == 0.0:
+            if o_c < lo or o_c > hi:
+                t_out = -1.0
+        else:
+            ta = (lo - o_c) / d_c
+            tb = (hi - o_c) / d_c
+            if ta > tb:
+                ta, tb = tb, ta
+            t_in = max(t_in, ta)
+            t_out = min(t_out, tb)
+    return t_in <= t_out
+
+
 @njit(cache=True)
 def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
     """Whether the segment meets the bounding box (grown by ``eps``) of a mesh that could
@@ -158,24 +182,7 @@ def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
     for b in range(boxes.shape[0]):
         if b == home and planar[b]:
             continue
-        t_in = 0.0
-        t_out = reach
-        for c in range(3):
-            o_c = ox if c == 0 else (oy if c == 1 else oz)
-            d_c = d0 if c == 0 else (d1 if c == 1 else d2)
-            lo = boxes[b, 0, c] - eps
-            hi = boxes[b, 1, c] + eps
-            if d_c == 0.0:
-                if o_c < lo or o_c > hi:
-                    t_out = -1.0
-            else:
-                ta = (lo - o_c) / d_c
-                tb = (hi - o_c) / d_c
-                if ta > tb:
-                    ta, tb = tb, ta
-                t_in = max(t_in, ta)
-                t_out = min(t_out, tb)
-        if t_in <= t_out:
+        if segment_meets_box(ox, oy, oz, d0, d1, d2, reach, boxes, b, eps):
             return True
     return False
 

@@ -21,6 +21,7 @@ from numba import njit, prange
 from vislight.rays import rtc
 from vislight.rays._optics_jit import offset_origin
 from vislight.shadows._kernels import pixel_ray, ray_triangle, surface_at
+from vislight.shadows._kernels_jit import segment_meets_box
 
 __all__ = ["frame_occlusion", "point_occlusion"]
 
@@ -33,26 +34,7 @@ def _free_box(ox, oy, oz, d0, d1, d2, reach, boxes, own, eps):
     """Whether the segment misses every box (grown by ``eps``) but box ``own`` (a mesh
     that cannot occlude this point: -1 for none)."""
     for b in range(boxes.shape[0]):
-        if b == own:
-            continue
-        t_in = 0.0
-        t_out = reach
-        for c in range(3):
-            o_c = ox if c == 0 else (oy if c == 1 else oz)
-            d_c = d0 if c == 0 else (d1 if c == 1 else d2)
-            lo = boxes[b, 0, c] - eps
-            hi = boxes[b, 1, c] + eps
-            if d_c == 0.0:
-                if o_c < lo or o_c > hi:
-                    t_out = -1.0
-            else:
-                ta = (lo - o_c) / d_c
-                tb = (hi - o_c) / d_c
-                if ta > tb:
-                    ta, tb = tb, ta
-                t_in = max(t_in, ta)
-                t_out = min(t_out, tb)
-        if t_in <= t_out:
+        if b != own and segment_meets_box(ox, oy, oz, d0, d1, d2, reach, boxes, b, eps):
             return False
     return True
 
