@@ -16,11 +16,25 @@ import importlib
 import os
 import sys
 import time
+import types
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _import_bare(module: str):
+    """``module``, its packages not yet imported set up without their ``__init__`` (the
+    tracer's package imports PyVista, which the build does not have)."""
+    parts = module.split(".")
+    for k in range(2, len(parts)):
+        name = ".".join(parts[:k])
+        if name not in sys.modules:
+            package = types.ModuleType(name)
+            package.__path__ = [os.path.join(HERE, *parts[:k])]
+            sys.modules[name] = package
+    return importlib.import_module(module)
 
 
 def compile_kernels(target: str) -> float:
@@ -39,13 +53,23 @@ def compile_kernels(target: str) -> float:
             self.release_gil = True
 
     pycc_compiler.Flags = _Flags
+    models: dict = {}  # each export's error model: its numba dispatcher's (as it compiles)
+    compile_extra = pycc_compiler.compile_extra
+
+    def _compile_extra(typingctx, targetctx, func, args, ret, flags, *rest, **kw):
+        flags = flags.copy()
+        flags.error_model = models.get(func, "python")
+        return compile_extra(typingctx, targetctx, func, args, ret, flags, *rest, **kw)
+
+    pycc_compiler.compile_extra = _compile_extra
     from vislight.rays import aot
 
     cc = CC("_aot")
     cc.output_dir = os.path.dirname(target)
     cc.output_file = os.path.basename(target)
     for name, (module, function, args, ret) in aot.EXPORTS.items():
-        fn = getattr(importlib.import_module(module), function)
+        fn = getattr(_import_bare(module), function)
+        models[fn.py_func] = fn.targetoptions.get("error_model", "python")
         cc.export(name, f"{ret}({', '.join(args)})")(fn.py_func)
     a, b, c, d = aot.source_digest()
     space: dict = {}

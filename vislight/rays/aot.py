@@ -49,6 +49,15 @@ _FRAME = (  # run, runs, then frame_visibility's arguments
     "f8[:, ::1]", "f4[:, :, :, :, ::1]", "i8[::1]", "f8[:, ::1]", "b1", "i4[::1]", "f8[::1]",
     "i8[:, ::1]", "b1", "f4[:, ::1]", "b1[::1]", "b1[:, ::1]", "u1[::1]", "i8",
 )  # fmt: skip
+_TRACE = (  # run, then what the one-pass frame computes before its loop, then its arguments
+    "i8", "i8", "i8", "i8", "u1[::1]", "b1", "b1", "f4", "i8", "i8", "i8", "i8",
+    "i8", "i8", "i8", "f8[::1]", "f8[::1]", "f8[::1]", "f8[::1]", "i8", "i8", "i8",
+    "f8[:, ::1]", "f8", "b1", "f8", "f8[:, ::1]", "b1", "f8", "f8[:, ::1]", "f8[::1]",
+    "i8[::1]", "i8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "i8[::1]", "i8[:, ::1]",
+    "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, :, ::1]",
+    "f8[:, :, ::1]", "f8[:, :, ::1]", "b1[::1]", "f8[:, ::1]", "b1", "b1", "f8", "f8", "i8",
+    "f8[:, ::1]", "f8[::1]", "i8[:, ::1]", "f8[:, ::1]",
+)  # fmt: skip
 #: Exported name: (module, function, argument types, return type), in numba's notation.
 #: A run function's first argument is its run; the rest are what :func:`run` passes on.
 EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
@@ -59,6 +68,9 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
         "void",
     ),
     "frame_run": ("vislight.shadows._kernels_jit", "_frame_run", _FRAME, "void"),
+    "trace_frame_run": (
+        "vislight.renderers.raytrace._kernels_jit", "_frame_run", _TRACE, "void",
+    ),
     "project_run": (
         "vislight.shadows._kernels_jit", "_project_run",
         (*_RUN, "i8", "f8[:, ::1]", "i8", "i8", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]",
@@ -110,7 +122,7 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
 #: while the files are those it was built from (an edited working tree falls back to numba).
 SOURCES = (
     "rays/aot.py", "rays/abi.py", "rays/rtc.py", "rays/_rtc_jit.py", "rays/_optics_jit.py",
-    "kernel/compiled.py", "shadows/_kernels_jit.py",
+    "kernel/compiled.py", "shadows/_kernels_jit.py", "renderers/raytrace/_kernels_jit.py",
 )  # fmt: skip
 
 _DTYPES = {
