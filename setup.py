@@ -69,8 +69,12 @@ def compile_kernels(target: str) -> float:
     cc.output_file = os.path.basename(target)
     for name, (module, function, args, ret) in aot.EXPORTS.items():
         fn = getattr(_import_bare(module), function)
-        models[fn.py_func] = fn.targetoptions.get("error_model", "python")
-        cc.export(name, f"{ret}({', '.join(args)})")(fn.py_func)
+        py = getattr(fn, "py_func", fn)  # a numba dispatcher, or a plain function
+        if py is fn:  # a plain function: numpy's (inf and NaN, no exception)
+            models[py] = "numpy"
+        else:  # numba's own default is "python"
+            models[py] = fn.targetoptions.get("error_model", "python")
+        cc.export(name, f"{ret}({', '.join(args)})")(py)
     a, b, c, d = aot.source_digest()
     space: dict = {}
     exec(f"def stamp():\n    return ({a}, {b}, {c}, {d})\n", space)  # the digest, as code

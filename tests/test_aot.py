@@ -169,3 +169,111 @@ def test_light_maps_are_numbas_to_the_bit(monkeypatch, kind):
     assert np.array_equal(fast, slow, equal_nan=True)
     assert np.isfinite(fast[0, 1]).mean() > 0.01  # the casters mark texels
     pl.close()
+
+
+def test_tracer_constants_are_the_numba_kernels():
+    from vislight.renderers.raytrace import _kernels as front
+    from vislight.renderers.raytrace import _kernels_jit as jit
+
+    assert front.TILE == jit._TILE
+
+
+def _traced_scene(parallel: bool):
+    """What the one-pass frame traces: a smooth mirror sphere (terminator-corrected), a
+    flat box, a mirror floor, three shadow-casting light kinds (one attenuated, with
+    shadow_strength < 1) and one casting none."""
+    pl = pv.Plotter(off_screen=True, window_size=(72, 54))
+    pl.set_background((0.1, 0.2, 0.3))
+    sphere = pl.add_mesh(pv.Sphere(theta_resolution=24, phi_resolution=24), smooth_shading=True)
+    vl.set_material(
+        sphere, vl.Material(0.1, 0.6, 0.4, 20, color=(0.2, 0.5, 0.9), reflectivity=0.3)
+    )
+    vl.set_material(pl.add_mesh(pv.Box().translate((1.5, 0, 0))), vl.Material(0.2, 0.5, 0.3, 8))
+    floor = pl.add_mesh(pv.Plane(i_size=8, j_size=8).translate((0, 0, -1)))
+    vl.set_material(floor, vl.Material(0.2, 0.6, 0.1, 10, reflectivity=0.5))
+    pl.camera_position = [(1, -5, 3), (0.5, 0, 0), (0, 0, 1)]
+    if parallel:
+        pl.enable_parallel_projection()
+    lights = [
+        vl.AmbientLight(0.1),
+        vl.SpotLight((2, -2, 4), (-2, 2, -4), cutoff=30, shadows=True),
+        vl.DistantLight((-1, -1, -1), shadows=True),
+        vl.PointLight((-2, 1, 3), attenuation=(1, 0.1, 0.01), shadow_strength=0.6),
+        vl.PointLight((0, -4, 1), intensity=0.3, shadows=False),
+    ]
+    return pl, lights
+
+
+@pytest.mark.parametrize(
+    ("parallel", "two_sided", "samples"), [(False, False, 1), (True, True, 1), (False, False, 3)]
+)
+def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, samples):
+    """The ray tracer's one-pass frame of the extension (its runs of tiles on the thread
+    pool) equals numba's parallel kernel bit for bit: image, coverage, ray counts and
+    path weights, with shadows, mirrors (2 bounces) and several samples."""
+    pl, lights = _traced_scene(parallel)
+    lighting = vl.Lighting(lights, two_sided=two_sided, model="blinn-phong")
+    ran = []
+    real_run = aot.run
+    monkeypatch.setattr(aot, "run", lambda name, *a: ran.append(name) or real_run(name, *a))
+    kw = dict(max_depth=2, alpha=True, samples=samples, progress=False)
+    fast = vl.raytrace(pl, lighting, **kw)
+    assert "trace_frame_run" in ran  # the extension traced it
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    slow = vl.raytrace(pl, lighting, **kw)
+    pl.close()
+    assert "frame" in fast.stats["seconds"] and "frame" in slow.stats["seconds"]
+    np.testing.assert_array_equal(fast.linear, slow.linear)
+    for key in ("rays", "shadow_skipped", "max_weight"):
+        assert fast.stats[key] == slow.stats[key], key
+    assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
+    assert 0.3 < fast.linear[..., 3].mean() < 1.0  # objects, and the background
+
+
+def test_face_normals_compiled_are_numpys_to_the_bit(monkeypatch):
+    """Scene extraction's face normals: the extension's loop and the numpy columns give
+    the same bits, degenerate (zero) and overflowing (NaN) triangles included."""
+    from vislight.plots import _kernels as pk
+
+    ball = pv.Sphere(theta_resolution=60, phi_resolution=60)
+    pts = np.ascontiguousarray(ball.points, np.float64)
+    tris = np.ascontiguousarray(ball.regular_faces, np.int64)
+    tris[5] = [tris[5, 0], tris[5, 0], tris[5, 1]]  # degenerate: zero
+    pts[tris[9, 0]] = 1e200  # its squares overflow: NaN kept
+    fast = np.full((len(tris), 3), -7.0)
+    assert pk.compiled is not None and pk.compiled(pts, tris, fast)
+    slow = np.full((len(tris), 3), -7.0)
+    pk.face_normals_numpy(pts, tris, slow)
+    assert np.array_equal(fast, slow, equal_nan=True)
+    assert np.array_equal(fast[5], np.zeros(3)) and np.isnan(fast[9]).any()
+    unit = np.abs(np.linalg.norm(fast, axis=1) - 1.0) < 1e-12
+    assert unit.mean() > 0.95  # but for the triangles about the far point
+    assert not pk.compiled(pts.astype(np.float32), tris, fast)  # other types: not run
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    assert not pk.compiled(pts, tris, fast)
+
+
+def test_a_raytraced_figure_loads_no_numba():
+    """A new process's first ray-traced figure (a sphere of more triangles than
+    scene.COMPILED_MIN on a plane, a shadow-casting point light) imports neither numba
+    nor the whole of VTK: the one-pass frame and the face normals compiled at install."""
+    script = (
+        "import sys, pyvista as pv, vislight as vl\n"
+        "from vislight.plots import scene\n"
+        "pl = pv.Plotter(off_screen=True, window_size=(80, 60))\n"
+        "pl.add_mesh(pv.Plane(i_size=6, j_size=6))\n"
+        "ball = pv.Sphere(center=(0, 0, 1), theta_resolution=200, phi_resolution=200)\n"
+        "assert ball.n_cells >= scene.COMPILED_MIN\n"
+        "pl.add_mesh(ball, smooth_shading=True)\n"
+        "res = vl.raytrace(pl, [vl.AmbientLight(0.1), vl.PointLight((2, -2, 5))])\n"
+        "img = res.image\n"
+        "assert 'frame' in res.stats['seconds'] and res.stats['rays']['shadow'] > 0\n"
+        "assert img.min() < 0.2 < 0.5 < img.max(), 'a shadow on a lit floor'\n"
+        "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "VISLIGHT_KERNELS"}
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]"

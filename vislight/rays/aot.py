@@ -103,6 +103,10 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
          "b1[:, :, :, ::1]", "i8[:, :, ::1]", "f4[:, :, :, ::1]"),
         "void",
     ),
+    "face_normals": (
+        "vislight.plots._kernels", "_face_normals", ("f8[:, ::1]", "i8[:, ::1]", "f8[:, ::1]"),
+        "void",
+    ),
     "edge_keys": (
         "vislight.shadows._kernels_jit", "edge_keys", ("i8[:, ::1]", "i8"),
         "Tuple((i8[::1], i8[::1], b1[::1]))",
@@ -123,6 +127,7 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
 SOURCES = (
     "rays/aot.py", "rays/abi.py", "rays/rtc.py", "rays/_rtc_jit.py", "rays/_optics_jit.py",
     "kernel/compiled.py", "shadows/_kernels_jit.py", "renderers/raytrace/_kernels_jit.py",
+    "plots/_kernels.py",
 )  # fmt: skip
 
 _DTYPES = {
@@ -244,3 +249,19 @@ def run(name: str, runs: int, args: Sequence[Any]) -> bool:
     for _ in pool.map(lambda r: fn(r, *args), range(runs)):
         pass  # re-raises a run's exception here
     return True
+
+
+def _face_normals(points: Any, tris: Any, out: Any) -> bool:
+    """:func:`vislight.plots._kernels._face_normals` compiled, where it is (``False``: not run)."""
+    return call("face_normals", (points, tris, out))[0]
+
+
+def _register() -> None:
+    """The face normals of scene extraction compiled ahead of time too: the plots wing
+    cannot import this one, so this sets its hook (:data:`vislight.plots._kernels.compiled`)."""
+    from vislight.plots import _kernels as plots_kernels
+
+    plots_kernels.compiled = _face_normals
+
+
+_register()
