@@ -248,7 +248,7 @@ def test_face_normals_compiled_are_numpys_to_the_bit(monkeypatch):
     assert np.array_equal(fast[5], np.zeros(3)) and np.isnan(fast[9]).any()
     unit = np.abs(np.linalg.norm(fast, axis=1) - 1.0) < 1e-12
     assert unit.mean() > 0.95  # but for the triangles about the far point
-    assert not pk.compiled(pts.astype(np.float32), tris, fast)  # other types: not run
+    assert not pk.compiled(pts[:100].astype(np.float32), tris[:10], fast)  # other types
     monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
     assert not pk.compiled(pts, tris, fast)
 

@@ -38,7 +38,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["EXPORTS", "SOURCES", "available", "call", "matches", "run", "source_digest", "threads"]
+__all__ = [
+    "EXPORTS", "SOURCES", "available", "call", "map_calls", "matches", "run", "source_digest",
+    "threads",
+]  # fmt: skip
 
 _RUN = ("i8",)  # the run index every run function takes first
 _FRAME = (  # run, runs, then frame_visibility's arguments
@@ -58,6 +61,29 @@ _TRACE = (  # run, then what the one-pass frame computes before its loop, then i
     "f8[:, :, ::1]", "f8[:, :, ::1]", "b1[::1]", "f8[:, ::1]", "b1", "b1", "f8", "f8", "i8",
     "f8[:, ::1]", "f8[::1]", "i8[:, ::1]", "f8[:, ::1]",
 )  # fmt: skip
+_M2, _V1, _I1, _F4 = "f8[:, ::1]", "f8[::1]", "i8[::1]", "f4[::1]"
+#: The wavefront's passes (their ``_serial`` compilations), by their names there.
+_WAVEFRONT = {
+    "camera_rays": (_V1, _V1, _V1, _V1, "i8", "i8", "i8", _M2, "f8", "b1", "f8", _M2, _M2),
+    "nearest": ("i8", "i8", _M2, _M2, _V1, _I1, _I1, _F4, _F4, _F4),
+    "mesh_hits": (_I1, _F4, _F4, "i8[:, ::1]", _M2, _M2, _M2, "b1", _M2, _M2, _M2),
+    "mesh_group": (_I1, _I1, _F4, _F4, _M2, "i8[:, ::1]", _M2, _M2, _M2, "b1", _I1, _F4, _F4,
+                   _M2, _M2, _M2, _M2),
+    "shadow_front": (_M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1[:, ::1]", "b1[:, ::1]"),
+    "shadow_rays": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1[:, ::1]", "i8[:, ::1]", "b1",
+                    _I1, _F4, _F4, "i8[:, ::1]", _M2, _M2, _V1, "f8", "f4[:, ::1]",
+                    "f4[:, ::1]", _F4),
+    "shadow_cast": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1", _I1, _F4, _F4,
+                    "i8[:, ::1]", _M2, _M2, _V1, "f8", "i8", "i8", _V1, _M2, "i8[:, ::1]"),
+    "shadow_visibility": ("b1[:, ::1]", "i8[:, ::1]", "b1[::1]", _V1, _M2),
+    "accumulate": (_M2, _I1, "f8", _V1, _M2),
+    "reflect_rays": (_M2, _M2, _M2, _M2, "b1[::1]", _I1, "f8", _M2, _M2),
+}  # fmt: skip
+#: The wavefront's passes that run on one thread only (their order is the result's).
+_ONE_THREAD = {
+    "sort_hits": (_I1, _I1, _I1, _I1),
+    "accumulate_repeated": (_M2, _I1, _I1, "f8", _V1, _M2, _M2, "b1"),
+}
 #: Exported name: (module, function, argument types, return type), in numba's notation.
 #: A run function's first argument is its run; the rest are what :func:`run` passes on.
 EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
@@ -71,6 +97,15 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
     "trace_frame_run": (
         "vislight.renderers.raytrace._kernels_jit", "_frame_run", _TRACE, "void",
     ),
+    **{
+        f"trace_{name}": ("vislight.renderers.raytrace._kernels_jit", f"{name}_serial", args,
+                          "void")
+        for name, args in _WAVEFRONT.items()
+    },
+    **{
+        f"trace_{name}": ("vislight.renderers.raytrace._kernels_jit", name, args, "void")
+        for name, args in _ONE_THREAD.items()
+    },
     "project_run": (
         "vislight.shadows._kernels_jit", "_project_run",
         (*_RUN, "i8", "f8[:, ::1]", "i8", "i8", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]",
@@ -227,6 +262,34 @@ def call(name: str, args: Sequence[Any]) -> tuple[bool, Any]:
     return True, getattr(_module(), name)(*args)
 
 
+def _pool() -> ThreadPoolExecutor:
+    """The kernels' pool of :func:`threads` threads (made anew where that number changed)."""
+    global _POOL
+    count = threads()
+    with _LOCK:
+        if _POOL is None or _POOL[0] != count:
+            _POOL = (count, ThreadPoolExecutor(count, thread_name_prefix="vislight-kernel"))
+        return _POOL[1]
+
+
+def map_calls(name: str, calls: Sequence[Sequence[Any]]) -> bool:
+    """The exported function ``name`` once per argument tuple of ``calls`` (parts of one
+    pass that write disjoint outputs), on :func:`threads` threads; ``False`` (nothing
+    run) where it is not available or any tuple does not match its types."""
+    kinds = EXPORTS[name][2]
+    if not available() or not all(matches(kinds, args) for args in calls):
+        return False
+    fn = getattr(_module(), name)
+    count = min(len(calls), threads())
+    if count <= 1:
+        for args in calls:
+            fn(*args)
+        return True
+    for _ in _pool().map(lambda args: fn(*args), calls):
+        pass  # re-raises a part's exception here
+    return True
+
+
 def run(name: str, runs: int, args: Sequence[Any]) -> bool:
     """The run function ``name`` for every run ``0 .. runs - 1`` (``name(run, *args)``),
     on :func:`threads` threads; ``False`` (nothing run) where it is not available or
@@ -241,12 +304,7 @@ def run(name: str, runs: int, args: Sequence[Any]) -> bool:
         for r in range(runs):
             fn(r, *args)
         return True
-    global _POOL
-    with _LOCK:
-        if _POOL is None or _POOL[0] != count:
-            _POOL = (count, ThreadPoolExecutor(count, thread_name_prefix="vislight-kernel"))
-        pool = _POOL[1]
-    for _ in pool.map(lambda r: fn(r, *args), range(runs)):
+    for _ in _pool().map(lambda r: fn(r, *args), range(runs)):
         pass  # re-raises a run's exception here
     return True
 
