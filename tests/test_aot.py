@@ -211,6 +211,7 @@ def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, s
     """The ray tracer's one-pass frame of the extension (its runs of tiles on the thread
     pool) equals numba's parallel kernel bit for bit: image, coverage, ray counts and
     path weights, with shadows, mirrors (2 bounces) and several samples."""
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)  # the extension, then numba
     pl, lights = _traced_scene(parallel)
     lighting = vl.Lighting(lights, two_sided=two_sided, model="blinn-phong")
     ran = []
@@ -235,6 +236,7 @@ def test_face_normals_compiled_are_numpys_to_the_bit(monkeypatch):
     the same bits, degenerate (zero) and overflowing (NaN) triangles included."""
     from vislight.plots import _kernels as pk
 
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)
     ball = pv.Sphere(theta_resolution=60, phi_resolution=60)
     pts = np.ascontiguousarray(ball.points, np.float64)
     tris = np.ascontiguousarray(ball.regular_faces, np.int64)
@@ -277,3 +279,60 @@ def test_a_raytraced_figure_loads_no_numba():
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+def _wavefront_scene():
+    """What the wavefront traces: glass, a translucent box, scalar colours, a mirror
+    sphere and floor, three shadow-casting light kinds and one casting none."""
+    pl, lights = _traced_scene(False)
+    glass = pl.add_mesh(pv.Sphere(radius=0.4, center=(-1.2, -0.5, 0.2)))
+    vl.set_material(glass, vl.Material(0.1, 0.6, 0.4, 20, transmission=0.5, ior=1.5))
+    vl.set_material(pl.add_mesh(pv.Box().translate((0, 1.5, 0))), vl.Material(opacity=0.5))
+    wave = pv.Plane(center=(0, 0, 1.6), i_size=1.5, j_size=1.5, i_resolution=12, j_resolution=12)
+    wave["h"] = np.sin(wave.points[:, 0] * 3)
+    pl.add_mesh(wave, scalars="h", cmap="viridis", show_scalar_bar=False)
+    return pl, lights
+
+
+@pytest.mark.parametrize(("threads", "record"), [(1, False), (2, False), (1, True)])
+def test_wavefront_passes_are_numbas_to_the_bit(monkeypatch, threads, record):
+    """The wavefront's passes of the extension (each pass per part of its rows on the
+    thread pool for ``threads=1``, whole on the tracer's threads for 2) and the light
+    kernel's shading equal numba's bit for bit: image, ray counts, recorded rays."""
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)  # the extension, then numba
+    pl, lights = _wavefront_scene()
+    lighting = vl.Lighting(lights)
+    monkeypatch.setattr(aot, "threads", lambda: 3)  # three parts where rows allow
+    ran = set()
+    for name in ("call", "map_calls"):
+        real = getattr(aot, name)
+
+        def spy(export, *a, _real=real, _name=name):
+            out = _real(export, *a)
+            if (out[0] if _name == "call" else out is not None) is True:
+                ran.add(export)
+            return out
+
+        monkeypatch.setattr(aot, name, spy)
+    kw = dict(max_depth=3, alpha=True, threads=threads, record_rays=record, progress=False)
+    fast = vl.raytrace(pl, lighting, **kw)
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    slow = vl.raytrace(pl, lighting, **kw)
+    pl.close()
+    assert "frame" not in fast.stats["seconds"]  # the wavefront traced it
+    np.testing.assert_array_equal(fast.linear, slow.linear)
+    for key in ("rays", "shadow_skipped", "max_weight"):
+        assert fast.stats[key] == slow.stats[key], key
+    rays = fast.stats["rays"]
+    assert min(rays["shadow"], rays["reflection"], rays["refraction"], rays["transparency"]) > 0
+    passes = {"camera_rays", "nearest", "mesh_group", "accumulate", "reflect_rays"}
+    passes |= {"shadow_front", "shadow_rays", "shadow_visibility"} if record else {"shadow_cast"}
+    if threads == 1:
+        assert {f"trace_{p}" for p in passes} | {"light_shade"} <= ran, ran
+    assert {"trace_sort_hits", "trace_accumulate_repeated"} <= ran, ran
+    if record:
+        assert len(fast.rays) == len(slow.rays) > 0
+        for got, want in zip(fast.rays, slow.rays, strict=True):
+            assert got[0] == want[0]
+            for x, y in zip(got[1:], want[1:], strict=True):
+                assert (x is None and y is None) or np.array_equal(x, y)

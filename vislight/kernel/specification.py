@@ -313,6 +313,10 @@ NUMPY_MAX = 4096
 
 _LOCK = threading.Lock()
 _COMPILED: dict[str, Any] = {}
+#: :func:`compiled`'s entries where they were compiled ahead of time (each runs numba's
+#: kernel where it cannot): set by :mod:`vislight.rays.aot` on its import (this wing
+#: imports nothing above it).
+AHEAD: dict[str, Any] = {}
 
 
 def compiled() -> dict[str, Any]:
@@ -327,6 +331,8 @@ def compiled() -> dict[str, Any]:
     """
     if not _COMPILED:
         with _LOCK:
+            if not _COMPILED and AHEAD:
+                _COMPILED.update(AHEAD)
             if not _COMPILED:
                 from vislight.kernel import compiled as _light_jit
 

@@ -106,6 +106,12 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
         f"trace_{name}": ("vislight.renderers.raytrace._kernels_jit", name, args, "void")
         for name, args in _ONE_THREAD.items()
     },
+    "light_shade": (
+        "vislight.kernel.compiled", "shade_serial",
+        (_M2, _M2, _M2, "b1", "f8", "b1", "u1[::1]", _M2, "b1", "f8", _M2, _M2, _V1, _V1, _V1,
+         _V1, _M2, _M2, _M2),
+        "i8",
+    ),
     "project_run": (
         "vislight.shadows._kernels_jit", "_project_run",
         (*_RUN, "i8", "f8[:, ::1]", "i8", "i8", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]",
@@ -272,22 +278,18 @@ def _pool() -> ThreadPoolExecutor:
         return _POOL[1]
 
 
-def map_calls(name: str, calls: Sequence[Sequence[Any]]) -> bool:
+def map_calls(name: str, calls: Sequence[Sequence[Any]]) -> list | None:
     """The exported function ``name`` once per argument tuple of ``calls`` (parts of one
-    pass that write disjoint outputs), on :func:`threads` threads; ``False`` (nothing
-    run) where it is not available or any tuple does not match its types."""
+    pass that write disjoint outputs), on :func:`threads` threads: their results in
+    order, or ``None`` (nothing run) where it is not available or any tuple does not
+    match its types."""
     kinds = EXPORTS[name][2]
     if not available() or not all(matches(kinds, args) for args in calls):
-        return False
+        return None
     fn = getattr(_module(), name)
-    count = min(len(calls), threads())
-    if count <= 1:
-        for args in calls:
-            fn(*args)
-        return True
-    for _ in _pool().map(lambda args: fn(*args), calls):
-        pass  # re-raises a part's exception here
-    return True
+    if len(calls) <= 1 or threads() == 1:
+        return [fn(*args) for args in calls]
+    return list(_pool().map(lambda args: fn(*args), calls))  # re-raises a part's exception
 
 
 def run(name: str, runs: int, args: Sequence[Any]) -> bool:
@@ -315,11 +317,15 @@ def _face_normals(points: Any, tris: Any, out: Any) -> bool:
 
 
 def _register() -> None:
-    """The face normals of scene extraction compiled ahead of time too: the plots wing
-    cannot import this one, so this sets its hook (:data:`vislight.plots._kernels.compiled`)."""
+    """The face normals of scene extraction and the light kernel's shading compiled ahead
+    of time too: their wings cannot import this one, so this sets their hooks
+    (:data:`vislight.plots._kernels.compiled`, :data:`vislight.kernel.specification.AHEAD`)."""
+    from vislight.kernel import specification
     from vislight.plots import _kernels as plots_kernels
+    from vislight.rays import _light_kernel
 
     plots_kernels.compiled = _face_normals
+    specification.AHEAD.update(_light_kernel.KERNELS)
 
 
 _register()

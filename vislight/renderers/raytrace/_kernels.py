@@ -122,7 +122,7 @@ def _serial(name: str, args: tuple) -> None:
 def _split(name: str, args: tuple, calls: list[tuple], after: Any = None) -> None:
     """``NAME``: the export once per part (``calls``) on the pool, then ``after()``
     (copies back); else numba's parallel kernel on ``args``."""
-    if aot.map_calls(f"trace_{name}", calls):
+    if aot.map_calls(f"trace_{name}", calls) is not None:
         if after is not None:
             after()
         return
