@@ -7,13 +7,15 @@ so that a wheel runs anywhere) with their GIL released, and the digest of their 
 files (``stamp()``). Where it cannot be built (no C compiler), the install goes on with a
 warning and the kernels are compiled by numba on first use, as without this step;
 ``VISLIGHT_REQUIRE_AOT=1`` makes that an error instead (CI), ``VISLIGHT_SKIP_AOT=1``
-skips the step.
+skips the step. An extension already built from the same sources, setup.py, numba and
+Python (its key in ``__pycache__``) is kept: a second install compiles nothing.
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+import shutil
 import sys
 import time
 import types
@@ -84,6 +86,26 @@ def compile_kernels(target: str) -> float:
     return time.perf_counter() - t0
 
 
+def build_key() -> str:
+    """What the extension is built from: the digest of the kernels' sources, this file,
+    numba's and Python's versions and the machine. An extension already built with the
+    same key is kept (a second ``pip install -e .``, as ``.ci/run`` makes for the docs,
+    compiles nothing)."""
+    import hashlib
+    import platform
+
+    import numba
+
+    sys.path.insert(0, HERE)  # the vislight being built, not an installed one
+    from vislight.rays import aot
+
+    digest = hashlib.sha256(repr(aot.source_digest()).encode())
+    with open(os.path.join(HERE, "setup.py"), "rb") as fh:
+        digest.update(fh.read())
+    digest.update(f"{numba.__version__} {sys.version} {platform.machine()}".encode())
+    return digest.hexdigest()
+
+
 class BuildKernels(build_ext):
     """``build_ext`` that compiles :data:`vislight.rays.aot.EXPORTS` with numba.pycc."""
 
@@ -93,9 +115,28 @@ class BuildKernels(build_ext):
             return
         if os.environ.get("VISLIGHT_SKIP_AOT"):
             return
-        target = self.get_ext_fullpath(ext.name)
+        target = os.path.abspath(self.get_ext_fullpath(ext.name))
+        # an editable install copies the extension into the source tree: kept there, with
+        # its key, an unchanged one is copied back instead of compiled again
+        here = os.path.join(HERE, *ext.name.split(".")[:-1])
+        kept = os.path.join(here, os.path.basename(target))
+        stamp = os.path.join(here, "__pycache__", os.path.basename(target) + ".key")
+        key = ""
         try:
-            seconds = compile_kernels(os.path.abspath(target))
+            key = build_key()
+            with open(stamp) as fh:
+                if os.path.exists(kept) and fh.read() == key:
+                    if kept != target:
+                        os.makedirs(os.path.dirname(target), exist_ok=True)
+                        shutil.copyfile(kept, target)
+                    print("vislight: kernels compiled ahead of time: kept (unchanged)",
+                          file=sys.stderr)  # fmt: skip
+                    return
+        except Exception:  # no key yet (or no numba here: compile_kernels reports it)
+            pass
+        editable = bool(self.inplace or getattr(self, "editable_mode", False))
+        try:
+            seconds = compile_kernels(target)
         except Exception as exc:  # no compiler, no numba: numba compiles on first use
             if os.environ.get("VISLIGHT_REQUIRE_AOT"):
                 raise
@@ -103,6 +144,10 @@ class BuildKernels(build_ext):
                   "compile them on first use", file=sys.stderr)  # fmt: skip
             return
         print(f"vislight: kernels compiled ahead of time in {seconds:.1f} s", file=sys.stderr)
+        if key and editable:
+            os.makedirs(os.path.dirname(stamp), exist_ok=True)
+            with open(stamp, "w") as fh:
+                fh.write(key)
 
 
 setup(

@@ -8,10 +8,17 @@ loads and compilation all count. The figures:
   with exact shadows, 1600x1200);
 - ``shadowed``: a sphere on a plane at 400x300 under one shadow-casting spotlight, the
   shader backend (``lighting.apply(pl, backend="shader")`` + ``screenshot``);
-- ``raytraced``: the same scene through ``vl.raytrace``;
+- ``raytraced``: the same scene through ``vl.raytrace`` (the one-pass frame);
+- ``raytraced_point``: the same sphere on the plane under one shadow-casting point light,
+  through ``vl.raytrace``;
+- ``demo_raytrace``: ``vislight demo --backend raytrace -o FILE`` (the demo scene, traced
+  by the wavefront: scalar colours, a mirror floor);
 - ``pyvista``: the same scene in plain PyVista with ``enable_shadows()`` (VTK's shadow
   maps), the baseline: ``shadowed`` and ``demo`` are given against it;
 - ``import``: ``import pyvista, vislight`` against ``import pyvista`` alone.
+
+Each Python figure also reports whether numba was imported (``numba`` in the output:
+the states where it was, per figure); the kernels compiled at install time load none.
 
 Each in three states of the caches:
 
@@ -74,16 +81,27 @@ SCRIPTS = {
     "pyvista": SCENE
     + "pl.add_light(pv.Light(position=(2, -2, 5), focal_point=(0, 0, 0), positional=True, "
     "cone_angle=50))\npl.enable_shadows()\npl.screenshot(OUT)\n",
+    "raytraced_point": "import vislight as vl\n"
+    + SCENE
+    + "lighting = vl.Lighting([vl.AmbientLight(0.15), vl.PointLight((2, -2, 5), shadows=True)])\n"
+    + "vl.raytrace(pl, lighting).save(OUT)\n",
     "import": "import pyvista\nimport vislight\n",
     "import_pyvista": "import pyvista\n",
 }
 
 
+#: Appended to each Python figure: whether numba was imported, on stderr.
+NUMBA_PROBE = "\nimport sys\nprint('NUMBA', 'numba' in sys.modules, file=sys.stderr)\n"
+#: ``figure/state`` keys whose process imported numba (filled by :func:`_time`).
+NUMBA_LOADED: set[str] = set()
+
+
 def _command(figure: str, python: str, out: str) -> list[str]:
-    if figure == "demo":
+    if figure in ("demo", "demo_raytrace"):
         exe = os.path.join(os.path.dirname(python), "vislight")
-        return [exe, "demo", "-o", out]
-    return [python, "-c", f"OUT = {out!r}\n" + SCRIPTS[figure]]
+        extra = ["--backend", "raytrace"] if figure == "demo_raytrace" else []
+        return [exe, "demo", *extra, "-o", out]
+    return [python, "-c", f"OUT = {out!r}\n" + SCRIPTS[figure] + NUMBA_PROBE]
 
 
 def _env(state: str, scratch: str) -> dict[str, str]:
@@ -105,6 +123,8 @@ def _time(figure: str, state: str, python: str, scratch: str) -> float:
     seconds = time.perf_counter() - t0
     if done.returncode:
         raise RuntimeError(f"{figure} ({state}) failed:\n{done.stderr[-2000:]}")
+    if "NUMBA True" in done.stderr:
+        NUMBA_LOADED.add(f"{figure}/{state}")
     if state != "warm" and "NUMBA_CACHE_DIR" in env:
         shutil.rmtree(env["NUMBA_CACHE_DIR"], ignore_errors=True)
     return seconds
@@ -123,7 +143,7 @@ def measure(figures: list[str], states: list[str], repeats: int, python: str) ->
                 for figure in figures:
                     if figure in ("pyvista", "import", "import_pyvista") and state != "warm":
                         continue  # no numba in these
-                    if state == "jit" and figure == "demo" and repeats == 1 and QUICK:
+                    if state == "jit" and figure.startswith("demo") and QUICK:
                         continue
                     key = f"{figure}/{state}"
                     runs.setdefault(key, []).append(_time(figure, state, python, scratch))
@@ -159,6 +179,8 @@ def fresh_venv(root: str) -> dict:
 
 
 QUICK = False
+#: The figures given against plain PyVista's and against their own warm run.
+FIGURES = ("shadowed", "raytraced", "raytraced_point", "demo", "demo_raytrace")
 
 #: Runs a figure's script with every numba dispatcher's first call timed (compile or load).
 KERNEL_TIMER = """
@@ -214,7 +236,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--states", default="warm,cold,jit")
     parser.add_argument(
-        "--figures", default="import,import_pyvista,pyvista,shadowed,raytraced,demo"
+        "--figures",
+        default="import,import_pyvista,pyvista,shadowed,raytraced,raytraced_point,demo,"
+        "demo_raytrace",
     )
     parser.add_argument("--fresh-venv", action="store_true")
     parser.add_argument("--kernels", action="store_true")
@@ -226,15 +250,19 @@ def main(argv: list[str] | None = None) -> int:
     ratios = {}
     base = res.get("pyvista/warm")
     for key, value in res.items():
-        if base and key.split("/")[0] in ("shadowed", "raytraced", "demo"):
+        if base and key.split("/")[0] in FIGURES:
             ratios[f"{key} - pyvista"] = value - base
             ratios[f"{key} / pyvista"] = value / base
     if "import/warm" in res and "import_pyvista/warm" in res:
         ratios["import vislight beyond pyvista"] = res["import/warm"] - res["import_pyvista/warm"]
-    for state in ("cold", "jit", "jitwarm"):
-        if f"demo/{state}" in res and "demo/warm" in res:
-            ratios[f"demo/{state} / demo/warm"] = res[f"demo/{state}"] / res["demo/warm"]
-    out = {"seconds": res, "ratios": ratios, "load": os.getloadavg()[0]}
+    for figure in FIGURES:
+        for state in ("cold", "jit", "jitwarm"):
+            if f"{figure}/{state}" in res and f"{figure}/warm" in res:
+                ratios[f"{figure}/{state} / {figure}/warm"] = (
+                    res[f"{figure}/{state}"] / res[f"{figure}/warm"]
+                )
+    out = {"seconds": res, "ratios": ratios, "numba_imported": sorted(NUMBA_LOADED),
+           "load": os.getloadavg()[0]}  # fmt: skip
     if args.kernels:
         out["kernels"] = {
             f: kernel_compile_times(f, sys.executable) for f in ("shadowed", "raytraced")

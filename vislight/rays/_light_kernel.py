@@ -56,7 +56,7 @@ def shade(*args: Any) -> int:
     fixed = _writable(args)
     p, v, eye_mode, ff, vis, tint, out = (fixed[i] for i in (0, 2, 3, 6, 10, 11, 18))
     n = p.shape[0]
-    count = max(1, min(aot.threads(), n // PART_MIN))
+    count = max(1, min(4 * aot.threads(), n // PART_MIN))  # in turn, as threads finish
     edges = [n * k // count for k in range(count + 1)]
     calls = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):

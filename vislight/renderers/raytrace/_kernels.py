@@ -87,13 +87,16 @@ def frame(*args: Any) -> None:
 
 #: Rows per part of a wavefront pass at least (smaller passes run in one part).
 PART_MIN = 1024
+#: Parts per thread of the pool at most: rows differ in cost (a sky, a shadowed floor),
+#: so the pool's threads take parts in turn as they finish (numba's loops deal 16 runs).
+PARTS_PER_THREAD = 4
 
 
 def _parts(n: int, count: int | None = None) -> list[tuple[int, int]]:
-    """Rows ``0 .. n - 1`` in contiguous parts, one per thread of the pool (at least
-    :data:`PART_MIN` rows each)."""
-    count = aot.threads() if count is None else count
-    count = max(1, min(count, n // PART_MIN if n >= PART_MIN else 1))
+    """Rows ``0 .. n - 1`` in contiguous parts (at least :data:`PART_MIN` rows each, at
+    most :data:`PARTS_PER_THREAD` per thread of the pool)."""
+    count = aot.threads() * PARTS_PER_THREAD if count is None else count
+    count = max(1, min(count, n // PART_MIN))
     edges = [n * k // count for k in range(count + 1)]
     return [(edges[k], edges[k + 1]) for k in range(count)]
 
