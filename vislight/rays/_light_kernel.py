@@ -1,32 +1,32 @@
 """The light kernel's passes compiled ahead of time, behind ``specification.compiled()``.
 
-:mod:`vislight.rays.aot` puts :data:`KERNELS` into
+:mod:`vislight.rays.aot` puts :func:`kernels` into
 :data:`vislight.kernel.specification.AHEAD` when it is imported (the kernel wing imports
-nothing above it), so that the ray tracer's shading (``shade_sum``) runs the extension
-built at install time: no numba import, no compilation. ``shade_serial`` is the export
-itself, on the calling thread; ``shade`` (numba's ``parallel=True``) runs it once per
-part of the points on the kernel pool: each point's colour is computed alone (the loop
-over ``prange`` reads and writes row ``i`` only), so the parts give numba's colours to
-the bit, and the counts of bad points add up (``tests/test_aot.py``). Where the
-extension cannot run them (not built, other types, ``VISLIGHT_KERNELS=jit``), and for
-``sample`` and ``weights``, numba's kernels of :mod:`vislight.kernel.compiled` run.
+nothing above it; this module is handed that one rather than importing it), so that
+the ray tracer's shading (``shade_sum``) runs the extension built at install time: no
+numba import, no compilation. ``shade_serial`` is the export itself, on the calling
+thread; ``shade`` (numba's ``parallel=True``) runs it once per part of the points on
+the kernel pool: each point's colour is computed alone (the loop over ``prange`` reads
+and writes row ``i`` only), so the parts give numba's colours to the bit, and the counts
+of bad points add up (``tests/test_aot.py``). Where the extension cannot run them (not
+built, other types, ``VISLIGHT_KERNELS=jit``), and for ``sample`` and ``weights``,
+numba's kernels of :mod:`vislight.kernel.compiled` run.
 
 Examples
 --------
->>> from vislight.rays import _light_kernel
->>> sorted(_light_kernel.KERNELS)[:2]
+>>> from vislight.rays import _light_kernel, aot
+>>> sorted(_light_kernel.kernels(aot))[:2]
 ['sample', 'sample_serial']
 """
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
-from vislight.rays import aot
-
-__all__ = ["KERNELS"]
+__all__ = ["kernels"]
 
 #: Points per part of ``shade`` at least.
 PART_MIN = 4096
@@ -45,29 +45,19 @@ def _writable(args: tuple) -> tuple:
     )
 
 
-def shade_serial(*args: Any) -> int:
-    """:func:`vislight.kernel.compiled.shade_serial`."""
-    done, bad = aot.call("light_shade", _writable(args))
-    return bad if done else _jit().shade_serial(*args)
-
-
-def shade(*args: Any) -> int:
-    """:func:`vislight.kernel.compiled.shade`: parts of the points on the kernel pool."""
-    fixed = _writable(args)
-    p, v, eye_mode, ff, vis, tint, out = (fixed[i] for i in (0, 2, 3, 6, 10, 11, 18))
+def _shade_parts(args: tuple, threads: int) -> list[tuple]:
+    """``shade``'s arguments for parts of the points (at most 4 per thread, taken in turn)."""
+    p, v, eye_mode, ff, vis, tint, out = (args[i] for i in (0, 2, 3, 6, 10, 11, 18))
     n = p.shape[0]
-    count = max(1, min(4 * aot.threads(), n // PART_MIN))  # in turn, as threads finish
+    count = max(1, min(4 * threads, n // PART_MIN))
     edges = [n * k // count for k in range(count + 1)]
-    calls = []
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        calls.append((
-            p[a:b], fixed[1][a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *fixed[3:6],
-            ff[a:b] if ff.shape[0] else ff, *fixed[7:10],
-            np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis,
-            tint[a:b] if tint.shape[0] > 1 else tint, *fixed[12:18], out[a:b],
-        ))  # fmt: skip
-    bads = aot.map_calls("light_shade", calls)
-    return _jit().shade(*args) if bads is None else int(sum(bads))
+    return [
+        (p[a:b], args[1][a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *args[3:6],
+         ff[a:b] if ff.shape[0] else ff, *args[7:10],
+         np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis,
+         tint[a:b] if tint.shape[0] > 1 else tint, *args[12:18], out[a:b])
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]  # fmt: skip
 
 
 def _lazy(name: str) -> Any:
@@ -79,12 +69,25 @@ def _lazy(name: str) -> Any:
     return run
 
 
-#: The entries of :func:`vislight.kernel.specification.compiled`.
-KERNELS: dict[str, Any] = {
-    "sample": _lazy("sample"),
-    "sample_serial": _lazy("sample_serial"),
-    "weights": _lazy("weights"),
-    "weights_serial": _lazy("weights_serial"),
-    "shade": shade,
-    "shade_serial": shade_serial,
-}
+def kernels(aot: ModuleType) -> dict[str, Any]:
+    """The entries of :func:`vislight.kernel.specification.compiled`, running the exports
+    of ``aot`` (:mod:`vislight.rays.aot`, which calls this: this module imports it not)."""
+
+    def shade_serial(*args: Any) -> int:
+        """:func:`vislight.kernel.compiled.shade_serial`."""
+        done, bad = aot.call("light_shade", _writable(args))
+        return bad if done else _jit().shade_serial(*args)
+
+    def shade(*args: Any) -> int:
+        """:func:`vislight.kernel.compiled.shade`: parts of the points on the kernel pool."""
+        bads = aot.map_calls("light_shade", _shade_parts(_writable(args), aot.threads()))
+        return _jit().shade(*args) if bads is None else int(sum(bads))
+
+    return {
+        "sample": _lazy("sample"),
+        "sample_serial": _lazy("sample_serial"),
+        "weights": _lazy("weights"),
+        "weights_serial": _lazy("weights_serial"),
+        "shade": shade,
+        "shade_serial": shade_serial,
+    }

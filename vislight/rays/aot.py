@@ -31,6 +31,7 @@ True
 from __future__ import annotations
 
 import os
+import sys
 import threading
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -325,7 +326,7 @@ def _register() -> None:
     from vislight.rays import _light_kernel
 
     plots_kernels.compiled = _face_normals
-    specification.AHEAD.update(_light_kernel.KERNELS)
+    specification.AHEAD.update(_light_kernel.kernels(sys.modules[__name__]))
 
 
 _register()
