@@ -1,13 +1,18 @@
 """A whole ray-traced figure: vislight against raw Embree and against Mitsuba 3.
 
 The figure: a sphere of 318,400 triangles (``pv.Sphere`` at resolution 400) on a floor,
-1024x768, one ray per pixel, an ambient light and a point light casting shadows. Two
-scenes: **direct** light with shadows (``max_depth=0``), and a **mirror floor** (floor
-``reflectivity=0.3``) with 2 bounces (``max_depth=2``).
+1024x768, one ray per pixel, an ambient light and a point light casting shadows. Three
+scenes: **direct** light with shadows (``max_depth=0``), a **mirror floor** (floor
+``reflectivity=0.3``) with 2 bounces (``max_depth=2``), and the direct scene as a **small
+plot** (the sphere at resolution 100: 19,602 triangles).
 
-- **vislight**: the whole ``vl.raytrace(plotter, ...)`` call: scene extraction from the
-  plotter, Embree BVH build, tracing and shading (for these scenes the tracer's one-pass
-  frame, :func:`vislight.renderers.raytrace._kernels.frame`).
+- **vislight**: the whole ``vl.raytrace(plotter, ...)`` call of a freshly built plot:
+  scene extraction from the plotter, Embree BVH build (the geometry cache is off while it
+  runs), tracing and shading (for these scenes the tracer's one-pass frame,
+  :func:`vislight.renderers.raytrace._kernels.frame`).
+- **vislight, second frame**: the same plot again after a camera move of a degree, the
+  geometry cache on (the BVH and the scene arrays reused): against Mitsuba's ``render``
+  alone.
 - **raw Embree**: every ray that render cast, recorded and replayed through the same
   Embree scene's compiled queries on every core (``bench_raytrace.replayer``:
   :mod:`vislight.rays.rtc`'s ``nearest32`` for camera and mirror rays,
@@ -186,9 +191,19 @@ def build_and_rays(tracer, record: list):
     return run
 
 
-def bench_scene(mirror: bool, repeats: int) -> dict:
+def bench_scene(mirror: bool, repeats: int, resolution: int = 400) -> dict:
+    """One scene, every contender interleaved (see the module's docstring).
+
+    ``vislight`` is a figure of a freshly built plot: the geometry cache is off while it
+    runs, so every call extracts the scene and builds its BVH, as the first figure of a
+    new plot does. ``vislight_second_frame`` is the next frame of the same plot after a
+    camera move (the cache on: the BVH and scene arrays reused), to set against
+    Mitsuba's ``render`` alone.
+    """
+    from vislight.rays import embree
+
     depth = 2 if mirror else 0
-    pl = figure_plotter(mirror=mirror)
+    pl = figure_plotter(resolution=resolution, mirror=mirror)
     lighting = vl.Lighting(LIGHTS)
     rec = vl.raytrace(pl, lighting, max_depth=depth, progress=False, record_rays=True)
     tracer = Tracer(vl.Scene.from_plotter(pl), lighting, max_depth=depth)
@@ -197,11 +212,23 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     mi_parts: dict[str, list[float]] = {"load": [], "render": []}
 
     def run_vislight():
-        last["vl"] = vl.raytrace(pl, lighting, max_depth=depth, progress=False)
+        cache, embree.GEOMETRY_CACHE = embree.GEOMETRY_CACHE, None
+        try:
+            last["vl"] = vl.raytrace(pl, lighting, max_depth=depth, progress=False)
+        finally:
+            embree.GEOMETRY_CACHE = cache
         traced.append(last["vl"].stats["seconds"]["trace"])
+
+    turn = [1.0]
+
+    def run_second_frame():
+        turn[0] = -turn[0]  # the camera swings back and forth by a degree
+        pl.camera.azimuth = turn[0]
+        vl.raytrace(pl, lighting, max_depth=depth, progress=False)
 
     fns = {
         "vislight": run_vislight,
+        "vislight_second_frame": run_second_frame,
         "raw_embree": replayer(tracer, rec.rays),
         "embree_build_and_rays": build_and_rays(tracer, rec.rays),
     }
@@ -222,7 +249,8 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     med = {k: statistics.median(v) for k, v in times.items()}
     trace = statistics.median(traced[-repeats:])
     out = {
-        "scene": "mirror floor, 2 bounces" if mirror else "direct light + shadows",
+        "scene": ("mirror floor, 2 bounces" if mirror else "direct light + shadows")
+        + ("" if resolution == 400 else f", sphere resolution {resolution}"),
         "triangles": last["vl"].stats["triangles"],
         "rays": last["vl"].stats["rays"],
         "median_s": med,
@@ -236,6 +264,9 @@ def bench_scene(mirror: bool, repeats: int) -> dict:
     if mi is not None:
         out["vislight_over_mitsuba"] = med["vislight"] / med["mitsuba"]
         out["mitsuba_s"] = {k: statistics.median(v[-repeats:]) for k, v in mi_parts.items()}
+        out["second_frame_over_mitsuba_render"] = (
+            med["vislight_second_frame"] / out["mitsuba_s"]["render"]
+        )
     else:
         out["mitsuba_skipped"] = why
     pl.close()
@@ -281,7 +312,11 @@ def main() -> None:
     reps = 3 if args.quick else 7
     res = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
-        "scenes": [bench_scene(False, reps), bench_scene(True, reps)],
+        "scenes": [
+            bench_scene(False, reps),
+            bench_scene(True, reps),
+            bench_scene(False, reps, resolution=100),  # 19,602 + 2 triangles
+        ],
         "growth": growth_triangles(max(reps // 2, 2), args.quick),
     }
     for s in res["scenes"]:
@@ -300,6 +335,10 @@ def main() -> None:
             print(
                 f"  Mitsuba llvm_ad_rgb {m['mitsuba']:.3f} s (load_dict {ms['load']:.3f}, "
                 f"render {ms['render']:.3f}); vislight x{s['vislight_over_mitsuba']:.2f}"
+            )
+            print(
+                f"  second frame after a camera move {m['vislight_second_frame']:.3f} s: "
+                f"x{s['second_frame_over_mitsuba_render']:.2f} Mitsuba's render alone"
             )
         else:
             print(f"  Mitsuba skipped ({s['mitsuba_skipped']})")
