@@ -8,6 +8,14 @@ cache=True`` makes its rays, calls Embree and uses the hits in one pass on every
 :func:`set_single` are one ``RTCRayHit`` (``rtcore_ray.h``). :func:`_cast_run` is one
 run of :func:`_cast`'s blocks: the part :mod:`vislight.kernel.aot` compiles ahead of time.
 
+Packets: ``rtcIntersect4/8/16`` and ``rtcOccluded4/8/16`` (:data:`intersect4`,
+:data:`intersect8`, :data:`intersect16`; :func:`occluded4`, :func:`occluded8`,
+:func:`occluded16`, shadow rays as :func:`occluded1`), called with Embree's arguments
+``(valid, scene, rayhit, args)`` as addresses; :func:`packet` is one aligned
+``RTCRayHitW`` with its valid mask, :func:`set_lane` one of its rays, :func:`clear_lanes`
+every lane invalid. The hits of a packet are those of the same rays cast one by one, to
+the bit (``tests/test_packets.py``; docs/benchmarks.md, "Ray packets").
+
 Imported on first use (by :mod:`.rtc`'s module ``__getattr__`` or by a kernel module):
 ``import vislight.rays.rtc`` loads no numba.
 """
@@ -32,10 +40,25 @@ from vislight.rays.abi import (
     _TFAR,
     _U,
     _V,
+    _WORDS,
     MASK_SHADOW,
 )  # fmt: skip
 
-__all__ = ["intersect1", "occluded1", "set_single", "single"]
+__all__ = [
+    "clear_lanes",
+    "intersect1",
+    "intersect4",
+    "intersect8",
+    "intersect16",
+    "occluded1",
+    "occluded4",
+    "occluded8",
+    "occluded16",
+    "packet",
+    "set_lane",
+    "set_single",
+    "single",
+]
 
 _SIG1 = types.void(types.intp, types.intp, types.intp)
 #: ``rtcIntersect1(scene, rayhit, args)`` for numba kernels (addresses as integers).
@@ -67,6 +90,59 @@ def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
     shadow ray (the shader's and the ray tracer's)."""
     _store_mask(ray, MASK_SHADOW)
     _occluded1(scene, ray, args)
+
+
+_SIGN = types.void(types.intp, types.intp, types.intp, types.intp)
+#: ``rtcIntersect4/8/16(valid, scene, rayhit, args)`` for numba kernels (addresses).
+intersect4 = types.ExternalFunction("rtcIntersect4", _SIGN)
+intersect8 = types.ExternalFunction("rtcIntersect8", _SIGN)
+intersect16 = types.ExternalFunction("rtcIntersect16", _SIGN)
+_occluded4 = types.ExternalFunction("rtcOccluded4", _SIGN)
+_occluded8 = types.ExternalFunction("rtcOccluded8", _SIGN)
+_occluded16 = types.ExternalFunction("rtcOccluded16", _SIGN)
+
+
+@intrinsic
+def _store_word(typingctx, at, value):  # noqa: ANN001, ANN202, ARG001
+    """Write ``value`` as a uint32 at address ``at``."""
+
+    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202, ARG001
+        i32 = ir.IntType(32)
+        where = context.cast(builder, args[0], signature.args[0], types.intp)
+        word = context.cast(builder, args[1], signature.args[1], types.uint32)
+        builder.store(word, builder.inttoptr(where, i32.as_pointer()))
+        return context.get_dummy_value()
+
+    return types.void(at, value), codegen
+
+
+@njit(cache=True, inline="always")
+def _shadow_masks(ray, width):  # noqa: ANN001, ANN202
+    """Every lane's ``mask`` word of the packet at ``ray`` set to :data:`MASK_SHADOW`."""
+    for lane in range(width):
+        _store_word(ray + 4 * (_MASK * width + lane), MASK_SHADOW)
+
+
+@njit(cache=True, inline="always")
+def occluded4(valid, scene, ray, args):  # noqa: ANN001, ANN201
+    """``rtcOccluded4(valid, scene, ray, args)`` as shadow rays (:func:`occluded1`):
+    a lane's ``tfar`` becomes ``-inf`` where it is occluded."""
+    _shadow_masks(ray, 4)
+    _occluded4(valid, scene, ray, args)
+
+
+@njit(cache=True, inline="always")
+def occluded8(valid, scene, ray, args):  # noqa: ANN001, ANN201
+    """``rtcOccluded8`` as shadow rays (:func:`occluded4`)."""
+    _shadow_masks(ray, 8)
+    _occluded8(valid, scene, ray, args)
+
+
+@njit(cache=True, inline="always")
+def occluded16(valid, scene, ray, args):  # noqa: ANN001, ANN201
+    """``rtcOccluded16`` as shadow rays (:func:`occluded4`)."""
+    _shadow_masks(ray, 16)
+    _occluded16(valid, scene, ray, args)
 
 
 try:
@@ -104,6 +180,49 @@ def set_single(f, u, ox, oy, oz, dx, dy, dz, tfar):  # noqa: ANN001, ANN201
     u[_MASK + 2] = 0  # flags
     u[_GEOM] = _INVALID
     u[_INST] = _INVALID
+
+
+@njit(cache=True, inline="always")
+def packet(width):  # noqa: ANN001, ANN201
+    """One ``RTCRayHitW`` of ``width`` lanes (4, 8 or 16) and its valid mask, aligned as
+    Embree needs (:data:`.abi.PACKET_ALIGN`; 64 bytes here): float and uint32 views of its
+    ``21 width`` words (field ``F`` of lane ``l`` at ``F * width + l``), its address,
+    the int32 valid words (all 0: no lane) and their address."""
+    size = _WORDS * width * 4  # a multiple of the alignment: the mask follows, aligned
+    raw = np.zeros(size + width * 4 + 64, np.uint8)
+    off = (64 - raw.ctypes.data % 64) % 64
+    words = raw[off : off + size]
+    valid = raw[off + size : off + size + width * 4]
+    base = raw.ctypes.data + off
+    return words.view(np.float32), words.view(np.uint32), base, valid.view(np.int32), base + size
+
+
+@njit(cache=True, inline="always")
+def set_lane(f, u, valid, width, lane, ox, oy, oz, dx, dy, dz, tfar):  # noqa: ANN001, ANN201
+    """Lane ``lane`` of a :func:`packet`: one ray as :func:`set_single` (origin,
+    direction, ``tnear = 0``, ``tfar``, no hit yet), marked valid."""
+    f[lane] = ox
+    f[width + lane] = oy
+    f[2 * width + lane] = oz
+    f[3 * width + lane] = 0.0
+    f[4 * width + lane] = dx
+    f[5 * width + lane] = dy
+    f[6 * width + lane] = dz
+    f[7 * width + lane] = 0.0
+    f[_TFAR * width + lane] = tfar
+    u[_MASK * width + lane] = _INVALID
+    u[(_MASK + 1) * width + lane] = 0  # id
+    u[(_MASK + 2) * width + lane] = 0  # flags
+    u[_GEOM * width + lane] = _INVALID
+    u[_INST * width + lane] = _INVALID
+    valid[lane] = -1
+
+
+@njit(cache=True, inline="always")
+def clear_lanes(valid):  # noqa: ANN001, ANN201
+    """Every lane of a :func:`packet` invalid (Embree neither reads nor writes it)."""
+    for lane in range(valid.shape[0]):
+        valid[lane] = 0
 
 
 @njit(cache=True)
@@ -145,3 +264,76 @@ def _cast(scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out)
     for c in prange(runs):
         _cast_run(np.int64(c), runs, scene, args, o, d, t, any_hit, geom_base, prim, geom, uu,
                   vv, tf, out)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _intersect_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
+    """``rtcIntersect4/8/16`` by ``width``."""
+    if width == 4:
+        intersect4(valid, scene, ray, args)
+    elif width == 8:
+        intersect8(valid, scene, ray, args)
+    else:
+        intersect16(valid, scene, ray, args)
+
+
+@njit(cache=True, inline="always")
+def _occluded_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
+    """:func:`occluded4`, :func:`occluded8` or :func:`occluded16` by ``width``."""
+    if width == 4:
+        occluded4(valid, scene, ray, args)
+    elif width == 8:
+        occluded8(valid, scene, ray, args)
+    else:
+        occluded16(valid, scene, ray, args)
+
+
+@njit(parallel=True, cache=True)
+def _cast_packets(
+    scene, args, o, d, t, any_hit, width, lanes, geom_base, prim, geom, uu, vv, tf, out
+):  # noqa: ANN001, ANN202
+    """:func:`_cast` in packets: rays ``p width ... (p + 1) width - 1`` are packet ``p``
+    (``width`` 4, 8 or 16; the ray count a multiple of it), ray ``i`` a valid lane where
+    ``lanes[i]`` (the outputs of the others are left as they are; ``geom_base`` as in
+    :func:`_cast_run`); packets in blocks of
+    :data:`_BLOCK` rays dealt out to the cores in turn, as :func:`_cast`."""
+    n = o.shape[0]
+    blocks = (n + _BLOCK - 1) // _BLOCK
+    runs = min(blocks, _RUNS)
+    per = _BLOCK // width
+    for c in prange(runs):
+        f, u, addr, valid, vaddr = packet(width)
+        for b in range(c, blocks, runs):
+            for p in range(b * per, min(n // width, (b + 1) * per)):
+                clear_lanes(valid)
+                some = False
+                for lane in range(width):
+                    i = p * width + lane
+                    if lanes[i]:
+                        set_lane(f, u, valid, width, lane, o[i, 0], o[i, 1], o[i, 2], d[i, 0],
+                                 d[i, 1], d[i, 2], t[i])  # fmt: skip
+                        some = True
+                if not some:
+                    continue
+                if any_hit:
+                    _occluded_packet(width, vaddr, scene, addr, args)
+                    for lane in range(width):
+                        i = p * width + lane
+                        if lanes[i]:
+                            out[i] = f[_TFAR * width + lane] < 0.0
+                    continue
+                _intersect_packet(width, vaddr, scene, addr, args)
+                for lane in range(width):
+                    i = p * width + lane
+                    if not lanes[i]:
+                        continue
+                    g = u[_GEOM * width + lane]
+                    if g == _INVALID:
+                        prim[i] = -1
+                        geom[i] = -1
+                    else:
+                        prim[i] = geom_base[g] + u[_PRIM * width + lane]
+                        geom[i] = g
+                    uu[i] = f[_U * width + lane]
+                    vv[i] = f[_V * width + lane]
+                    tf[i] = f[_TFAR * width + lane]

@@ -1,10 +1,15 @@
-"""Embree 4's C ABI as vislight uses it: the shared library and one ``RTCRayHit``.
+"""Embree 4's C ABI as vislight uses it: the shared library, one ``RTCRayHit`` and the
+ray packets ``RTCRayHit4`` / ``RTCRayHit8`` / ``RTCRayHit16``.
 
 :func:`library` finds and loads ``libembree4`` (the one the ``embreex`` wheel ships,
 ``embreex.libs``, else the system's) with ``RTLD_GLOBAL``, so that the kernels compiled at
 install time (:mod:`vislight.rays.aot`) and numba's (:mod:`._rtc_jit`, after
 :func:`jit_symbols`) call its ray queries by name. The constants are the 32-bit words of an
-``RTCRayHit`` (``rtcore_ray.h``), Embree's enumerations and the ray masks. Both
+``RTCRayHit`` (``rtcore_ray.h``), Embree's enumerations and the ray masks. A packet of
+``W`` rays (``RTCRayHitW``) is the same 21 fields, each an array of ``W`` words
+(structure of arrays): field ``F`` of lane ``l`` is word ``F * W + l``, the packet aligned
+to ``4 W`` bytes (:data:`PACKET_ALIGN`), with an ``int`` valid mask of ``W`` words beside
+it (-1: lane cast, 0: lane ignored). Both
 :mod:`.rtc` (scenes and queries over arrays) and the compiled kernels read them here.
 
 Examples
@@ -24,12 +29,19 @@ import sys
 import threading
 from typing import Any
 
-__all__ = ["MASK_SEEN", "MASK_SHADOW", "jit_symbols", "library"]
+__all__ = ["MASK_SEEN", "MASK_SHADOW", "PACKET_ALIGN", "PACKET_WIDTHS", "jit_symbols", "library"]
 
 # --- one RTCRayHit (rtcore_ray.h), in 32-bit words ----------------------------------
 # ray: org_x, org_y, org_z, tnear, dir_x, dir_y, dir_z, time, tfar, mask, id, flags;
 # hit: Ng_x, Ng_y, Ng_z, u, v, primID, geomID, instID[1], instPrimID[1].
 _TFAR, _MASK, _U, _V, _PRIM, _GEOM, _INST = 8, 9, 15, 16, 17, 18, 19
+#: Words of one ray and hit (a packet of ``W`` has ``W`` times as many).
+_WORDS = 21
+#: The packet widths of Embree's packet queries (``rtcIntersect4/8/16``,
+#: ``rtcOccluded4/8/16``) and the alignment in bytes each needs (``RTC_ALIGN`` in
+#: ``rtcore_ray.h``: the packet and its valid mask alike).
+PACKET_WIDTHS = (4, 8, 16)
+PACKET_ALIGN = {4: 16, 8: 32, 16: 64}
 #: Embree's "no geometry" (RTC_INVALID_GEOMETRY_ID).
 _INVALID = 0xFFFFFFFF
 #: Rays in a block: a thread casts a block's rays in order (neighbouring pixels: Embree
@@ -52,8 +64,11 @@ _FEATURES_ALL = 0xFFFFFFFF
 #: that the eye's rays (every bit) still meet it and shadow rays pass through it.
 MASK_SHADOW, MASK_SEEN = 0x1, 0x2
 
+#: Embree's ray queries that compiled kernels call by name.
+_QUERIES = tuple(f"rtc{q}{w}" for w in (1, *PACKET_WIDTHS) for q in ("Intersect", "Occluded"))
+
 _LIB: Any = None
-_JIT_KNOWN = False  # whether numba's linker knows Embree's two ray queries
+_JIT_KNOWN = False  # whether numba's linker knows Embree's ray queries
 _LOCK = threading.Lock()
 
 
@@ -121,7 +136,8 @@ def library() -> Any:
 
 
 def jit_symbols() -> None:
-    """Make Embree's ray queries known to numba's linker (once; numba must be imported).
+    """Make Embree's ray queries (one ray, packets of 4, 8 and 16) known to numba's linker
+    (once; numba must be imported).
 
     Called where a numba kernel could compile or load from its cache: on importing
     :mod:`._rtc_jit`, and by :func:`library` and :func:`query_arguments` once numba
@@ -133,6 +149,6 @@ def jit_symbols() -> None:
     lib = library()
     with _LOCK:
         if not _JIT_KNOWN:
-            for name in ("rtcIntersect1", "rtcOccluded1"):
+            for name in _QUERIES:
                 llvm.add_symbol(name, ctypes.cast(getattr(lib, name), ctypes.c_void_p).value)
             _JIT_KNOWN = True

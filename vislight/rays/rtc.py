@@ -12,11 +12,13 @@ module gives them Embree without a Python call per batch:
   ``set_single``, loaded on first use through this module's attributes) and from the
   kernels compiled ahead of time (:mod:`vislight.kernel.aot`), which find them in the
   library loaded here with ``RTLD_GLOBAL``. ``import vislight.rays.rtc`` loads no numba.
+- Packets of 4, 8 or 16 rays the same way: ``rtcIntersect4/8/16`` and
+  ``rtcOccluded4/8/16`` (``intersect4``, ``intersect8``, ``intersect16``, ``occluded4``,
+  ``occluded8``, ``occluded16``, ``packet``, ``set_lane``, ``clear_lanes``).
 - :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
 
-Measured (docs/benchmarks.md): the hits are bit-identical to embreex's ``run()``;
-Embree's 16-ray packets (``rtcIntersect16``) were no faster in robust mode on these
-cores and crash Embree 4.4 on point geometries there, so rays go one by one.
+Measured (docs/benchmarks.md, "Ray packets"): the hits are bit-identical to embreex's
+``run()``, and a packet's to the same rays cast one by one.
 
 The library is the ``libembree4`` that the ``embreex`` wheel ships (``embreex.libs``),
 else the system's; only Embree's documented C API is called (``rtcore.h``), no private
@@ -75,10 +77,13 @@ from vislight.rays.abi import (  # noqa: F401 - re-exported: rtc's names
     _TFAR,
     _U,
     _V,
+    _WORDS,
     GEOMETRY_TRIANGLE,
     MASK_SEEN,
     MASK_SHADOW,
     ORIENTED_DISC_POINT,
+    PACKET_ALIGN,
+    PACKET_WIDTHS,
     ROUND_LINEAR_CURVE,
     SPHERE_POINT,
     jit_symbols,
@@ -96,7 +101,11 @@ __all__ = [
 ]
 
 #: What :mod:`._rtc_jit` defines for numba kernels (numba is imported on their first use).
-_JIT_NAMES = ("intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run")
+_JIT_NAMES = (
+    "intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run",
+    "intersect4", "intersect8", "intersect16", "occluded4", "occluded8", "occluded16",
+    "packet", "set_lane", "clear_lanes", "_cast_packets",
+)  # fmt: skip
 
 _LOCK = threading.Lock()
 _DEVICE: int | None = None
