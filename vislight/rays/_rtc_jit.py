@@ -13,8 +13,11 @@ Packets: ``rtcIntersect4/8/16`` and ``rtcOccluded4/8/16`` (:data:`intersect4`,
 :func:`occluded16`, shadow rays as :func:`occluded1`), called with Embree's arguments
 ``(valid, scene, rayhit, args)`` as addresses; :func:`packet` is one aligned
 ``RTCRayHitW`` with its valid mask, :func:`set_lane` one of its rays, :func:`clear_lanes`
-every lane invalid. The hits of a packet are those of the same rays cast one by one, to
-the bit (``tests/test_packets.py``; docs/benchmarks.md, "Ray packets").
+every lane invalid, :func:`lane_hit` a lane's hit as the ray alone would have it. A
+packet's hits are those of its rays cast one by one, to the bit, except where a ray
+meets two triangles at the same ``t`` (a shared edge): with the coherent flag Embree may
+then report the other one, which :func:`lane_hit` settles by casting that ray alone
+(``tests/test_packets.py``; docs/benchmarks.md, "Ray packets").
 
 Imported on first use (by :mod:`.rtc`'s module ``__getattr__`` or by a kernel module):
 ``import vislight.rays.rtc`` loads no numba.
@@ -50,6 +53,7 @@ __all__ = [
     "intersect4",
     "intersect8",
     "intersect16",
+    "lane_hit",
     "occluded1",
     "occluded4",
     "occluded8",
@@ -225,6 +229,38 @@ def clear_lanes(valid):  # noqa: ANN001, ANN201
         valid[lane] = 0
 
 
+#: Barycentric distance from a triangle's edge within which a packet's hit is cast again
+#: alone (:func:`lane_hit`): where a ray meets two triangles at one ``t`` (their shared
+#: edge, a vertex), Embree reports the first it visits, and a coherent packet visits the
+#: BVH in another order than its rays alone (the other triangle, its ``u``, ``v``).
+EDGE = np.float32(2.0**-16)
+
+
+@njit(cache=True, inline="always")
+def lane_hit(pf, pu, width, lane, tfar, f, fu, addr, scene, args):  # noqa: ANN001, ANN201
+    """The nearest hit of lane ``lane`` of an intersected :func:`packet` (``pf``,
+    ``pu``), written into the single ``RTCRayHit`` ``f``, ``fu`` at ``addr`` (its
+    ``tfar``, ``u``, ``v``, ``primID``, ``geomID``) as if the ray had been cast alone
+    (:func:`set_single`, :data:`intersect1` with ``args``): a hit within :data:`EDGE` of
+    an edge of its triangle is cast again alone, from the lane's ray (``tfar``: the
+    ``tfar`` it was cast with); every other hit is the single ray's to the bit
+    (``tests/test_packets.py``)."""
+    g = pu[_GEOM * width + lane]
+    uu = pf[_U * width + lane]
+    vv = pf[_V * width + lane]
+    if g != _INVALID and (uu < EDGE or vv < EDGE or np.float32(1.0) - uu - vv < EDGE):
+        k = lane
+        set_single(f, fu, pf[k], pf[width + k], pf[2 * width + k], pf[4 * width + k],
+                   pf[5 * width + k], pf[6 * width + k], tfar)  # fmt: skip
+        intersect1(scene, addr, args)
+        return
+    f[_TFAR] = pf[_TFAR * width + lane]
+    f[_U] = uu
+    f[_V] = vv
+    fu[_PRIM] = pu[_PRIM * width + lane]
+    fu[_GEOM] = g
+
+
 @njit(cache=True)
 def _cast_run(c, runs, scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out):  # noqa: ANN001, ANN202
     """Run ``c`` of ``runs``: blocks ``c, c + runs, ...`` of :data:`_BLOCK` rays, each ray
@@ -290,12 +326,13 @@ def _occluded_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
 
 @njit(parallel=True, cache=True)
 def _cast_packets(
-    scene, args, o, d, t, any_hit, width, lanes, geom_base, prim, geom, uu, vv, tf, out
+    scene, args, o, d, t, any_hit, width, lanes, exact, geom_base, prim, geom, uu, vv, tf, out
 ):  # noqa: ANN001, ANN202
     """:func:`_cast` in packets: rays ``p width ... (p + 1) width - 1`` are packet ``p``
     (``width`` 4, 8 or 16; the ray count a multiple of it), ray ``i`` a valid lane where
     ``lanes[i]`` (the outputs of the others are left as they are; ``geom_base`` as in
-    :func:`_cast_run`); packets in blocks of
+    :func:`_cast_run`; ``exact``: each hit through :func:`lane_hit`, the single ray's
+    to the bit, else the packet's as Embree gives it); packets in blocks of
     :data:`_BLOCK` rays dealt out to the cores in turn, as :func:`_cast`."""
     n = o.shape[0]
     blocks = (n + _BLOCK - 1) // _BLOCK
@@ -303,6 +340,7 @@ def _cast_packets(
     per = _BLOCK // width
     for c in prange(runs):
         f, u, addr, valid, vaddr = packet(width)
+        f1, u1, addr1 = single()
         for b in range(c, blocks, runs):
             for p in range(b * per, min(n // width, (b + 1) * per)):
                 clear_lanes(valid)
@@ -327,13 +365,21 @@ def _cast_packets(
                     i = p * width + lane
                     if not lanes[i]:
                         continue
-                    g = u[_GEOM * width + lane]
+                    if exact:
+                        lane_hit(f, u, width, lane, t[i], f1, u1, addr1, scene, args)
+                    else:  # the packet's hit as it is
+                        f1[_TFAR] = f[_TFAR * width + lane]
+                        f1[_U] = f[_U * width + lane]
+                        f1[_V] = f[_V * width + lane]
+                        u1[_PRIM] = u[_PRIM * width + lane]
+                        u1[_GEOM] = u[_GEOM * width + lane]
+                    g = u1[_GEOM]
                     if g == _INVALID:
                         prim[i] = -1
                         geom[i] = -1
                     else:
-                        prim[i] = geom_base[g] + u[_PRIM * width + lane]
+                        prim[i] = geom_base[g] + u1[_PRIM]
                         geom[i] = g
-                    uu[i] = f[_U * width + lane]
-                    vv[i] = f[_V * width + lane]
-                    tf[i] = f[_TFAR * width + lane]
+                    uu[i] = f1[_U]
+                    vv[i] = f1[_V]
+                    tf[i] = f1[_TFAR]
