@@ -10,7 +10,8 @@ run of :func:`_cast`'s blocks: the part :mod:`vislight.kernel.aot` compiles ahea
 
 Packets: ``rtcIntersect4/8/16`` and ``rtcOccluded4/8/16`` (:data:`intersect4`,
 :data:`intersect8`, :data:`intersect16`; :func:`occluded4`, :func:`occluded8`,
-:func:`occluded16`, shadow rays as :func:`occluded1`), called with Embree's arguments
+:func:`occluded16`, shadow rays as :func:`occluded1`; :func:`intersect_packet` and
+:func:`occluded_packet` by width), called with Embree's arguments
 ``(valid, scene, rayhit, args)`` as addresses; :func:`packet` is one aligned
 ``RTCRayHitW`` with its valid mask, :func:`set_lane` one of its rays, :func:`clear_lanes`
 every lane invalid, :func:`lane_hit` a lane's hit as the ray alone would have it. A
@@ -53,11 +54,13 @@ __all__ = [
     "intersect4",
     "intersect8",
     "intersect16",
+    "intersect_packet",
     "lane_hit",
     "occluded1",
     "occluded4",
     "occluded8",
     "occluded16",
+    "occluded_packet",
     "packet",
     "set_lane",
     "set_single",
@@ -303,8 +306,9 @@ def _cast(scene, args, o, d, t, any_hit, geom_base, prim, geom, uu, vv, tf, out)
 
 
 @njit(cache=True, inline="always")
-def _intersect_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
-    """``rtcIntersect4/8/16`` by ``width``."""
+def intersect_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
+    """``rtcIntersect4/8/16(valid, scene, ray, args)`` by ``width`` (a constant where the
+    kernel is compiled: one call left)."""
     if width == 4:
         intersect4(valid, scene, ray, args)
     elif width == 8:
@@ -314,7 +318,7 @@ def _intersect_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True, inline="always")
-def _occluded_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
+def occluded_packet(width, valid, scene, ray, args):  # noqa: ANN001, ANN202
     """:func:`occluded4`, :func:`occluded8` or :func:`occluded16` by ``width``."""
     if width == 4:
         occluded4(valid, scene, ray, args)
@@ -354,13 +358,13 @@ def _cast_packets(
                 if not some:
                     continue
                 if any_hit:
-                    _occluded_packet(width, vaddr, scene, addr, args)
+                    occluded_packet(width, vaddr, scene, addr, args)
                     for lane in range(width):
                         i = p * width + lane
                         if lanes[i]:
                             out[i] = f[_TFAR * width + lane] < 0.0
                     continue
-                _intersect_packet(width, vaddr, scene, addr, args)
+                intersect_packet(width, vaddr, scene, addr, args)
                 for lane in range(width):
                     i = p * width + lane
                     if not lanes[i]:

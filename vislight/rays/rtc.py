@@ -14,7 +14,8 @@ module gives them Embree without a Python call per batch:
   library loaded here with ``RTLD_GLOBAL``. ``import vislight.rays.rtc`` loads no numba.
 - Packets of 4, 8 or 16 rays the same way: ``rtcIntersect4/8/16`` and
   ``rtcOccluded4/8/16`` (``intersect4``, ``intersect8``, ``intersect16``, ``occluded4``,
-  ``occluded8``, ``occluded16``, ``packet``, ``set_lane``, ``clear_lanes``, ``lane_hit``).
+  ``occluded8``, ``occluded16``, ``intersect_packet``, ``occluded_packet``, ``packet``,
+  ``set_lane``, ``clear_lanes``, ``lane_hit``).
 - :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
 
 Measured (docs/benchmarks.md, "Ray packets"): the hits are bit-identical to embreex's
@@ -104,7 +105,8 @@ __all__ = [
 _JIT_NAMES = (
     "intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run",
     "intersect4", "intersect8", "intersect16", "occluded4", "occluded8", "occluded16",
-    "packet", "set_lane", "clear_lanes", "lane_hit", "EDGE", "_cast_packets",
+    "packet", "set_lane", "clear_lanes", "lane_hit", "EDGE", "intersect_packet",
+    "occluded_packet", "_cast_packets",
 )  # fmt: skip
 
 _LOCK = threading.Lock()
