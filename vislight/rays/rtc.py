@@ -155,9 +155,17 @@ for _name, _flags in (("coherent", _QUERY_COHERENT), ("incoherent", 0)):
 
 
 def query_arguments(coherent: bool) -> int:
-    """Address of the Embree query arguments, coherent rays or not (kept alive here)."""
-    if not abi._JIT_KNOWN and "llvmlite.binding" in sys.modules:
-        jit_symbols()
+    """Address of the Embree query arguments, coherent rays or not (kept alive here).
+
+    Where numba is loaded, :mod:`._rtc_jit` is imported here, before the kernel these
+    arguments are for compiles: imported for the first time while numba compiles a
+    kernel that calls ``rtc.occluded1`` (found through this module's ``__getattr__``),
+    it left the inlined function's names undefined (``NameError: _store_mask``).
+    """
+    if "llvmlite.binding" in sys.modules:
+        if not abi._JIT_KNOWN:
+            jit_symbols()
+        from vislight.rays import _rtc_jit  # noqa: F401
     return int(_ARGS["coherent" if coherent else "incoherent"].ctypes.data)
 
 
