@@ -42,6 +42,8 @@ _WORDS = 21
 #: ``rtcore_ray.h``: the packet and its valid mask alike).
 PACKET_WIDTHS = (4, 8, 16)
 PACKET_ALIGN = {4: 16, 8: 32, 16: 64}
+#: ``RTC_DEVICE_PROPERTY_NATIVE_RAY4/8/16_SUPPORTED`` (rtcore_device.h) by width.
+_PROPERTY_NATIVE = {4: 32, 8: 33, 16: 34}
 #: Embree's "no geometry" (RTC_INVALID_GEOMETRY_ID).
 _INVALID = 0xFFFFFFFF
 #: Rays in a block: a thread casts a block's rays in order (neighbouring pixels: Embree
@@ -116,6 +118,7 @@ def library() -> Any:
         for name, res, args in (
             ("rtcNewDevice", vp, [ctypes.c_char_p]),
             ("rtcGetDeviceError", c_int, [vp]),
+            ("rtcGetDeviceProperty", ctypes.c_ssize_t, [vp, c_int]),
             ("rtcNewScene", vp, [vp]),
             ("rtcCommitScene", None, [vp]),
             ("rtcSetSceneFlags", None, [vp, c_int]),

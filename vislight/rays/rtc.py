@@ -97,6 +97,7 @@ __all__ = [
     "cast",
     "jit_symbols",
     "library",
+    "native_packet",
     "nearest",
     "occluded",
 ]
@@ -136,6 +137,28 @@ def _device() -> int:
                 raise RuntimeError("Embree could not create a device (rtcNewDevice)")
             _DEVICE = dev
     return _DEVICE
+
+
+def native_packet() -> int:
+    """The widest ray packet Embree traces natively on this CPU (16 with AVX-512, 8 with
+    AVX2, else 4; ``RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED`` ...): a wider packet is
+    traced as single rays inside Embree. Where there is no Embree to ask (a build that
+    compiles the kernels ahead of time without it): 8, AVX2's width.
+
+    Examples
+    --------
+    >>> from vislight.rays import rtc
+    >>> rtc.native_packet() in (4, 8, 16)
+    True
+    """
+    try:
+        lib = library()
+    except RuntimeError:
+        return 8
+    for width in sorted(abi._PROPERTY_NATIVE, reverse=True):
+        if lib.rtcGetDeviceProperty(_device(), abi._PROPERTY_NATIVE[width]) == 1:
+            return width
+    return 4
 
 
 def _check(lib: Any, what: str) -> None:
