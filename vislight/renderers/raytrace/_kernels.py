@@ -64,6 +64,9 @@ __all__ = [
 
 #: Pixels per side of the square tiles :func:`frame` traces in turn.
 _TILE = 32
+#: Columns and rows of pixels of one packet of :func:`frame`'s camera rays: 4x4
+#: (``rtcIntersect16``) where Embree traces 16 rays natively (AVX-512), else 4x2 or 4x1.
+_PW, _PH = 4, rtc.native_packet() // 4
 
 _jit = lj._jit  # the light kernel's options and its fallback where no cache can be written
 
@@ -114,6 +117,31 @@ def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, psca
             pos, right, up, fwd, w, h, row, pix - row * w, off[k, 0], off[k, 1], tan_half,
             parallel, pscale,
         )  # fmt: skip
+
+
+@_jit(inline="always")
+def _camera_packet(pf, pu, pv, row1, col1, first, n, one_off, off, pos, right, up, fwd, w, h,
+                   tan_half, parallel, pscale, center, inf):  # pragma: no cover  # fmt: skip
+    """The camera rays (:func:`_pixel_ray`, cast to float32 in Embree's frame) of the
+    ``_PW x _PH`` pixels from ``row1``, ``col1`` as the lanes of the packet ``pf``,
+    ``pu``, ``pv`` (:func:`vislight.rays._rtc_jit.packet`), row by row; lanes of pixels
+    outside the image or the range ``first ... first + n - 1`` invalid."""
+    rtc.clear_lanes(pv)
+    for lane in range(_PW * _PH):
+        row = row1 + lane // _PW
+        col = col1 + lane % _PW
+        pix = row * w + col
+        if col < w and first <= pix < first + n:
+            k0 = 0 if one_off else pix - first
+            ox, oy, oz, dx, dy, dz = _pixel_ray(
+                pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
+                parallel, pscale,
+            )  # fmt: skip
+            rtc.set_lane(
+                pf, pu, pv, _PW * _PH, lane, np.float32(ox - center[0]),
+                np.float32(oy - center[1]), np.float32(oz - center[2]), np.float32(dx),
+                np.float32(dy), np.float32(dz), inf,
+            )  # fmt: skip
 
 
 @_jit(inline="always")
@@ -367,6 +395,7 @@ def _frame_run(
 ):  # pragma: no cover  # fmt: skip
     """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``."""
     f, fu, addr = rtc.single()
+    pf, pu, paddr, pv, pvaddr = rtc.packet(_PW * _PH)
     P1 = np.empty((1, 3))
     N1 = np.empty((1, 3))
     V1 = np.empty((1, 3))
@@ -378,12 +407,21 @@ def _frame_run(
         tr = b // t_cols
         col0 = (b - tr * t_cols) * _TILE
         row0 = r_first + tr * _TILE
-        for row in range(row0, min(row0 + _TILE, r_last + 1)):
-            lo = max(row * w + col0, first)
-            hi = min(row * w + min(col0 + _TILE, w), first + n)
-            for pix in range(lo, hi):
+        for pk in range((_TILE // _PW) * (_TILE // _PH)):  # the tile's packets in turn
+            row1 = row0 + (pk // (_TILE // _PW)) * _PH
+            col1 = col0 + (pk % (_TILE // _PW)) * _PW
+            if row1 > r_last or col1 >= w:
+                continue
+            _camera_packet(pf, pu, pv, row1, col1, first, n, one_off, off, pos, right, up, fwd,
+                           w, h, tan_half, parallel_cam, pscale, center, inf)  # fmt: skip
+            rtc.intersect_packet(_PW * _PH, pvaddr, scene, paddr, coherent)
+            for lane in range(_PW * _PH):
+                if pv[lane] == 0:
+                    continue
+                row = row1 + lane // _PW
+                col = col1 + lane % _PW
+                pix = row * w + col
                 j = pix - first
-                col = pix - row * w
                 k0 = 0 if one_off else j
                 ox, oy, oz, dx, dy, dz = _pixel_ray(
                     pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
@@ -400,7 +438,10 @@ def _frame_run(
                         np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
                         np.float32(dz), inf,
                     )  # fmt: skip
-                    rtc.intersect1(scene, addr, coherent if depth == 0 else incoherent)
+                    if depth == 0:  # the camera ray: its lane's hit, as the ray alone has it
+                        rtc.lane_hit(pf, pu, _PW * _PH, lane, inf, f, fu, addr, scene, coherent)
+                    else:
+                        rtc.intersect1(scene, addr, incoherent)
                     g = fu[rtc._GEOM]
                     if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
                         fw = 1.0 * wgt
@@ -495,7 +536,9 @@ def _frame(
 ):  # pragma: no cover  # fmt: skip
     """The whole wavefront loop of :meth:`Tracer._trace` for one sample per pixel, one
     pixel at a time, with no arrays between the steps: the camera ray
-    (:func:`_pixel_ray`), Embree's nearest hit, the hit data (:func:`_surface`), the
+    (:func:`_pixel_ray`), Embree's nearest hit (cast in packets of ``_PW x _PH`` pixels,
+    :func:`_camera_packet`, each hit as its ray alone has it: ``rtc.lane_hit``), the hit
+    data (:func:`_surface`), the
     light kernel's frame (:func:`vislight.kernel.compiled.frame`) and, per light, its
     :func:`vislight.kernel.compiled.one`, the shadow ray of a casting light where it reaches a
     front face (:func:`_start_at`, :func:`_ray`, ``rtcOccluded1``), the sum of
