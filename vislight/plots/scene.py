@@ -183,6 +183,9 @@ class Camera:
     parallel_projection : bool
     parallel_scale : float
         Half the height of the view in world units (parallel projection).
+    viewport_size : tuple of int or None
+        ``(width, height)`` in pixels of the viewport the camera projects onto, where
+        known (a scene from a plotter): plain points are drawn on its pixel grid.
     """
 
     position: NDArray[np.float64]
@@ -191,6 +194,7 @@ class Camera:
     view_angle: float = 30.0
     parallel_projection: bool = False
     parallel_scale: float = 1.0
+    viewport_size: tuple[int, int] | None = None
 
     @property
     def direction(self) -> NDArray[np.float64]:
@@ -462,6 +466,7 @@ class Scene:
             view_angle=float(cam.GetViewAngle()),
             parallel_projection=bool(cam.GetParallelProjection()),
             parallel_scale=float(cam.GetParallelScale()),
+            viewport_size=size,
         )
         bg = np.array(ren.GetBackground(), dtype=np.float64)
         top = (
@@ -1045,9 +1050,11 @@ def _squares(
     """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
 
     Each point becomes a square facing the camera (two triangles) in the plane through
-    it parallel to the image, of side ``P`` pixels at its depth ``z`` along the view:
+    it parallel to the image: with the camera's pixel grid known
+    (:attr:`Camera.viewport_size`) the very pixels GL fills (:func:`_pixel_squares`),
+    else a side of ``P`` pixels at its depth ``z`` along the view,
     ``P * 2 z tan(view_angle / 2) / H`` (perspective), ``P * 2 parallel_scale / H``
-    (parallel), so that it covers the pixel centres GL's point of size ``P`` covers.
+    (parallel).
     Lit as VTK lights points: only with point normals and an interpolation other than
     flat, else unlit (``R_a + R_d``, as VTK draws points without normals).
     """
@@ -1055,27 +1062,30 @@ def _squares(
     size = float(prop.GetPointSize())
     centers = _world(np.asarray(ds.points)[ids], M)
     right, up, fwd = camera.basis()
-    if camera.parallel_projection:
-        half = np.full(centers.shape[0], 0.5 * size * 2.0 * camera.parallel_scale / window_height)
-        front = np.ones(centers.shape[0], dtype=bool)
-    else:
-        z = (centers - camera.position[None, :]) @ fwd
-        t = np.tan(np.radians(camera.view_angle) / 2.0)
-        half = 0.5 * size * 2.0 * z * t / window_height
-        front = z > 0  # behind the eye: GL clips it
-    ok = front & np.isfinite(centers).all(axis=1)
+    z = (centers - camera.position[None, :]) @ fwd
+    front = np.ones(centers.shape[0], dtype=bool) if camera.parallel_projection else z > 0
+    ok = front & np.isfinite(centers).all(axis=1)  # behind the eye: GL clips it
     if not ok.any():
         return None
-    centers, half, ids = centers[ok], half[ok, None], ids[ok]
-    corners = np.stack(
-        [
-            centers - half * right - half * up,
-            centers + half * right - half * up,
-            centers + half * right + half * up,
-            centers - half * right + half * up,
-        ],
-        axis=1,
-    ).reshape(-1, 3)
+    centers, z, ids = centers[ok], z[ok], ids[ok]
+    if camera.viewport_size is not None:
+        corners = _pixel_squares(centers, z, size, camera)
+    else:  # no pixel grid known: a square of P pixels centred on the point
+        if camera.parallel_projection:
+            half = np.full(centers.shape[0], size * camera.parallel_scale / window_height)
+        else:
+            t = np.tan(np.radians(camera.view_angle) / 2.0)
+            half = size * z * t / window_height
+        half = half[:, None]
+        corners = np.stack(
+            [
+                centers - half * right - half * up,
+                centers + half * right - half * up,
+                centers + half * right + half * up,
+                centers - half * right + half * up,
+            ],
+            axis=1,
+        ).reshape(-1, 3)
     base = 4 * np.arange(centers.shape[0], dtype=np.int64)[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
     n_obj = ds.point_data.active_normals
@@ -1105,6 +1115,56 @@ def _squares(
         flat=not lit,
         point_alpha=pa,
     )
+
+
+#: llvmpipe's sub-pixel precision: window positions snap to 1/256 pixel
+#: (``FIXED_ORDER`` 8 of ``lp_setup_point.c``).
+_SUBPIXEL = 256.0
+
+
+def _pixel_squares(centers: NDArray, z: NDArray, size: float, camera: Camera) -> NDArray:
+    """The corners ``(4 N, 3)`` of the squares of pixels GL fills for points of ``size``.
+
+    As Mesa's llvmpipe rasterises a point (``lp_setup_point.c``, non-legacy points): the
+    window position ``X`` (pixel centres at ``k + 1/2``) snapped to 1/256 of a pixel
+    after the half-pixel offset, ``s = rint(256 (X - 1/2)) / 256``, the width
+    ``P = max(1, rint(256 P) / 256)``, and pixel ``k`` filled where ``s - P/2 <= k <
+    s + P/2`` (left and bottom edges in, right and top out), in ``x`` and in ``y``
+    (window ``y`` up). Each square's edges are put on the pixel boundaries ``k0`` and
+    ``k1`` of that range, in the plane through the point parallel to the image, so the
+    camera rays through pixel centres hit exactly the pixels GL fills.
+    """
+    w, h = camera.viewport_size  # type: ignore[misc]
+    right, up, fwd = camera.basis()
+    rel = centers - camera.position[None, :]
+    aspect = w / h
+    if camera.parallel_projection:
+        sx = np.full(z.shape, camera.parallel_scale * aspect)
+        sy = np.full(z.shape, camera.parallel_scale)
+    else:
+        t = np.tan(np.radians(camera.view_angle) / 2.0)
+        sx, sy = z * t * aspect, z * t
+    p = max(1.0, np.rint(size * _SUBPIXEL) / _SUBPIXEL)
+    edges = []
+    for axis, extent, n in ((right, sx, w), (up, sy, h)):
+        ndc = (rel @ axis) / extent
+        win = (ndc + 1.0) * 0.5 * n
+        s = np.rint((win - 0.5) * _SUBPIXEL) / _SUBPIXEL
+        k0, k1 = np.ceil(s - p / 2), np.ceil(s + p / 2)
+        # the pixel boundaries k0 and k1 back in the point's plane, as offsets along axis
+        edges.append(((2.0 * k0 / n - 1.0) * extent, (2.0 * k1 / n - 1.0) * extent))
+    (x0, x1), (y0, y1) = edges
+    base = camera.position[None, :] + z[:, None] * fwd[None, :]
+    corners = np.stack(
+        [
+            base + x0[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y1[:, None] * up,
+            base + x0[:, None] * right + y1[:, None] * up,
+        ],
+        axis=1,
+    )
+    return corners.reshape(-1, 3)
 
 
 def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str):
