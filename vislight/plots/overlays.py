@@ -334,14 +334,25 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     if not has_2d and not others:
         return None
     with _state(plotter, traced) as undo:
-        for ren in traced:
+        mattes: list[Any] = []
+        for ren, scene in zip(traced, window.scenes, strict=True):
             for p in _props(ren):
                 if p.GetVisibility() and p.IsA("vtkProp3D"):
                     undo.set(p, "Visibility", False)
+            # the traced props' depth, in the background's colour (nothing of them is
+            # seen): 2D actors that read the depth buffer (point labels through
+            # vtkSelectVisiblePoints) then hide what the traced geometry hides
+            for actor in scene.traced_props:
+                matte = _stand_in(actor, 0.0, _lines_apart(actor)[0])
+                ren.AddActor(matte)
+                mattes.append(matte)
+                undo.add(lambda r=ren, a=matte: r.RemoveActor(a))
         _backgrounds(undo, traced, 0.0)
         black = read_window(ren_win, scale)
         for ren in traced:
             ren.SetBackground(1.0, 1.0, 1.0)
+        for a in mattes:
+            a.GetProperty().SetColor(1.0, 1.0, 1.0)
         white = read_window(ren_win, scale)
     layer = Layer.from_pair(black, white)
     return None if layer.empty else layer

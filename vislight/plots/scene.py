@@ -160,15 +160,22 @@ class SceneMesh:
         nan_pts = np.isnan(s)
         if not nan_pts.any():
             sv = b0 * s[corners[:, 0], None] + u * s[corners[:, 1], None]
-            return (sv + v * s[corners[:, 2], None])[:, 0], None
+            return _between_corners((sv + v * s[corners[:, 2], None])[:, 0], s[corners]), None
         lo, hi = self.lookup_table.GetRange()
         f = np.where(nan_pts, 0.5 * (lo + hi), s)
         sv = (b0 * f[corners[:, 0], None] + u * f[corners[:, 1], None])[:, 0]
-        sv = sv + (v * f[corners[:, 2], None])[:, 0]
+        sv = _between_corners(sv + (v * f[corners[:, 2], None])[:, 0], f[corners])
         w = nan_pts.astype(np.float64)
         wv = (b0 * w[corners[:, 0], None] + u * w[corners[:, 1], None])[:, 0]
         wv = wv + (v * w[corners[:, 2], None])[:, 0]
         return sv, 0.49 + 0.51 * wv >= 0.5
+
+
+def _between_corners(sv: NDArray, corner_values: NDArray) -> NDArray[np.float64]:
+    """Interpolated values held within their corners' range: a convex combination lies
+    there, but its rounding may not (equal corners at the top of a lookup table's range
+    would map to the colour above it)."""
+    return np.clip(sv, corner_values.min(axis=1), corner_values.max(axis=1))
 
 
 @dataclasses.dataclass
@@ -294,6 +301,10 @@ class ScenePoints:
     name : str
     point_size : float
         The actor's point size in pixels.
+    alphas : ndarray or None, shape (N,)
+        Opacity per point (times :attr:`opacity`), where it varies: a point GL draws
+        ``n`` times over itself (once per cell it belongs to, in the points
+        representation) blends as one of opacity ``1 - (1 - a)^n``.
     """
 
     centers: NDArray[np.float64]
@@ -306,6 +317,7 @@ class ScenePoints:
     name: str = ""
     point_size: float = 1.0
     casts_shadows: bool = True
+    alphas: NDArray[np.float64] | None = None
 
     @property
     def n_points(self) -> int:
@@ -996,6 +1008,7 @@ def _points(
     :class:`SceneMesh` (:func:`_squares`)."""
     prop = actor.GetProperty()
     size = float(prop.GetPointSize())
+    ids, times = _drawn_points(ds, ids, prop)
     if ids.size == 0:
         return None
     colors = None
@@ -1008,7 +1021,11 @@ def _points(
             stacklevel=4,
         )
     if camera is not None and not prop.GetRenderPointsAsSpheres():
-        return _squares(ds, ids, actor, M, name, camera, window_height, colors)
+        return _squares(ds, ids, actor, M, name, camera, window_height, colors, times)
+    opacity = float(prop.GetOpacity())
+    alphas = _repeated_alpha(ds, ids, times, opacity)
+    if alphas is not None:
+        opacity = 1.0
     centers = _world(np.asarray(ds.points)[ids], M)
     radius: float | NDArray = 0.5 * size * pixel
     if camera is not None and not camera.parallel_projection:
@@ -1022,6 +1039,7 @@ def _points(
         if not front.all():
             centers, z = centers[front], z[front]
             colors = None if colors is None else colors[front]
+            alphas = None if alphas is None else alphas[front]
         radius = 0.5 * size * pixel * z / d
     return ScenePoints(
         centers=centers,
@@ -1029,12 +1047,42 @@ def _points(
         spheres=bool(prop.GetRenderPointsAsSpheres()),
         material=get_material(actor),
         colors=colors,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=bool(prop.GetLighting()),
         name=name,
         point_size=size,
         casts_shadows=get_casts_shadows(actor),
+        alphas=alphas,
     )
+
+
+def _drawn_points(ds: Any, ids: NDArray, prop: Any) -> tuple[NDArray, NDArray]:
+    """The distinct points GL draws of ``ids`` and how many times each: in the points
+    representation VTK draws every cell's points (``vtkOpenGLIndexBufferObject``'s
+    point index buffers of the verts, lines, polygons and strips), a point once per cell
+    it belongs to, and no point outside a cell; otherwise the vertex cells' ``ids``."""
+    if prop.GetRepresentation() == 0 and hasattr(ds, "GetPolys"):
+        cells = [ds.GetVerts(), ds.GetLines(), ds.GetPolys(), ds.GetStrips()]
+        parts = [_cell_points(c) for c in cells if c is not None and c.GetNumberOfCells()]
+        ids = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+    uniq, times = np.unique(np.asarray(ids, dtype=np.int64), return_counts=True)
+    return uniq, times
+
+
+def _repeated_alpha(ds: Any, ids: NDArray, times: NDArray, opacity: float) -> NDArray | None:
+    """The opacity per point of points drawn ``times`` over themselves (``None`` where it
+    is the actor's one ``opacity``): ``n`` layers of ``a`` (the mapped alpha times the
+    opacity) blend as one of ``1 - (1 - a)^n`` (the same colour each time)."""
+    a = (
+        np.asarray(ds.point_data[_ALPHA], np.float64)[ids] * opacity
+        if _ALPHA in ds.point_data
+        else None
+    )
+    if a is None and (opacity >= 1.0 or times.max(initial=1) <= 1):
+        return None
+    if a is None:
+        a = np.full(ids.shape[0], opacity)
+    return 1.0 - (1.0 - np.clip(a, 0.0, 1.0)) ** times
 
 
 def _squares(
@@ -1046,6 +1094,7 @@ def _squares(
     camera: Camera,
     window_height: int,
     colors: NDArray | None,
+    times: NDArray | None = None,
 ) -> SceneMesh | None:
     """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
 
@@ -1099,9 +1148,11 @@ def _squares(
     else:
         normals = np.zeros_like(corners)
     pc = None if colors is None else np.repeat(colors[ok], 4, axis=0)
-    pa = None
-    if _ALPHA in ds.point_data:
-        pa = np.repeat(np.asarray(ds.point_data[_ALPHA], np.float64)[ids], 4, axis=0)
+    opacity = float(prop.GetOpacity())
+    times = np.ones(ids.shape[0], np.int64) if times is None else times[ok]
+    pa = _repeated_alpha(ds, ids, times, opacity)
+    if pa is not None:
+        pa, opacity = np.repeat(pa, 4, axis=0), 1.0
     return SceneMesh(
         points=corners,
         triangles=tris,
@@ -1109,7 +1160,7 @@ def _squares(
         face_normals=np.tile(-fwd, (tris.shape[0], 1)),
         material=get_material(actor),
         point_colors=pc,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=lit,
         name=f"{name} points",
         flat=not lit,

@@ -48,7 +48,11 @@ from vislight.renderers.raytrace.options import _CENTRE, _NO_BG, _NO_VALUES, _ke
 from vislight.renderers.raytrace.preparation import Prepared, _check_int
 from vislight.renderers.raytrace.secondary import SecondaryRays
 from vislight.renderers.raytrace.shadow import ShadowRays
-from vislight.renderers.raytrace.surface import SurfaceShading, _primitive_colors
+from vislight.renderers.raytrace.surface import (
+    SurfaceShading,
+    _primitive_alpha,
+    _primitive_colors,
+)
 from vislight.renderers.registry import check_image_memory
 from vislight.renderers.result import RenderResult
 
@@ -350,7 +354,11 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if getattr(mesh, "texture", None) is not None:  # VTK: lit colour * texel
                 local = modulate(local, mesh.texture.sample(self._tcoords(mesh, mi, pr, us, vs)))
             # Per-hit opacity (mapped alpha times the actor's): blended as a constant is.
-            alpha = self._alpha(mesh, mi, pr, us, vs) if mesh_kind else None
+            alpha = (
+                self._alpha(mesh, mi, pr, us, vs)
+                if mesh_kind
+                else _primitive_alpha(mesh, pr - geo.first[mi])
+            )
             scale = float(mesh.opacity)
             if alpha is not None:
                 local = alpha[:, None] * local

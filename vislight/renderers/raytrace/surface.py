@@ -208,6 +208,16 @@ def _primitive_colors(obj: Any, local: NDArray, along: NDArray | None) -> NDArra
     return (1.0 - a) * obj.colors[seg[:, 0]] + a * obj.colors[seg[:, 1]]
 
 
+def _primitive_alpha(obj: Any, local: NDArray) -> NDArray | None:
+    """Opacity per hit of spheres or discs with an opacity per point
+    (:attr:`~vislight.plots.scene.ScenePoints.alphas`, times the actor's opacity);
+    ``None`` where it is the constant :attr:`opacity`."""
+    alphas = getattr(obj, "alphas", None)
+    if alphas is None:
+        return None
+    return np.clip(alphas[local], 0.0, 1.0) * float(obj.opacity)
+
+
 def specular_per_view(
     points: NDArray,
     normals: NDArray,
