@@ -318,6 +318,8 @@ class ScenePoints:
     point_size: float = 1.0
     casts_shadows: bool = True
     alphas: NDArray[np.float64] | None = None
+    #: Camera rays shade these spheres as VTK's sphere impostors (a scene from a plotter).
+    impostor: bool = False
 
     @property
     def n_points(self) -> int:
@@ -1028,6 +1030,9 @@ def _points(
         opacity = 1.0
     centers = _world(np.asarray(ds.points)[ids], M)
     radius: float | NDArray = 0.5 * size * pixel
+    impostor = camera is not None and bool(prop.GetRenderPointsAsSpheres())
+    if impostor:  # the sphere's outline holds the sprite's disc (a little larger)
+        radius = radius * _SPRITE_MARGIN
     if camera is not None and not camera.parallel_projection:
         # VTK's sphere impostors are P pixels across at any depth: the radius at each
         # point's depth z along the view (the focal distance's pixel scaled by z / d).
@@ -1041,6 +1046,13 @@ def _points(
             colors = None if colors is None else colors[front]
             alphas = None if alphas is None else alphas[front]
         radius = 0.5 * size * pixel * z / d
+        if impostor:
+            # VTK's sprite is a disc of P pixels in the image; the outline of a sphere
+            # of radius r seen at distance D off the view axis is as wide as that disc
+            # only for the radius r D / z (and wider in the radial direction): the camera
+            # rays outside the disc pass through (:meth:`SurfaceShading._impostor_hits`)
+            dist = np.linalg.norm(centers - camera.position[None, :], axis=1)
+            radius = radius * _SPRITE_MARGIN * dist / z
     return ScenePoints(
         centers=centers,
         radius=radius,
@@ -1053,6 +1065,7 @@ def _points(
         point_size=size,
         casts_shadows=get_casts_shadows(actor),
         alphas=alphas,
+        impostor=impostor,
     )
 
 
@@ -1167,6 +1180,10 @@ def _squares(
         point_alpha=pa,
     )
 
+
+#: How much larger than VTK's sprite a sphere point's traced sphere is (its outline holds
+#: the sprite's disc; the rays outside the disc pass through).
+_SPRITE_MARGIN = 1.001
 
 #: llvmpipe's sub-pixel precision: window positions snap to 1/256 pixel
 #: (``FIXED_ORDER`` 8 of ``lp_setup_point.c``).

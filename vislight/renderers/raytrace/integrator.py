@@ -228,6 +228,9 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         depth = 0
         layers = np.zeros(n, dtype=np.int64)
         coverage = np.zeros(n)
+        # pixels whose camera ray passed through a sprite's discarded fragment: covered
+        # once a later ray of theirs hits something drawn
+        pending = np.zeros(n, dtype=bool)
         primary = True
         # No pixel twice in the wavefront: the camera rays, and the children of such a
         # wavefront when they are of one kind (one ray per parent at most). Sums into such
@@ -242,6 +245,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if counts.record is not None:
                 counts.record.append(("intersect", o.copy(), d.copy(), None))
             prim = np.asarray(hit["primID"])
+            discarded: list[NDArray] = []
             if _numpy_form():
                 miss = prim < 0
                 if primary:
@@ -256,7 +260,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 children = self._shade_hits(
                     o[m], d[m], np.asarray(hit["tfar"])[m], prim[m], np.asarray(hit["u"])[m],
                     np.asarray(hit["v"])[m], pix[m], weight[m], layers[m], depth, primary,
-                    out, counts,
+                    out, counts, discarded=discarded,
                 )  # fmt: skip
             else:  # the hits grouped by object in one pass; each group gathered once
                 kern = _kernels()
@@ -279,8 +283,10 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 children = self._shade_hits(
                     o, d, np.asarray(hit["tfar"]), prim, np.asarray(hit["u"]),
                     np.asarray(hit["v"]), pix, weight, layers, depth, primary, out, counts,
-                    groups=groups, unique=unique,
+                    groups=groups, unique=unique, discarded=discarded,
                 )  # fmt: skip
+            if discarded or pending.any():
+                _sprite_coverage(coverage, pending, pix[prim >= 0], discarded, primary)
             primary = False
             depth += 1
             if not children:
@@ -302,12 +308,14 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
 
     def _shade_hits(
         self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts,
-        groups=None, unique=None,
+        groups=None, unique=None, discarded=None,
     ) -> list[tuple]:  # fmt: skip
         """Shade the hit points of one wavefront into ``out``; return the child rays.
 
         ``groups``: ``(object, rows)`` of the hits on each object; by default every row is
-        a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``)."""
+        a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``).
+        ``discarded``: a list that gets the pixels of hits GL would not have drawn (outside
+        a sphere point's sprite, its far side), which the ray passes through."""
         if unique is None:
             unique = primary
         geo = self.geometry
@@ -322,6 +330,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         children: list[tuple] = []
         for mi, sel in groups:
             mesh = geo.meshes[mi]
+            sprite = None  # (point, normal, inside) of VTK's sphere impostor
             mesh_kind = geo.kinds[mi] == "mesh"
             flat = mesh_kind and (mesh.flat or flat_all)
             if mesh_kind and not isinstance(sel, slice) and not _numpy_form():
@@ -338,13 +347,19 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 ts = np.asarray(t[sel], dtype=np.float64)
                 ps, ns, ngs, along = geo.primitive_hits(mi, pr, o[sel], ds, ts)
                 colors = _primitive_colors(mesh, pr - geo.first[mi], along)
+                if getattr(mesh, "impostor", False):
+                    sprite = self._sprites(mesh, pr - geo.first[mi], o[sel], ds, ps, ns, primary)
             t0 = time.perf_counter()
             if mesh.lighting:
                 lights, material, _ = self.shading[mi]
                 bary = None if flat or not geo.curved[mi] else (pr, us, vs)
+                # the point and normal shaded (VTK's sprite for a camera ray on a sphere
+                # point; the secondary rays leave from the hit itself)
+                sp, sn = (ps, ns) if sprite is None else sprite[:2]
                 local = self._local(
-                    ps, ns, ngs, ds, lights, material, colors, primary, counts, bary=bary
-                )
+                    sp, sn, sn if sn is not ns else ngs, ds, lights, material, colors, primary,
+                    counts, bary=bary,
+                )  # fmt: skip
             else:
                 mat = mesh.material
                 if colors is None:
@@ -359,6 +374,11 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 if mesh_kind
                 else _primitive_alpha(mesh, pr - geo.first[mi])
             )
+            if sprite is not None and not sprite[2].all():  # outside the sprite's disc
+                inside = sprite[2]
+                alpha = np.where(inside, float(mesh.opacity) if alpha is None else alpha, 0.0)
+                if discarded is not None:
+                    discarded.append(pix[sel][~inside])
             scale = float(mesh.opacity)
             if alpha is not None:
                 local = alpha[:, None] * local
@@ -381,6 +401,24 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 _accumulate(out, px, (scale * w)[:, None] * local, unique=primary)
             children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth, alpha=alpha)
         return children
+
+
+def _sprite_coverage(
+    coverage: NDArray, pending: NDArray, hit: NDArray, discarded: list, primary: bool
+) -> None:
+    """Coverage where hits were discarded (a sphere point's fragments GL does not draw):
+    a camera ray's discarded hit does not cover its pixel until one of its later rays
+    hits something drawn."""
+    gone = np.concatenate(discarded) if discarded else np.zeros(0, np.int64)
+    drawn = np.ones(coverage.shape[0], dtype=bool)
+    drawn[gone] = False
+    if primary:
+        coverage[gone] = 0.0
+        pending[gone] = True
+        return
+    now = hit[pending[hit] & drawn[hit]]
+    coverage[now] = 1.0
+    pending[now] = False
 
 
 def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:

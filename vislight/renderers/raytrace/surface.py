@@ -84,6 +84,74 @@ class SurfaceShading:
             return np.clip(b0 * c[t[:, 0]] + u * c[t[:, 1]] + v * c[t[:, 2]], 0.0, 1.0)
         return mesh.cell_colors[prim - geo.tri_offsets[mesh_index]]
 
+    def _sprites(self, points: Any, local: NDArray, o, d, p, n, primary: bool) -> tuple:
+        """``(point, normal, drawn)`` of hits on sphere points drawn as VTK's sprites.
+
+        VTK's sprite is one fragment per pixel: a ray that starts inside its sphere (a
+        camera ray gone on through the sprite) meets the sphere's far side, which is
+        not drawn; camera rays, and their continuations straight through translucent
+        surfaces, are shaded as the sprite (:meth:`_impostor_hits`), the other rays
+        (reflections) see the sphere.
+        """
+        c = points.centers[local]
+        radius = np.broadcast_to(np.asarray(points.radius, np.float64), (points.n_points,))
+        inside = np.einsum("ij,ij->i", o - c, o - c) < radius[local] ** 2
+        cam = self.scene.camera
+        if primary:
+            along = np.ones(local.shape[0], dtype=bool)
+        elif cam.parallel_projection:
+            along = d @ cam.direction > 1.0 - 1e-9
+        else:  # on the camera ray through the origin: still the camera's line of sight
+            e = o - cam.position[None, :]
+            e /= np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-300)
+            along = np.einsum("ij,ij->i", e, d) > 1.0 - 1e-9
+        pos, nrm, drawn = p.copy(), n.copy(), ~inside
+        if along.any():
+            sp, sn, disc = self._impostor_hits(points, local[along], o[along], d[along])
+            pos[along], nrm[along] = sp, sn
+            drawn[along] &= disc
+        return pos, nrm, drawn
+
+    def _impostor_hits(self, points: Any, local: NDArray, o: NDArray, d: NDArray):
+        """Camera rays' hits on sphere points shaded as VTK's sphere impostor shades them.
+
+        VTK draws a sphere point as a point sprite (``vtkOpenGLPolyDataMapper``, "Render
+        points as spheres"): at the sprite coordinate ``(x, y)`` in ``[-1, 1]`` (the
+        fragment's offset from the point's window position over half the point size)
+        the normal in view coordinates is ``(x, y, sqrt(1 - x^2 - y^2))``, whatever the
+        perspective, and the lights see the point's centre (``vertexVC``). Here
+        ``(x, y)`` is the offset from the centre of the ray's point at the centre's
+        depth, in units of ``P / 2`` pixels there; VTK discards the fragment where
+        ``x^2 + y^2 > 1``. Returns the point shaded (the centre; the sphere's surface
+        along that normal where shadows are cast, so that the sphere does not shadow
+        itself), the normal and whether the ray is inside the sprite's disc.
+        """
+        cam = self.scene.camera
+        right, up, fwd = cam.basis()
+        c = points.centers[local]
+        z = (c - cam.position[None, :]) @ fwd
+        dz = d @ fwd
+        tq = (z - (o - cam.position[None, :]) @ fwd) / np.where(dz > 1e-12, dz, 1e-12)
+        q = o + tq[:, None] * d
+        h = self.scene.window_size[1]
+        if cam.parallel_projection:
+            px = np.full(z.shape, 2.0 * cam.parallel_scale / h)
+        else:
+            px = 2.0 * z * np.tan(np.radians(cam.view_angle) / 2.0) / h
+        half = 0.5 * float(points.point_size) * px
+        x = ((q - c) @ right) / half
+        y = ((q - c) @ up) / half
+        len2 = x * x + y * y
+        nz = np.sqrt(np.clip(1.0 - len2, 0.0, 1.0))
+        n = x[:, None] * right + y[:, None] * up - nz[:, None] * fwd
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        if self.shadow_lights:
+            radius = np.broadcast_to(np.asarray(points.radius, np.float64), (points.n_points,))
+            pos = c + radius[local, None] * n
+        else:
+            pos = c
+        return pos, n, len2 <= 1.0
+
     def _alpha(self, mesh: SceneMesh, mesh_index: int, prim, u, v) -> NDArray | None:
         """Opacity at the hit points where it varies (``None`` where it is the mesh's
         constant :attr:`~SceneMesh.opacity`): the mapped alpha per point, interpolated
