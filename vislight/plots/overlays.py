@@ -408,6 +408,17 @@ def _lines_apart(actor: Any) -> tuple[Any, Any | None]:
     return rest, lines
 
 
+def _additive(prop: Any) -> bool:
+    """An emissive ``vtkPointGaussianMapper`` actor: VTK draws its splats with additive
+    blending (``glBlendFunc(GL_SRC_ALPHA, GL_ONE)``, ``vtkOpenGLPointGaussianMapper``)."""
+    if not prop.IsA("vtkActor"):
+        return False
+    mapper = prop.GetMapper()
+    return bool(
+        mapper is not None and mapper.IsA("vtkPointGaussianMapper") and mapper.GetEmissive()
+    )
+
+
 def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1) -> Layer | None:
     """The 3D props the tracer leaves to GL, occluded by traced geometry; ``None`` if none.
 
@@ -451,6 +462,16 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
                 ApproximationWarning,
                 stacklevel=2,
             )
+    for ren in traced:
+        for p in _props(ren):
+            if p.GetVisibility() and _additive(p):
+                warnings.warn(
+                    f"{actor_name(p)}: emissive points_gaussian splats are added to what "
+                    "lies under them, as GL adds them, but give no alpha (coverage): in "
+                    "a figure with alpha they show only over what lies under them",
+                    ApproximationWarning,
+                    stacklevel=2,
+                )
     handle = None
     if lighting is not None and lighting.applied_to(plotter) is None:
         try:
@@ -468,10 +489,14 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
                     undo.set(r, "Draw", False)
             stand_ins: list[tuple[Any, Any]] = []
             mattes: list[Any] = []
+            additive: list[Any] = []
             for ren, scene in zip(traced, window.scenes, strict=True):
                 for p in _props(ren):
                     if p.GetVisibility() and not p.IsA("vtkProp3D"):
                         undo.set(p, "Visibility", False)
+                    elif p.GetVisibility() and _additive(p):  # their own render, below
+                        undo.set(p, "Visibility", False)
+                        additive.append(p)
                 for actor in scene.traced_props:
                     rest, lines = _lines_apart(actor)
                     undo.set(actor, "Visibility", False)
@@ -497,8 +522,23 @@ def gl_layer(plotter: Any, window: Any, lighting: Any = None, *, scale: int = 1)
             for a in mattes:
                 a.GetProperty().SetColor(1.0, 1.0, 1.0)
             white = read_window(ren_win, scale)
+            added = None
+            if additive:  # what they add, over black stand-ins (their depth) and black
+                for ren in traced:
+                    ren.SetBackground(0.0, 0.0, 0.0)
+                    for p in _props(ren):
+                        if p.GetVisibility() and all(p is not m for m in mattes):
+                            undo.set(p, "Visibility", False)
+                for a in mattes:
+                    a.GetProperty().SetColor(0.0, 0.0, 0.0)
+                for p in additive:
+                    p.SetVisibility(True)
+                added = read_window(ren_win, scale).astype(np.float64) / 255.0
     finally:
         if handle is not None:
             lighting.remove(plotter)
     layer = Layer.from_pair(black, white)
+    if added is not None:
+        # VTK blends them with glBlendFunc(GL_SRC_ALPHA, GL_ONE): I = under + added
+        layer = Layer(layer.color + added, layer.transmittance)
     return None if layer.empty else layer
