@@ -33,8 +33,10 @@ def test_point_spheres_are_exact_spheres():
     pl.add_points(np.zeros((1, 3)), point_size=40, render_points_as_spheres=True, color="w")
     _top_down(pl)
     res = vl.raytrace(pl, LIGHT, max_depth=0, alpha=True)
-    r = vl.Scene.from_plotter(pl).points[0].radius
-    assert r == pytest.approx(20 * 3.0 / 72)
+    # the traced sphere holds VTK's sprite (a disc of 20 pixels; the rays outside it
+    # pass through): 0.1% larger
+    r = 20 * 3.0 / 72
+    assert vl.Scene.from_plotter(pl).points[0].radius == pytest.approx(1.001 * r)
     assert res.stats["spheres"] == 1 and res.stats["triangles"] == 0
     errors = []
     for facets in (100, 400):

@@ -358,7 +358,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 sp, sn = (ps, ns) if sprite is None else sprite[:2]
                 local = self._local(
                     sp, sn, sn if sn is not ns else ngs, ds, lights, material, colors, primary,
-                    counts, bary=bary,
+                    counts, bary=bary, two_sided=None if sprite is None else False,
                 )  # fmt: skip
             else:
                 mat = mesh.material

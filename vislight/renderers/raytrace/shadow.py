@@ -20,7 +20,9 @@ from vislight.shadows.visibility import light_samples
 class ShadowRays:
     """Shadow rays from the hits to the lights (a part of :class:`Tracer`)."""
 
-    def _visibility_compiled(self, p, n, ng, lights, casting, eye, views, bary, counts) -> list:
+    def _visibility_compiled(
+        self, p, n, ng, lights, casting, eye, views, bary, counts, two_sided=None
+    ) -> list:
         """The shadow factors of :meth:`_visibility` for lights without a size, from the
         compiled passes of :mod:`._kernels`: where each light reaches a front face
         (the light kernel's ``front``, in the frame it shades in), a ray from the
@@ -34,7 +36,7 @@ class ShadowRays:
         kern = _kernels()
         par = self._parallel is None
         npts = p.shape[0]
-        two_sided = bool(self.lighting.two_sided)
+        two_sided = bool(self.lighting.two_sided if two_sided is None else two_sided)
         g = surface_inputs(p, n, eye, views, two_sided, None)  # as the light kernel takes them
         P, N, V, eye_mode, escale = g.P, g.N, g.V, g.eye_mode, g.escale
         LP = pack_lights([lights[i] for i in casting])

@@ -177,7 +177,9 @@ class SurfaceShading:
             a = ca[prim - geo.tri_offsets[mesh_index]]
         return np.clip(a, 0.0, 1.0) * float(mesh.opacity)
 
-    def _local(self, p, n, ng, d, lights, material, colors, primary, counts, bary=None) -> NDArray:
+    def _local(
+        self, p, n, ng, d, lights, material, colors, primary, counts, bary=None, two_sided=None
+    ) -> NDArray:
         """The local colour at hit points, with shadow visibility ``V``.
 
         docs/model.md, "The colour of a point", through the light kernel
@@ -189,8 +191,11 @@ class SurfaceShading:
         :func:`~vislight.kernel.specification.sample_light_compiled`, in the same frame.
         ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
         correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
+        ``two_sided``: overrides the lighting's (``False`` for VTK's sphere sprites, whose
+        normal is never turned: a point's fragments are all front-facing).
         """
         lighting = self.lighting
+        two = bool(lighting.two_sided if two_sided is None else two_sided)
         cam = self.scene.camera
         eye = views = None
         if not primary:
@@ -205,9 +210,11 @@ class SurfaceShading:
             casting and not _numpy_form() and all(light_samples(lights[i]) == 1 for i in casting)
         )
         if compiled:
-            vis = self._visibility_compiled(p, n, ng, lights, casting, eye, views, bary, counts)
+            vis = self._visibility_compiled(
+                p, n, ng, lights, casting, eye, views, bary, counts, two_sided=two
+            )
         elif casting:
-            nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=lighting.two_sided)
+            nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=two)
             geom = []
             for i in casting:
                 s = sample_light_compiled(lights[i], p, nu, vu, parallel=self._parallel)
@@ -244,7 +251,7 @@ class SurfaceShading:
             p, n, lights, ambient=amb, diffuse=dif, specular=material.specular,
             shininess=material.shininess, tint=tint, eye=eye, views=views,
             model=lighting.model, blinn_scale=lighting.blinn_scale,
-            two_sided=lighting.two_sided, visibility=vis, parallel=self._parallel,
+            two_sided=two, visibility=vis, parallel=self._parallel,
             compiled_form=True,
         )  # fmt: skip
 
