@@ -55,16 +55,22 @@ def test_points_as_spheres_are_the_gl_point_size_at_their_depth():
     p = scene.points[0]
     assert p.spheres and p.n_points == 50
     np.testing.assert_allclose(p.centers, pts)
-    # The documented rule: half the point size, in world units at the point's depth.
+    # The documented rule: half the point size, in world units at the point's depth, the
+    # sphere that holds VTK's sprite (D / z larger at the distance D off the view axis,
+    # and 0.1%).
     pixel = 2 * 3.5 * np.tan(np.radians(30) / 2) / 100
     assert scene.pixel_size() == pytest.approx(pixel)
-    np.testing.assert_allclose(p.radius, 6 * pixel * (4 - pts[:, 2]) / 3.5)
+    z = 4 - pts[:, 2]
+    dist = np.linalg.norm(pts - np.array([0.5, 0.5, 4]), axis=1)
+    np.testing.assert_allclose(p.radius, 1.001 * 6 * pixel * z / 3.5 * dist / z)
+    assert p.impostor
     assert p.colors.shape == (50, 3) and np.ptp(p.colors[:, 0]) > 0.3
 
 
 def test_plain_points_are_screen_squares_of_the_point_size():
     """VTK draws a plain point as a square of point_size pixels at any depth: each point
-    is a camera-facing square of that many pixels at its depth, unlit (no normals)."""
+    is a camera-facing square of that many pixels at its depth, on the pixel grid (its
+    centre within half a pixel of the point), unlit (no normals)."""
     pl = _plotter(window_size=(120, 100))
     pts = np.random.default_rng(0).random((50, 3))
     pl.add_points(pts, point_size=12, scalars=pts[:, 0])
@@ -74,9 +80,11 @@ def test_plain_points_are_screen_squares_of_the_point_size():
     sq = scene.meshes[0]
     assert sq.n_triangles == 100 and not sq.lighting
     corners = sq.points.reshape(50, 4, 3)
-    np.testing.assert_allclose(corners.mean(1), pts, atol=1e-12)
+    pixel = 2 * (4 - pts[:, 2]) * np.tan(np.radians(15)) / 100
+    # half a pixel, and the 1/256 pixel llvmpipe snaps the position to
+    assert np.all(np.abs(corners.mean(1) - pts)[:, :2] <= (0.5 + 1 / 256) * pixel[:, None])
     side = corners[:, 1, 0] - corners[:, 0, 0]
-    np.testing.assert_allclose(side, 12 * 2 * (4 - pts[:, 2]) * np.tan(np.radians(15)) / 100)
+    np.testing.assert_allclose(side, 12 * pixel)
     np.testing.assert_allclose(corners[:, :, 2], pts[:, None, 2].repeat(4, 1))  # facing
     assert sq.point_colors.shape == (200, 3)
 
@@ -89,7 +97,7 @@ def test_the_point_size_rule_matches_gl_sphere_coverage_at_the_focal_point():
     pl.camera_position = [(0, 0, 5), (0, 0, 0), (0, 1, 0)]
     covered = int((pl.screenshot(return_img=True).max(-1) > 20).sum())
     radius_px = Scene.from_plotter(pl).points[0].radius / Scene.from_plotter(pl).pixel_size()
-    assert radius_px == 10
+    assert radius_px == pytest.approx(10 * 1.001)  # the sphere holding the sprite's disc
     assert covered == pytest.approx(np.pi * radius_px**2, rel=0.03)
 
 
