@@ -109,8 +109,12 @@ def test_points_drawn_once_per_cell_blend_as_gl_blends_them(spheres):
         vertex_opacity=0.2,
         vertex_color="b",
     )
-    _, iou, _ = _compare(pl)
+    _, iou, said = _compare(pl)
     assert iou >= 0.9
+    assert any("translucent sphere points" in w for w in said) == spheres
+    if spheres:
+        name = pl.renderer.actors and [k for k in pl.renderer.actors if "vertices" in k][0]
+        assert any(w.startswith(f"{name}:") for w in said)
     # where the points meet the surface they sit on (at its silhouette, near the poles'
     # thirty layers) a few pixels' order differs: under 1% of the pixels (before: 8-30%)
     ref, _ = _gl(pl)

@@ -1053,6 +1053,14 @@ def _points(
             # rays outside the disc pass through (:meth:`SurfaceShading._impostor_hits`)
             dist = np.linalg.norm(centers - camera.position[None, :], axis=1)
             radius = radius * _SPRITE_MARGIN * dist / z
+    if impostor and (opacity < 1.0 or alphas is not None):
+        warnings.warn(
+            f"{name}: translucent sphere points: where their sprites cross a surface or each "
+            "other, a true sphere's depth decides what lies in front, not VTK's sprite depth "
+            "(the centre's less n_z r per fragment): a few pixels there differ",
+            ApproximationWarning,
+            stacklevel=4,
+        )
     return ScenePoints(
         centers=centers,
         radius=radius,
