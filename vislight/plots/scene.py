@@ -160,15 +160,22 @@ class SceneMesh:
         nan_pts = np.isnan(s)
         if not nan_pts.any():
             sv = b0 * s[corners[:, 0], None] + u * s[corners[:, 1], None]
-            return (sv + v * s[corners[:, 2], None])[:, 0], None
+            return _between_corners((sv + v * s[corners[:, 2], None])[:, 0], s[corners]), None
         lo, hi = self.lookup_table.GetRange()
         f = np.where(nan_pts, 0.5 * (lo + hi), s)
         sv = (b0 * f[corners[:, 0], None] + u * f[corners[:, 1], None])[:, 0]
-        sv = sv + (v * f[corners[:, 2], None])[:, 0]
+        sv = _between_corners(sv + (v * f[corners[:, 2], None])[:, 0], f[corners])
         w = nan_pts.astype(np.float64)
         wv = (b0 * w[corners[:, 0], None] + u * w[corners[:, 1], None])[:, 0]
         wv = wv + (v * w[corners[:, 2], None])[:, 0]
         return sv, 0.49 + 0.51 * wv >= 0.5
+
+
+def _between_corners(sv: NDArray, corner_values: NDArray) -> NDArray[np.float64]:
+    """Interpolated values held within their corners' range: a convex combination lies
+    there, but its rounding may not (equal corners at the top of a lookup table's range
+    would map to the colour above it)."""
+    return np.clip(sv, corner_values.min(axis=1), corner_values.max(axis=1))
 
 
 @dataclasses.dataclass
@@ -183,6 +190,9 @@ class Camera:
     parallel_projection : bool
     parallel_scale : float
         Half the height of the view in world units (parallel projection).
+    viewport_size : tuple of int or None
+        ``(width, height)`` in pixels of the viewport the camera projects onto, where
+        known (a scene from a plotter): plain points are drawn on its pixel grid.
     """
 
     position: NDArray[np.float64]
@@ -191,6 +201,7 @@ class Camera:
     view_angle: float = 30.0
     parallel_projection: bool = False
     parallel_scale: float = 1.0
+    viewport_size: tuple[int, int] | None = None
 
     @property
     def direction(self) -> NDArray[np.float64]:
@@ -290,6 +301,10 @@ class ScenePoints:
     name : str
     point_size : float
         The actor's point size in pixels.
+    alphas : ndarray or None, shape (N,)
+        Opacity per point (times :attr:`opacity`), where it varies: a point GL draws
+        ``n`` times over itself (once per cell it belongs to, in the points
+        representation) blends as one of opacity ``1 - (1 - a)^n``.
     """
 
     centers: NDArray[np.float64]
@@ -302,6 +317,9 @@ class ScenePoints:
     name: str = ""
     point_size: float = 1.0
     casts_shadows: bool = True
+    alphas: NDArray[np.float64] | None = None
+    #: Camera rays shade these spheres as VTK's sphere impostors (a scene from a plotter).
+    impostor: bool = False
 
     @property
     def n_points(self) -> int:
@@ -462,6 +480,7 @@ class Scene:
             view_angle=float(cam.GetViewAngle()),
             parallel_projection=bool(cam.GetParallelProjection()),
             parallel_scale=float(cam.GetParallelScale()),
+            viewport_size=size,
         )
         bg = np.array(ren.GetBackground(), dtype=np.float64)
         top = (
@@ -991,6 +1010,7 @@ def _points(
     :class:`SceneMesh` (:func:`_squares`)."""
     prop = actor.GetProperty()
     size = float(prop.GetPointSize())
+    ids, times = _drawn_points(ds, ids, prop)
     if ids.size == 0:
         return None
     colors = None
@@ -1003,9 +1023,16 @@ def _points(
             stacklevel=4,
         )
     if camera is not None and not prop.GetRenderPointsAsSpheres():
-        return _squares(ds, ids, actor, M, name, camera, window_height, colors)
+        return _squares(ds, ids, actor, M, name, camera, window_height, colors, times)
+    opacity = float(prop.GetOpacity())
+    alphas = _repeated_alpha(ds, ids, times, opacity)
+    if alphas is not None:
+        opacity = 1.0
     centers = _world(np.asarray(ds.points)[ids], M)
     radius: float | NDArray = 0.5 * size * pixel
+    impostor = camera is not None and bool(prop.GetRenderPointsAsSpheres())
+    if impostor:  # the sphere's outline holds the sprite's disc (a little larger)
+        radius = radius * _SPRITE_MARGIN
     if camera is not None and not camera.parallel_projection:
         # VTK's sphere impostors are P pixels across at any depth: the radius at each
         # point's depth z along the view (the focal distance's pixel scaled by z / d).
@@ -1017,19 +1044,66 @@ def _points(
         if not front.all():
             centers, z = centers[front], z[front]
             colors = None if colors is None else colors[front]
+            alphas = None if alphas is None else alphas[front]
         radius = 0.5 * size * pixel * z / d
+        if impostor:
+            # VTK's sprite is a disc of P pixels in the image; the outline of a sphere
+            # of radius r seen at distance D off the view axis is as wide as that disc
+            # only for the radius r D / z (and wider in the radial direction): the camera
+            # rays outside the disc pass through (:meth:`SurfaceShading._impostor_hits`)
+            dist = np.linalg.norm(centers - camera.position[None, :], axis=1)
+            radius = radius * _SPRITE_MARGIN * dist / z
+    if impostor and (opacity < 1.0 or alphas is not None):
+        warnings.warn(
+            f"{name}: translucent sphere points: where their sprites cross a surface or each "
+            "other, a true sphere's depth decides what lies in front, not VTK's sprite depth "
+            "(the centre's less n_z r per fragment): a few pixels there differ",
+            ApproximationWarning,
+            stacklevel=4,
+        )
     return ScenePoints(
         centers=centers,
         radius=radius,
         spheres=bool(prop.GetRenderPointsAsSpheres()),
         material=get_material(actor),
         colors=colors,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=bool(prop.GetLighting()),
         name=name,
         point_size=size,
         casts_shadows=get_casts_shadows(actor),
+        alphas=alphas,
+        impostor=impostor,
     )
+
+
+def _drawn_points(ds: Any, ids: NDArray, prop: Any) -> tuple[NDArray, NDArray]:
+    """The distinct points GL draws of ``ids`` and how many times each: in the points
+    representation VTK draws every cell's points (``vtkOpenGLIndexBufferObject``'s
+    point index buffers of the verts, lines, polygons and strips), a point once per cell
+    it belongs to, and no point outside a cell; otherwise the vertex cells' ``ids``."""
+    if prop.GetRepresentation() == 0 and hasattr(ds, "GetPolys"):
+        cells = [ds.GetVerts(), ds.GetLines(), ds.GetPolys(), ds.GetStrips()]
+        parts = [_cell_points(c) for c in cells if c is not None and c.GetNumberOfCells()]
+        ids = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+    uniq, times = np.unique(np.asarray(ids, dtype=np.int64), return_counts=True)
+    return uniq, times
+
+
+def _repeated_alpha(ds: Any, ids: NDArray, times: NDArray, opacity: float) -> NDArray | None:
+    """The opacity per point of points drawn ``times`` over themselves (``None`` where it
+    is the actor's one ``opacity``): ``n`` layers of ``a`` (the mapped alpha times the
+    opacity) blend as one of ``1 - (1 - a)^n`` (the same colour each time)."""
+    a = (
+        np.asarray(ds.point_data[_ALPHA], np.float64)[ids] * opacity
+        if _ALPHA in ds.point_data
+        else None
+    )
+    if a is None and (opacity >= 1.0 or times.max(initial=1) <= 1):
+        return None
+    if a is None:
+        a = np.full(ids.shape[0], opacity)
+    return 1.0 - (1.0 - np.clip(a, 0.0, 1.0)) ** times
 
 
 def _squares(
@@ -1041,13 +1115,16 @@ def _squares(
     camera: Camera,
     window_height: int,
     colors: NDArray | None,
+    times: NDArray | None = None,
 ) -> SceneMesh | None:
     """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
 
     Each point becomes a square facing the camera (two triangles) in the plane through
-    it parallel to the image, of side ``P`` pixels at its depth ``z`` along the view:
+    it parallel to the image: with the camera's pixel grid known
+    (:attr:`Camera.viewport_size`) the very pixels GL fills (:func:`_pixel_squares`),
+    else a side of ``P`` pixels at its depth ``z`` along the view,
     ``P * 2 z tan(view_angle / 2) / H`` (perspective), ``P * 2 parallel_scale / H``
-    (parallel), so that it covers the pixel centres GL's point of size ``P`` covers.
+    (parallel).
     Lit as VTK lights points: only with point normals and an interpolation other than
     flat, else unlit (``R_a + R_d``, as VTK draws points without normals).
     """
@@ -1055,27 +1132,30 @@ def _squares(
     size = float(prop.GetPointSize())
     centers = _world(np.asarray(ds.points)[ids], M)
     right, up, fwd = camera.basis()
-    if camera.parallel_projection:
-        half = np.full(centers.shape[0], 0.5 * size * 2.0 * camera.parallel_scale / window_height)
-        front = np.ones(centers.shape[0], dtype=bool)
-    else:
-        z = (centers - camera.position[None, :]) @ fwd
-        t = np.tan(np.radians(camera.view_angle) / 2.0)
-        half = 0.5 * size * 2.0 * z * t / window_height
-        front = z > 0  # behind the eye: GL clips it
-    ok = front & np.isfinite(centers).all(axis=1)
+    z = (centers - camera.position[None, :]) @ fwd
+    front = np.ones(centers.shape[0], dtype=bool) if camera.parallel_projection else z > 0
+    ok = front & np.isfinite(centers).all(axis=1)  # behind the eye: GL clips it
     if not ok.any():
         return None
-    centers, half, ids = centers[ok], half[ok, None], ids[ok]
-    corners = np.stack(
-        [
-            centers - half * right - half * up,
-            centers + half * right - half * up,
-            centers + half * right + half * up,
-            centers - half * right + half * up,
-        ],
-        axis=1,
-    ).reshape(-1, 3)
+    centers, z, ids = centers[ok], z[ok], ids[ok]
+    if camera.viewport_size is not None:
+        corners = _pixel_squares(centers, z, size, camera)
+    else:  # no pixel grid known: a square of P pixels centred on the point
+        if camera.parallel_projection:
+            half = np.full(centers.shape[0], size * camera.parallel_scale / window_height)
+        else:
+            t = np.tan(np.radians(camera.view_angle) / 2.0)
+            half = size * z * t / window_height
+        half = half[:, None]
+        corners = np.stack(
+            [
+                centers - half * right - half * up,
+                centers + half * right - half * up,
+                centers + half * right + half * up,
+                centers - half * right + half * up,
+            ],
+            axis=1,
+        ).reshape(-1, 3)
     base = 4 * np.arange(centers.shape[0], dtype=np.int64)[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
     n_obj = ds.point_data.active_normals
@@ -1089,9 +1169,11 @@ def _squares(
     else:
         normals = np.zeros_like(corners)
     pc = None if colors is None else np.repeat(colors[ok], 4, axis=0)
-    pa = None
-    if _ALPHA in ds.point_data:
-        pa = np.repeat(np.asarray(ds.point_data[_ALPHA], np.float64)[ids], 4, axis=0)
+    opacity = float(prop.GetOpacity())
+    times = np.ones(ids.shape[0], np.int64) if times is None else times[ok]
+    pa = _repeated_alpha(ds, ids, times, opacity)
+    if pa is not None:
+        pa, opacity = np.repeat(pa, 4, axis=0), 1.0
     return SceneMesh(
         points=corners,
         triangles=tris,
@@ -1099,12 +1181,66 @@ def _squares(
         face_normals=np.tile(-fwd, (tris.shape[0], 1)),
         material=get_material(actor),
         point_colors=pc,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=lit,
         name=f"{name} points",
         flat=not lit,
         point_alpha=pa,
     )
+
+
+#: How much larger than VTK's sprite a sphere point's traced sphere is (its outline holds
+#: the sprite's disc; the rays outside the disc pass through).
+_SPRITE_MARGIN = 1.001
+
+#: llvmpipe's sub-pixel precision: window positions snap to 1/256 pixel
+#: (``FIXED_ORDER`` 8 of ``lp_setup_point.c``).
+_SUBPIXEL = 256.0
+
+
+def _pixel_squares(centers: NDArray, z: NDArray, size: float, camera: Camera) -> NDArray:
+    """The corners ``(4 N, 3)`` of the squares of pixels GL fills for points of ``size``.
+
+    As Mesa's llvmpipe rasterises a point (``lp_setup_point.c``, non-legacy points): the
+    window position ``X`` (pixel centres at ``k + 1/2``) snapped to 1/256 of a pixel
+    after the half-pixel offset, ``s = rint(256 (X - 1/2)) / 256``, the width
+    ``P = max(1, rint(256 P) / 256)``, and pixel ``k`` filled where ``s - P/2 <= k <
+    s + P/2`` (left and bottom edges in, right and top out), in ``x`` and in ``y``
+    (window ``y`` up). Each square's edges are put on the pixel boundaries ``k0`` and
+    ``k1`` of that range, in the plane through the point parallel to the image, so the
+    camera rays through pixel centres hit exactly the pixels GL fills.
+    """
+    w, h = camera.viewport_size  # type: ignore[misc]
+    right, up, fwd = camera.basis()
+    rel = centers - camera.position[None, :]
+    aspect = w / h
+    if camera.parallel_projection:
+        sx = np.full(z.shape, camera.parallel_scale * aspect)
+        sy = np.full(z.shape, camera.parallel_scale)
+    else:
+        t = np.tan(np.radians(camera.view_angle) / 2.0)
+        sx, sy = z * t * aspect, z * t
+    p = max(1.0, np.rint(size * _SUBPIXEL) / _SUBPIXEL)
+    edges = []
+    for axis, extent, n in ((right, sx, w), (up, sy, h)):
+        ndc = (rel @ axis) / extent
+        win = (ndc + 1.0) * 0.5 * n
+        s = np.rint((win - 0.5) * _SUBPIXEL) / _SUBPIXEL
+        k0, k1 = np.ceil(s - p / 2), np.ceil(s + p / 2)
+        # the pixel boundaries k0 and k1 back in the point's plane, as offsets along axis
+        edges.append(((2.0 * k0 / n - 1.0) * extent, (2.0 * k1 / n - 1.0) * extent))
+    (x0, x1), (y0, y1) = edges
+    base = camera.position[None, :] + z[:, None] * fwd[None, :]
+    corners = np.stack(
+        [
+            base + x0[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y1[:, None] * up,
+            base + x0[:, None] * right + y1[:, None] * up,
+        ],
+        axis=1,
+    )
+    return corners.reshape(-1, 3)
 
 
 def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str):
