@@ -60,6 +60,7 @@ __all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"
 _RGB = "_vislight_rgb"
 _SCALAR = "_vislight_scalar"
 _ALPHA = "_vislight_alpha"
+_CTC = "_vislight_color_tcoords"
 
 
 @dataclasses.dataclass
@@ -102,6 +103,15 @@ class SceneMesh:
         The scalars' mapped alpha per point ``(V,)`` (interpolated at a hit) or per
         triangle ``(T,)`` (an opacity transfer function, ``opacity="linear"``, an opacity
         array); a hit's opacity is ``opacity`` times it, as VTK blends the fragment.
+    color_tcoords : ndarray or None, shape (V, 2)
+        Where VTK interpolates scalars before mapping, its colour texture coordinates
+        per point (``vtkMapper::MapScalarsToTexture``: ``s`` the scalar's place in the
+        table's range, in log space for a log scale, padded by one texel each side for
+        the below- and above-range colours; ``t`` 1 at a NaN scalar, 0.49 elsewhere).
+    color_texture : ndarray or None, shape (2, W, 4)
+        VTK's colour texture for them (RGBA in [0, 1]; row 0 the table over its padded
+        range, row 1 the NaN colour), sampled nearest at the interpolated
+        :attr:`color_tcoords` (:meth:`colors_at`), as GL samples it.
     """
 
     points: NDArray[np.float64]
@@ -122,6 +132,8 @@ class SceneMesh:
     casts_shadows: bool = True
     point_alpha: NDArray[np.float64] | None = None
     cell_alpha: NDArray[np.float64] | None = None
+    color_tcoords: NDArray[np.float64] | None = None
+    color_texture: NDArray[np.float64] | None = None
 
     @property
     def translucent(self) -> bool:
@@ -142,6 +154,40 @@ class SceneMesh:
         # VTK_COLOR_MODE_MAP_SCALARS = 1, component -1 (the scalar itself), VTK_RGB(A) = 3, 4
         out = self.lookup_table.MapScalars(arr, 1, -1, 4 if alpha else 3)
         return vtk_to_numpy(out)[:, : 4 if alpha else 3].astype(np.float64) / 255.0
+
+    def colors_at(self, corners: NDArray, u: NDArray, v: NDArray) -> NDArray[np.float64]:
+        """RGBA ``(N, 4)`` of VTK's colour texture at hits on triangles of point ids
+        ``corners`` ``(N, 3)`` with barycentrics ``u``, ``v`` ``(N, 1)``.
+
+        The texture coordinates are interpolated barycentrically (GL's
+        perspective-correct interpolation on a triangle in space) and the texel looked up
+        nearest with the coordinates clamped to the edge, as ``vtkOpenGLPolyDataMapper``
+        samples its colour texture (no filtering, ``RepeatOff``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.core.materials import Material
+        >>> tex = np.zeros((2, 4, 4))
+        >>> tex[0, :, 0] = [0.0, 0.25, 0.75, 1.0]  # red ramp; row 1 the NaN colour
+        >>> tex[1] = [0.0, 1.0, 0.0, 1.0]
+        >>> m = SceneMesh(np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((3, 3)),
+        ...               np.zeros((1, 3)), Material(), point_colors=np.zeros((3, 3)),
+        ...               color_tcoords=np.array([[0.1, 0.49], [0.9, 0.49], [0.9, 1.0]]),
+        ...               color_texture=tex)
+        >>> c = m.colors_at(np.array([[0, 1, 2]] * 2), np.array([[0.4], [0.0]]),
+        ...                 np.array([[0.0], [0.5]]))
+        >>> c[:, :3].tolist()  # s = 0.42 -> texel 1; t = 0.745 -> the NaN row
+        [[0.25, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        """
+        tc = self.color_tcoords
+        tex = self.color_texture
+        b0 = 1.0 - u - v
+        st = b0 * tc[corners[:, 0]] + u * tc[corners[:, 1]] + v * tc[corners[:, 2]]
+        rows, width = tex.shape[0], tex.shape[1]
+        i = np.clip(np.floor(st[:, 0] * width), 0, width - 1).astype(np.int64)
+        j = np.clip(np.floor(st[:, 1] * rows), 0, rows - 1).astype(np.int64)
+        return tex[j, i]
 
     def scalars_at(
         self, corners: NDArray, u: NDArray, v: NDArray
@@ -761,6 +807,8 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
         point_scalars=None,
         point_alpha=None,
         cell_alpha=None,
+        color_tcoords=None,
+        color_texture=None,
         tcoords=None,
         texture=None,
         flat=any(m.flat for m in meshes),
@@ -923,7 +971,8 @@ def _missing_scalars_color(ds: Any, mapper: Any) -> NDArray | None:
 
 def _map_colors(ds: Any, mapper: Any) -> Any:
     """Scalar colours as VTK maps them (``vtkMapper::MapScalars``) into ``_RGB`` arrays;
-    returns the lookup table where the scalars are interpolated before mapping."""
+    where the scalars are interpolated before mapping, returns ``(lookup table, colour
+    texture or None)`` (:func:`_color_texture`), else ``None``."""
     from vtkmodules.vtkCommonCore import reference
     from vtkmodules.vtkRenderingCore import vtkAbstractMapper
 
@@ -966,14 +1015,49 @@ def _map_colors(ds: Any, mapper: Any) -> Any:
         ds.point_data[_RGB] = rgb
         if alpha is not None:
             ds.point_data[_ALPHA] = alpha
-        if (
-            interp
-            and scalars.GetNumberOfComponents() == 1
-            and _maps_through_lut(mapper.GetColorMode(), scalars.GetDataType())
-        ):
-            ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
-            return mapper.GetLookupTable()
+        if interp and _maps_through_lut(mapper.GetColorMode(), scalars.GetDataType()):
+            texture = _color_texture(ds, mapper)
+            if texture is not None:
+                if scalars.GetNumberOfComponents() == 1:
+                    ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
+                return mapper.GetLookupTable(), texture
+            if scalars.GetNumberOfComponents() == 1:
+                ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
+                return mapper.GetLookupTable(), None
     return None
+
+
+def _color_texture(ds: Any, mapper: Any) -> NDArray | None:
+    """VTK's colour texture for scalars interpolated before mapping, its coordinates per
+    point put into ``ds`` (``_CTC``); ``None`` where VTK colours the vertices instead.
+
+    A fresh mapper with the actor's mapper's colouring settings maps ``ds``'s scalars
+    (``vtkMapper::MapScalars`` with ``InterpolateScalarsBeforeMapping``): VTK decides
+    whether it colours by texture (``CanUseTextureMapForColoring``) and makes the
+    coordinates (``MapScalarsToTexture``: a log scale's coordinates in log space, NaN at
+    ``t = 1``) and the texture (the table over its range padded by one texel each side
+    for the below- and above-range colours; a second row of NaN colour) exactly as it
+    does for the picture. A fresh mapper: VTK's own caches these by its input's time.
+    """
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
+
+    fresh = vtkPolyDataMapper()
+    fresh.ShallowCopy(mapper)
+    fresh.SetInterpolateScalarsBeforeMapping(True)
+    if fresh.MapScalars(ds, 1.0) is not None:
+        return None
+    coords, image = fresh.GetColorCoordinates(), fresh.GetColorTextureMap()
+    if coords is None or image is None or coords.GetNumberOfTuples() != ds.n_points:
+        return None
+    nx, ny, _ = image.GetDimensions()
+    texels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(np.float64) / 255.0
+    if texels.shape[1] == 3:
+        texels = np.concatenate([texels, np.ones((texels.shape[0], 1))], axis=1)
+    elif texels.shape[1] != 4:
+        return None  # luminance textures: VTK's lookup tables give RGBA
+    ds.point_data[_CTC] = vtk_to_numpy(coords).astype(np.float64)[:, :2]
+    return texels.reshape(ny, nx, 4)
 
 
 def _world(points: NDArray, M: NDArray) -> NDArray:
@@ -1293,14 +1377,14 @@ def _surface(
 
     prop = actor.GetProperty()
     surf = ds if isinstance(ds, pv.PolyData) else ds.extract_surface(algorithm="dataset_surface")
-    if not surf.is_all_triangles:
+    if surf.n_strips:
         surf = surf.triangulate()
     # NaN/Inf points (or normals) and their cells are dropped, with a warning naming the
     # actor: one of them would make the scene's bounds NaN (docs/reliability.md).
     surf = without_nonfinite(surf, _actor_name(actor))
-    if surf.n_cells == 0 or surf.n_faces == 0:
+    if surf.n_cells == 0 or surf.GetNumberOfPolys() == 0:
         return None
-    tris = surf.regular_faces.astype(np.int64)
+    tris, of_poly = _fan_triangles(surf)
     keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
     if not keep.all():
         tris = tris[keep]
@@ -1332,14 +1416,19 @@ def _surface(
 
     pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
     cc = ca = None
-    # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
-    faces = slice(surf.n_cells - surf.n_faces, None)
+    # Verts and lines come first in a vtkPolyData's cell order: skip their colours; each
+    # polygon's colour goes to every triangle of its fan.
+    faces = (surf.GetNumberOfVerts() + surf.GetNumberOfLines() + of_poly)[keep]
     if _RGB in surf.cell_data:
-        cc = np.asarray(surf.cell_data[_RGB])[faces][keep]
+        cc = np.asarray(surf.cell_data[_RGB])[faces]
     if _ALPHA in surf.cell_data:
-        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces][keep]
+        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces]
     pa = np.asarray(surf.point_data[_ALPHA], np.float64) if _ALPHA in surf.point_data else None
     ps = np.asarray(surf.point_data[_SCALAR]) if _SCALAR in surf.point_data else None
+    ctc = np.asarray(surf.point_data[_CTC], np.float64) if _CTC in surf.point_data else None
+    table, ctex = lut if lut is not None else (None, None)
+    if ctex is None:
+        ctc = None
     tex, tc = _texture(actor, surf, name)
     return SceneMesh(
         points=pts,
@@ -1350,7 +1439,7 @@ def _surface(
         point_colors=pc,
         cell_colors=cc,
         point_scalars=ps,
-        lookup_table=lut if ps is not None else None,
+        lookup_table=table if ps is not None else None,
         opacity=float(prop.GetOpacity()),
         lighting=bool(prop.GetLighting()),
         name=name,
@@ -1360,7 +1449,42 @@ def _surface(
         casts_shadows=get_casts_shadows(actor),
         point_alpha=pa,
         cell_alpha=ca,
+        color_tcoords=ctc,
+        color_texture=ctex,
     )
+
+
+def _fan_triangles(surf: Any) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The polygons of ``surf`` as GL draws them: each polygon ``(p0, ..., pk)`` as the fan
+    ``(p0, p_i, p_i+1)`` (``vtkOpenGLIndexBufferObject::AppendTriangleIndexBuffer``),
+    and the polygon of each triangle.
+
+    A quad's two triangles are the ones VTK's picture interpolates colours and normals
+    over (``vtkTriangleFilter`` may take the other diagonal, which moves colours within
+    the quad by up to half their change across it).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> quad = pv.PolyData([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], faces=[4, 0, 1, 2, 3])
+    >>> tris, of_poly = _fan_triangles(quad)
+    >>> tris.tolist(), of_poly.tolist()
+    ([[0, 1, 2], [0, 2, 3]], [0, 0])
+    """
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    polys = surf.GetPolys()
+    offsets = vtk_to_numpy(polys.GetOffsetsArray()).astype(np.int64)
+    conn = vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64)
+    sizes = np.diff(offsets)
+    per = np.maximum(sizes - 2, 0)
+    if per.size and (per == 1).all():  # all triangles: the connectivity as it is
+        return conn.reshape(-1, 3), np.arange(per.size, dtype=np.int64)
+    of_poly = np.repeat(np.arange(per.size, dtype=np.int64), per)
+    first = offsets[:-1][of_poly]
+    i = np.arange(of_poly.size, dtype=np.int64) - np.repeat(np.cumsum(per) - per, per) + 1
+    tris = np.stack([conn[first], conn[first + i], conn[first + i + 1]], axis=1)
+    return tris, of_poly
 
 
 def _facing_camera(pts: NDArray, tris: NDArray, fn: NDArray, camera: Camera) -> NDArray:

@@ -72,6 +72,8 @@ class SurfaceShading:
         geo = self.geometry
         t = geo.tris[prim] - geo.point_offsets[mesh_index]
         b0 = 1.0 - u - v
+        if getattr(mesh, "color_texture", None) is not None:  # VTK's colour texture
+            return mesh.colors_at(t, u, v)[:, :3]
         if mesh.point_scalars is not None:
             sv, nan = mesh.scalars_at(t, u, v)
             with self._lut_lock:  # VTK's lookup table is not documented thread-safe
@@ -162,7 +164,10 @@ class SurfaceShading:
         if pa is None and ca is None:
             return None
         geo = self.geometry
-        if pa is not None and mesh.point_scalars is not None:  # the lookup table's alpha
+        if pa is not None and getattr(mesh, "color_texture", None) is not None:
+            t = geo.tris[prim] - geo.point_offsets[mesh_index]
+            a = mesh.colors_at(t, u, v)[:, 3]  # the colour texture's alpha
+        elif pa is not None and mesh.point_scalars is not None:  # the lookup table's alpha
             t = geo.tris[prim] - geo.point_offsets[mesh_index]
             sv, nan = mesh.scalars_at(t, u, v)
             with self._lut_lock:
