@@ -227,10 +227,11 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         weight = np.ones(n)
         depth = 0
         layers = np.zeros(n, dtype=np.int64)
-        coverage = np.zeros(n)
-        # pixels whose camera ray passed through a sprite's discarded fragment: covered
-        # once a later ray of theirs hits something drawn
-        pending = np.zeros(n, dtype=bool)
+        # Coverage as GL's alpha: 1 less what the camera ray carries past every surface
+        # straight through translucent ones (the weight of the straight-through rays that
+        # meet nothing; straight-through rays are those with one layer per depth; a sphere
+        # point sprite's discarded fragment is such a layer, of alpha 0).
+        uncovered = np.zeros(n)
         primary = True
         # No pixel twice in the wavefront: the camera rays, and the children of such a
         # wavefront when they are of one kind (one ray per parent at most). Sums into such
@@ -245,11 +246,10 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if counts.record is not None:
                 counts.record.append(("intersect", o.copy(), d.copy(), None))
             prim = np.asarray(hit["primID"])
-            discarded: list[NDArray] = []
             if _numpy_form():
                 miss = prim < 0
-                if primary:
-                    coverage[pix[~miss]] = 1.0
+                straight = miss & (layers == depth)
+                np.add.at(uncovered, pix[straight], weight[straight])
                 # A ray that meets nothing returns the background colour (docs/model.md,
                 # "Depth").
                 pm = pix[miss]
@@ -260,7 +260,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 children = self._shade_hits(
                     o[m], d[m], np.asarray(hit["tfar"])[m], prim[m], np.asarray(hit["u"])[m],
                     np.asarray(hit["v"])[m], pix[m], weight[m], layers[m], depth, primary,
-                    out, counts, discarded=discarded,
+                    out, counts,
                 )  # fmt: skip
             else:  # the hits grouped by object in one pass; each group gathered once
                 kern = _kernels()
@@ -268,8 +268,9 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 order = np.empty(prim.shape[0], np.int64)
                 starts = np.empty(n_obj + 2, np.int64)
                 kern.sort_hits(prim, self.geometry.mesh_of_tri, order, starts)
-                if primary:
-                    coverage[:] = prim >= 0
+                gone = order[: starts[1]]
+                straight = gone[layers[gone] == depth]
+                np.add.at(uncovered, pix[straight], weight[straight])
                 if starts[1]:  # the background colour (docs/model.md, "Depth")
                     kern.accumulate_repeated(out, pix, order[: starts[1]], 1.0, weight,
                                              _NO_VALUES, bg, unique)  # fmt: skip
@@ -283,10 +284,8 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 children = self._shade_hits(
                     o, d, np.asarray(hit["tfar"]), prim, np.asarray(hit["u"]),
                     np.asarray(hit["v"]), pix, weight, layers, depth, primary, out, counts,
-                    groups=groups, unique=unique, discarded=discarded,
+                    groups=groups, unique=unique,
                 )  # fmt: skip
-            if discarded or pending.any():
-                _sprite_coverage(coverage, pending, pix[prim >= 0], discarded, primary)
             primary = False
             depth += 1
             if not children:
@@ -304,18 +303,19 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 counts.rays[c[5]] += int(c[0].shape[0])
             counts.max_weight[depth] = max(counts.max_weight.get(depth, 0.0), float(weight.max()))
         counts.max_weight.setdefault(0, 1.0)
-        return out, coverage
+        return out, np.clip(1.0 - uncovered, 0.0, 1.0)
 
     def _shade_hits(
         self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts,
-        groups=None, unique=None, discarded=None,
+        groups=None, unique=None,
     ) -> list[tuple]:  # fmt: skip
         """Shade the hit points of one wavefront into ``out``; return the child rays.
 
         ``groups``: ``(object, rows)`` of the hits on each object; by default every row is
         a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``).
-        ``discarded``: a list that gets the pixels of hits GL would not have drawn (outside
-        a sphere point's sprite, its far side), which the ray passes through."""
+        Hits GL would not have drawn (outside a sphere point's sprite, its far side) get
+        alpha 0: the ray passes through them, and the pixel is covered only if it meets
+        something drawn (the coverage of :meth:`_trace`)."""
         if unique is None:
             unique = primary
         geo = self.geometry
@@ -377,8 +377,6 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if sprite is not None and not sprite[2].all():  # outside the sprite's disc
                 inside = sprite[2]
                 alpha = np.where(inside, float(mesh.opacity) if alpha is None else alpha, 0.0)
-                if discarded is not None:
-                    discarded.append(pix[sel][~inside])
             scale = float(mesh.opacity)
             if alpha is not None:
                 local = alpha[:, None] * local
@@ -401,24 +399,6 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 _accumulate(out, px, (scale * w)[:, None] * local, unique=primary)
             children += self._spawn(mesh, ps, ds, ns, ngs, px, w, layers[sel], depth, alpha=alpha)
         return children
-
-
-def _sprite_coverage(
-    coverage: NDArray, pending: NDArray, hit: NDArray, discarded: list, primary: bool
-) -> None:
-    """Coverage where hits were discarded (a sphere point's fragments GL does not draw):
-    a camera ray's discarded hit does not cover its pixel until one of its later rays
-    hits something drawn."""
-    gone = np.concatenate(discarded) if discarded else np.zeros(0, np.int64)
-    drawn = np.ones(coverage.shape[0], dtype=bool)
-    drawn[gone] = False
-    if primary:
-        coverage[gone] = 0.0
-        pending[gone] = True
-        return
-    now = hit[pending[hit] & drawn[hit]]
-    coverage[now] = 1.0
-    pending[now] = False
 
 
 def _accumulate(out: NDArray, pix: NDArray, values: NDArray, *, unique: bool) -> None:
