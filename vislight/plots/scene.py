@@ -467,6 +467,9 @@ class Scene:
     #: ``(H, W)``: how opaque the background is where a background image is drawn (1
     #: there, 0 elsewhere; ``None`` without one): the alpha channel of missed rays.
     background_alpha: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
+    #: A gradient background (any of VTK's modes): opaque in the alpha channel, as VTK
+    #: draws it into PyVista's ``screenshot(transparent_background=True)``.
+    background_opaque: bool = False
 
     @classmethod
     def from_plotter(
@@ -538,6 +541,7 @@ class Scene:
         # modes (horizontal, radial) and textured backgrounds are read from GL.
         vertical = not hasattr(ren, "GetGradientMode") or ren.GetGradientMode() == 0
         scene = cls([], camera, size, bg, top if vertical else None, viewport=vp)  # type: ignore[arg-type]
+        scene.background_opaque = top is not None
         scene.background_from_gl = bool(
             (top is not None and not vertical)
             or (ren.GetTexturedBackground() and ren.GetBackgroundTexture() is not None)
@@ -648,9 +652,11 @@ class Scene:
         return self.background_top is None and self.background_pixels is None
 
     def background_coverage(self, width: int, height: int) -> NDArray[np.float64]:
-        """``(H, W)``: :attr:`background_alpha` at this size (zeros without one)."""
+        """``(H, W)``: :attr:`background_alpha` at this size (ones behind a gradient,
+        :attr:`background_opaque`; zeros without either)."""
         if self.background_alpha is None:
-            return np.zeros((int(height), int(width)))
+            fill = 1.0 if self.background_opaque else 0.0
+            return np.full((int(height), int(width)), fill)
         a = self.background_alpha
         if a.shape != (height, width):
             rows = np.minimum((np.arange(height) + 0.5) * a.shape[0] // height, a.shape[0] - 1)

@@ -190,7 +190,10 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             acc /= samples
             acc_cov /= samples
         if alpha:
-            if getattr(self.scene, "background_alpha", None) is not None:  # an image behind
+            if (  # an image or a gradient behind: opaque where it is drawn
+                getattr(self.scene, "background_alpha", None) is not None
+                or getattr(self.scene, "background_opaque", False)
+            ):
                 under = self.scene.background_coverage(w, h).reshape(-1)[first:last]
                 acc_cov = acc_cov + (1.0 - acc_cov) * under
             acc = np.concatenate([acc, acc_cov[:, None]], axis=1)
