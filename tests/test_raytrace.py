@@ -14,6 +14,7 @@ from scipy.ndimage import binary_dilation, binary_erosion
 
 import vislight as vl
 from vislight.core.color import delta_e_stats
+from vislight.plots.scene import Scene
 from vislight.renderers.raytrace import Tracer, schlick, specular_per_view
 from vislight.renderers.raytrace.counts import _Counts
 
@@ -368,7 +369,9 @@ def test_specular_per_view_equals_reference_for_one_eye():
 
 def test_scalar_colors_through_the_lookup_table():
     """A plane coloured by its x coordinate through viridis: the traced colour equals
-    shade(colors=lut(x)) at each hit (scalars interpolated, then mapped, as VTK does)."""
+    shade(colors=...) at each hit with VTK's colour-texture texel there (VTK interpolates
+    the scalars' texture coordinates, then looks the texel up; here, where the scalars
+    are x itself, that is the table's colour of x but at the texels' edges)."""
     pl = plotter()
     plane = pv.Plane(i_size=4, j_size=4, i_resolution=8, j_resolution=8)
     plane["x"] = plane.points[:, 0]
@@ -383,6 +386,15 @@ def test_scalar_colors_through_the_lookup_table():
     from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
     colors = vtk_to_numpy(lut.MapScalars(numpy_to_vtk(x.ravel().copy()), 1, -1, 3)) / 255.0
+    # VTK's texture coordinate s is linear in the scalar (here x): the texel at s
+    mesh = Scene.from_plotter(pl).meshes[0]
+    order = np.argsort(mesh.point_scalars)
+    s = np.interp(x.ravel(), mesh.point_scalars[order], mesh.color_tcoords[order, 0])
+    tex = mesh.color_texture
+    texel = tex[0, np.clip(np.floor(s * tex.shape[1]).astype(int), 0, tex.shape[1] - 1), :3]
+    # the texel is the table's colour of x but where x lies on a texel's edge
+    assert np.mean(np.abs(texel - colors).max(1) < 1e-9) > 0.85
+    colors = texel
     p = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
     n = np.tile([0, 0, 1.0], (x.size, 1))
     ref = vl.shade(p, n, None, [light], mat, view_direction=(0, 0, -1), colors=colors)
