@@ -1435,6 +1435,8 @@ def _surface(
     table, ctex = lut if lut is not None else (None, None)
     if ctex is None:
         ctc = None
+    elif pa is None and ctex[..., 3].min() < 1.0:  # texels between the points' may be
+        pa = np.ones(pts.shape[0])  # translucent: the hits take the texture's alpha
     tex, tc = _texture(actor, surf, name)
     return SceneMesh(
         points=pts,
