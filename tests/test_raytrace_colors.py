@@ -122,6 +122,17 @@ def test_composite_log_scale_flipped_with_range_colours():
     assert p99 <= SAME and iou >= 0.9
 
 
+def test_constant_scalars_take_the_ranges_one_colour():
+    """Scalars all equal (PyVista's test_plot_arrows: the arrows' magnitude): the range has
+    zero width, VTK's texture coordinates are NaN and its texels all one colour."""
+    sphere = pv.Sphere(radius=0.4)
+    sphere["mag"] = np.full(sphere.n_points, 1.7320508)
+    pl = _plotter()
+    pl.add_mesh(sphere, scalars="mag", show_scalar_bar=False)
+    p99, iou = _compare(pl)
+    assert p99 <= SAME and iou >= 0.9
+
+
 def test_gradient_background_is_opaque_in_the_alpha_channel():
     """VTK draws a gradient background opaque into a transparent screenshot; so does the
     tracer's alpha channel (an empty plot: the background alone)."""

@@ -185,6 +185,9 @@ class SceneMesh:
         b0 = 1.0 - u - v
         st = b0 * tc[corners[:, 0]] + u * tc[corners[:, 1]] + v * tc[corners[:, 2]]
         rows, width = tex.shape[0], tex.shape[1]
+        # A scalar range of zero width gives VTK NaN coordinates (0 times an infinite
+        # inverse width) and a row of texels all the range's one colour: any of them.
+        st = np.nan_to_num(st, nan=0.0)
         i = np.clip(np.floor(st[:, 0] * width), 0, width - 1).astype(np.int64)
         j = np.clip(np.floor(st[:, 1] * rows), 0, rows - 1).astype(np.int64)
         return tex[j, i]
