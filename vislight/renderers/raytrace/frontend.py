@@ -68,8 +68,11 @@ def raytrace(
     seed : int
         Seed of the jitter (the output is the same for the same seed).
     alpha : bool
-        Add a 4th channel: the fraction of samples that hit a surface (and, in
-        :attr:`RenderResult.image`, the overlays' coverage).
+        Add a 4th channel: the coverage, as GL's alpha (per sample 1 less the weight
+        the camera ray carries straight through translucent surfaces to the
+        background; a gradient background or a background image counts as covered),
+        averaged over the samples (and, in :attr:`RenderResult.image`, the overlays'
+        coverage).
     encoding : {"linear", "srgb"}
         Encoding of :attr:`RenderResult.image` and the default of ``save``.
     threads : int, optional
