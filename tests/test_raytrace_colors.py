@@ -170,3 +170,17 @@ def test_fans_follow_gl():
     tris, of_poly = _fan_triangles(hexagon)
     assert tris.tolist() == [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5]]
     assert of_poly.tolist() == [0, 0, 0, 0]
+
+
+def test_a_block_pyvista_never_initialised_is_traced():
+    """A composite block VTK created can be an instance of PyVista's class whose __init__
+    never ran (PyVista's classes override VTK's); the scene copies it through VTK."""
+    sphere = pv.Sphere(radius=0.4)
+    raw = pv.PolyData.__new__(pv.PolyData)  # as VTK makes them: no __init__
+    raw.ShallowCopy(sphere)
+    mb = pv.MultiBlock()
+    mb.SetBlock(0, raw)
+    pl = _plotter()
+    pl.add_composite(mb, color="red")
+    p99, iou = _compare(pl)
+    assert p99 <= SAME and iou >= 0.9

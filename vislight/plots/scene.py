@@ -919,7 +919,12 @@ def _extract_data(
     prop = actor.GetProperty()
     if ds.n_points == 0:
         return None
-    ds = ds.copy(deep=False)
+    # A shallow copy made through VTK: a composite block VTK created can be a PyVista
+    # object whose __init__ never ran (PyVista's classes override VTK's), and PyVista's
+    # copy() then fails reading its metadata.
+    copy = type(ds)()
+    copy.ShallowCopy(ds)
+    ds = copy
     lut = _map_colors(ds, mapper)
     if _RGB not in ds.point_data and _RGB not in ds.cell_data:
         fill = _missing_scalars_color(ds, mapper) if color is None else color
