@@ -60,6 +60,7 @@ __all__ = ["Camera", "Scene", "SceneMesh", "ScenePoints", "SceneTubes", "Window"
 _RGB = "_vislight_rgb"
 _SCALAR = "_vislight_scalar"
 _ALPHA = "_vislight_alpha"
+_CTC = "_vislight_color_tcoords"
 
 
 @dataclasses.dataclass
@@ -102,6 +103,15 @@ class SceneMesh:
         The scalars' mapped alpha per point ``(V,)`` (interpolated at a hit) or per
         triangle ``(T,)`` (an opacity transfer function, ``opacity="linear"``, an opacity
         array); a hit's opacity is ``opacity`` times it, as VTK blends the fragment.
+    color_tcoords : ndarray or None, shape (V, 2)
+        Where VTK interpolates scalars before mapping, its colour texture coordinates
+        per point (``vtkMapper::MapScalarsToTexture``: ``s`` the scalar's place in the
+        table's range, in log space for a log scale, padded by one texel each side for
+        the below- and above-range colours; ``t`` 1 at a NaN scalar, 0.49 elsewhere).
+    color_texture : ndarray or None, shape (2, W, 4)
+        VTK's colour texture for them (RGBA in [0, 1]; row 0 the table over its padded
+        range, row 1 the NaN colour), sampled nearest at the interpolated
+        :attr:`color_tcoords` (:meth:`colors_at`), as GL samples it.
     """
 
     points: NDArray[np.float64]
@@ -122,6 +132,8 @@ class SceneMesh:
     casts_shadows: bool = True
     point_alpha: NDArray[np.float64] | None = None
     cell_alpha: NDArray[np.float64] | None = None
+    color_tcoords: NDArray[np.float64] | None = None
+    color_texture: NDArray[np.float64] | None = None
 
     @property
     def translucent(self) -> bool:
@@ -143,6 +155,43 @@ class SceneMesh:
         out = self.lookup_table.MapScalars(arr, 1, -1, 4 if alpha else 3)
         return vtk_to_numpy(out)[:, : 4 if alpha else 3].astype(np.float64) / 255.0
 
+    def colors_at(self, corners: NDArray, u: NDArray, v: NDArray) -> NDArray[np.float64]:
+        """RGBA ``(N, 4)`` of VTK's colour texture at hits on triangles of point ids
+        ``corners`` ``(N, 3)`` with barycentrics ``u``, ``v`` ``(N, 1)``.
+
+        The texture coordinates are interpolated barycentrically (GL's
+        perspective-correct interpolation on a triangle in space) and the texel looked up
+        nearest with the coordinates clamped to the edge, as ``vtkOpenGLPolyDataMapper``
+        samples its colour texture (no filtering, ``RepeatOff``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from vislight.core.materials import Material
+        >>> tex = np.zeros((2, 4, 4))
+        >>> tex[0, :, 0] = [0.0, 0.25, 0.75, 1.0]  # red ramp; row 1 the NaN colour
+        >>> tex[1] = [0.0, 1.0, 0.0, 1.0]
+        >>> m = SceneMesh(np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((3, 3)),
+        ...               np.zeros((1, 3)), Material(), point_colors=np.zeros((3, 3)),
+        ...               color_tcoords=np.array([[0.1, 0.49], [0.9, 0.49], [0.9, 1.0]]),
+        ...               color_texture=tex)
+        >>> c = m.colors_at(np.array([[0, 1, 2]] * 2), np.array([[0.4], [0.0]]),
+        ...                 np.array([[0.0], [0.5]]))
+        >>> c[:, :3].tolist()  # s = 0.42 -> texel 1; t = 0.745 -> the NaN row
+        [[0.25, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        """
+        tc = self.color_tcoords
+        tex = self.color_texture
+        b0 = 1.0 - u - v
+        st = b0 * tc[corners[:, 0]] + u * tc[corners[:, 1]] + v * tc[corners[:, 2]]
+        rows, width = tex.shape[0], tex.shape[1]
+        # A scalar range of zero width gives VTK NaN coordinates (0 times an infinite
+        # inverse width) and a row of texels all the range's one colour: any of them.
+        st = np.nan_to_num(st, nan=0.0)
+        i = np.clip(np.floor(st[:, 0] * width), 0, width - 1).astype(np.int64)
+        j = np.clip(np.floor(st[:, 1] * rows), 0, rows - 1).astype(np.int64)
+        return tex[j, i]
+
     def scalars_at(
         self, corners: NDArray, u: NDArray, v: NDArray
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_] | None]:
@@ -160,15 +209,22 @@ class SceneMesh:
         nan_pts = np.isnan(s)
         if not nan_pts.any():
             sv = b0 * s[corners[:, 0], None] + u * s[corners[:, 1], None]
-            return (sv + v * s[corners[:, 2], None])[:, 0], None
+            return _between_corners((sv + v * s[corners[:, 2], None])[:, 0], s[corners]), None
         lo, hi = self.lookup_table.GetRange()
         f = np.where(nan_pts, 0.5 * (lo + hi), s)
         sv = (b0 * f[corners[:, 0], None] + u * f[corners[:, 1], None])[:, 0]
-        sv = sv + (v * f[corners[:, 2], None])[:, 0]
+        sv = _between_corners(sv + (v * f[corners[:, 2], None])[:, 0], f[corners])
         w = nan_pts.astype(np.float64)
         wv = (b0 * w[corners[:, 0], None] + u * w[corners[:, 1], None])[:, 0]
         wv = wv + (v * w[corners[:, 2], None])[:, 0]
         return sv, 0.49 + 0.51 * wv >= 0.5
+
+
+def _between_corners(sv: NDArray, corner_values: NDArray) -> NDArray[np.float64]:
+    """Interpolated values held within their corners' range: a convex combination lies
+    there, but its rounding may not (equal corners at the top of a lookup table's range
+    would map to the colour above it)."""
+    return np.clip(sv, corner_values.min(axis=1), corner_values.max(axis=1))
 
 
 @dataclasses.dataclass
@@ -183,6 +239,9 @@ class Camera:
     parallel_projection : bool
     parallel_scale : float
         Half the height of the view in world units (parallel projection).
+    viewport_size : tuple of int or None
+        ``(width, height)`` in pixels of the viewport the camera projects onto, where
+        known (a scene from a plotter): plain points are drawn on its pixel grid.
     """
 
     position: NDArray[np.float64]
@@ -191,6 +250,7 @@ class Camera:
     view_angle: float = 30.0
     parallel_projection: bool = False
     parallel_scale: float = 1.0
+    viewport_size: tuple[int, int] | None = None
 
     @property
     def direction(self) -> NDArray[np.float64]:
@@ -290,6 +350,10 @@ class ScenePoints:
     name : str
     point_size : float
         The actor's point size in pixels.
+    alphas : ndarray or None, shape (N,)
+        Opacity per point (times :attr:`opacity`), where it varies: a point GL draws
+        ``n`` times over itself (once per cell it belongs to, in the points
+        representation) blends as one of opacity ``1 - (1 - a)^n``.
     """
 
     centers: NDArray[np.float64]
@@ -302,6 +366,9 @@ class ScenePoints:
     name: str = ""
     point_size: float = 1.0
     casts_shadows: bool = True
+    alphas: NDArray[np.float64] | None = None
+    #: Camera rays shade these spheres as VTK's sphere impostors (a scene from a plotter).
+    impostor: bool = False
 
     @property
     def n_points(self) -> int:
@@ -403,6 +470,9 @@ class Scene:
     #: ``(H, W)``: how opaque the background is where a background image is drawn (1
     #: there, 0 elsewhere; ``None`` without one): the alpha channel of missed rays.
     background_alpha: NDArray[np.float64] | None = dataclasses.field(default=None, repr=False)
+    #: A gradient background (any of VTK's modes): opaque in the alpha channel, as VTK
+    #: draws it into PyVista's ``screenshot(transparent_background=True)``.
+    background_opaque: bool = False
 
     @classmethod
     def from_plotter(
@@ -462,6 +532,7 @@ class Scene:
             view_angle=float(cam.GetViewAngle()),
             parallel_projection=bool(cam.GetParallelProjection()),
             parallel_scale=float(cam.GetParallelScale()),
+            viewport_size=size,
         )
         bg = np.array(ren.GetBackground(), dtype=np.float64)
         top = (
@@ -473,6 +544,7 @@ class Scene:
         # modes (horizontal, radial) and textured backgrounds are read from GL.
         vertical = not hasattr(ren, "GetGradientMode") or ren.GetGradientMode() == 0
         scene = cls([], camera, size, bg, top if vertical else None, viewport=vp)  # type: ignore[arg-type]
+        scene.background_opaque = top is not None
         scene.background_from_gl = bool(
             (top is not None and not vertical)
             or (ren.GetTexturedBackground() and ren.GetBackgroundTexture() is not None)
@@ -583,9 +655,11 @@ class Scene:
         return self.background_top is None and self.background_pixels is None
 
     def background_coverage(self, width: int, height: int) -> NDArray[np.float64]:
-        """``(H, W)``: :attr:`background_alpha` at this size (zeros without one)."""
+        """``(H, W)``: :attr:`background_alpha` at this size (ones behind a gradient,
+        :attr:`background_opaque`; zeros without either)."""
         if self.background_alpha is None:
-            return np.zeros((int(height), int(width)))
+            fill = 1.0 if self.background_opaque else 0.0
+            return np.full((int(height), int(width)), fill)
         a = self.background_alpha
         if a.shape != (height, width):
             rows = np.minimum((np.arange(height) + 0.5) * a.shape[0] // height, a.shape[0] - 1)
@@ -742,6 +816,8 @@ def _extract_actor(actor: Any, *, interpolation: str, pixel: float = 1.0) -> tup
         point_scalars=None,
         point_alpha=None,
         cell_alpha=None,
+        color_tcoords=None,
+        color_texture=None,
         tcoords=None,
         texture=None,
         flat=any(m.flat for m in meshes),
@@ -843,7 +919,12 @@ def _extract_data(
     prop = actor.GetProperty()
     if ds.n_points == 0:
         return None
-    ds = ds.copy(deep=False)
+    # A shallow copy made through VTK: a composite block VTK created can be a PyVista
+    # object whose __init__ never ran (PyVista's classes override VTK's), and PyVista's
+    # copy() then fails reading its metadata.
+    copy = type(ds)()
+    copy.ShallowCopy(ds)
+    ds = copy
     lut = _map_colors(ds, mapper)
     if _RGB not in ds.point_data and _RGB not in ds.cell_data:
         fill = _missing_scalars_color(ds, mapper) if color is None else color
@@ -904,7 +985,8 @@ def _missing_scalars_color(ds: Any, mapper: Any) -> NDArray | None:
 
 def _map_colors(ds: Any, mapper: Any) -> Any:
     """Scalar colours as VTK maps them (``vtkMapper::MapScalars``) into ``_RGB`` arrays;
-    returns the lookup table where the scalars are interpolated before mapping."""
+    where the scalars are interpolated before mapping, returns ``(lookup table, colour
+    texture or None)`` (:func:`_color_texture`), else ``None``."""
     from vtkmodules.vtkCommonCore import reference
     from vtkmodules.vtkRenderingCore import vtkAbstractMapper
 
@@ -947,14 +1029,49 @@ def _map_colors(ds: Any, mapper: Any) -> Any:
         ds.point_data[_RGB] = rgb
         if alpha is not None:
             ds.point_data[_ALPHA] = alpha
-        if (
-            interp
-            and scalars.GetNumberOfComponents() == 1
-            and _maps_through_lut(mapper.GetColorMode(), scalars.GetDataType())
-        ):
-            ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
-            return mapper.GetLookupTable()
+        if interp and _maps_through_lut(mapper.GetColorMode(), scalars.GetDataType()):
+            texture = _color_texture(ds, mapper)
+            if texture is not None:
+                if scalars.GetNumberOfComponents() == 1:
+                    ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
+                return mapper.GetLookupTable(), texture
+            if scalars.GetNumberOfComponents() == 1:
+                ds.point_data[_SCALAR] = vtk_to_numpy(scalars).astype(np.float64)
+                return mapper.GetLookupTable(), None
     return None
+
+
+def _color_texture(ds: Any, mapper: Any) -> NDArray | None:
+    """VTK's colour texture for scalars interpolated before mapping, its coordinates per
+    point put into ``ds`` (``_CTC``); ``None`` where VTK colours the vertices instead.
+
+    A fresh mapper with the actor's mapper's colouring settings maps ``ds``'s scalars
+    (``vtkMapper::MapScalars`` with ``InterpolateScalarsBeforeMapping``): VTK decides
+    whether it colours by texture (``CanUseTextureMapForColoring``) and makes the
+    coordinates (``MapScalarsToTexture``: a log scale's coordinates in log space, NaN at
+    ``t = 1``) and the texture (the table over its range padded by one texel each side
+    for the below- and above-range colours; a second row of NaN colour) exactly as it
+    does for the picture. A fresh mapper: VTK's own caches these by its input's time.
+    """
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkRenderingCore import vtkPolyDataMapper
+
+    fresh = vtkPolyDataMapper()
+    fresh.ShallowCopy(mapper)
+    fresh.SetInterpolateScalarsBeforeMapping(True)
+    if fresh.MapScalars(ds, 1.0) is not None:
+        return None
+    coords, image = fresh.GetColorCoordinates(), fresh.GetColorTextureMap()
+    if coords is None or image is None or coords.GetNumberOfTuples() != ds.n_points:
+        return None
+    nx, ny, _ = image.GetDimensions()
+    texels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(np.float64) / 255.0
+    if texels.shape[1] == 3:
+        texels = np.concatenate([texels, np.ones((texels.shape[0], 1))], axis=1)
+    elif texels.shape[1] != 4:
+        return None  # luminance textures: VTK's lookup tables give RGBA
+    ds.point_data[_CTC] = vtk_to_numpy(coords).astype(np.float64)[:, :2]
+    return texels.reshape(ny, nx, 4)
 
 
 def _world(points: NDArray, M: NDArray) -> NDArray:
@@ -991,6 +1108,7 @@ def _points(
     :class:`SceneMesh` (:func:`_squares`)."""
     prop = actor.GetProperty()
     size = float(prop.GetPointSize())
+    ids, times = _drawn_points(ds, ids, prop)
     if ids.size == 0:
         return None
     colors = None
@@ -1003,9 +1121,16 @@ def _points(
             stacklevel=4,
         )
     if camera is not None and not prop.GetRenderPointsAsSpheres():
-        return _squares(ds, ids, actor, M, name, camera, window_height, colors)
+        return _squares(ds, ids, actor, M, name, camera, window_height, colors, times)
+    opacity = float(prop.GetOpacity())
+    alphas = _repeated_alpha(ds, ids, times, opacity)
+    if alphas is not None:
+        opacity = 1.0
     centers = _world(np.asarray(ds.points)[ids], M)
     radius: float | NDArray = 0.5 * size * pixel
+    impostor = camera is not None and bool(prop.GetRenderPointsAsSpheres())
+    if impostor:  # the sphere's outline holds the sprite's disc (a little larger)
+        radius = radius * _SPRITE_MARGIN
     if camera is not None and not camera.parallel_projection:
         # VTK's sphere impostors are P pixels across at any depth: the radius at each
         # point's depth z along the view (the focal distance's pixel scaled by z / d).
@@ -1017,19 +1142,66 @@ def _points(
         if not front.all():
             centers, z = centers[front], z[front]
             colors = None if colors is None else colors[front]
+            alphas = None if alphas is None else alphas[front]
         radius = 0.5 * size * pixel * z / d
+        if impostor:
+            # VTK's sprite is a disc of P pixels in the image; the outline of a sphere
+            # of radius r seen at distance D off the view axis is as wide as that disc
+            # only for the radius r D / z (and wider in the radial direction): the camera
+            # rays outside the disc pass through (:meth:`SurfaceShading._impostor_hits`)
+            dist = np.linalg.norm(centers - camera.position[None, :], axis=1)
+            radius = radius * _SPRITE_MARGIN * dist / z
+    if impostor and (opacity < 1.0 or alphas is not None):
+        warnings.warn(
+            f"{name}: translucent sphere points: where their sprites cross a surface or each "
+            "other, a true sphere's depth decides what lies in front, not VTK's sprite depth "
+            "(the centre's less n_z r per fragment): a few pixels there differ",
+            ApproximationWarning,
+            stacklevel=4,
+        )
     return ScenePoints(
         centers=centers,
         radius=radius,
         spheres=bool(prop.GetRenderPointsAsSpheres()),
         material=get_material(actor),
         colors=colors,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=bool(prop.GetLighting()),
         name=name,
         point_size=size,
         casts_shadows=get_casts_shadows(actor),
+        alphas=alphas,
+        impostor=impostor,
     )
+
+
+def _drawn_points(ds: Any, ids: NDArray, prop: Any) -> tuple[NDArray, NDArray]:
+    """The distinct points GL draws of ``ids`` and how many times each: in the points
+    representation VTK draws every cell's points (``vtkOpenGLIndexBufferObject``'s
+    point index buffers of the verts, lines, polygons and strips), a point once per cell
+    it belongs to, and no point outside a cell; otherwise the vertex cells' ``ids``."""
+    if prop.GetRepresentation() == 0 and hasattr(ds, "GetPolys"):
+        cells = [ds.GetVerts(), ds.GetLines(), ds.GetPolys(), ds.GetStrips()]
+        parts = [_cell_points(c) for c in cells if c is not None and c.GetNumberOfCells()]
+        ids = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+    uniq, times = np.unique(np.asarray(ids, dtype=np.int64), return_counts=True)
+    return uniq, times
+
+
+def _repeated_alpha(ds: Any, ids: NDArray, times: NDArray, opacity: float) -> NDArray | None:
+    """The opacity per point of points drawn ``times`` over themselves (``None`` where it
+    is the actor's one ``opacity``): ``n`` layers of ``a`` (the mapped alpha times the
+    opacity) blend as one of ``1 - (1 - a)^n`` (the same colour each time)."""
+    a = (
+        np.asarray(ds.point_data[_ALPHA], np.float64)[ids] * opacity
+        if _ALPHA in ds.point_data
+        else None
+    )
+    if a is None and (opacity >= 1.0 or times.max(initial=1) <= 1):
+        return None
+    if a is None:
+        a = np.full(ids.shape[0], opacity)
+    return 1.0 - (1.0 - np.clip(a, 0.0, 1.0)) ** times
 
 
 def _squares(
@@ -1041,13 +1213,16 @@ def _squares(
     camera: Camera,
     window_height: int,
     colors: NDArray | None,
+    times: NDArray | None = None,
 ) -> SceneMesh | None:
     """Plain points as VTK draws them: squares of ``point_size`` pixels on screen.
 
     Each point becomes a square facing the camera (two triangles) in the plane through
-    it parallel to the image, of side ``P`` pixels at its depth ``z`` along the view:
+    it parallel to the image: with the camera's pixel grid known
+    (:attr:`Camera.viewport_size`) the very pixels GL fills (:func:`_pixel_squares`),
+    else a side of ``P`` pixels at its depth ``z`` along the view,
     ``P * 2 z tan(view_angle / 2) / H`` (perspective), ``P * 2 parallel_scale / H``
-    (parallel), so that it covers the pixel centres GL's point of size ``P`` covers.
+    (parallel).
     Lit as VTK lights points: only with point normals and an interpolation other than
     flat, else unlit (``R_a + R_d``, as VTK draws points without normals).
     """
@@ -1055,27 +1230,30 @@ def _squares(
     size = float(prop.GetPointSize())
     centers = _world(np.asarray(ds.points)[ids], M)
     right, up, fwd = camera.basis()
-    if camera.parallel_projection:
-        half = np.full(centers.shape[0], 0.5 * size * 2.0 * camera.parallel_scale / window_height)
-        front = np.ones(centers.shape[0], dtype=bool)
-    else:
-        z = (centers - camera.position[None, :]) @ fwd
-        t = np.tan(np.radians(camera.view_angle) / 2.0)
-        half = 0.5 * size * 2.0 * z * t / window_height
-        front = z > 0  # behind the eye: GL clips it
-    ok = front & np.isfinite(centers).all(axis=1)
+    z = (centers - camera.position[None, :]) @ fwd
+    front = np.ones(centers.shape[0], dtype=bool) if camera.parallel_projection else z > 0
+    ok = front & np.isfinite(centers).all(axis=1)  # behind the eye: GL clips it
     if not ok.any():
         return None
-    centers, half, ids = centers[ok], half[ok, None], ids[ok]
-    corners = np.stack(
-        [
-            centers - half * right - half * up,
-            centers + half * right - half * up,
-            centers + half * right + half * up,
-            centers - half * right + half * up,
-        ],
-        axis=1,
-    ).reshape(-1, 3)
+    centers, z, ids = centers[ok], z[ok], ids[ok]
+    if camera.viewport_size is not None:
+        corners = _pixel_squares(centers, z, size, camera)
+    else:  # no pixel grid known: a square of P pixels centred on the point
+        if camera.parallel_projection:
+            half = np.full(centers.shape[0], size * camera.parallel_scale / window_height)
+        else:
+            t = np.tan(np.radians(camera.view_angle) / 2.0)
+            half = size * z * t / window_height
+        half = half[:, None]
+        corners = np.stack(
+            [
+                centers - half * right - half * up,
+                centers + half * right - half * up,
+                centers + half * right + half * up,
+                centers - half * right + half * up,
+            ],
+            axis=1,
+        ).reshape(-1, 3)
     base = 4 * np.arange(centers.shape[0], dtype=np.int64)[:, None]
     tris = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
     n_obj = ds.point_data.active_normals
@@ -1089,9 +1267,11 @@ def _squares(
     else:
         normals = np.zeros_like(corners)
     pc = None if colors is None else np.repeat(colors[ok], 4, axis=0)
-    pa = None
-    if _ALPHA in ds.point_data:
-        pa = np.repeat(np.asarray(ds.point_data[_ALPHA], np.float64)[ids], 4, axis=0)
+    opacity = float(prop.GetOpacity())
+    times = np.ones(ids.shape[0], np.int64) if times is None else times[ok]
+    pa = _repeated_alpha(ds, ids, times, opacity)
+    if pa is not None:
+        pa, opacity = np.repeat(pa, 4, axis=0), 1.0
     return SceneMesh(
         points=corners,
         triangles=tris,
@@ -1099,12 +1279,66 @@ def _squares(
         face_normals=np.tile(-fwd, (tris.shape[0], 1)),
         material=get_material(actor),
         point_colors=pc,
-        opacity=float(prop.GetOpacity()),
+        opacity=opacity,
         lighting=lit,
         name=f"{name} points",
         flat=not lit,
         point_alpha=pa,
     )
+
+
+#: How much larger than VTK's sprite a sphere point's traced sphere is (its outline holds
+#: the sprite's disc; the rays outside the disc pass through).
+_SPRITE_MARGIN = 1.001
+
+#: llvmpipe's sub-pixel precision: window positions snap to 1/256 pixel
+#: (``FIXED_ORDER`` 8 of ``lp_setup_point.c``).
+_SUBPIXEL = 256.0
+
+
+def _pixel_squares(centers: NDArray, z: NDArray, size: float, camera: Camera) -> NDArray:
+    """The corners ``(4 N, 3)`` of the squares of pixels GL fills for points of ``size``.
+
+    As Mesa's llvmpipe rasterises a point (``lp_setup_point.c``, non-legacy points): the
+    window position ``X`` (pixel centres at ``k + 1/2``) snapped to 1/256 of a pixel
+    after the half-pixel offset, ``s = rint(256 (X - 1/2)) / 256``, the width
+    ``P = max(1, rint(256 P) / 256)``, and pixel ``k`` filled where ``s - P/2 <= k <
+    s + P/2`` (left and bottom edges in, right and top out), in ``x`` and in ``y``
+    (window ``y`` up). Each square's edges are put on the pixel boundaries ``k0`` and
+    ``k1`` of that range, in the plane through the point parallel to the image, so the
+    camera rays through pixel centres hit exactly the pixels GL fills.
+    """
+    w, h = camera.viewport_size  # type: ignore[misc]
+    right, up, fwd = camera.basis()
+    rel = centers - camera.position[None, :]
+    aspect = w / h
+    if camera.parallel_projection:
+        sx = np.full(z.shape, camera.parallel_scale * aspect)
+        sy = np.full(z.shape, camera.parallel_scale)
+    else:
+        t = np.tan(np.radians(camera.view_angle) / 2.0)
+        sx, sy = z * t * aspect, z * t
+    p = max(1.0, np.rint(size * _SUBPIXEL) / _SUBPIXEL)
+    edges = []
+    for axis, extent, n in ((right, sx, w), (up, sy, h)):
+        ndc = (rel @ axis) / extent
+        win = (ndc + 1.0) * 0.5 * n
+        s = np.rint((win - 0.5) * _SUBPIXEL) / _SUBPIXEL
+        k0, k1 = np.ceil(s - p / 2), np.ceil(s + p / 2)
+        # the pixel boundaries k0 and k1 back in the point's plane, as offsets along axis
+        edges.append(((2.0 * k0 / n - 1.0) * extent, (2.0 * k1 / n - 1.0) * extent))
+    (x0, x1), (y0, y1) = edges
+    base = camera.position[None, :] + z[:, None] * fwd[None, :]
+    corners = np.stack(
+        [
+            base + x0[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y0[:, None] * up,
+            base + x1[:, None] * right + y1[:, None] * up,
+            base + x0[:, None] * right + y1[:, None] * up,
+        ],
+        axis=1,
+    )
+    return corners.reshape(-1, 3)
 
 
 def _tubes(ds: Any, lines: Any, actor: Any, M: NDArray, pixel: float, name: str):
@@ -1157,14 +1391,14 @@ def _surface(
 
     prop = actor.GetProperty()
     surf = ds if isinstance(ds, pv.PolyData) else ds.extract_surface(algorithm="dataset_surface")
-    if not surf.is_all_triangles:
+    if surf.n_strips:
         surf = surf.triangulate()
     # NaN/Inf points (or normals) and their cells are dropped, with a warning naming the
     # actor: one of them would make the scene's bounds NaN (docs/reliability.md).
     surf = without_nonfinite(surf, _actor_name(actor))
-    if surf.n_cells == 0 or surf.n_faces == 0:
+    if surf.n_cells == 0 or surf.GetNumberOfPolys() == 0:
         return None
-    tris = surf.regular_faces.astype(np.int64)
+    tris, of_poly = _fan_triangles(surf)
     keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
     if not keep.all():
         tris = tris[keep]
@@ -1196,14 +1430,21 @@ def _surface(
 
     pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
     cc = ca = None
-    # Verts and lines come first in a vtkPolyData's cell order: skip their colours.
-    faces = slice(surf.n_cells - surf.n_faces, None)
+    # Verts and lines come first in a vtkPolyData's cell order: skip their colours; each
+    # polygon's colour goes to every triangle of its fan.
+    faces = (surf.GetNumberOfVerts() + surf.GetNumberOfLines() + of_poly)[keep]
     if _RGB in surf.cell_data:
-        cc = np.asarray(surf.cell_data[_RGB])[faces][keep]
+        cc = np.asarray(surf.cell_data[_RGB])[faces]
     if _ALPHA in surf.cell_data:
-        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces][keep]
+        ca = np.asarray(surf.cell_data[_ALPHA], dtype=np.float64)[faces]
     pa = np.asarray(surf.point_data[_ALPHA], np.float64) if _ALPHA in surf.point_data else None
     ps = np.asarray(surf.point_data[_SCALAR]) if _SCALAR in surf.point_data else None
+    ctc = np.asarray(surf.point_data[_CTC], np.float64) if _CTC in surf.point_data else None
+    table, ctex = lut if lut is not None else (None, None)
+    if ctex is None:
+        ctc = None
+    elif pa is None and ctex[..., 3].min() < 1.0:  # texels between the points' may be
+        pa = np.ones(pts.shape[0])  # translucent: the hits take the texture's alpha
     tex, tc = _texture(actor, surf, name)
     return SceneMesh(
         points=pts,
@@ -1214,7 +1455,7 @@ def _surface(
         point_colors=pc,
         cell_colors=cc,
         point_scalars=ps,
-        lookup_table=lut if ps is not None else None,
+        lookup_table=table if ps is not None else None,
         opacity=float(prop.GetOpacity()),
         lighting=bool(prop.GetLighting()),
         name=name,
@@ -1224,7 +1465,42 @@ def _surface(
         casts_shadows=get_casts_shadows(actor),
         point_alpha=pa,
         cell_alpha=ca,
+        color_tcoords=ctc,
+        color_texture=ctex,
     )
+
+
+def _fan_triangles(surf: Any) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The polygons of ``surf`` as GL draws them: each polygon ``(p0, ..., pk)`` as the fan
+    ``(p0, p_i, p_i+1)`` (``vtkOpenGLIndexBufferObject::AppendTriangleIndexBuffer``),
+    and the polygon of each triangle.
+
+    A quad's two triangles are the ones VTK's picture interpolates colours and normals
+    over (``vtkTriangleFilter`` may take the other diagonal, which moves colours within
+    the quad by up to half their change across it).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> quad = pv.PolyData([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], faces=[4, 0, 1, 2, 3])
+    >>> tris, of_poly = _fan_triangles(quad)
+    >>> tris.tolist(), of_poly.tolist()
+    ([[0, 1, 2], [0, 2, 3]], [0, 0])
+    """
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    polys = surf.GetPolys()
+    offsets = vtk_to_numpy(polys.GetOffsetsArray()).astype(np.int64)
+    conn = vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64)
+    sizes = np.diff(offsets)
+    per = np.maximum(sizes - 2, 0)
+    if per.size and (per == 1).all():  # all triangles: the connectivity as it is
+        return conn.reshape(-1, 3), np.arange(per.size, dtype=np.int64)
+    of_poly = np.repeat(np.arange(per.size, dtype=np.int64), per)
+    first = offsets[:-1][of_poly]
+    i = np.arange(of_poly.size, dtype=np.int64) - np.repeat(np.cumsum(per) - per, per) + 1
+    tris = np.stack([conn[first], conn[first + i], conn[first + i + 1]], axis=1)
+    return tris, of_poly
 
 
 def _facing_camera(pts: NDArray, tris: NDArray, fn: NDArray, camera: Camera) -> NDArray:

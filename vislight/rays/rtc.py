@@ -12,11 +12,14 @@ module gives them Embree without a Python call per batch:
   ``set_single``, loaded on first use through this module's attributes) and from the
   kernels compiled ahead of time (:mod:`vislight.kernel.aot`), which find them in the
   library loaded here with ``RTLD_GLOBAL``. ``import vislight.rays.rtc`` loads no numba.
+- Packets of 4, 8 or 16 rays the same way: ``rtcIntersect4/8/16`` and
+  ``rtcOccluded4/8/16`` (``intersect4``, ``intersect8``, ``intersect16``, ``occluded4``,
+  ``occluded8``, ``occluded16``, ``intersect_packet``, ``occluded_packet``, ``packet``,
+  ``set_lane``, ``clear_lanes``, ``lane_hit``).
 - :func:`nearest` and :func:`occluded`: the two queries over arrays of rays.
 
-Measured (docs/benchmarks.md): the hits are bit-identical to embreex's ``run()``;
-Embree's 16-ray packets (``rtcIntersect16``) were no faster in robust mode on these
-cores and crash Embree 4.4 on point geometries there, so rays go one by one.
+Measured (docs/benchmarks.md, "Ray packets"): the hits are bit-identical to embreex's
+``run()``, and a packet's (through ``lane_hit``) to the same rays cast one by one.
 
 The library is the ``libembree4`` that the ``embreex`` wheel ships (``embreex.libs``),
 else the system's; only Embree's documented C API is called (``rtcore.h``), no private
@@ -75,10 +78,13 @@ from vislight.rays.abi import (  # noqa: F401 - re-exported: rtc's names
     _TFAR,
     _U,
     _V,
+    _WORDS,
     GEOMETRY_TRIANGLE,
     MASK_SEEN,
     MASK_SHADOW,
     ORIENTED_DISC_POINT,
+    PACKET_ALIGN,
+    PACKET_WIDTHS,
     ROUND_LINEAR_CURVE,
     SPHERE_POINT,
     jit_symbols,
@@ -91,12 +97,18 @@ __all__ = [
     "cast",
     "jit_symbols",
     "library",
+    "native_packet",
     "nearest",
     "occluded",
 ]
 
 #: What :mod:`._rtc_jit` defines for numba kernels (numba is imported on their first use).
-_JIT_NAMES = ("intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run")
+_JIT_NAMES = (
+    "intersect1", "occluded1", "single", "set_single", "_cast", "_cast_run",
+    "intersect4", "intersect8", "intersect16", "occluded4", "occluded8", "occluded16",
+    "packet", "set_lane", "clear_lanes", "lane_hit", "EDGE", "intersect_packet",
+    "occluded_packet", "_cast_packets",
+)  # fmt: skip
 
 _LOCK = threading.Lock()
 _DEVICE: int | None = None
@@ -127,6 +139,28 @@ def _device() -> int:
     return _DEVICE
 
 
+def native_packet() -> int:
+    """The widest ray packet Embree traces natively on this CPU (16 with AVX-512, 8 with
+    AVX2, else 4; ``RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED`` ...): a wider packet is
+    traced as single rays inside Embree. Where there is no Embree to ask (a build that
+    compiles the kernels ahead of time without it): 8, AVX2's width.
+
+    Examples
+    --------
+    >>> from vislight.rays import rtc
+    >>> rtc.native_packet() in (4, 8, 16)
+    True
+    """
+    try:
+        lib = library()
+    except RuntimeError:
+        return 8
+    for width in sorted(abi._PROPERTY_NATIVE, reverse=True):
+        if lib.rtcGetDeviceProperty(_device(), abi._PROPERTY_NATIVE[width]) == 1:
+            return width
+    return 4
+
+
 def _check(lib: Any, what: str) -> None:
     code = lib.rtcGetDeviceError(_device())
     if code:
@@ -144,9 +178,17 @@ for _name, _flags in (("coherent", _QUERY_COHERENT), ("incoherent", 0)):
 
 
 def query_arguments(coherent: bool) -> int:
-    """Address of the Embree query arguments, coherent rays or not (kept alive here)."""
-    if not abi._JIT_KNOWN and "llvmlite.binding" in sys.modules:
-        jit_symbols()
+    """Address of the Embree query arguments, coherent rays or not (kept alive here).
+
+    Where numba is loaded, :mod:`._rtc_jit` is imported here, before the kernel these
+    arguments are for compiles: imported for the first time while numba compiles a
+    kernel that calls ``rtc.occluded1`` (found through this module's ``__getattr__``),
+    it left the inlined function's names undefined (``NameError: _store_mask``).
+    """
+    if "llvmlite.binding" in sys.modules:
+        if not abi._JIT_KNOWN:
+            jit_symbols()
+        from vislight.rays import _rtc_jit  # noqa: F401
     return int(_ARGS["coherent" if coherent else "incoherent"].ctypes.data)
 
 

@@ -48,7 +48,11 @@ from vislight.renderers.raytrace.options import _CENTRE, _NO_BG, _NO_VALUES, _ke
 from vislight.renderers.raytrace.preparation import Prepared, _check_int
 from vislight.renderers.raytrace.secondary import SecondaryRays
 from vislight.renderers.raytrace.shadow import ShadowRays
-from vislight.renderers.raytrace.surface import SurfaceShading, _primitive_colors
+from vislight.renderers.raytrace.surface import (
+    SurfaceShading,
+    _primitive_alpha,
+    _primitive_colors,
+)
 from vislight.renderers.registry import check_image_memory
 from vislight.renderers.result import RenderResult
 
@@ -186,7 +190,10 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             acc /= samples
             acc_cov /= samples
         if alpha:
-            if getattr(self.scene, "background_alpha", None) is not None:  # an image behind
+            if (  # an image or a gradient behind: opaque where it is drawn
+                getattr(self.scene, "background_alpha", None) is not None
+                or getattr(self.scene, "background_opaque", False)
+            ):
                 under = self.scene.background_coverage(w, h).reshape(-1)[first:last]
                 acc_cov = acc_cov + (1.0 - acc_cov) * under
             acc = np.concatenate([acc, acc_cov[:, None]], axis=1)
@@ -223,7 +230,11 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         weight = np.ones(n)
         depth = 0
         layers = np.zeros(n, dtype=np.int64)
-        coverage = np.zeros(n)
+        # Coverage as GL's alpha: 1 less what the camera ray carries past every surface
+        # straight through translucent ones (the weight of the straight-through rays that
+        # meet nothing; straight-through rays are those with one layer per depth; a sphere
+        # point sprite's discarded fragment is such a layer, of alpha 0).
+        uncovered = np.zeros(n)
         primary = True
         # No pixel twice in the wavefront: the camera rays, and the children of such a
         # wavefront when they are of one kind (one ray per parent at most). Sums into such
@@ -240,8 +251,8 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             prim = np.asarray(hit["primID"])
             if _numpy_form():
                 miss = prim < 0
-                if primary:
-                    coverage[pix[~miss]] = 1.0
+                straight = miss & (layers == depth)
+                np.add.at(uncovered, pix[straight], weight[straight])
                 # A ray that meets nothing returns the background colour (docs/model.md,
                 # "Depth").
                 pm = pix[miss]
@@ -260,8 +271,9 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 order = np.empty(prim.shape[0], np.int64)
                 starts = np.empty(n_obj + 2, np.int64)
                 kern.sort_hits(prim, self.geometry.mesh_of_tri, order, starts)
-                if primary:
-                    coverage[:] = prim >= 0
+                gone = order[: starts[1]]
+                straight = gone[layers[gone] == depth]
+                np.add.at(uncovered, pix[straight], weight[straight])
                 if starts[1]:  # the background colour (docs/model.md, "Depth")
                     kern.accumulate_repeated(out, pix, order[: starts[1]], 1.0, weight,
                                              _NO_VALUES, bg, unique)  # fmt: skip
@@ -294,7 +306,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 counts.rays[c[5]] += int(c[0].shape[0])
             counts.max_weight[depth] = max(counts.max_weight.get(depth, 0.0), float(weight.max()))
         counts.max_weight.setdefault(0, 1.0)
-        return out, coverage
+        return out, np.clip(1.0 - uncovered, 0.0, 1.0)
 
     def _shade_hits(
         self, o, d, t, prim, u, v, pix, weight, layers, depth, primary, out, counts,
@@ -303,7 +315,10 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         """Shade the hit points of one wavefront into ``out``; return the child rays.
 
         ``groups``: ``(object, rows)`` of the hits on each object; by default every row is
-        a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``)."""
+        a hit, grouped here. ``unique``: no pixel twice in ``pix`` (default: ``primary``).
+        Hits GL would not have drawn (outside a sphere point's sprite, its far side) get
+        alpha 0: the ray passes through them, and the pixel is covered only if it meets
+        something drawn (the coverage of :meth:`_trace`)."""
         if unique is None:
             unique = primary
         geo = self.geometry
@@ -318,6 +333,7 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
         children: list[tuple] = []
         for mi, sel in groups:
             mesh = geo.meshes[mi]
+            sprite = None  # (point, normal, inside) of VTK's sphere impostor
             mesh_kind = geo.kinds[mi] == "mesh"
             flat = mesh_kind and (mesh.flat or flat_all)
             if mesh_kind and not isinstance(sel, slice) and not _numpy_form():
@@ -334,13 +350,19 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 ts = np.asarray(t[sel], dtype=np.float64)
                 ps, ns, ngs, along = geo.primitive_hits(mi, pr, o[sel], ds, ts)
                 colors = _primitive_colors(mesh, pr - geo.first[mi], along)
+                if getattr(mesh, "impostor", False):
+                    sprite = self._sprites(mesh, pr - geo.first[mi], o[sel], ds, ps, ns, primary)
             t0 = time.perf_counter()
             if mesh.lighting:
                 lights, material, _ = self.shading[mi]
                 bary = None if flat or not geo.curved[mi] else (pr, us, vs)
+                # the point and normal shaded (VTK's sprite for a camera ray on a sphere
+                # point; the secondary rays leave from the hit itself)
+                sp, sn = (ps, ns) if sprite is None else sprite[:2]
                 local = self._local(
-                    ps, ns, ngs, ds, lights, material, colors, primary, counts, bary=bary
-                )
+                    sp, sn, sn if sn is not ns else ngs, ds, lights, material, colors, primary,
+                    counts, bary=bary, two_sided=None if sprite is None else False,
+                )  # fmt: skip
             else:
                 mat = mesh.material
                 if colors is None:
@@ -350,7 +372,14 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             if getattr(mesh, "texture", None) is not None:  # VTK: lit colour * texel
                 local = modulate(local, mesh.texture.sample(self._tcoords(mesh, mi, pr, us, vs)))
             # Per-hit opacity (mapped alpha times the actor's): blended as a constant is.
-            alpha = self._alpha(mesh, mi, pr, us, vs) if mesh_kind else None
+            alpha = (
+                self._alpha(mesh, mi, pr, us, vs)
+                if mesh_kind
+                else _primitive_alpha(mesh, pr - geo.first[mi])
+            )
+            if sprite is not None and not sprite[2].all():  # outside the sprite's disc
+                inside = sprite[2]
+                alpha = np.where(inside, float(mesh.opacity) if alpha is None else alpha, 0.0)
             scale = float(mesh.opacity)
             if alpha is not None:
                 local = alpha[:, None] * local
