@@ -176,6 +176,11 @@ def test_tracer_constants_are_the_numba_kernels():
     from vislight.renderers.raytrace import _kernels_jit as jit
 
     assert front.TILE == jit._TILE
+    assert front.PACKET_COLUMNS == jit._PW
+    # numba's frame casts the packets of the CPU it compiles on; the extension's front
+    # asks this CPU when it runs: the same packets here
+    assert front.packet_rows() == jit._PH
+    assert front.PACKET_COLUMNS * front.packet_rows() in (4, 8, 16)
 
 
 def _traced_scene(parallel: bool):

@@ -54,7 +54,7 @@ _FRAME = (  # run, runs, then frame_visibility's arguments
     "i8[:, ::1]", "b1", "f4[:, ::1]", "b1[::1]", "b1[:, ::1]", "u1[::1]", "i8",
 )  # fmt: skip
 _TRACE = (  # run, then what the one-pass frame computes before its loop, then its arguments
-    "i8", "i8", "i8", "i8", "u1[::1]", "b1", "b1", "f4", "i8", "i8", "i8", "i8",
+    "i8", "i8", "i8", "i8", "u1[::1]", "b1", "b1", "f4", "i8", "i8", "i8", "i8", "i8",
     "i8", "i8", "i8", "f8[::1]", "f8[::1]", "f8[::1]", "f8[::1]", "i8", "i8", "i8",
     "f8[:, ::1]", "f8", "b1", "f8", "f8[:, ::1]", "b1", "f8", "f8[:, ::1]", "f8[::1]",
     "i8[::1]", "i8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "i8[::1]", "i8[:, ::1]",

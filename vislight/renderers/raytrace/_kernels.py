@@ -45,6 +45,17 @@ __all__ = [
 #: :data:`vislight.renderers.raytrace._kernels_jit._TILE` (the same value, without
 #: numba's import; ``tests/test_aot.py`` holds them equal)
 TILE = 32
+#: :data:`vislight.renderers.raytrace._kernels_jit._PW` (the same value, as :data:`TILE`)
+PACKET_COLUMNS = 4
+
+
+def packet_rows() -> int:
+    """Rows of pixels of the one-pass frame's packets of camera rays on this CPU (Embree's
+    native packet width over :data:`PACKET_COLUMNS`), asked when the frame runs: a kernel
+    compiled ahead of time elsewhere still casts the packets this CPU traces natively."""
+    from vislight.rays import rtc
+
+    return rtc.native_packet() // PACKET_COLUMNS
 
 
 def _jit() -> Any:
@@ -79,7 +90,7 @@ def frame(*args: Any) -> None:
     t_cols = (w + TILE - 1) // TILE
     tiles = ((r_last - r_first) // TILE + 1) * t_cols
     head = (n, runs, lp.shape[1], np.zeros(0, np.uint8), off.shape[0] == 1, bg.shape[0] == 1,
-            np.float32(np.inf), r_first, t_cols, tiles, r_last)  # fmt: skip
+            np.float32(np.inf), r_first, t_cols, tiles, r_last, packet_rows())  # fmt: skip
     rest = (*args[:17], bg, *args[18:])
     if not aot.run("trace_frame_run", runs, (*head, *rest)):
         _jit().frame(*args)

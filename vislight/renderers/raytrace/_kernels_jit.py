@@ -67,9 +67,14 @@ __all__ = [
 
 #: Pixels per side of the square tiles :func:`frame` traces in turn.
 _TILE = 32
-#: Columns and rows of pixels of one packet of :func:`frame`'s camera rays: 4x4
-#: (``rtcIntersect16``) where Embree traces 16 rays natively (AVX-512), else 4x2 or 4x1.
-_PW, _PH = 4, rtc.native_packet() // 4
+#: Columns of pixels of one packet of :func:`frame`'s camera rays; its rows ``ph`` are an
+#: argument of :func:`_frame_run`: 4 (4x4, ``rtcIntersect16``) where Embree traces 16
+#: rays natively (AVX-512), else 2 or 1 (``_kernels.packet_rows``), so that a kernel compiled
+#: ahead of time on another machine still casts the packets this CPU traces natively.
+_PW = 4
+
+
+_PH = rtc.native_packet() // _PW  # numba's frame: the width of the machine it compiles on
 
 _jit = lj._jit  # the light kernel's options and its fallback where no cache can be written
 
@@ -123,14 +128,14 @@ def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, psca
 
 
 @_jit(inline="always")
-def _camera_packet(pf, pu, pv, row1, col1, first, n, one_off, off, pos, right, up, fwd, w, h,
-                   tan_half, parallel, pscale, center, inf):  # pragma: no cover  # fmt: skip
+def _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, right, up, fwd, w,
+                   h, tan_half, parallel, pscale, center, inf):  # pragma: no cover  # fmt: skip
     """The camera rays (:func:`_pixel_ray`, cast to float32 in Embree's frame) of the
-    ``_PW x _PH`` pixels from ``row1``, ``col1`` as the lanes of the packet ``pf``,
+    ``_PW x ph`` pixels from ``row1``, ``col1`` as the lanes of the packet ``pf``,
     ``pu``, ``pv`` (:func:`vislight.rays._rtc_jit.packet`), row by row; lanes of pixels
     outside the image or the range ``first ... first + n - 1`` invalid."""
     rtc.clear_lanes(pv)
-    for lane in range(_PW * _PH):
+    for lane in range(_PW * ph):
         row = row1 + lane // _PW
         col = col1 + lane % _PW
         pix = row * w + col
@@ -141,7 +146,7 @@ def _camera_packet(pf, pu, pv, row1, col1, first, n, one_off, off, pos, right, u
                 parallel, pscale,
             )  # fmt: skip
             rtc.set_lane(
-                pf, pu, pv, _PW * _PH, lane, np.float32(ox - center[0]),
+                pf, pu, pv, _PW * ph, lane, np.float32(ox - center[0]),
                 np.float32(oy - center[1]), np.float32(oz - center[2]), np.float32(dx),
                 np.float32(dy), np.float32(dz), inf,
             )  # fmt: skip
@@ -390,15 +395,16 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
 
 @_jit()
 def _frame_run(
-    c, n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
+    c, n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last, ph,
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half, parallel_cam,
     pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points, vnormals, fnormals,
     tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps,
     thr, max_depth, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
-    """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``."""
+    """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``, camera rays in packets
+    of ``_PW x ph`` pixels."""
     f, fu, addr = rtc.single()
-    pf, pu, paddr, pv, pvaddr = rtc.packet(_PW * _PH)
+    pf, pu, paddr, pv, pvaddr = rtc.packet(_PW * ph)
     P1 = np.empty((1, 3))
     N1 = np.empty((1, 3))
     V1 = np.empty((1, 3))
@@ -410,15 +416,15 @@ def _frame_run(
         tr = b // t_cols
         col0 = (b - tr * t_cols) * _TILE
         row0 = r_first + tr * _TILE
-        for pk in range((_TILE // _PW) * (_TILE // _PH)):  # the tile's packets in turn
-            row1 = row0 + (pk // (_TILE // _PW)) * _PH
+        for pk in range((_TILE // _PW) * (_TILE // ph)):  # the tile's packets in turn
+            row1 = row0 + (pk // (_TILE // _PW)) * ph
             col1 = col0 + (pk % (_TILE // _PW)) * _PW
             if row1 > r_last or col1 >= w:
                 continue
-            _camera_packet(pf, pu, pv, row1, col1, first, n, one_off, off, pos, right, up, fwd,
-                           w, h, tan_half, parallel_cam, pscale, center, inf)  # fmt: skip
-            rtc.intersect_packet(_PW * _PH, pvaddr, scene, paddr, coherent)
-            for lane in range(_PW * _PH):
+            _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, right, up,
+                           fwd, w, h, tan_half, parallel_cam, pscale, center, inf)  # fmt: skip
+            rtc.intersect_packet(_PW * ph, pvaddr, scene, paddr, coherent)
+            for lane in range(_PW * ph):
                 if pv[lane] == 0:
                     continue
                 row = row1 + lane // _PW
@@ -442,7 +448,7 @@ def _frame_run(
                         np.float32(dz), inf,
                     )  # fmt: skip
                     if depth == 0:  # the camera ray: its lane's hit, as the ray alone has it
-                        rtc.lane_hit(pf, pu, _PW * _PH, lane, inf, f, fu, addr, scene, coherent)
+                        rtc.lane_hit(pf, pu, _PW * ph, lane, inf, f, fu, addr, scene, coherent)
                     else:
                         rtc.intersect1(scene, addr, incoherent)
                     g = fu[rtc._GEOM]
@@ -579,7 +585,7 @@ def _frame(
     for c in prange(runs):  # one call per run, its index an int64 (one compilation)
         _frame_run(
             np.int64(c), n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
-            scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off,
+            _PH, scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off,
             tan_half, parallel_cam, pscale, V0, eye_mode0, escale0, bg, center,
             geom_base, tris, points, vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF,
             SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps, thr, max_depth,
