@@ -54,7 +54,7 @@ _FRAME = (  # run, runs, then frame_visibility's arguments
     "i8[:, ::1]", "b1", "f4[:, ::1]", "b1[::1]", "b1[:, ::1]", "u1[::1]", "i8",
 )  # fmt: skip
 _TRACE = (  # run, then what the one-pass frame computes before its loop, then its arguments
-    "i8", "i8", "i8", "i8", "u1[::1]", "b1", "b1", "f4", "i8", "i8", "i8", "i8", "i8",
+    "i8", "i8", "i8", "i8", "b1", "b1", "f4", "i8", "i8", "i8", "i8", "i8",
     "i8", "i8", "i8", "f8[::1]", "f8[::1]", "f8[::1]", "f8[::1]", "i8", "i8", "i8",
     "f8[:, ::1]", "f8", "b1", "f8", "f8[:, ::1]", "b1", "f8", "f8[:, ::1]", "f8[::1]",
     "i8[::1]", "i8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "f8[:, ::1]", "i8[::1]", "i8[:, ::1]",
@@ -62,7 +62,7 @@ _TRACE = (  # run, then what the one-pass frame computes before its loop, then i
     "f8[:, :, ::1]", "f8[:, :, ::1]", "b1[::1]", "f8[:, ::1]", "b1", "b1", "f8", "f8", "i8",
     "f8[:, ::1]", "f8[::1]", "i8[:, ::1]", "f8[:, ::1]",
 )  # fmt: skip
-_M2, _V1, _I1, _F4 = "f8[:, ::1]", "f8[::1]", "i8[::1]", "f4[::1]"
+_M2, _V1, _I1, _F4, _U1 = "f8[:, ::1]", "f8[::1]", "i8[::1]", "f4[::1]", "u1[::1]"
 #: The wavefront's passes (their ``_serial`` compilations), by their names there.
 _WAVEFRONT = {
     "camera_rays": (_V1, _V1, _V1, _V1, "i8", "i8", "i8", _M2, "f8", "b1", "f8", _M2, _M2),
@@ -70,11 +70,12 @@ _WAVEFRONT = {
     "mesh_hits": (_I1, _F4, _F4, "i8[:, ::1]", _M2, _M2, _M2, "b1", _M2, _M2, _M2),
     "mesh_group": (_I1, _I1, _F4, _F4, _M2, "i8[:, ::1]", _M2, _M2, _M2, "b1", _I1, _F4, _F4,
                    _M2, _M2, _M2, _M2),
-    "shadow_front": (_M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1[:, ::1]", "b1[:, ::1]"),
-    "shadow_rays": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1[:, ::1]", "i8[:, ::1]", "b1",
+    "shadow_front": (_M2, _M2, _M2, "b1", "f8", "b1", _U1, _M2, "b1[:, ::1]", "b1[:, ::1]"),
+    "shadow_rays": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _U1, _M2, "b1[:, ::1]", "i8[:, ::1]",
+                    "b1",
                     _I1, _F4, _F4, "i8[:, ::1]", _M2, _M2, _V1, "f8", "f4[:, ::1]",
                     "f4[:, ::1]", _F4),
-    "shadow_cast": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _M2, "b1", _I1, _F4, _F4,
+    "shadow_cast": (_M2, _M2, _M2, _M2, "b1", "f8", "b1", _U1, _M2, "b1", _I1, _F4, _F4,
                     "i8[:, ::1]", _M2, _M2, _V1, "f8", "i8", "i8", _V1, _M2, "i8[:, ::1]"),
     "shadow_visibility": ("b1[:, ::1]", "i8[:, ::1]", "b1[::1]", _V1, _M2),
     "accumulate": (_M2, _I1, "f8", _V1, _M2),

@@ -89,7 +89,7 @@ def frame(*args: Any) -> None:
     r_last = (first + n - 1) // w
     t_cols = (w + TILE - 1) // TILE
     tiles = ((r_last - r_first) // TILE + 1) * t_cols
-    head = (n, runs, lp.shape[1], np.zeros(0, np.uint8), off.shape[0] == 1, bg.shape[0] == 1,
+    head = (n, runs, lp.shape[1], off.shape[0] == 1, bg.shape[0] == 1,
             np.float32(np.inf), r_first, t_cols, tiles, r_last, packet_rows())  # fmt: skip
     rest = (*args[:17], bg, *args[18:])
     if not aot.run("trace_frame_run", runs, (*head, *rest)):
@@ -115,6 +115,11 @@ def _parts(n: int, count: int | None = None) -> list[tuple[int, int]]:
 def _rows(x: Any, a: int, b: int, shared: bool = False) -> Any:
     """Rows ``a:b`` of ``x`` (all of it where ``shared``: a row for every point)."""
     return x if shared else x[a:b]
+
+
+def _mask_rows(ff: Any, a: int, b: int) -> Any:
+    """Rows ``a:b`` of the light kernel's front-facing mask (empty: the ``n.v`` rule)."""
+    return ff if ff.shape[0] == 0 else ff[a:b]
 
 
 def _cols(x: Any, a: int, b: int) -> Any:
@@ -216,11 +221,11 @@ def shadow_front_serial(*args: Any) -> None:
 
 def shadow_front(*args: Any) -> None:
     """:func:`vislight.renderers.raytrace._kernels_jit.shadow_front`."""
-    front, reach = args[7], args[8]
+    front, reach = args[8], args[9]
     parts = _parts(args[0].shape[0])
     outs = [(np.empty((front.shape[0], b - a), np.bool_),
              np.empty((reach.shape[0], b - a), np.bool_)) for a, b in parts]  # fmt: skip
-    calls = [(*_frame_rows(args, a, b, 2), *args[3:7], *out)
+    calls = [(*_frame_rows(args, a, b, 2), *args[3:6], _mask_rows(args[6], a, b), args[7], *out)
              for (a, b), out in zip(parts, outs, strict=True)]  # fmt: skip
 
     def back() -> None:
@@ -238,10 +243,11 @@ def shadow_rays_serial(*args: Any) -> None:
 
 def shadow_rays(*args: Any) -> None:
     """:func:`vislight.renderers.raytrace._kernels_jit.shadow_rays`."""
-    terminator = args[10]
+    terminator = args[11]
     calls = [
-        (*_frame_rows(args, a, b, 3), *args[4:8], _cols(args[8], a, b), _cols(args[9], a, b),
-         terminator, *(_rows(x, a, b, not terminator) for x in args[11:14]), *args[14:])
+        (*_frame_rows(args, a, b, 3), *args[4:7], _mask_rows(args[7], a, b), args[8],
+         _cols(args[9], a, b), _cols(args[10], a, b), terminator,
+         *(_rows(x, a, b, not terminator) for x in args[12:15]), *args[15:])
         for a, b in _parts(args[0].shape[0])
     ]  # fmt: skip
     _split("shadow_rays", args, calls)
@@ -255,12 +261,12 @@ def shadow_cast_serial(*args: Any) -> None:
 def shadow_cast(*args: Any) -> None:
     """:func:`vislight.renderers.raytrace._kernels_jit.shadow_cast`: ``TALLY``'s rows
     summed as numba's (the caller reads its sums)."""
-    terminator, vis, tally = args[8], args[20], args[21]
+    terminator, vis, tally = args[9], args[21], args[22]
     parts = _parts(args[0].shape[0])
     outs = [(np.empty((vis.shape[0], b - a)), np.zeros((1, 2), np.int64)) for a, b in parts]
     calls = [
-        (*_frame_rows(args, a, b, 3), *args[4:9],
-         *(_rows(x, a, b, not terminator) for x in args[9:12]), *args[12:20], *out)
+        (*_frame_rows(args, a, b, 3), *args[4:7], _mask_rows(args[7], a, b), *args[8:10],
+         *(_rows(x, a, b, not terminator) for x in args[10:13]), *args[13:21], *out)
         for (a, b), out in zip(parts, outs, strict=True)
     ]  # fmt: skip
 

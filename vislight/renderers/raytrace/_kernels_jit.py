@@ -198,11 +198,11 @@ def _mesh_group(idx, prim, u, v, d, tris, points, vnormals, fnormals, smooth,
                               fnormals, smooth)  # fmt: skip
 
 
-def _shadow_front(P, N, V, eye_mode, escale, two_sided, LP, FRONT, REACH):  # pragma: no cover
+def _shadow_front(P, N, V, eye_mode, escale, two_sided, ff, LP, FRONT, REACH):  # pragma: no cover
     """Where each shadow-casting light (packed rows ``LP``) reaches a front face
     (``FRONT[k, i]``, the light kernel's ``front``) and where it reaches at all
-    (``REACH[k, i]``), in the frame the kernel shades in."""
-    ff = np.zeros(0, np.uint8)
+    (``REACH[k, i]``), in the frame the kernel shades in (``ff``: the light kernel's
+    front-facing mask, empty for ``n.v < 0``)."""
     for i in prange(P.shape[0]):
         px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
             i, P, N, V, eye_mode, escale, two_sided, ff
@@ -276,12 +276,11 @@ def _ray(kind, r, sx, sy, sz, px, py, pz, center, gx, gy, gz, eps, terminator): 
 
 
 def _shadow_rays(
-    P, N, NG, V, eye_mode, escale, two_sided, LP, FRONT, POS, terminator,
+    P, N, NG, V, eye_mode, escale, two_sided, ff, LP, FRONT, POS, terminator,
     prim, u, v, tris, points, vnormals, center, eps, O32, D32, T32,
 ):  # pragma: no cover  # fmt: skip
     """The shadow rays of :meth:`Tracer._visibility`, one per ``FRONT[k, i]``, written at
     row ``POS[k, i]`` of ``O32``, ``D32``, ``T32`` (:func:`_start`, :func:`_ray`)."""
-    ff = np.zeros(0, np.uint8)
     for i in prange(P.shape[0]):
         anyf = False
         for k in range(LP.shape[0]):
@@ -308,14 +307,13 @@ def _shadow_rays(
 
 
 def _shadow_cast(
-    P, N, NG, V, eye_mode, escale, two_sided, LP, terminator, prim, u, v, tris, points,
+    P, N, NG, V, eye_mode, escale, two_sided, ff, LP, terminator, prim, u, v, tris, points,
     vnormals, center, eps, scene, args, factor, VIS, TALLY,
 ):  # pragma: no cover  # fmt: skip
     """:func:`_shadow_front`, :func:`_shadow_rays`, Embree's occlusion query
     (``rtcOccluded1``) and :func:`_shadow_visibility` in one pass: ``VIS[k, i]`` is
     ``factor[k]`` where light ``k``'s ray from point ``i`` is blocked, else 1; ``TALLY``
     ``(runs, 2)``: the rays cast and the points the light reaches but that face away."""
-    ff = np.zeros(0, np.uint8)
     n = P.shape[0]
     blocks = (n + 1023) // 1024
     runs = TALLY.shape[0]
@@ -395,7 +393,7 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
 
 @_jit()
 def _frame_run(
-    c, n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last, ph,
+    c, n, runs, K, one_off, one_bg, inf, r_first, t_cols, tiles, r_last, ph,
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half, parallel_cam,
     pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points, vnormals, fnormals,
     tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps,
@@ -405,6 +403,7 @@ def _frame_run(
     of ``_PW x ph`` pixels."""
     f, fu, addr = rtc.single()
     pf, pu, paddr, pv, pvaddr = rtc.packet(_PW * ph)
+    ff = np.zeros(1, np.uint8)  # the hit's face front-facing to its ray (gl_FrontFacing)
     P1 = np.empty((1, 3))
     N1 = np.empty((1, 3))
     V1 = np.empty((1, 3))
@@ -474,6 +473,7 @@ def _frame_run(
                     # reference; the ray's own origin (v = -d) for the others
                     if depth > 0:
                         V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
+                    ff[0] = 1 if dx * gx + dy * gy + dz * gz < 0.0 else 0
                     _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
                         0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
                         escale0 if depth == 0 else 1.0, two_sided, ff,
@@ -572,7 +572,6 @@ def _frame(
     n = ACC.shape[0]
     runs = TALLY.shape[0]
     K = LP.shape[1]
-    ff = np.zeros(0, np.uint8)
     one_off = off.shape[0] == 1
     one_bg = bg.shape[0] == 1
     inf = np.float32(np.inf)
@@ -584,7 +583,7 @@ def _frame(
     tiles = ((r_last - r_first) // _TILE + 1) * t_cols
     for c in prange(runs):  # one call per run, its index an int64 (one compilation)
         _frame_run(
-            np.int64(c), n, runs, K, ff, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
+            np.int64(c), n, runs, K, one_off, one_bg, inf, r_first, t_cols, tiles, r_last,
             _PH, scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off,
             tan_half, parallel_cam, pscale, V0, eye_mode0, escale0, bg, center,
             geom_base, tris, points, vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF,

@@ -359,9 +359,14 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 # the point and normal shaded (VTK's sprite for a camera ray on a sphere
                 # point; the secondary rays leave from the hit itself)
                 sp, sn = (ps, ns) if sprite is None else sprite[:2]
+                # a triangle's face decides two-sided lighting, as gl_FrontFacing (its
+                # winding's normal against the ray; the one-pass frame's test, term by term)
+                front = None
+                if mesh_kind:
+                    front = ds[:, 0] * ngs[:, 0] + ds[:, 1] * ngs[:, 1] + ds[:, 2] * ngs[:, 2] < 0
                 local = self._local(
                     sp, sn, sn if sn is not ns else ngs, ds, lights, material, colors, primary,
-                    counts, bary=bary, two_sided=None if sprite is None else False,
+                    counts, bary=bary, two_sided=None if sprite is None else False, front=front,
                 )  # fmt: skip
             else:
                 mat = mesh.material

@@ -21,7 +21,7 @@ class ShadowRays:
     """Shadow rays from the hits to the lights (a part of :class:`Tracer`)."""
 
     def _visibility_compiled(
-        self, p, n, ng, lights, casting, eye, views, bary, counts, two_sided=None
+        self, p, n, ng, lights, casting, eye, views, bary, counts, two_sided=None, front=None
     ) -> list:
         """The shadow factors of :meth:`_visibility` for lights without a size, from the
         compiled passes of :mod:`._kernels`: where each light reaches a front face
@@ -29,15 +29,16 @@ class ShadowRays:
         terminator-corrected start, ``eps`` off the face, stopping short of a point light,
         cast into Embree as it is made (or, when the rays are recorded, written into
         float32 buffers and cast in one ``occluded`` query), and ``1 - s (1 - V)`` per
-        light and point. Returns one ``(N,)`` factor (or ``None``) per non-ambient light
-        of ``lights``."""
+        light and point. ``front``: where each point's face is front-facing to its ray
+        (the light kernel's ``front_facing``; ``None``: the ``n.v`` rule). Returns one
+        ``(N,)`` factor (or ``None``) per non-ambient light of ``lights``."""
         geo = self.geometry
         t0 = time.perf_counter()
         kern = _kernels()
         par = self._parallel is None
         npts = p.shape[0]
         two_sided = bool(self.lighting.two_sided if two_sided is None else two_sided)
-        g = surface_inputs(p, n, eye, views, two_sided, None)  # as the light kernel takes them
+        g = surface_inputs(p, n, eye, views, two_sided, front)  # as the light kernel takes them
         P, N, V, eye_mode, escale = g.P, g.N, g.V, g.eye_mode, g.escale
         LP = pack_lights([lights[i] for i in casting])
         K = LP.shape[0]
@@ -61,7 +62,7 @@ class ShadowRays:
         if scene:
             tally = np.zeros((max(1, min((npts + 1023) // 1024, 16)), 2), np.int64)
             (kern.shadow_cast if par else kern.shadow_cast_serial)(
-                P, N, NG, V, eye_mode, escale, two_sided, LP, terminator, prim, u, v,
+                P, N, NG, V, eye_mode, escale, two_sided, g.ff, LP, terminator, prim, u, v,
                 geo.tris, geo.points, geo.vnormals, geo.center, float(geo.eps), scene,
                 rtc.query_arguments(False), factor, vis, tally,
             )  # fmt: skip
@@ -73,7 +74,7 @@ class ShadowRays:
             front = np.empty((K, npts), np.bool_)
             reach = np.empty((K, npts), np.bool_)
             (kern.shadow_front if par else kern.shadow_front_serial)(
-                P, N, V, eye_mode, escale, two_sided, LP, front, reach
+                P, N, V, eye_mode, escale, two_sided, g.ff, LP, front, reach
             )
             counts.shadow_skipped += int(np.count_nonzero(reach)) - int(np.count_nonzero(front))
             pos = np.cumsum(front, dtype=np.int64).reshape(K, npts)
@@ -84,7 +85,8 @@ class ShadowRays:
                 dirs = np.empty((total, 3), np.float32)
                 tfar = np.empty(total, np.float32)
                 (kern.shadow_rays if par else kern.shadow_rays_serial)(
-                    P, N, NG, V, eye_mode, escale, two_sided, LP, front, pos, terminator, prim,
+                    P, N, NG, V, eye_mode, escale, two_sided, g.ff, LP, front, pos, terminator,
+                    prim,
                     u, v, geo.tris, geo.points, geo.vnormals, geo.center, float(geo.eps), orig,
                     dirs, tfar,
                 )  # fmt: skip

@@ -183,7 +183,19 @@ class SurfaceShading:
         return np.clip(a, 0.0, 1.0) * float(mesh.opacity)
 
     def _local(
-        self, p, n, ng, d, lights, material, colors, primary, counts, bary=None, two_sided=None
+        self,
+        p,
+        n,
+        ng,
+        d,
+        lights,
+        material,
+        colors,
+        primary,
+        counts,
+        bary=None,
+        two_sided=None,
+        front=None,
     ) -> NDArray:
         """The local colour at hit points, with shadow visibility ``V``.
 
@@ -197,7 +209,10 @@ class SurfaceShading:
         ``bary``: ``(prim, u, v)`` of smoothly shaded hits, for the shadow terminator
         correction of :meth:`Geometry.shadow_origins` (``None``: flat shading).
         ``two_sided``: overrides the lighting's (``False`` for VTK's sphere sprites, whose
-        normal is never turned: a point's fragments are all front-facing).
+        normal is never turned: a point's fragments are all front-facing). ``front``: where
+        each hit's triangle faces its ray (``d.n_g < 0``, the winding's normal: GL's
+        ``gl_FrontFacing``), the light kernel's ``front_facing``; two-sided lighting turns
+        ``n`` on the other faces, as VTK does (``None``: where ``n.v < 0``).
         """
         lighting = self.lighting
         two = bool(lighting.two_sided if two_sided is None else two_sided)
@@ -216,10 +231,12 @@ class SurfaceShading:
         )
         if compiled:
             vis = self._visibility_compiled(
-                p, n, ng, lights, casting, eye, views, bary, counts, two_sided=two
+                p, n, ng, lights, casting, eye, views, bary, counts, two_sided=two, front=front
             )
         elif casting:
-            nu, vu, flip = surface_frame(p, n, eye=eye, views=views, two_sided=two)
+            nu, vu, flip = surface_frame(
+                p, n, eye=eye, views=views, two_sided=two, front_facing=front
+            )
             geom = []
             for i in casting:
                 s = sample_light_compiled(lights[i], p, nu, vu, parallel=self._parallel)
@@ -247,7 +264,7 @@ class SurfaceShading:
         if occluding:  # docs/model.md, "Ambient occlusion": R_a L_a A(p) per such light
             ra = amb if tint is None else amb * tint
             for light in occluding:
-                a = self._occlusion(p, n, ng, light, eye, views, bary)
+                a = self._occlusion(p, n, ng, light, eye, views, bary, front)
                 occluded = occluded + (ra * light.matrix[0]) * a[:, None]
             lights = [x for x in lights if all(x is not o for o in occluding)]
             if not lights:
@@ -256,18 +273,20 @@ class SurfaceShading:
             p, n, lights, ambient=amb, diffuse=dif, specular=material.specular,
             shininess=material.shininess, tint=tint, eye=eye, views=views,
             model=lighting.model, blinn_scale=lighting.blinn_scale,
-            two_sided=two, visibility=vis, parallel=self._parallel,
+            two_sided=two, front_facing=front, visibility=vis, parallel=self._parallel,
             compiled_form=True,
         )  # fmt: skip
 
-    def _occlusion(self, p, n, ng, light, eye, views, bary) -> NDArray:
+    def _occlusion(self, p, n, ng, light, eye, views, bary, front=None) -> NDArray:
         """``A`` of an occluding ambient light at the hits (docs/model.md, "Ambient
         occlusion"): the hemisphere of the shading normal (turned to the viewer when
         two-sided), rays from the shadow rays' origin (Hanika's point on smooth curved
         meshes), :func:`vislight.shadows.occlusion.occlusion_at_points`."""
         from vislight.shadows.occlusion import occlusion_at_points
 
-        nu, _, flip = surface_frame(p, n, eye=eye, views=views, two_sided=self.lighting.two_sided)
+        nu, _, flip = surface_frame(
+            p, n, eye=eye, views=views, two_sided=self.lighting.two_sided, front_facing=front
+        )
         origins = p
         if bary is not None and options.TERMINATOR:
             origins = self.geometry.shadow_origins(p, bary[0], bary[1], bary[2], flip)
