@@ -297,7 +297,7 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
                     undo.set(p, "Visibility", False)
             for actor in scene.traced_props:
                 rest, _ = _lines_apart(actor)
-                matte = _stand_in(actor, 1.0, rest)
+                matte = _stand_in(actor, 1.0, rest, edges=False)
                 prop = matte.GetProperty()
                 prop.LightingOn()  # ambient 1 of white: 1, with the normals in the shader
                 prop.SetAmbient(1.0)
@@ -343,7 +343,7 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
             # seen): 2D actors that read the depth buffer (point labels through
             # vtkSelectVisiblePoints) then hide what the traced geometry hides
             for actor in scene.traced_props:
-                matte = _stand_in(actor, 0.0, _lines_apart(actor)[0])
+                matte = _stand_in(actor, 0.0, _lines_apart(actor)[0], edges=False)
                 ren.AddActor(matte)
                 mattes.append(matte)
                 undo.add(lambda r=ren, a=matte: r.RemoveActor(a))
@@ -358,8 +358,47 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     return None if layer.empty else layer
 
 
-def _stand_in(actor: Any, value: float, data: Any) -> Any:
-    """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey."""
+def _blocks_visibility(mapper: Any, data: Any) -> Any | None:
+    """A composite mapper's block visibilities alone, for its stand-in; ``None`` if none.
+
+    The block attributes of ``vtkCompositePolyDataMapper`` (``mapper.block_attr``: colour,
+    opacity, visibility) override the stand-in's own colour and opacity per block; a
+    shallow copy of the mapper shares them, so a block given a colour kept it in the
+    stand-in (drawn over the traced block). Only the visibility is the stand-in's: a
+    hidden block is not traced and must not hide what lies behind it.
+    """
+    get = getattr(mapper, "GetCompositeDataDisplayAttributes", None)
+    attrs = get() if get is not None else None
+    if attrs is None or not data.IsA("vtkDataObjectTree"):
+        return None
+    from vtkmodules.vtkCommonDataModel import vtkDataObjectTreeIterator
+    from vtkmodules.vtkRenderingCore import vtkCompositeDataDisplayAttributes
+
+    own = vtkCompositeDataDisplayAttributes()
+    nodes = [data]
+    it = vtkDataObjectTreeIterator()
+    it.SetDataSet(data)
+    it.VisitOnlyLeavesOff()
+    it.TraverseSubTreeOn()
+    it.SkipEmptyNodesOn()
+    it.InitTraversal()
+    while not it.IsDoneWithTraversal():
+        nodes.append(it.GetCurrentDataObject())
+        it.GoToNextItem()
+    for node in nodes:
+        if node is not None and attrs.HasBlockVisibility(node):
+            own.SetBlockVisibility(node, attrs.GetBlockVisibility(node))
+    return own
+
+
+def _stand_in(actor: Any, value: float, data: Any, *, edges: bool = True) -> Any:
+    """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey.
+
+    With ``edges`` the actor's ``show_edges`` edges are drawn on it (the 3D GL layer's
+    edges); without, the stand-in is its depth and its colour alone (the 2D layer and the
+    pass factor, which must not draw the edges a second time). A composite mapper's block
+    colours and opacities are not copied (:func:`_blocks_visibility`).
+    """
     from vtkmodules.vtkCommonMath import vtkMatrix4x4
     from vtkmodules.vtkRenderingCore import vtkActor, vtkProperty
 
@@ -368,9 +407,14 @@ def _stand_in(actor: Any, value: float, data: Any) -> Any:
     m2.ShallowCopy(mapper)
     m2.SetInputDataObject(data)
     m2.ScalarVisibilityOff()
+    own = _blocks_visibility(mapper, data)
+    if own is not None:
+        m2.SetCompositeDataDisplayAttributes(own)
     p2 = vtkProperty()
     p2.DeepCopy(actor.GetProperty())
     p2.LightingOff()
+    if not edges:
+        p2.EdgeVisibilityOff()
     p2.SetColor(value, value, value)
     p2.SetAmbient(0.0)
     p2.SetDiffuse(1.0)
