@@ -271,13 +271,19 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
     Eye-dome lighting (``enable_eye_dome_lighting``, ``vtkEDLShading``) and screen-space
     ambient occlusion (``enable_ssao``, ``vtkSSAOPass``, whose combine step writes
     ``col.rgb * ao``) multiply the frame their delegate drew by a factor of the depth
-    buffer (and, for SSAO, of the positions and normals). Rendering the traced props as
+    buffer (and, for SSAO, of the positions and normals). The traced props are drawn as
     white stand-ins (the same data, matrix, representation, point size and line width;
     lit by the ambient term alone, 1, so that VTK's shaders keep the normals SSAO reads)
-    over white backgrounds, with the passes on, gives that factor per pixel and channel,
-    ``(H, W, 3)`` in [0, 1]; the traced image times it is the passes applied to the
-    traced figure (exact where the traced surfaces are opaque, as the stand-ins are). One
-    render, only where a traced renderer has one of the passes.
+    over the renderers' own backgrounds, once with the passes and once without; the
+    first divided by the second is that factor per pixel and channel, ``(H, W, 3)`` in
+    [0, 1] (1 where the second is black), and the traced image times it is the passes
+    applied to the traced figure (exact where the traced surfaces are opaque, as the
+    stand-ins are). The backgrounds are the renderers' own because SSAO depends on
+    them: its delegate clears the position texture with the background colour, so the
+    background's blue channel is the view-space depth its mipmapped samples read
+    beside the geometry (a white background instead of the plot's dark grey changed
+    PyVista's ``test_ssao_pass`` by up to 15/255 inside the mesh). Two renders, only
+    where a traced renderer has one of the passes.
     """
     traced = list(window.renderers)
     if not any(_has_pass(ren, "_edl_pass") or _has_pass(ren, "_ssao_pass") for ren in traced):
@@ -305,13 +311,16 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
                 prop.SetDiffuse(0.0)
                 ren.AddActor(matte)
                 added.append((ren, matte))
-        _backgrounds(undo, traced, 1.0)
-        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+        shaded = read_window(ren_win, scale).astype(np.float64)
+        for ren in traced:
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
+        plain = read_window(ren_win, scale).astype(np.float64)
     finally:
         for ren, actor in added:
             ren.RemoveActor(actor)
         undo.undo()
-    return img
+    return np.where(plain > 0.0, np.clip(shaded / np.maximum(plain, 1.0), 0.0, 1.0), 1.0)
 
 
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
