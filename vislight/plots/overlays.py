@@ -55,6 +55,7 @@ from vislight.core.diagnostics import ApproximationWarning
 __all__ = [
     "Layer",
     "backgrounds",
+    "blending_order",
     "pass_shading",
     "gl_layer",
     "overlay_layer",
@@ -117,6 +118,12 @@ def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
 
     ``vtkWindowToImageFilter`` with ``scale``: tiles rendered at the window's size,
     2D actors (fonts, line widths) magnified, as PyVista's ``screenshot(scale=...)``.
+    At scale 1 the filter reads the frame just rendered, without rendering it again
+    through its tile path: that path moves the rays of
+    ``vtkUnstructuredGridVolumeRayCastMapper`` (PyVista's volume mapper for an
+    unstructured grid) off the window's own, and its artefacts along the cell faces
+    came out in other pixels than in PyVista's picture (``test_plot_volume_ugrid``:
+    one column, up to 83/255).
     """
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
@@ -130,7 +137,7 @@ def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
     f.SetInput(ren_win)
     f.SetScale(int(scale))
     f.FixBoundaryOn()
-    f.ShouldRerenderOn()
+    f.SetShouldRerender(int(scale) != 1)
     f.ReadFrontBufferOff()
     f.SetInputBufferTypeToRGB()
     f.Update()
@@ -323,6 +330,58 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
     return np.where(plain > 0.0, np.clip(shaded / np.maximum(plain, 1.0), 0.0, 1.0), 1.0)
 
 
+def blending_order(plotter: Any, window: Any) -> list[str]:
+    """Warn where VTK blends a traced translucent surface in drawing order; the names.
+
+    The tracer blends translucent surfaces in depth order along each ray. VTK without
+    depth peeling draws them in the order of their actors and cells, each over what
+    was drawn before (``glDepthMask(GL_FALSE)``, no sorting), which is the depth order
+    only where the farther fragment happens to be drawn first. For each traced renderer
+    with a translucent traced surface and no depth peeling, the window is rendered as
+    it is and with depth peeling (no limit on the peels: depth order), both at the
+    window's size; where they differ by more than 2/255 anywhere in the renderer, an
+    :class:`~vislight.ApproximationWarning` names the renderer's translucent surfaces.
+    Two GL renders per such renderer, none otherwise. Returns the names warned about.
+    """
+    from vislight.plots.actors import actor_name
+
+    ren_win = plotter.ren_win
+    out: list[str] = []
+    for i, (ren, scene) in enumerate(zip(window.renderers, window.scenes, strict=True)):
+        if ren.GetUseDepthPeeling():
+            continue
+        names = []
+        for p in scene.traced_props:
+            name = actor_name(p)
+            mine = [
+                m for m in scene.meshes if m.name == name or m.name.startswith(name + " block")
+            ]
+            if any(m.translucent for m in mine):
+                names.append(name)
+        if not names:
+            continue
+        undo = _Undo()
+        try:
+            x0, y0, w, h = window.pixel_box(i, 1)
+            drawn = read_window(ren_win)[y0 : y0 + h, x0 : x0 + w].astype(np.int16)
+            undo.set(ren, "UseDepthPeeling", True)
+            undo.set(ren, "MaximumNumberOfPeels", 0)
+            undo.set(ren, "OcclusionRatio", 0.0)
+            sorted_ = read_window(ren_win)[y0 : y0 + h, x0 : x0 + w].astype(np.int16)
+        finally:
+            undo.undo()
+        if np.abs(drawn - sorted_).max(initial=0) > 2:
+            warnings.warn(
+                f"{', '.join(names)} (renderer {i}): translucent surfaces blended in depth "
+                "order; VTK without depth peeling blends them in drawing order (its "
+                "picture changes with enable_depth_peeling())",
+                ApproximationWarning,
+                stacklevel=2,
+            )
+            out.extend(names)
+    return out
+
+
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     """The 2D layer of the plotter's window, or ``None`` where it draws nothing.
 
@@ -441,23 +500,24 @@ def _stand_in(actor: Any, value: float, data: Any, *, edges: bool = True) -> Any
 
 def _lines_apart(actor: Any) -> tuple[Any, Any | None]:
     """``(traced part, plain-lines part or None)`` of a traced actor's data."""
-    import pyvista as pv
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
 
     prop = actor.GetProperty()
     data = actor.GetMapper().GetInputDataObject(0, 0)
     if prop.GetRenderLinesAsTubes() or prop.GetRepresentation() != 2:
         return data, None
-    ds = pv.wrap(data)
-    if not isinstance(ds, pv.PolyData) or ds.n_lines == 0:
+    # read through VTK: PyVista's wrap names the plot's unnamed arrays, and a renamed
+    # array is no longer its data's active scalars
+    if data is None or not data.IsA("vtkPolyData") or data.GetNumberOfLines() == 0:
         return data, None
-    rest = pv.PolyData()
-    rest.ShallowCopy(ds)
-    rest.SetLines(pv.CellArray())
-    lines = pv.PolyData()
-    lines.ShallowCopy(ds)
-    lines.SetPolys(pv.CellArray())
-    lines.SetVerts(pv.CellArray())
-    lines.SetStrips(pv.CellArray())
+    rest = vtkPolyData()
+    rest.ShallowCopy(data)
+    rest.SetLines(vtkCellArray())
+    lines = vtkPolyData()
+    lines.ShallowCopy(data)
+    lines.SetPolys(vtkCellArray())
+    lines.SetVerts(vtkCellArray())
+    lines.SetStrips(vtkCellArray())
     return rest, lines
 
 

@@ -853,17 +853,52 @@ def _extract_parts(
     if data is None:
         return []
     name = _actor_name(actor)
-    if isinstance(pv.wrap(data), pv.MultiBlock):
-        leaves = _blocks(mapper, data, name)
-    else:
-        leaves = [(data, name, None, None)]
+    # PyVista names every unnamed array it wraps ("Unnamed_<i>"), the plot's own arrays
+    # too (the copies below share them), and a renamed array is no longer its data's
+    # active scalars: PyVista's unnamed opacity arrays then drew opaque in GL, in the GL
+    # layers and in the plot after tracing (test_opacity_by_array_direct). The names are
+    # given back.
+    unnamed = _unnamed_arrays(data)
+    try:
+        if data.IsA("vtkMultiBlockDataSet"):
+            leaves = _blocks(mapper, data, name)
+        else:
+            leaves = [(data, name, None, None)]
+        out = []
+        for ds, leaf_name, color, opacity in leaves:
+            parts = _extract_data(
+                actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, height, color, opacity
+            )
+            if parts is not None:
+                out.append(parts)
+    finally:
+        for array, old in unnamed:
+            if array.GetName() != old:
+                array.SetName(old)
+    return out
+
+
+def _unnamed_arrays(data: Any) -> list[tuple[Any, Any]]:
+    """``(array, its name)`` for each array of ``data`` without a name (every block)."""
+    from vtkmodules.vtkCommonDataModel import vtkDataObjectTreeIterator
+
+    leaves = [data]
+    if data.IsA("vtkDataObjectTree"):
+        leaves = []
+        it = vtkDataObjectTreeIterator()
+        it.SetDataSet(data)
+        it.InitTraversal()
+        while not it.IsDoneWithTraversal():
+            leaves.append(it.GetCurrentDataObject())
+            it.GoToNextItem()
     out = []
-    for ds, leaf_name, color, opacity in leaves:
-        parts = _extract_data(
-            actor, pv.wrap(ds), leaf_name, interpolation, pixel, camera, height, color, opacity
-        )
-        if parts is not None:
-            out.append(parts)
+    for leaf in leaves:
+        for get in ("GetPointData", "GetCellData", "GetFieldData"):
+            attrs = getattr(leaf, get, lambda: None)()
+            for i in range(attrs.GetNumberOfArrays() if attrs is not None else 0):
+                array = attrs.GetAbstractArray(i)
+                if array is not None and not array.GetName():
+                    out.append((array, array.GetName()))
     return out
 
 

@@ -111,7 +111,13 @@ def raytrace(
     >>> res.image.shape, res.stats["rays"]["primary"]
     ((30, 40, 3), 1200)
     """
-    from vislight.plots.overlays import backgrounds, gl_layer, overlay_layer, pass_shading
+    from vislight.plots.overlays import (
+        backgrounds,
+        blending_order,
+        gl_layer,
+        overlay_layer,
+        pass_shading,
+    )
     from vislight.plots.scene import Window
 
     t0 = time.perf_counter()
@@ -190,6 +196,7 @@ def raytrace(
             out[..., :3] *= shading
         layers = []
         if overlays:
+            blending_order(plotter, window)
             layers = [
                 layer
                 for layer in (
