@@ -36,7 +36,13 @@ gradient (horizontal and radial gradients, textured backgrounds, PyVista's backg
 images) is read from GL once (:func:`backgrounds`) and returned by the tracer's missed
 rays. What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
 the prop: GL props seen *through* a translucent traced surface (the stand-ins are
-opaque).
+opaque), and translucent traced surfaces that VTK blends in drawing order
+(:func:`blending_order`).
+
+A stand-in keeps a composite actor's block visibility but not its block colours or
+opacities, and draws the ``show_edges`` edges in the 3D layer only. The plot's data is
+read through VTK (PyVista's ``wrap`` names unnamed arrays, and a renamed array stops
+being the active scalars).
 """
 
 from __future__ import annotations
