@@ -36,7 +36,13 @@ gradient (horizontal and radial gradients, textured backgrounds, PyVista's backg
 images) is read from GL once (:func:`backgrounds`) and returned by the tracer's missed
 rays. What even this cannot hold gives an :class:`~vislight.ApproximationWarning` naming
 the prop: GL props seen *through* a translucent traced surface (the stand-ins are
-opaque).
+opaque), and translucent traced surfaces that VTK blends in drawing order
+(:func:`blending_order`).
+
+A stand-in keeps a composite actor's block visibility but not its block colours or
+opacities, and draws the ``show_edges`` edges in the 3D layer only. The plot's data is
+read through VTK (PyVista's ``wrap`` names unnamed arrays, and a renamed array stops
+being the active scalars).
 """
 
 from __future__ import annotations
@@ -55,6 +61,7 @@ from vislight.core.diagnostics import ApproximationWarning
 __all__ = [
     "Layer",
     "backgrounds",
+    "blending_order",
     "pass_shading",
     "gl_layer",
     "overlay_layer",
@@ -117,6 +124,12 @@ def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
 
     ``vtkWindowToImageFilter`` with ``scale``: tiles rendered at the window's size,
     2D actors (fonts, line widths) magnified, as PyVista's ``screenshot(scale=...)``.
+    At scale 1 the filter reads the frame just rendered, without rendering it again
+    through its tile path: that path moves the rays of
+    ``vtkUnstructuredGridVolumeRayCastMapper`` (PyVista's volume mapper for an
+    unstructured grid) off the window's own, and its artefacts along the cell faces
+    came out in other pixels than in PyVista's picture (``test_plot_volume_ugrid``:
+    one column, up to 83/255).
     """
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
@@ -130,7 +143,7 @@ def read_window(ren_win: Any, scale: int = 1) -> NDArray[np.uint8]:
     f.SetInput(ren_win)
     f.SetScale(int(scale))
     f.FixBoundaryOn()
-    f.ShouldRerenderOn()
+    f.SetShouldRerender(int(scale) != 1)
     f.ReadFrontBufferOff()
     f.SetInputBufferTypeToRGB()
     f.Update()
@@ -271,13 +284,19 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
     Eye-dome lighting (``enable_eye_dome_lighting``, ``vtkEDLShading``) and screen-space
     ambient occlusion (``enable_ssao``, ``vtkSSAOPass``, whose combine step writes
     ``col.rgb * ao``) multiply the frame their delegate drew by a factor of the depth
-    buffer (and, for SSAO, of the positions and normals). Rendering the traced props as
+    buffer (and, for SSAO, of the positions and normals). The traced props are drawn as
     white stand-ins (the same data, matrix, representation, point size and line width;
     lit by the ambient term alone, 1, so that VTK's shaders keep the normals SSAO reads)
-    over white backgrounds, with the passes on, gives that factor per pixel and channel,
-    ``(H, W, 3)`` in [0, 1]; the traced image times it is the passes applied to the
-    traced figure (exact where the traced surfaces are opaque, as the stand-ins are). One
-    render, only where a traced renderer has one of the passes.
+    over the renderers' own backgrounds, once with the passes and once without; the
+    first divided by the second is that factor per pixel and channel, ``(H, W, 3)`` in
+    [0, 1] (1 where the second is black), and the traced image times it is the passes
+    applied to the traced figure (exact where the traced surfaces are opaque, as the
+    stand-ins are). The backgrounds are the renderers' own because SSAO depends on
+    them: its delegate clears the position texture with the background colour, so the
+    background's blue channel is the view-space depth its mipmapped samples read
+    beside the geometry (a white background instead of the plot's dark grey changed
+    PyVista's ``test_ssao_pass`` by up to 15/255 inside the mesh). Two renders, only
+    where a traced renderer has one of the passes.
     """
     traced = list(window.renderers)
     if not any(_has_pass(ren, "_edl_pass") or _has_pass(ren, "_ssao_pass") for ren in traced):
@@ -297,7 +316,7 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
                     undo.set(p, "Visibility", False)
             for actor in scene.traced_props:
                 rest, _ = _lines_apart(actor)
-                matte = _stand_in(actor, 1.0, rest)
+                matte = _stand_in(actor, 1.0, rest, edges=False)
                 prop = matte.GetProperty()
                 prop.LightingOn()  # ambient 1 of white: 1, with the normals in the shader
                 prop.SetAmbient(1.0)
@@ -305,13 +324,68 @@ def pass_shading(plotter: Any, window: Any, *, scale: int = 1) -> NDArray | None
                 prop.SetDiffuse(0.0)
                 ren.AddActor(matte)
                 added.append((ren, matte))
-        _backgrounds(undo, traced, 1.0)
-        img = read_window(ren_win, scale).astype(np.float64) / 255.0
+        shaded = read_window(ren_win, scale).astype(np.float64)
+        for ren in traced:
+            if ren.GetPass() is not None:
+                undo.set(ren, "Pass", None)
+        plain = read_window(ren_win, scale).astype(np.float64)
     finally:
         for ren, actor in added:
             ren.RemoveActor(actor)
         undo.undo()
-    return img
+    return np.where(plain > 0.0, np.clip(shaded / np.maximum(plain, 1.0), 0.0, 1.0), 1.0)
+
+
+def blending_order(plotter: Any, window: Any) -> list[str]:
+    """Warn where VTK blends a traced translucent surface in drawing order; the names.
+
+    The tracer blends translucent surfaces in depth order along each ray. VTK without
+    depth peeling draws them in the order of their actors and cells, each over what
+    was drawn before (``glDepthMask(GL_FALSE)``, no sorting), which is the depth order
+    only where the farther fragment happens to be drawn first. For each traced renderer
+    with a translucent traced surface and no depth peeling, the window is rendered as
+    it is and with depth peeling (no limit on the peels: depth order), both at the
+    window's size; where they differ by more than 2/255 anywhere in the renderer, an
+    :class:`~vislight.ApproximationWarning` names the renderer's translucent surfaces.
+    Two GL renders per such renderer, none otherwise. Returns the names warned about.
+    """
+    from vislight.plots.actors import actor_name
+
+    ren_win = plotter.ren_win
+    out: list[str] = []
+    for i, (ren, scene) in enumerate(zip(window.renderers, window.scenes, strict=True)):
+        if ren.GetUseDepthPeeling():
+            continue
+        names = []
+        for p in scene.traced_props:
+            name = actor_name(p)
+            mine = [
+                m for m in scene.meshes if m.name == name or m.name.startswith(name + " block")
+            ]
+            if any(m.translucent for m in mine):
+                names.append(name)
+        if not names:
+            continue
+        undo = _Undo()
+        try:
+            x0, y0, w, h = window.pixel_box(i, 1)
+            drawn = read_window(ren_win)[y0 : y0 + h, x0 : x0 + w].astype(np.int16)
+            undo.set(ren, "UseDepthPeeling", True)
+            undo.set(ren, "MaximumNumberOfPeels", 0)
+            undo.set(ren, "OcclusionRatio", 0.0)
+            sorted_ = read_window(ren_win)[y0 : y0 + h, x0 : x0 + w].astype(np.int16)
+        finally:
+            undo.undo()
+        if np.abs(drawn - sorted_).max(initial=0) > 2:
+            warnings.warn(
+                f"{', '.join(names)} (renderer {i}): translucent surfaces blended in depth "
+                "order; VTK without depth peeling blends them in drawing order (its "
+                "picture changes with enable_depth_peeling())",
+                ApproximationWarning,
+                stacklevel=2,
+            )
+            out.extend(names)
+    return out
 
 
 def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
@@ -343,7 +417,7 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
             # seen): 2D actors that read the depth buffer (point labels through
             # vtkSelectVisiblePoints) then hide what the traced geometry hides
             for actor in scene.traced_props:
-                matte = _stand_in(actor, 0.0, _lines_apart(actor)[0])
+                matte = _stand_in(actor, 0.0, _lines_apart(actor)[0], edges=False)
                 ren.AddActor(matte)
                 mattes.append(matte)
                 undo.add(lambda r=ren, a=matte: r.RemoveActor(a))
@@ -358,8 +432,47 @@ def overlay_layer(plotter: Any, window: Any, *, scale: int = 1) -> Layer | None:
     return None if layer.empty else layer
 
 
-def _stand_in(actor: Any, value: float, data: Any) -> Any:
-    """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey."""
+def _blocks_visibility(mapper: Any, data: Any) -> Any | None:
+    """A composite mapper's block visibilities alone, for its stand-in; ``None`` if none.
+
+    The block attributes of ``vtkCompositePolyDataMapper`` (``mapper.block_attr``: colour,
+    opacity, visibility) override the stand-in's own colour and opacity per block; a
+    shallow copy of the mapper shares them, so a block given a colour kept it in the
+    stand-in (drawn over the traced block). Only the visibility is the stand-in's: a
+    hidden block is not traced and must not hide what lies behind it.
+    """
+    get = getattr(mapper, "GetCompositeDataDisplayAttributes", None)
+    attrs = get() if get is not None else None
+    if attrs is None or not data.IsA("vtkDataObjectTree"):
+        return None
+    from vtkmodules.vtkCommonDataModel import vtkDataObjectTreeIterator
+    from vtkmodules.vtkRenderingCore import vtkCompositeDataDisplayAttributes
+
+    own = vtkCompositeDataDisplayAttributes()
+    nodes = [data]
+    it = vtkDataObjectTreeIterator()
+    it.SetDataSet(data)
+    it.VisitOnlyLeavesOff()
+    it.TraverseSubTreeOn()
+    it.SkipEmptyNodesOn()
+    it.InitTraversal()
+    while not it.IsDoneWithTraversal():
+        nodes.append(it.GetCurrentDataObject())
+        it.GoToNextItem()
+    for node in nodes:
+        if node is not None and attrs.HasBlockVisibility(node):
+            own.SetBlockVisibility(node, attrs.GetBlockVisibility(node))
+    return own
+
+
+def _stand_in(actor: Any, value: float, data: Any, *, edges: bool = True) -> Any:
+    """A matte copy of a traced actor: same data, matrix and sizes, unlit ``value`` grey.
+
+    With ``edges`` the actor's ``show_edges`` edges are drawn on it (the 3D GL layer's
+    edges); without, the stand-in is its depth and its colour alone (the 2D layer and the
+    pass factor, which must not draw the edges a second time). A composite mapper's block
+    colours and opacities are not copied (:func:`_blocks_visibility`).
+    """
     from vtkmodules.vtkCommonMath import vtkMatrix4x4
     from vtkmodules.vtkRenderingCore import vtkActor, vtkProperty
 
@@ -368,9 +481,14 @@ def _stand_in(actor: Any, value: float, data: Any) -> Any:
     m2.ShallowCopy(mapper)
     m2.SetInputDataObject(data)
     m2.ScalarVisibilityOff()
+    own = _blocks_visibility(mapper, data)
+    if own is not None:
+        m2.SetCompositeDataDisplayAttributes(own)
     p2 = vtkProperty()
     p2.DeepCopy(actor.GetProperty())
     p2.LightingOff()
+    if not edges:
+        p2.EdgeVisibilityOff()
     p2.SetColor(value, value, value)
     p2.SetAmbient(0.0)
     p2.SetDiffuse(1.0)
@@ -388,23 +506,24 @@ def _stand_in(actor: Any, value: float, data: Any) -> Any:
 
 def _lines_apart(actor: Any) -> tuple[Any, Any | None]:
     """``(traced part, plain-lines part or None)`` of a traced actor's data."""
-    import pyvista as pv
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
 
     prop = actor.GetProperty()
     data = actor.GetMapper().GetInputDataObject(0, 0)
     if prop.GetRenderLinesAsTubes() or prop.GetRepresentation() != 2:
         return data, None
-    ds = pv.wrap(data)
-    if not isinstance(ds, pv.PolyData) or ds.n_lines == 0:
+    # read through VTK: PyVista's wrap names the plot's unnamed arrays, and a renamed
+    # array is no longer its data's active scalars
+    if data is None or not data.IsA("vtkPolyData") or data.GetNumberOfLines() == 0:
         return data, None
-    rest = pv.PolyData()
-    rest.ShallowCopy(ds)
-    rest.SetLines(pv.CellArray())
-    lines = pv.PolyData()
-    lines.ShallowCopy(ds)
-    lines.SetPolys(pv.CellArray())
-    lines.SetVerts(pv.CellArray())
-    lines.SetStrips(pv.CellArray())
+    rest = vtkPolyData()
+    rest.ShallowCopy(data)
+    rest.SetLines(vtkCellArray())
+    lines = vtkPolyData()
+    lines.ShallowCopy(data)
+    lines.SetPolys(vtkCellArray())
+    lines.SetVerts(vtkCellArray())
+    lines.SetStrips(vtkCellArray())
     return rest, lines
 
 
