@@ -184,3 +184,40 @@ def test_a_block_pyvista_never_initialised_is_traced():
     pl.add_composite(mb, color="red")
     p99, iou = _compare(pl)
     assert p99 <= SAME and iou >= 0.9
+
+
+@pytest.mark.parametrize("fused", [True, False])
+def test_two_sided_lighting_turns_the_normal_where_the_face_is_back_facing(monkeypatch, fused):
+    """A coarse smooth sphere (PyVista's test_plot_normals_smooth_shading): at its rim a
+    front-facing triangle's interpolated normal points away from the viewer. GL turns the
+    normal by the face (``gl_FrontFacing``), not by ``n.v``; so does the tracer, in the
+    one-pass frame and in the wavefront alike."""
+    import vislight.renderers.raytrace.options as options
+
+    monkeypatch.setattr(options, "FUSED", fused)
+    pl = _plotter()
+    s = pv.Sphere(phi_resolution=5, theta_resolution=5)
+    s.clear_data()
+    pl.add_mesh(s, color="red", smooth_shading=True)
+    p99, iou = _compare(pl)
+    assert p99 <= SAME and iou >= 0.99, (p99, iou)
+    # the rule matters here: by n.v the rim comes out lit where GL leaves it dark
+    lighting = vl.Lighting.from_plotter(pl)
+    traced = vl.raytrace(pl, lighting, max_depth=0)
+    assert ("frame" in traced.stats["seconds"]) is fused
+    pl.close()
+
+
+def test_the_face_rule_changes_the_rim_of_a_coarse_sphere():
+    """The light kernel with the face's mask against its ``n.v`` rule on the same hits:
+    they differ at the rim (so the test above can fail)."""
+    from vislight.kernel.specification import surface_frame
+
+    # a front-facing triangle whose interpolated normal faces away from the viewer
+    n = np.array([[0.0, -0.2, -1.0]])
+    eye = np.array([0.0, 0.0, 5.0])
+    by_nv, _, _ = surface_frame(np.zeros((1, 3)), n, eye=eye, two_sided=True)
+    by_face, _, _ = surface_frame(
+        np.zeros((1, 3)), n, eye=eye, two_sided=True, front_facing=np.array([True])
+    )
+    assert by_nv[0, 2] > 0 > by_face[0, 2]
