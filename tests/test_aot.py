@@ -129,6 +129,17 @@ def test_ray_queries_are_numbas_to_the_bit(monkeypatch):
     assert 0 < (fast.prim >= 0).mean() < 1 and 0 < fast_any.mean() < 1
 
 
+def _heavy_modules_loaded(script: str) -> str:
+    """Run ``script`` in a new process (the kernels as installed: no ``VISLIGHT_KERNELS``)
+    and give its last line: the heavy modules it printed as loaded."""
+    env = {k: v for k, v in os.environ.items() if k != "VISLIGHT_KERNELS"}
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip().splitlines()[-1]
+
+
 def test_a_shadowed_figure_loads_no_numba(tmp_path):
     """A new process's first shadowed figure of the shader backend imports neither numba
     nor the whole of VTK (docs/performance.md, "Start-up")."""
@@ -141,12 +152,7 @@ def test_a_shadowed_figure_loads_no_numba(tmp_path):
         "assert img.min() < 60 < img.max(), 'a shadow on a lit floor'\n"
         "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
     )
-    env = {k: v for k, v in os.environ.items() if k != "VISLIGHT_KERNELS"}
-    out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
-    )
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip().splitlines()[-1] == "[]"
+    assert _heavy_modules_loaded(script) == "[]"
 
 
 @pytest.mark.parametrize("kind", ["point", "distant"])
@@ -278,12 +284,7 @@ def test_a_raytraced_figure_loads_no_numba():
         "assert img.min() < 0.2 < 0.5 < img.max(), 'a shadow on a lit floor'\n"
         "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
     )
-    env = {k: v for k, v in os.environ.items() if k != "VISLIGHT_KERNELS"}
-    out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=300
-    )
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip().splitlines()[-1] == "[]"
+    assert _heavy_modules_loaded(script) == "[]"
 
 
 def _wavefront_scene():

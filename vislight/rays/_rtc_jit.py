@@ -75,41 +75,6 @@ _occluded1 = types.ExternalFunction("rtcOccluded1", _SIG1)
 
 
 @intrinsic
-def _store_mask(typingctx, ray, value):  # noqa: ANN001, ANN202, ARG001
-    """Write ``value`` into the ``mask`` word of the RTCRay at address ``ray``."""
-
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202, ARG001
-        i32 = ir.IntType(32)
-        at = builder.add(context.cast(builder, args[0], signature.args[0], types.intp),
-                         ir.Constant(context.get_value_type(types.intp), 4 * _MASK))  # fmt: skip
-        word = context.cast(builder, args[1], signature.args[1], types.uint32)
-        builder.store(word, builder.inttoptr(at, i32.as_pointer()))
-        return context.get_dummy_value()
-
-    return types.void(ray, value), codegen
-
-
-@njit(cache=True, inline="always")
-def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
-    """``rtcOccluded1(scene, ray, args)`` as a shadow ray, for numba kernels (addresses
-    as integers): the ray's mask is set to :data:`.rtc.MASK_SHADOW` first, so that objects
-    that cast no shadow are passed through. Every occlusion query of vislight is a
-    shadow ray (the shader's and the ray tracer's)."""
-    _store_mask(ray, MASK_SHADOW)
-    _occluded1(scene, ray, args)
-
-
-_SIGN = types.void(types.intp, types.intp, types.intp, types.intp)
-#: ``rtcIntersect4/8/16(valid, scene, rayhit, args)`` for numba kernels (addresses).
-intersect4 = types.ExternalFunction("rtcIntersect4", _SIGN)
-intersect8 = types.ExternalFunction("rtcIntersect8", _SIGN)
-intersect16 = types.ExternalFunction("rtcIntersect16", _SIGN)
-_occluded4 = types.ExternalFunction("rtcOccluded4", _SIGN)
-_occluded8 = types.ExternalFunction("rtcOccluded8", _SIGN)
-_occluded16 = types.ExternalFunction("rtcOccluded16", _SIGN)
-
-
-@intrinsic
 def _store_word(typingctx, at, value):  # noqa: ANN001, ANN202, ARG001
     """Write ``value`` as a uint32 at address ``at``."""
 
@@ -121,6 +86,26 @@ def _store_word(typingctx, at, value):  # noqa: ANN001, ANN202, ARG001
         return context.get_dummy_value()
 
     return types.void(at, value), codegen
+
+
+@njit(cache=True, inline="always")
+def occluded1(scene, ray, args):  # noqa: ANN001, ANN201
+    """``rtcOccluded1(scene, ray, args)`` as a shadow ray, for numba kernels (addresses
+    as integers): the ray's mask is set to :data:`.rtc.MASK_SHADOW` first, so that objects
+    that cast no shadow are passed through. Every occlusion query of vislight is a
+    shadow ray (the shader's and the ray tracer's)."""
+    _store_word(ray + 4 * _MASK, MASK_SHADOW)  # the RTCRay's mask word
+    _occluded1(scene, ray, args)
+
+
+_SIGN = types.void(types.intp, types.intp, types.intp, types.intp)
+#: ``rtcIntersect4/8/16(valid, scene, rayhit, args)`` for numba kernels (addresses).
+intersect4 = types.ExternalFunction("rtcIntersect4", _SIGN)
+intersect8 = types.ExternalFunction("rtcIntersect8", _SIGN)
+intersect16 = types.ExternalFunction("rtcIntersect16", _SIGN)
+_occluded4 = types.ExternalFunction("rtcOccluded4", _SIGN)
+_occluded8 = types.ExternalFunction("rtcOccluded8", _SIGN)
+_occluded16 = types.ExternalFunction("rtcOccluded16", _SIGN)
 
 
 @njit(cache=True, inline="always")

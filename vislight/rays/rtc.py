@@ -183,7 +183,7 @@ def query_arguments(coherent: bool) -> int:
     Where numba is loaded, :mod:`._rtc_jit` is imported here, before the kernel these
     arguments are for compiles: imported for the first time while numba compiles a
     kernel that calls ``rtc.occluded1`` (found through this module's ``__getattr__``),
-    it left the inlined function's names undefined (``NameError: _store_mask``).
+    it left the inlined function's names undefined (a ``NameError`` of its intrinsic).
     """
     if "llvmlite.binding" in sys.modules:
         if not abi._JIT_KNOWN:
