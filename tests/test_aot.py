@@ -236,6 +236,48 @@ def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, s
     assert 0.3 < fast.linear[..., 3].mean() < 1.0  # objects, and the background
 
 
+@pytest.mark.parametrize("parallel", [False, True])
+def test_one_pass_frame_of_scalar_colours_is_numbas_to_the_bit(monkeypatch, parallel):
+    """Scalar colours in the extension's one-pass frame (VTK's colour texture with below-,
+    above-range and NaN colours and a log scale, direct colours per point, colours per
+    cell, on a mirror sphere and under a mirror floor) equal numba's bit for bit."""
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)  # the extension, then numba
+    pl, lights = _traced_scene(parallel)
+    sphere = pv.Sphere(radius=0.45, center=(-1.2, -0.5, 0.2))
+    sphere["h"] = np.where(np.arange(sphere.n_points) % 13 == 0, np.nan, sphere.points[:, 2])
+    pl.add_mesh(sphere, scalars="h", clim=[0.0, 0.4], below_color="red", above_color="blue",
+                nan_color="magenta", smooth_shading=True, show_scalar_bar=False)  # fmt: skip
+    box = pv.Box(bounds=(-0.4, 0.4, 1.2, 2.0, -1.0, -0.2)).triangulate()
+    box.cell_data["c"] = np.arange(box.n_cells, dtype=float)
+    pl.add_mesh(box, scalars="c", cmap="plasma", show_scalar_bar=False)
+    wave = pv.Plane(center=(0, 0, 1.6), i_size=1.5, j_size=1.5, i_resolution=12, j_resolution=12)
+    wave["v"] = 10.0 ** (2 * (wave.points[:, 0] + 1))
+    pl.add_mesh(wave, scalars="v", log_scale=True, show_scalar_bar=False)
+    rgb = pv.Plane(center=(1.5, 1.5, 0.2), i_size=1.0, j_size=1.0)
+    rgb = rgb.rotate_x(60, point=(1.5, 1.5, 0.2))
+    rgb["rgb"] = (np.abs(rgb.points) * 300 % 255).astype(np.uint8)
+    pl.add_mesh(rgb, scalars="rgb", rgb=True)
+    from vislight.renderers.raytrace.frame import _color_mode
+
+    assert {_color_mode(m) for m in vl.Scene.from_plotter(pl).meshes} == {0, 1, 2, 3}
+    lighting = vl.Lighting(lights, model="blinn-phong")
+    ran = []
+    real_run = aot.run
+    monkeypatch.setattr(aot, "run", lambda name, *a: ran.append((name, real_run(name, *a)))
+                        or ran[-1][1])  # fmt: skip
+    kw = dict(max_depth=2, alpha=True, progress=False)
+    fast = vl.raytrace(pl, lighting, **kw)
+    assert ("trace_frame_run", True) in ran  # the extension traced it
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    slow = vl.raytrace(pl, lighting, **kw)
+    pl.close()
+    assert "frame" in fast.stats["seconds"] and "frame" in slow.stats["seconds"]
+    np.testing.assert_array_equal(fast.linear, slow.linear)
+    for key in ("rays", "shadow_skipped", "max_weight"):
+        assert fast.stats[key] == slow.stats[key], key
+    assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
+
+
 def test_face_normals_compiled_are_numpys_to_the_bit(monkeypatch):
     """Scene extraction's face normals: the extension's loop and the numpy columns give
     the same bits, degenerate (zero) and overflowing (NaN) triangles included."""

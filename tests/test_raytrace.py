@@ -1046,6 +1046,93 @@ def test_one_pass_frame_is_the_wavefront_image(monkeypatch, two_sided, parallel,
             assert res.stats[key] == want.stats[key], key
 
 
+def _scalar_colour_scene(parallel: bool):
+    """The one-pass frame's scalar colours: point scalars through VTK's colour texture
+    (a colormap with below-, above-range and NaN colours, on a smooth mirror sphere; a
+    log-scaled table), cell scalars, direct RGB colours per point and point scalars
+    coloured per vertex, on the mirror floor under the kernel scenes' lights."""
+    pl = plotter((64, 48), background=(0.1, 0.2, 0.3))
+    ball = pv.Sphere(theta_resolution=24, phi_resolution=24)
+    h = ball.points[:, 2].copy()
+    h[::17] = np.nan
+    ball["h"] = h
+    vl.set_material(
+        pl.add_mesh(ball, scalars="h", clim=[-0.3, 0.3], below_color="red", above_color="blue",
+                    nan_color="magenta", cmap="viridis", smooth_shading=True,
+                    show_scalar_bar=False),
+        vl.Material(0.2, 0.6, 0.4, 20, reflectivity=0.3),
+    )  # fmt: skip
+    box = pv.Box(bounds=(1.1, 2.1, -0.5, 0.5, -1.0, 0.0)).triangulate()
+    box.cell_data["c"] = np.arange(box.n_cells, dtype=float)
+    pl.add_mesh(box, scalars="c", cmap="plasma", show_scalar_bar=False)
+
+    def facing(center):  # a plane turned to the camera
+        plane = pv.Plane(center=center, i_size=1.0, j_size=1.0, i_resolution=6, j_resolution=6)
+        return plane.rotate_x(50, point=center)
+
+    log = facing((-1.4, 0.3, 0.0))
+    log["v"] = 10.0 ** (3 * (log.points[:, 0] + 1.9))
+    pl.add_mesh(log, scalars="v", log_scale=True, cmap="coolwarm", show_scalar_bar=False)
+    rgb = facing((0.3, 1.3, 0.6))
+    rgb["rgb"] = (np.abs(rgb.points) * 300 % 255).astype(np.uint8)
+    pl.add_mesh(rgb, scalars="rgb", rgb=True, smooth_shading=True)
+    tilt = facing((1.6, 1.3, 0.6))
+    tilt["x"] = tilt.points[:, 0]
+    pl.add_mesh(tilt, scalars="x", interpolate_before_map=False, show_scalar_bar=False)
+    lights = _floor_and_lights(pl, parallel)
+    return pl, vl.Lighting(lights, model="blinn-phong")
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_one_pass_frame_of_scalar_colours_is_the_wavefront_image(monkeypatch, parallel):
+    """Scalar colours in the one-pass frame (VTK's colour texture at the interpolated
+    coordinates, nearest, its below-, above-range and NaN texels and a log scale; colours
+    per point interpolated; colours per cell), primary and mirrored hits: the
+    wavefront's image bit for bit, on one thread and two, its numpy form's to 1e-12."""
+    import vislight.renderers.raytrace.options as tracer_module
+    from vislight.renderers.raytrace.frame import _color_mode
+
+    pl, lighting = _scalar_colour_scene(parallel)
+    meshes = vl.Scene.from_plotter(pl).meshes
+    assert {_color_mode(m) for m in meshes} == {0, 1, 2, 3}  # none left to the wavefront
+    kw = dict(max_depth=2, alpha=True)
+    runs = {}
+    for name, fused, numpy_form, threads in [
+        ("fused_1", True, "0", 1), ("fused_2", True, "0", 2),
+        ("wavefront", False, "0", 2), ("numpy", True, "1", 2),
+    ]:  # fmt: skip
+        monkeypatch.setattr(tracer_module, "FUSED", fused)
+        monkeypatch.setenv("VISLIGHT_NO_NUMBA", numpy_form)
+        runs[name] = vl.raytrace(pl, lighting, threads=threads, **kw)
+    pl.close()
+    assert "frame" in runs["fused_1"].stats["seconds"]  # the one pass traced it
+    assert "frame" not in runs["wavefront"].stats["seconds"]
+    want = runs["wavefront"]
+    assert want.stats["rays"]["reflection"] > 0 and want.stats["rays"]["shadow"] > 0
+    # the colours differ: red, blue and magenta texels and the tables' colours are seen
+    colours = np.unique(np.round(want.linear[..., :3].reshape(-1, 3), 2), axis=0)
+    assert colours.shape[0] > 500
+    for name in ("fused_1", "fused_2"):
+        np.testing.assert_array_equal(runs[name].linear, want.linear)
+    np.testing.assert_allclose(runs["numpy"].linear, want.linear, rtol=0, atol=1e-12)
+    for res in runs.values():
+        for key in ("rays", "shadow_skipped", "max_weight"):
+            assert res.stats[key] == want.stats[key], key
+
+
+def test_scalars_the_lookup_table_maps_at_each_hit_take_the_wavefront():
+    """Point scalars interpolated before mapping where VTK colours by no texture (the
+    lookup table's own call at each hit): the wavefront traces."""
+    from vislight.plots.scene import SceneMesh
+    from vislight.renderers.raytrace.frame import _color_mode
+
+    tri = (np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((3, 3)), np.zeros((1, 3)))
+    mesh = SceneMesh(*tri, vl.Material(), point_colors=np.zeros((3, 3)),
+                     point_scalars=np.zeros(3))  # fmt: skip
+    assert _color_mode(mesh) is None
+    assert _color_mode(SceneMesh(*tri, vl.Material(), cell_colors=np.zeros((1, 3)))) == 3
+
+
 def test_scenes_the_one_pass_frame_does_not_trace_take_the_wavefront():
     """Glass and translucency (several rays per path): the wavefront traces."""
     pl, lighting = _kernel_scene(False, False)  # a glass and a translucent mesh

@@ -391,13 +391,44 @@ def _nearest(scene, args, O, D, center, geom_base, PRIM, U, V, TF):  # noqa: E74
                 TF[i] = f[rtc._TFAR]
 
 
+@_jit(inline="always")
+def _hit_color(mode, t, ut, vt, tris, PCOL, CCOL, TEX, base, width, rows):  # pragma: no cover
+    """The scalar colour of a hit on triangle ``t`` at float32 barycentrics ``ut``, ``vt``,
+    as :meth:`.SurfaceShading._colors` gives it: ``mode`` 1 VTK's colour texture (its
+    ``width x rows`` texels from row ``base`` of ``TEX``) at the interpolated coordinates
+    ``(s, t)`` of ``PCOL``, nearest, clamped to the edge (:meth:`SceneMesh.colors_at`); 2
+    the colours per point ``PCOL`` interpolated, clipped to [0, 1]; 3 the triangle's
+    colour ``CCOL[t]``. The weights float32 ``1 - u - v``, ``u``, ``v`` and the sums in
+    float64 in numpy's order."""
+    if mode == 3:
+        return CCOL[t, 0], CCOL[t, 1], CCOL[t, 2]
+    a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+    w0 = np.float64(np.float32(1.0) - ut - vt)
+    wu, wv = np.float64(ut), np.float64(vt)
+    x0 = w0 * PCOL[a, 0] + wu * PCOL[b, 0] + wv * PCOL[c, 0]
+    x1 = w0 * PCOL[a, 1] + wu * PCOL[b, 1] + wv * PCOL[c, 1]
+    if mode == 2:
+        x2 = w0 * PCOL[a, 2] + wu * PCOL[b, 2] + wv * PCOL[c, 2]
+        return min(max(x0, 0.0), 1.0), min(max(x1, 0.0), 1.0), min(max(x2, 0.0), 1.0)
+    if x0 != x0:  # NaN coordinates (a scalar range of zero width): texel 0, as numpy's
+        x0 = 0.0
+    if x1 != x1:
+        x1 = 0.0
+    fi = np.floor(x0 * width)
+    fj = np.floor(x1 * rows)
+    fi = min(max(fi, 0.0), np.float64(width - 1))
+    fj = min(max(fj, 0.0), np.float64(rows - 1))
+    k = base + np.int64(fj) * width + np.int64(fi)
+    return TEX[k, 0], TEX[k, 1], TEX[k, 2]
+
+
 @_jit()
 def _frame_run(
     c, n, runs, K, one_off, one_bg, inf, r_first, t_cols, tiles, r_last, ph,
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half, parallel_cam,
     pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points, vnormals, fnormals,
-    tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps,
-    thr, max_depth, ACC, COV, TALLY, MAXW,
+    tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, PCOL, CCOL, TEX, blinn,
+    two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``, camera rays in packets
     of ``_PW x ph`` pixels."""
@@ -478,7 +509,11 @@ def _frame_run(
                         0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
                         escale0 if depth == 0 else 1.0, two_sided, ff,
                     )  # fmt: skip
-                    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], 1.0, 1.0, 1.0, LA[m])
+                    c0, c1, c2 = 1.0, 1.0, 1.0  # scalar colours: the rows are coefficients
+                    if OBJ[m, 3] != 0:
+                        c0, c1, c2 = _hit_color(OBJ[m, 3], t, ut, vt, tris, PCOL, CCOL, TEX,
+                                                OBJ[m, 4], OBJ[m, 5], OBJ[m, 6])  # fmt: skip
+                    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], c0, c1, c2, LA[m])
                     started = False
                     sx, sy, sz = px, py, pz
                     for k in range(K):
@@ -541,7 +576,7 @@ def _frame(
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half,
     parallel_cam, pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points,
     vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR,
-    blinn, two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
+    PCOL, CCOL, TEX, blinn, two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """The whole wavefront loop of :meth:`Tracer._trace` for one sample per pixel, one
     pixel at a time, with no arrays between the steps: the camera ray
@@ -561,13 +596,18 @@ def _frame(
     camera ray hits): objects (mesh ``m`` ends before triangle ``tri_ends[m]``: a search
     in a few numbers, not a gather from a table per triangle) are triangle meshes, opaque
     and lit, with
-    ``OBJ[m] = (smooth, terminator correction, mirror)``, ``OBJF[m] = (opacity,
+    ``OBJ[m] = (smooth, terminator correction, mirror, colour mode, texel base, texture
+    width, texture rows)``, ``OBJF[m] = (opacity,
     reflectivity, specular exponent)``, the material rows ``AMB``, ``DIF``, ``SPE``, the
     sum of the ambient rows ``LA`` and the packed lights ``LP`` with their rows ``LD``,
     ``LS`` (docs/model.md, "The colour of a point"); ``CAST[k]``: light ``k`` casts
-    shadows, ``FACTOR[m, k]`` its ``1 - s``. ``TALLY`` ``(runs, 4)``: camera rays, shadow
-    rays, points a casting light reaches that face away, mirror rays; ``MAXW[run, d]``
-    the largest path weight at depth ``d`` (-1: none).
+    shadows, ``FACTOR[m, k]`` its ``1 - s``. Scalar colours (colour mode not 0: the
+    colour of :func:`_hit_color` multiplies the rows ``AMB``, ``DIF``, then the material's
+    coefficients): ``PCOL`` per point (of every mesh; empty where none needs it) the
+    colour or VTK's colour texture coordinates, ``CCOL`` per triangle the colour,
+    ``TEX`` the colour textures' texels (RGB), row by row. ``TALLY`` ``(runs, 4)``:
+    camera rays, shadow rays, points a casting light reaches that face away, mirror
+    rays; ``MAXW[run, d]`` the largest path weight at depth ``d`` (-1: none).
     """
     n = ACC.shape[0]
     runs = TALLY.shape[0]
@@ -587,8 +627,8 @@ def _frame(
             _PH, scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off,
             tan_half, parallel_cam, pscale, V0, eye_mode0, escale0, bg, center,
             geom_base, tris, points, vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF,
-            SPE, LA, LP, LD, LS, CAST, FACTOR, blinn, two_sided, eps, thr, max_depth,
-            ACC, COV, TALLY, MAXW,
+            SPE, LA, LP, LD, LS, CAST, FACTOR, PCOL, CCOL, TEX, blinn, two_sided, eps, thr,
+            max_depth, ACC, COV, TALLY, MAXW,
         )  # fmt: skip
 
 
