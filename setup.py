@@ -149,6 +149,20 @@ class BuildKernels(build_ext):
             with open(stamp, "w") as fh:
                 fh.write(key)
 
+    def _built(self) -> None:
+        """Only the extensions built: one this step could not compile (or was told to skip)
+        is left out of what is copied and installed, not an error."""
+        self.extensions = [
+            e for e in self.extensions if os.path.exists(self.get_ext_fullpath(e.name))
+        ]
+
+    def copy_extensions_to_source(self) -> None:  # an editable install
+        self._built()
+        super().copy_extensions_to_source()
+
+    def get_outputs(self) -> list[str]:
+        return [p for p in super().get_outputs() if os.path.exists(p)]
+
 
 setup(
     ext_modules=[Extension("vislight.rays._aot", sources=[])],
