@@ -138,8 +138,10 @@ class BuildKernels(build_ext):
         try:
             seconds = compile_kernels(target)
         except Exception as exc:  # no compiler, no numba: numba compiles on first use
-            if os.environ.get("VISLIGHT_REQUIRE_AOT"):
-                raise
+            if os.environ.get("VISLIGHT_REQUIRE_AOT"):  # not swallowed as an optional's error
+                raise RuntimeError(
+                    f"VISLIGHT_REQUIRE_AOT=1: kernels not compiled ({exc!r})"
+                ) from exc
             print(f"vislight: kernels not compiled ahead of time ({exc!r}); numba will "
                   "compile them on first use", file=sys.stderr)  # fmt: skip
             return
@@ -149,22 +151,10 @@ class BuildKernels(build_ext):
             with open(stamp, "w") as fh:
                 fh.write(key)
 
-    def _built(self) -> None:
-        """Only the extensions built: one this step could not compile (or was told to skip)
-        is left out of what is copied and installed, not an error."""
-        self.extensions = [
-            e for e in self.extensions if os.path.exists(self.get_ext_fullpath(e.name))
-        ]
-
-    def copy_extensions_to_source(self) -> None:  # an editable install
-        self._built()
-        super().copy_extensions_to_source()
-
-    def get_outputs(self) -> list[str]:
-        return [p for p in super().get_outputs() if os.path.exists(p)]
-
 
 setup(
-    ext_modules=[Extension("vislight.rays._aot", sources=[])],
+    # optional: an extension this step could not compile (no compiler, no numba) is left
+    # out of what an editable install copies, not an error (numba compiles on first use)
+    ext_modules=[Extension("vislight.rays._aot", sources=[], optional=True)],
     cmdclass={"build_ext": BuildKernels},
 )
