@@ -89,8 +89,7 @@ def compile_kernels(target: str) -> float:
 def build_key() -> str:
     """What the extension is built from: the digest of the kernels' sources, this file,
     numba's and Python's versions and the machine. An extension already built with the
-    same key is kept (a second ``pip install -e .``, as ``.ci/run`` makes for the docs,
-    compiles nothing)."""
+    same key is kept (a second ``pip install -e .`` of the same tree compiles nothing)."""
     import hashlib
     import platform
 
