@@ -4,9 +4,11 @@ new lights builds no new BVH, and its image is the one a fresh build gives."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import pyvista as pv
 
 import vislight as vl
+from vislight.plots.scene import SceneMesh
 from vislight.rays import embree
 
 
@@ -49,6 +51,73 @@ def test_changed_triangles_build_a_new_bvh():
     pl.add_mesh(pv.Cube(center=(1.2, 0, 0), x_length=0.3, y_length=0.3, z_length=0.3))
     vl.raytrace(pl, lighting, max_depth=0)
     assert len(embree.GEOMETRY_CACHE) == 2  # the old and the new triangles
+
+
+def _counting_builds(monkeypatch) -> list:
+    built: list = []
+    real = embree.Geometry.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(1)
+        real(self, *args, **kwargs)
+
+    monkeypatch.setattr(embree.Geometry, "__init__", counting)
+    return built
+
+
+def _scene_mesh(**changes) -> SceneMesh:
+    sphere = pv.Sphere(theta_resolution=60, phi_resolution=60).compute_normals()
+    arrays = {
+        "points": np.array(sphere.points, float),
+        "triangles": sphere.faces.reshape(-1, 4)[:, 1:].astype(np.int64),
+        "normals": np.array(sphere.point_data["Normals"], float),
+        "face_normals": np.array(sphere.cell_data["Normals"], float),
+    }
+    for name, (index, value) in changes.items():
+        arrays[name].reshape(-1)[index] = value
+    return SceneMesh(material=vl.Material(), **arrays)
+
+
+@pytest.mark.parametrize("name", ["points", "triangles", "normals", "face_normals"])
+def test_an_array_changed_between_the_sampled_values_builds_a_new_bvh(monkeypatch, name):
+    # the cache's key samples a few hundred values of each array; a change anywhere else
+    # is found by comparing the arrays themselves
+    embree.GEOMETRY_CACHE.clear()
+    built = _counting_builds(monkeypatch)
+    first = embree.shared_geometry([_scene_mesh()])
+    again = embree.shared_geometry([_scene_mesh()])
+    assert len(built) == 1 and again.scene is first.scene  # the same bits: reused
+    size = getattr(
+        first,
+        {"normals": "vnormals", "face_normals": "fnormals", "triangles": "tris"}.get(name, name),
+    )
+    step = size.size // embree._KEY_SAMPLES
+    assert step > 2  # flat index 1 is not sampled
+    value = 5 if name == "triangles" else 0.123
+    changed = embree.shared_geometry([_scene_mesh(**{name: (1, value)})])
+    assert len(built) == 2 and changed.scene is not first.scene
+    embree.shared_geometry([_scene_mesh(**{name: (1, value)})])
+    assert len(built) == 2  # and that one is reused in turn
+
+
+def test_the_same_bits_tell_minus_zero_and_nan_apart():
+    a = np.array([0.0, 1.0, np.nan])
+    assert embree._same_bits(a, a.copy())
+    assert not embree._same_bits(a, np.array([-0.0, 1.0, np.nan]))
+    assert not embree._same_bits(a, a.astype(np.float32))
+    assert not embree._same_bits(a[:2], a)
+
+
+def test_flat_shading_toggled_builds_a_new_bvh(monkeypatch):
+    embree.GEOMETRY_CACHE.clear()
+    built = _counting_builds(monkeypatch)
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    actor = pl.add_mesh(pv.Sphere(), smooth_shading=True)
+    lighting = vl.Lighting([vl.PointLight((2, -2, 3))])
+    vl.raytrace(pl, lighting, max_depth=0)
+    actor.prop.interpolation = "flat"
+    vl.raytrace(pl, lighting, max_depth=0)
+    assert len(built) == 2
 
 
 def _gl_renders(pl: pv.Plotter) -> list:

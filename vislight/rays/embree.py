@@ -352,37 +352,104 @@ def shared_geometry(
     """:class:`Geometry` of a scene, reused from :data:`GEOMETRY_CACHE` when it is on.
 
     Only triangle meshes are kept (points and tubes are built each time: camera-facing
-    discs depend on the camera). The key is a digest of what the geometry is built
-    from (points, triangles, vertex and face normals, flat shading of every mesh); a
-    reused geometry is a shallow copy holding the new ``meshes`` (their materials and
-    colours). Hashing costs about a tenth of a build.
+    discs depend on the camera). A cached geometry is found by a cheap key
+    (:func:`_geometry_key`) and reused only where its arrays hold the same bits as the
+    meshes' points, triangles, vertex and face normals, with the same flat shading and
+    shadow casting (:func:`_built_from`); a reused geometry is a shallow copy holding the
+    new ``meshes`` (their materials and colours).
     """
     if GEOMETRY_CACHE is None or points or tubes:
         return Geometry(meshes, points, tubes, disc_normals=disc_normals)
-    h = hashlib.blake2b(digest_size=20)
-    for m in meshes:
-        for a in (m.points, m.triangles, m.normals, m.face_normals):
-            arr = np.ascontiguousarray(a)
-            h.update(f"{arr.dtype.str}{arr.shape}".encode())
-            h.update(arr.tobytes())
-        h.update(b"flat" if m.flat else b"smooth")
-        h.update(b"casts" if getattr(m, "casts_shadows", True) else b"passes")
-    key = h.hexdigest()
+    key = _geometry_key(meshes)
     cache = GEOMETRY_CACHE
     with _CACHE_LOCK:
         geo = cache.get(key)
         if geo is not None:
             cache.move_to_end(key)
-    if geo is None:
+    if geo is None or not _built_from(geo, meshes):
         geo = Geometry(meshes)
         with _CACHE_LOCK:
             cache[key] = geo
+            cache.move_to_end(key)
             while len(cache) > GEOMETRY_CACHE_SIZE:
                 cache.popitem(last=False)
         return geo
     out = copy.copy(geo)
     out.meshes = list(meshes)  # a mesh-only geometry: its meshes are all it holds
     return out
+
+
+#: Values of each array sampled for :func:`_geometry_key` (at most; evenly spaced).
+_KEY_SAMPLES = 256
+
+
+def _geometry_arrays(m: SceneMesh) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    return (m.points, m.triangles, m.normals, m.face_normals)
+
+
+def _geometry_key(meshes: Sequence[SceneMesh]) -> str:
+    """A digest of what a mesh-only :class:`Geometry` is built from that is cheap to take:
+    each array's dtype and shape and a few hundred of its values, the flat shading and
+    the shadow casting of every mesh. Geometries that differ elsewhere share a key;
+    :func:`_built_from` tells them apart."""
+    h = hashlib.blake2b(digest_size=20)
+    for m in meshes:
+        for a in _geometry_arrays(m):
+            arr = np.asarray(a)
+            h.update(f"{arr.dtype.str}{arr.shape}".encode())
+            flat = arr.reshape(-1)
+            step = max(1, flat.size // _KEY_SAMPLES)
+            h.update(np.ascontiguousarray(flat[::step]))
+        h.update(b"flat" if m.flat else b"smooth")
+        h.update(b"casts" if getattr(m, "casts_shadows", True) else b"passes")
+    return h.hexdigest()
+
+
+def _same_bits(a: NDArray, b: NDArray) -> bool:
+    """``a`` and ``b`` hold the same values bit for bit (-0.0 is not 0.0, NaN is NaN)."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    if a.dtype != b.dtype or a.shape != b.shape:
+        return False
+    if a.dtype.kind in "fc" and a.dtype.itemsize in (4, 8):
+        as_int = np.dtype(f"u{a.dtype.itemsize}")
+        return bool(
+            np.array_equal(
+                np.ascontiguousarray(a).view(as_int), np.ascontiguousarray(b).view(as_int)
+            )
+        )
+    return bool(np.array_equal(a, b))
+
+
+def _built_from(geo: Geometry, meshes: Sequence[SceneMesh]) -> bool:
+    """Whether ``geo`` (mesh-only) is what :class:`Geometry` would build of ``meshes``: as
+    many meshes, each one's points, triangles, vertex and face normals
+    the same bits as the parts of ``geo``'s joined arrays, the same flat shading and
+    shadow casting. A comparison of the arrays, not a digest of them: several times
+    cheaper than hashing every byte (a 318k-triangle scene: 2 ms against 21-31 ms), and
+    exact."""
+    old = geo.meshes
+    if len(old) != len(meshes) or geo.n_meshes != len(meshes):
+        return False
+    po, to = geo.point_offsets, geo.tri_offsets
+    for i, m in enumerate(meshes):
+        was = old[i]
+        if bool(m.flat) != bool(was.flat):
+            return False
+        if getattr(m, "casts_shadows", True) != getattr(was, "casts_shadows", True):
+            return False
+        p0, p1, t0, t1 = int(po[i]), int(po[i + 1]), int(to[i]), int(to[i + 1])
+        tris = np.asarray(m.triangles)
+        held = geo.tris[t0:t1] if p0 == 0 else geo.tris[t0:t1] - p0
+        if tris.shape != held.shape or not np.array_equal(held, tris):
+            return False
+        if not (
+            _same_bits(geo.points[p0:p1], m.points)
+            and _same_bits(geo.vnormals[p0:p1], m.normals)
+            and _same_bits(geo.fnormals[t0:t1], m.face_normals)
+        ):
+            return False
+    return True
 
 
 def _planar(mesh: SceneMesh, tol: float) -> bool:
