@@ -391,17 +391,31 @@ def test_scalar_colors_through_the_lookup_table():
     order = np.argsort(mesh.point_scalars)
     s = np.interp(x.ravel(), mesh.point_scalars[order], mesh.color_tcoords[order, 0])
     tex = mesh.color_texture
-    texel = tex[0, np.clip(np.floor(s * tex.shape[1]).astype(int), 0, tex.shape[1] - 1), :3]
+    last = tex.shape[1] - 1
+    texel = tex[0, np.clip(np.floor(s * tex.shape[1]).astype(int), 0, last), :3]
     # the texel is the table's colour of x but where x lies on a texel's edge
     assert np.mean(np.abs(texel - colors).max(1) < 1e-9) > 0.85
-    colors = texel
     p = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
     n = np.tile([0, 0, 1.0], (x.size, 1))
-    ref = vl.shade(p, n, None, [light], mat, view_direction=(0, 0, -1), colors=colors)
-    diff = np.abs(res.linear.reshape(-1, 3) - ref).max(1)
-    # float32 barycentrics move a few scalars across one of the table's 256 bins.
-    assert np.mean(diff < 2e-6) > 0.99
-    assert diff.max() < 0.01
+
+    def shaded(texels):
+        return vl.shade(p, n, None, [light], mat, view_direction=(0, 0, -1), colors=texels)
+
+    traced = res.linear.reshape(-1, 3)
+    # Pixels whose texture coordinate lies on a texel's edge (here every fifth column
+    # meets one to float32's precision) take either texel: float32 barycentrics round
+    # them one way or the other, and which way depends on Embree's ISA (AVX2, AVX-512).
+    lo = np.clip(np.floor(s * tex.shape[1] - 1e-4).astype(int), 0, last)
+    hi = np.clip(np.floor(s * tex.shape[1] + 1e-4).astype(int), 0, last)
+    edge = lo != hi
+    assert 0 < edge.mean() < 0.25
+    diff = np.abs(traced - shaded(texel)).max(1)
+    assert diff[~edge].max() < 2e-6
+    either = np.minimum(
+        np.abs(traced - shaded(tex[0, lo, :3])).max(1),
+        np.abs(traced - shaded(tex[0, hi, :3])).max(1),
+    )
+    assert either[edge].max() < 2e-6
 
 
 def test_actor_matrix_is_applied():

@@ -37,7 +37,7 @@ Examples
 >>> o = np.array([[0.2, 0.2, 1.0], [2.0, 2.0, 1.0]], np.float32)
 >>> d = np.array([[0, 0, -1.0], [0, 0, -1.0]], np.float32)
 >>> hits = rtc.nearest(scene, o, d, np.full(2, np.inf, np.float32))
->>> hits.prim.tolist(), hits.tfar[:1].tolist()
+>>> hits.prim.tolist(), hits.tfar[:1].round(6).tolist()  # float32: the ISA's last bit
 ([0, -1], [1.0])
 >>> rtc.occluded(scene, o, d, np.full(2, 10.0, np.float32)).tolist()
 [True, False]
