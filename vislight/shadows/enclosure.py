@@ -104,7 +104,12 @@ def encloses(points: ArrayLike, triangles: ArrayLike, q: ArrayLike) -> bool:
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     p = np.asarray(points, dtype=np.float64)
     qq = np.asarray(q, dtype=np.float64)
-    if t.shape[0] == 0 or (qq < p.min(0)).any() or (qq > p.max(0)).any():
+    if t.shape[0] == 0:
+        return False
+    # column by column: numpy's reduction across rows of 3 is several times slower
+    lo = np.array([p[:, k].min() for k in range(p.shape[1])])
+    hi = np.array([p[:, k].max() for k in range(p.shape[1])])
+    if (qq < lo).any() or (qq > hi).any():
         return False  # outside the box: outside the surface (the cheap test first)
     if t.shape[0] > MAX_TRIANGLES or not closed(t):
         return False
