@@ -422,40 +422,6 @@ def _hit_color(mode, t, ut, vt, tris, PCOL, CCOL, TEX, base, width, rows):  # pr
     return TEX[k, 0], TEX[k, 1], TEX[k, 2]
 
 
-@_jit(inline="always")
-def _lit_hit(
-    t, ut, vt, dx, dy, dz, camera, tris, points, vnormals, fnormals, tri_ends, OBJ, P1, N1,
-    V1, V0, eye_mode0, escale0, two_sided, ff, PCOL, CCOL, TEX, AMB, DIF, LA,
-):  # pragma: no cover  # fmt: skip
-    """A hit on triangle ``t`` at float32 barycentrics ``ut``, ``vt`` of a ray of direction
-    ``d`` (``camera``: a camera ray): its mesh ``m``, the hit data (:func:`_surface`), the
-    light kernel's frame there (:func:`vislight.kernel.compiled.frame`) and where the
-    colour's sum starts (:func:`vislight.kernel.compiled.ambient`, with the scalar colour
-    of :func:`_hit_color`)."""
-    m = np.searchsorted(tri_ends, t, side="right")
-    px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
-        t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals, OBJ[m, 0] != 0
-    )
-    P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
-    N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
-    # the viewer: the eye (or the view direction) for camera rays, as the reference; the
-    # ray's own origin (v = -d) for the others
-    if not camera:
-        V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
-    ff[0] = 1 if dx * gx + dy * gy + dz * gz < 0.0 else 0
-    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
-        0, P1, N1, V0 if camera else V1, eye_mode0 and camera, escale0 if camera else 1.0,
-        two_sided, ff,
-    )  # fmt: skip
-    c0, c1, c2 = 1.0, 1.0, 1.0  # scalar colours: the rows are coefficients
-    if OBJ[m, 3] != 0:
-        c0, c1, c2 = _hit_color(OBJ[m, 3], t, ut, vt, tris, PCOL, CCOL, TEX, OBJ[m, 4],
-                                OBJ[m, 5], OBJ[m, 6])  # fmt: skip
-    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], c0, c1, c2, LA[m])
-    return (m, px, py, pz, qx, qy, qz, gx, gy, gz, ps, nx, ny, nz, n_ok, vx, vy, vz, r0, g0,
-            b0, dr, dg, db)  # fmt: skip
-
-
 @_jit()
 def _frame_run(
     c, n, runs, K, one_off, one_bg, inf, r_first, t_cols, tiles, r_last, ph,
@@ -465,26 +431,13 @@ def _frame_run(
     two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``, camera rays in packets
-    of ``_PW x ph`` pixels and, per casting light, their shadow rays in packets of the same
-    pixels; the mirror rays after them one at a time."""
+    of ``_PW x ph`` pixels."""
     f, fu, addr = rtc.single()
-    width = _PW * ph
-    pf, pu, paddr, pv, pvaddr = rtc.packet(width)
-    sf, su, saddr, sv, svaddr = rtc.packet(width)  # one light's shadow rays of the packet
+    pf, pu, paddr, pv, pvaddr = rtc.packet(_PW * ph)
     ff = np.zeros(1, np.uint8)  # the hit's face front-facing to its ray (gl_FrontFacing)
     P1 = np.empty((1, 3))
     N1 = np.empty((1, 3))
     V1 = np.empty((1, 3))
-    # the packet's camera hits, kept between casting their shadow rays and shading them:
-    # triangle (-1: the background) and mesh, barycentrics, ray direction and the hit's
-    # data, per light the light kernel's result, its shadow ray and whether it is blocked
-    HIT = np.empty((width, 2), np.int64)
-    UV = np.empty((width, 2), np.float32)
-    ST = np.empty((width, 26))
-    RK = np.empty((width, max(K, 1), 10))
-    SR = np.empty((width, max(K, 1), 7), np.float32)
-    HAS = np.zeros((width, max(K, 1)), np.bool_)
-    BLK = np.zeros((width, max(K, 1)), np.bool_)
     n_cam = 0
     n_shadow = 0
     skipped = 0
@@ -500,195 +453,98 @@ def _frame_run(
                 continue
             _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, right, up,
                            fwd, w, h, tan_half, parallel_cam, pscale, center, inf)  # fmt: skip
-            rtc.intersect_packet(width, pvaddr, scene, paddr, coherent)
-            # 1. each lane's camera hit, as the ray alone has it, and its shadow rays
-            for lane in range(width):
-                HIT[lane, 0] = -1
+            rtc.intersect_packet(_PW * ph, pvaddr, scene, paddr, coherent)
+            for lane in range(_PW * ph):
                 if pv[lane] == 0:
                     continue
                 row = row1 + lane // _PW
                 col = col1 + lane % _PW
-                j = row * w + col - first
+                pix = row * w + col
+                j = pix - first
                 k0 = 0 if one_off else j
                 ox, oy, oz, dx, dy, dz = _pixel_ray(
                     pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
                     parallel_cam, pscale,
                 )  # fmt: skip
-                rtc.set_single(
-                    f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
-                    np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
-                    np.float32(dz), inf,
-                )  # fmt: skip
-                rtc.lane_hit(pf, pu, width, lane, inf, f, fu, addr, scene, coherent)
-                g = fu[rtc._GEOM]
-                ST[lane, 0], ST[lane, 1], ST[lane, 2] = dx, dy, dz
-                if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
-                    continue
-                t = geom_base[g] + fu[rtc._PRIM]
-                ut = f[rtc._U]
-                vt = f[rtc._V]
-                (m, px, py, pz, qx, qy, qz, gx, gy, gz, ps, nx, ny, nz, n_ok, vx, vy, vz, r0,
-                 g0, b0, dr, dg, db) = _lit_hit(
-                    t, ut, vt, dx, dy, dz, True, tris, points, vnormals, fnormals, tri_ends,
-                    OBJ, P1, N1, V1, V0, eye_mode0, escale0, two_sided, ff, PCOL, CCOL, TEX,
-                    AMB, DIF, LA,
-                )  # fmt: skip
-                HIT[lane, 0] = t
-                HIT[lane, 1] = m
-                UV[lane, 0] = ut
-                UV[lane, 1] = vt
-                ST[lane, 3], ST[lane, 4], ST[lane, 5] = px, py, pz
-                ST[lane, 6], ST[lane, 7], ST[lane, 8] = qx, qy, qz
-                ST[lane, 9], ST[lane, 10], ST[lane, 11] = gx, gy, gz
-                ST[lane, 12], ST[lane, 13], ST[lane, 14], ST[lane, 15] = ps, nx, ny, nz
-                ST[lane, 16] = 1.0 if n_ok else 0.0
-                ST[lane, 17], ST[lane, 18], ST[lane, 19] = vx, vy, vz
-                ST[lane, 20], ST[lane, 21], ST[lane, 22] = r0, g0, b0
-                ST[lane, 23], ST[lane, 24], ST[lane, 25] = dr, dg, db
-                started = False
-                sx, sy, sz = px, py, pz
-                for k in range(K):
-                    r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz,
-                               blinn, OBJF[m, 2], False)  # fmt: skip
-                    RK[lane, k, 4], RK[lane, k, 5], RK[lane, k, 6] = r[4], r[5], r[6]
-                    RK[lane, k, 7] = 1.0 if r[7] else 0.0
-                    RK[lane, k, 8] = 1.0 if r[8] else 0.0
-                    RK[lane, k, 9] = r[9]  # what add_light reads, and front and reach
-                    HAS[lane, k] = False
-                    if CAST[k] and r[8]:
-                        if not started:
-                            if OBJ[m, 1]:
-                                sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx, qy, qz, t,
-                                                       ut, vt, tris, points, vnormals)  # fmt: skip
-                            started = True
-                        s0, s1, s2, e0, e1, e2, tfar = _ray(
-                            LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy, gz, eps,
-                            OBJ[m, 1] != 0,
-                        )  # fmt: skip
-                        SR[lane, k, 0], SR[lane, k, 1], SR[lane, k, 2] = s0, s1, s2
-                        SR[lane, k, 3], SR[lane, k, 4], SR[lane, k, 5] = e0, e1, e2
-                        SR[lane, k, 6] = tfar
-                        HAS[lane, k] = True
-            for k in range(K):  # each casting light's shadow rays as one packet
-                if not CAST[k]:
-                    continue
-                rtc.clear_lanes(sv)
-                cast = 0
-                for lane in range(width):
-                    if HIT[lane, 0] >= 0 and HAS[lane, k]:
-                        rtc.set_lane(sf, su, sv, width, lane, SR[lane, k, 0], SR[lane, k, 1],
-                                     SR[lane, k, 2], SR[lane, k, 3], SR[lane, k, 4],
-                                     SR[lane, k, 5], SR[lane, k, 6])  # fmt: skip
-                        cast += 1
-                if cast > 0:
-                    rtc.occluded_packet(width, svaddr, scene, saddr, coherent)
-                for lane in range(width):
-                    BLK[lane, k] = sv[lane] != 0 and sf[rtc._TFAR * width + lane] < 0.0
-            # 2. each lane shaded and summed, then its mirror rays one at a time
-            for lane in range(width):
-                if pv[lane] == 0:
-                    continue
-                row = row1 + lane // _PW
-                col = col1 + lane % _PW
-                j = row * w + col - first
                 n_cam += 1
                 kb = 0 if one_bg else j
                 cr, cg, cb = 0.0, 0.0, 0.0
                 wgt = 1.0
                 depth = 0
-                ox, oy, oz = 0.0, 0.0, 0.0  # a mirror ray's origin (after the camera ray)
-                dx, dy, dz = ST[lane, 0], ST[lane, 1], ST[lane, 2]
-                t = HIT[lane, 0]
                 while True:
-                    if depth == 0:
-                        if t < 0:  # the background (docs/model.md, "Depth")
-                            fw = 1.0 * wgt
-                            cr += fw * bg[kb, 0]
-                            cg += fw * bg[kb, 1]
-                            cb += fw * bg[kb, 2]
-                            break
-                        COV[j] += 1.0
-                        m = HIT[lane, 1]
-                        ut = UV[lane, 0]
-                        vt = UV[lane, 1]
-                        px, py, pz = ST[lane, 3], ST[lane, 4], ST[lane, 5]
-                        qx, qy, qz = ST[lane, 6], ST[lane, 7], ST[lane, 8]
-                        gx, gy, gz = ST[lane, 9], ST[lane, 10], ST[lane, 11]
-                        ps, nx, ny, nz = ST[lane, 12], ST[lane, 13], ST[lane, 14], ST[lane, 15]
-                        n_ok = ST[lane, 16] != 0.0
-                        vx, vy, vz = ST[lane, 17], ST[lane, 18], ST[lane, 19]
-                        r0, g0, b0 = ST[lane, 20], ST[lane, 21], ST[lane, 22]
-                        dr, dg, db = ST[lane, 23], ST[lane, 24], ST[lane, 25]
-                        for k in range(K):
-                            rk = RK[lane, k]
-                            vk = 1.0
-                            if CAST[k]:
-                                if rk[8] != 0.0:
-                                    if BLK[lane, k]:  # -inf: occluded
-                                        vk = FACTOR[m, k]
-                                    n_shadow += 1
-                                elif rk[7] != 0.0:  # reached before attenuation and the cone
-                                    rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx,
-                                                vy, vz, False, 0.0, True)  # fmt: skip
-                                    if rf[7]:
-                                        skipped += 1
-                            if rk[8] != 0.0:
-                                r0, g0, b0 = lj.add_light(rk, vk, dr, dg, db, SPE[m], LD[m, k],
-                                                          LS[m, k], r0, g0, b0)  # fmt: skip
+                    rtc.set_single(
+                        f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
+                        np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
+                        np.float32(dz), inf,
+                    )  # fmt: skip
+                    if depth == 0:  # the camera ray: its lane's hit, as the ray alone has it
+                        rtc.lane_hit(pf, pu, _PW * ph, lane, inf, f, fu, addr, scene, coherent)
                     else:
-                        rtc.set_single(
-                            f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
-                            np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
-                            np.float32(dz), inf,
-                        )  # fmt: skip
                         rtc.intersect1(scene, addr, incoherent)
-                        g = fu[rtc._GEOM]
-                        if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
-                            fw = 1.0 * wgt
-                            cr += fw * bg[kb, 0]
-                            cg += fw * bg[kb, 1]
-                            cb += fw * bg[kb, 2]
-                            break
-                        t = geom_base[g] + fu[rtc._PRIM]
-                        ut = f[rtc._U]
-                        vt = f[rtc._V]
-                        (m, px, py, pz, qx, qy, qz, gx, gy, gz, ps, nx, ny, nz, n_ok, vx, vy,
-                         vz, r0, g0, b0, dr, dg, db) = _lit_hit(
-                            t, ut, vt, dx, dy, dz, False, tris, points, vnormals, fnormals,
-                            tri_ends, OBJ, P1, N1, V1, V0, eye_mode0, escale0, two_sided, ff,
-                            PCOL, CCOL, TEX, AMB, DIF, LA,
-                        )  # fmt: skip
-                        started = False
-                        sx, sy, sz = px, py, pz
-                        for k in range(K):
-                            r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz,
-                                       blinn, OBJF[m, 2], False)  # fmt: skip
-                            vk = 1.0
-                            if CAST[k]:
-                                if r[8]:
-                                    if not started:
-                                        if OBJ[m, 1]:
-                                            sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx,
-                                                                   qy, qz, t, ut, vt, tris,
-                                                                   points, vnormals)  # fmt: skip
-                                        started = True
-                                    s0, s1, s2, e0, e1, e2, tfar = _ray(
-                                        LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy,
-                                        gz, eps, OBJ[m, 1] != 0,
-                                    )  # fmt: skip
-                                    rtc.set_single(f, fu, s0, s1, s2, e0, e1, e2, tfar)
-                                    rtc.occluded1(scene, addr, incoherent)
-                                    if f[rtc._TFAR] < 0.0:  # -inf: occluded
-                                        vk = FACTOR[m, k]
-                                    n_shadow += 1
-                                elif r[7]:  # reached before attenuation and the cone
-                                    rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx,
-                                                vy, vz, False, 0.0, True)  # fmt: skip
-                                    if rf[7]:
-                                        skipped += 1
+                    g = fu[rtc._GEOM]
+                    if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
+                        fw = 1.0 * wgt
+                        cr += fw * bg[kb, 0]
+                        cg += fw * bg[kb, 1]
+                        cb += fw * bg[kb, 2]
+                        break
+                    t = geom_base[g] + fu[rtc._PRIM]
+                    ut = f[rtc._U]
+                    vt = f[rtc._V]
+                    if depth == 0:
+                        COV[j] += 1.0
+                    m = np.searchsorted(tri_ends, t, side="right")
+                    px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
+                        t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
+                        OBJ[m, 0] != 0,
+                    )  # fmt: skip
+                    P1[0, 0], P1[0, 1], P1[0, 2] = px, py, pz
+                    N1[0, 0], N1[0, 1], N1[0, 2] = qx, qy, qz
+                    # the viewer: the eye (or the view direction) for camera rays, as the
+                    # reference; the ray's own origin (v = -d) for the others
+                    if depth > 0:
+                        V1[0, 0], V1[0, 1], V1[0, 2] = -dx, -dy, -dz
+                    ff[0] = 1 if dx * gx + dy * gy + dz * gz < 0.0 else 0
+                    _, _, _, ps, nx, ny, nz, n_ok, vx, vy, vz = lj.frame(
+                        0, P1, N1, V0 if depth == 0 else V1, eye_mode0 and depth == 0,
+                        escale0 if depth == 0 else 1.0, two_sided, ff,
+                    )  # fmt: skip
+                    c0, c1, c2 = 1.0, 1.0, 1.0  # scalar colours: the rows are coefficients
+                    if OBJ[m, 3] != 0:
+                        c0, c1, c2 = _hit_color(OBJ[m, 3], t, ut, vt, tris, PCOL, CCOL, TEX,
+                                                OBJ[m, 4], OBJ[m, 5], OBJ[m, 6])  # fmt: skip
+                    r0, g0, b0, dr, dg, db = lj.ambient(AMB[m], DIF[m], c0, c1, c2, LA[m])
+                    started = False
+                    sx, sy, sz = px, py, pz
+                    for k in range(K):
+                        r = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy, vz,
+                                   blinn, OBJF[m, 2], False)  # fmt: skip
+                        vk = 1.0
+                        if CAST[k]:
                             if r[8]:
-                                r0, g0, b0 = lj.add_light(r, vk, dr, dg, db, SPE[m], LD[m, k],
-                                                          LS[m, k], r0, g0, b0)  # fmt: skip
+                                if not started:
+                                    if OBJ[m, 1]:
+                                        sx, sy, sz = _start_at(px, py, pz, nx, ny, nz, qx, qy,
+                                                               qz, t, ut, vt, tris, points,
+                                                               vnormals)  # fmt: skip
+                                    started = True
+                                s0, s1, s2, e0, e1, e2, tfar = _ray(
+                                    LP[m, k, 0], r, sx, sy, sz, px, py, pz, center, gx, gy, gz,
+                                    eps, OBJ[m, 1] != 0,
+                                )  # fmt: skip
+                                rtc.set_single(f, fu, s0, s1, s2, e0, e1, e2, tfar)
+                                rtc.occluded1(scene, addr, incoherent)
+                                if f[rtc._TFAR] < 0.0:  # -inf: occluded
+                                    vk = FACTOR[m, k]
+                                n_shadow += 1
+                            elif r[7]:  # reached before attenuation and the cone
+                                rf = lj.one(LP[m, k], px, py, pz, ps, nx, ny, nz, n_ok, vx, vy,
+                                            vz, False, 0.0, True)  # fmt: skip
+                                if rf[7]:
+                                    skipped += 1
+                        if r[8]:
+                            r0, g0, b0 = lj.add_light(r, vk, dr, dg, db, SPE[m], LD[m, k],
+                                                      LS[m, k], r0, g0, b0)  # fmt: skip
                     r0, g0, b0 = lj.saturate(r0, g0, b0)
                     fw = OBJF[m, 0] * wgt
                     cr += fw * r0
