@@ -155,6 +155,57 @@ def test_a_shadowed_figure_loads_no_numba(tmp_path):
     assert _heavy_modules_loaded(script) == "[]"
 
 
+def test_an_occlusion_figure_loads_no_numba():
+    """A new process's first ambient-occlusion figure (the shader backend's per-pixel
+    pass, and the tracer's occlusion rays) imports no numba: both kernels were compiled
+    at install."""
+    script = (
+        "import sys, pyvista as pv, vislight as vl\n"
+        "def plot():\n"
+        "    pl = pv.Plotter(off_screen=True, window_size=(80, 60))\n"
+        "    pl.set_background('black')\n"
+        "    for m in (pv.Plane(i_size=6, j_size=6), pv.Sphere(center=(0, 0, 0.5))):\n"
+        "        vl.set_material(pl.add_mesh(m), vl.Material(1.0, 0.0, 0.0, 1.0))\n"
+        "    pl.camera_position = [(3, -3, 2), (0, 0, 0.3), (0, 0, 1)]\n"
+        "    return pl\n"
+        "lit = vl.Lighting([vl.AmbientLight(0.6, occlusion=True)])\n"
+        "pl = plot(); lit.apply(pl, 'shader'); img = pl.screenshot(return_img=True)\n"
+        "assert len(set(img[..., 0].ravel().tolist())) > 10, 'ambient light alone: A'\n"
+        "res = vl.raytrace(plot(), lit)\n"
+        "lit = res.linear[..., 0][res.linear[..., 0] > 0]\n"
+        "assert len(set(lit.round(4).tolist())) > 8, 'ambient light alone: shades of A'\n"
+        "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
+    )
+    assert _heavy_modules_loaded(script) == "[]"
+
+
+@pytest.mark.parametrize("variant", ["cached", "pixel"])
+def test_pixel_occlusion_is_numbas_to_the_bit(monkeypatch, variant):
+    """The shader backend's occlusion pass (rasterised pixels, per-vertex and per-texel
+    values, occlusion rays) of the extension equals numba's parallel kernels bit for bit,
+    and so do the occlusion rays at given points."""
+    from vislight.shadows.occlusion import ambient_occlusion, pixel_occlusion
+
+    pl, _ = _scene()
+    pl.screenshot(return_img=True)
+    occ = Occluders.from_renderer(pl.renderer)
+    light = vl.AmbientLight(0.5, occlusion=True, samples=8, occlusion_distance=2.0)
+    rng = np.random.default_rng(5)
+    pts = np.c_[rng.uniform(-2, 2, (200, 2)), np.zeros(200)]
+    up = np.tile([0.0, 0.0, 1.0], (200, 1))
+    fast = pixel_occlusion(occ, pl.renderer, light, variant=variant, size=(96, 72))
+    fast_pts = ambient_occlusion(pts, up, pl, distance=2.0, samples=8)
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    assert not aot.available()
+    occ = Occluders.from_renderer(pl.renderer)  # no per-geometry cache from the first
+    slow = pixel_occlusion(occ, pl.renderer, light, variant=variant, size=(96, 72))
+    slow_pts = ambient_occlusion(pts, up, pl, distance=2.0, samples=8)
+    assert np.array_equal(fast, slow) and np.array_equal(fast_pts, slow_pts)
+    assert 0 < fast.min() < 1 and fast.max() == 1  # occluded, and the background
+    assert fast_pts.min() < 1 == fast_pts.max()  # near the sphere and the cube, and not
+    pl.close()
+
+
 @pytest.mark.parametrize("kind", ["point", "distant"])
 def test_light_maps_are_numbas_to_the_bit(monkeypatch, kind):
     """A light's maps (the caster meshes' depths per texel) of the extension equal

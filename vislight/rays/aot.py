@@ -163,6 +163,19 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
     "signed_volume": (
         "vislight.shadows._kernels_jit", "signed_volume", ("f8[:, ::1]", "i8[:, ::1]"), "f8",
     ),
+    "occlusion_point_run": (
+        "vislight.shadows._occlusion_kernels_jit", "_point_run",
+        (*_RUN, "i8", "i8", "i8", _M2, _M2, _M2, _M2, "f8", _V1, "f8", "f8[:, :, ::1]", _I1,
+         _V1),
+        "void",
+    ),
+    "occlusion_frame_rows": (
+        "vislight.shadows._occlusion_kernels_jit", "_frame_rows",
+        (*_RUN, "i8", "i8", "i8", _M2, "i8", "i8", _V1, _I1, "i8[:, ::1]", _M2, _M2, _M2, _I1,
+         "b1[::1]", "b1[::1]", _V1, "b1", "b1", "i4[::1]", "i8[:, ::1]", _M2, "f8", "f8",
+         "f8[:, :, ::1]", "b1[::1]", "b1[::1]", _M2, _V1, _I1, _V1, _M2, _U1, "i8", "i8", _V1),
+        "void",
+    ),
 }  # fmt: skip
 
 #: The source files the exported code is compiled from (the numba kernels and what they
@@ -171,7 +184,7 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
 SOURCES = (
     "rays/aot.py", "rays/abi.py", "rays/rtc.py", "rays/_rtc_jit.py", "rays/_optics_jit.py",
     "kernel/compiled.py", "shadows/_kernels_jit.py", "renderers/raytrace/_kernels_jit.py",
-    "plots/_kernels.py",
+    "plots/_kernels.py", "shadows/_occlusion_kernels_jit.py",
 )  # fmt: skip
 
 _DTYPES = {
