@@ -624,6 +624,64 @@ def test_remove_restores_vtk():
     pl.close()
 
 
+def test_a_removed_handle_keeps_no_plotter_alive():
+    """After ``remove()`` nothing of the shader backend holds the plotter in a cycle: it
+    goes with its last reference, not whenever the garbage collector runs (which may be
+    while another window's GL context is current: VTK then deletes the plotter's buffers
+    in that context)."""
+    import gc
+    import weakref
+
+    pl = plotter()
+    pl.add_mesh(pv.Sphere(), style="points_gaussian", point_size=6, color="w")
+    pl.add_mesh(pv.Sphere(center=(2, 0, 0)))
+    lighting = vl.Lighting([vl.PointLight((1.0, 0.0, 3.0))])
+    handle = lighting.apply(pl, backend="shader")
+    show(pl)
+    lighting.remove(pl)
+    pl.close()
+    plotter_ref, handle_ref = weakref.ref(pl), weakref.ref(handle)
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        del pl, handle, lighting
+        assert handle_ref() is None and plotter_ref() is None
+    finally:
+        if was:
+            gc.enable()
+
+
+def test_a_points_gaussian_plot_shaded_then_another_plot_peeled_draws():
+    """The crash that cycle caused, in a new process: a points_gaussian plot shaded and
+    closed, then another plot ray traced (its translucent surfaces' depth-peeled GL
+    render crashed inside llvmpipe's draw)."""
+    import subprocess
+    import sys
+
+    script = (
+        "import numpy as np, pyvista as pv, vislight as vl\n"
+        "pl = pv.Plotter(off_screen=True, window_size=(300, 300))\n"
+        "pl.add_mesh(pv.Sphere(), style='points_gaussian', point_size=6, color='w')\n"
+        "pl.screenshot(return_img=True)\n"
+        "lit = vl.Lighting.from_plotter(pl)\n"
+        "lit.apply(pl, backend='shader'); pl.screenshot(return_img=True); lit.remove(pl)\n"
+        "pl.close()\n"
+        "pl = pv.Plotter(off_screen=True, window_size=(300, 300))\n"
+        "grid = pv.ImageData(dimensions=(10, 10, 10))\n"
+        "s = grid.points.sum(1); s[s < s.mean()] = np.nan; grid['s'] = s\n"
+        "pl.add_mesh(grid, scalars='s', nan_opacity=0, show_scalar_bar=False)\n"
+        "pl.screenshot(return_img=True)\n"
+        "import gc; gc.collect()  # the first plotter, were it still held in a cycle\n"
+        "res = vl.raytrace(pl, vl.Lighting.from_plotter(pl), max_depth=1)  # peels in GL\n"
+        "print(res.image.shape)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().splitlines()[-1] == "(300, 300, 3)"
+
+
 def test_actor_added_after_apply_is_shaded():
     lighting = vl.Lighting([vl.AmbientLight(0.1), vl.PointLight((1.0, 1.0, 2.0))])
     pl = plotter()

@@ -703,6 +703,13 @@ class ShaderHandle(PlotterHandle):
             ren.enable_ssao(radius=radius, bias=bias, kernel_size=kernel, blur=bool(blur))
         self._vtk_ssao = []
         super().remove()
+        # The shader callback closes over this handle: a cycle that only the garbage
+        # collector frees, whenever it runs, and with it the plotter the handle holds. A
+        # plotter freed then, while another window's GL context is current, has VTK delete
+        # its buffers in that context (a later draw there crashed inside llvmpipe: a
+        # points_gaussian plot shaded, then another plot's depth-peeled render). Without
+        # the cycle the plotter goes when its last reference does.
+        self._shader_callback = None
 
     def _restore_actor(self, state: _ActorState) -> None:
         self._teardown(state)
