@@ -43,6 +43,7 @@ is paused while the backend is applied.
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from typing import Any
 
 import numpy as np
@@ -218,9 +219,13 @@ class ShaderHandle(PlotterHandle):
         self._views: dict[int, _ViewShadows] = {}  # id(renderer) -> its shadows
         self._end_observers: list[tuple[Any, int]] = []
 
+        this = weakref.ref(self)  # no cycle through the callback (see remove())
+
         @calldata_type(VTK_OBJECT)
         def shader_callback(_mapper: Any, _event: str, program: Any) -> None:
-            self._bind_texture(program)
+            handle = this()
+            if handle is not None:
+                handle._bind_texture(program)
 
         self._shader_callback = shader_callback
         super().__init__(plotter, lighting, on_start=self._on_start)
@@ -703,12 +708,12 @@ class ShaderHandle(PlotterHandle):
             ren.enable_ssao(radius=radius, bias=bias, kernel_size=kernel, blur=bool(blur))
         self._vtk_ssao = []
         super().remove()
-        # The shader callback closes over this handle: a cycle that only the garbage
-        # collector frees, whenever it runs, and with it the plotter the handle holds. A
-        # plotter freed then, while another window's GL context is current, has VTK delete
-        # its buffers in that context (a later draw there crashed inside llvmpipe: a
-        # points_gaussian plot shaded, then another plot's depth-peeled render). Without
-        # the cycle the plotter goes when its last reference does.
+        # Nothing of the handle may hold the plotter in a cycle that only the garbage
+        # collector frees (whenever it runs): a plotter freed then, while another window's
+        # GL context is current, has VTK delete its buffers in that context (a later draw
+        # there crashed inside llvmpipe: a points_gaussian plot shaded, then another plot's
+        # depth-peeled render). The shader callback holds the handle weakly; dropped here,
+        # the plotter goes with its last reference.
         self._shader_callback = None
 
     def _restore_actor(self, state: _ActorState) -> None:
