@@ -116,8 +116,15 @@ def test_ray_queries_are_numbas_to_the_bit(monkeypatch):
     rng = np.random.default_rng(0)
     o = rng.uniform(-1, 1, (5000, 3)) + [0, 0, 3]
     d = np.tile([0.0, 0.0, -1.0], (5000, 1))
+    ran = []
+    real = aot.run
+    monkeypatch.setattr(aot, "run", lambda *a: ran.append(real(*a)) or ran[-1])
     fast = rtc.nearest(scene, o, d, np.full(5000, np.inf))
     fast_any = rtc.occluded(scene, o, d, np.full(5000, 2.6))
+    frozen = np.full(5000, 2.6, np.float32)  # a float32 tfar of the rays' length: no copy
+    frozen.flags.writeable = False
+    assert np.array_equal(rtc.occluded(scene, o, d, frozen), fast_any)
+    assert ran == [True] * 3  # all through the extension's cast_run, not numba's _cast
     monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
     slow = rtc.nearest(scene, o, d, np.full(5000, np.inf))
     slow_any = rtc.occluded(scene, o, d, np.full(5000, 2.6))
@@ -156,9 +163,9 @@ def test_a_shadowed_figure_loads_no_numba(tmp_path):
 
 
 def test_an_occlusion_figure_loads_no_numba():
-    """A new process's first ambient-occlusion figure (the shader backend's per-pixel
-    pass, and the tracer's occlusion rays) imports no numba: both kernels were compiled
-    at install."""
+    """A new process's first ambient-occlusion figures (the shader backend's per-pixel
+    pass, and the tracer's occlusion rays) and its first ray-traced figure of an area
+    light import no numba: their kernels were compiled at install."""
     script = (
         "import sys, pyvista as pv, vislight as vl\n"
         "def plot():\n"
@@ -172,6 +179,8 @@ def test_an_occlusion_figure_loads_no_numba():
         "pl = plot(); lit.apply(pl, 'shader'); img = pl.screenshot(return_img=True)\n"
         "assert len(set(img[..., 0].ravel().tolist())) > 10, 'ambient light alone: A'\n"
         "res = vl.raytrace(plot(), lit)\n"
+        "area = vl.Lighting([vl.PointLight((1, -2, 3), radius=0.3, samples=8)])\n"
+        "assert vl.raytrace(plot(), area).stats['rays']['shadow'] > 0\n"
         "lit = res.linear[..., 0][res.linear[..., 0] > 0]\n"
         "assert len(set(lit.round(4).tolist())) > 8, 'ambient light alone: shades of A'\n"
         "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
@@ -291,6 +300,37 @@ def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, s
         assert fast.stats[key] == slow.stats[key], key
     assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
     assert 0.3 < fast.linear[..., 3].mean() < 1.0  # objects, and the background
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_area_lights_are_numbas_to_the_bit(monkeypatch, threads):
+    """Sized lights (the light kernel's per-point terms, ``sample``, and the shadow rays
+    of ``light_rays``) through the extension equal numba's kernels bit for bit: a traced
+    image with a spherical point light and a sun, and ``vl.visibility`` of their samples."""
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)
+    pl, _ = _scene()
+    lights = [
+        vl.AmbientLight(0.1),
+        vl.PointLight((-2.0, 1.0, 3.0), radius=0.3, samples=6),
+        vl.DistantLight((0.4, 0.3, -1.0), angle=4.0, samples=5),
+    ]
+    ran = []
+    real_run, real_call = aot.run, aot.call
+    monkeypatch.setattr(aot, "run", lambda name, *a: ran.append(name) or real_run(name, *a))
+    monkeypatch.setattr(aot, "call", lambda name, *a: ran.append(name) or real_call(name, *a))
+    rng = np.random.default_rng(2)
+    pts = np.c_[rng.uniform(-2, 2, (300, 2)), np.zeros(300)]
+    fast = vl.raytrace(pl, vl.Lighting(lights), max_depth=0, threads=threads, progress=False)
+    fast_v = vl.visibility(pts, pl, vl.Lighting(lights))
+    assert "light_rays_run" in ran and "light_sample" in ran
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    slow = vl.raytrace(pl, vl.Lighting(lights), max_depth=0, threads=threads, progress=False)
+    slow_v = vl.visibility(pts, pl, vl.Lighting(lights))
+    pl.close()
+    np.testing.assert_array_equal(fast.linear, slow.linear)
+    np.testing.assert_array_equal(fast_v, slow_v)
+    assert ((0 < fast_v[:, 1]) & (fast_v[:, 1] < 1)).any()  # penumbrae
+    assert fast.stats["rays"]["shadow"] > 0
 
 
 @pytest.mark.parametrize("parallel", [False, True])

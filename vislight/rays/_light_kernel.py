@@ -8,9 +8,11 @@ numba import, no compilation. ``shade_serial`` is the export itself, on the call
 thread; ``shade`` (numba's ``parallel=True``) runs it once per part of the points on
 the kernel pool: each point's colour is computed alone (the loop over ``prange`` reads
 and writes row ``i`` only), so the parts give numba's colours to the bit, and the counts
-of bad points add up (``tests/test_aot.py``). Where the extension cannot run them (not
-built, other types, ``VISLIGHT_KERNELS=jit``), and for ``sample`` and ``weights``,
-numba's kernels of :mod:`vislight.kernel.compiled` run.
+of bad points add up (``tests/test_aot.py``). ``sample`` and ``sample_serial`` (a
+light's terms per point: area lights in the tracer) run the export ``light_sample`` the
+same way. Where the extension cannot run them (not built, other types,
+``VISLIGHT_KERNELS=jit``), and for ``weights``, numba's kernels of
+:mod:`vislight.kernel.compiled` run.
 
 Examples
 --------
@@ -60,6 +62,19 @@ def _shade_parts(args: tuple, threads: int) -> list[tuple]:
     ]  # fmt: skip
 
 
+def _sample_parts(args: tuple, threads: int) -> list[tuple]:
+    """``sample``'s arguments for parts of the points (each point's row alone)."""
+    lp, p, n, v, blinn, expo = args[:6]
+    n_pts = p.shape[0]
+    count = max(1, min(4 * threads, n_pts // PART_MIN))
+    edges = [n_pts * k // count for k in range(count + 1)]
+    return [
+        (lp, p[a:b], n[a:b], v[a:b] if v.shape[0] > 1 else v, blinn, expo,
+         *(x[a:b] for x in args[6:]))
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]  # fmt: skip
+
+
 def _lazy(name: str) -> Any:
     def run(*args: Any) -> Any:
         return getattr(_jit(), name)(*args)
@@ -83,9 +98,20 @@ def kernels(aot: ModuleType) -> dict[str, Any]:
         bads = aot.map_calls("light_shade", _shade_parts(_writable(args), aot.threads()))
         return _jit().shade(*args) if bads is None else int(sum(bads))
 
+    def sample_serial(*args: Any) -> None:
+        """:func:`vislight.kernel.compiled.sample_serial`."""
+        done, _ = aot.call("light_sample", _writable(args))
+        if not done:
+            _jit().sample_serial(*args)
+
+    def sample(*args: Any) -> None:
+        """:func:`vislight.kernel.compiled.sample`: parts of the points on the kernel pool."""
+        if aot.map_calls("light_sample", _sample_parts(_writable(args), aot.threads())) is None:
+            _jit().sample(*args)
+
     return {
-        "sample": _lazy("sample"),
-        "sample_serial": _lazy("sample_serial"),
+        "sample": sample,
+        "sample_serial": sample_serial,
         "weights": _lazy("weights"),
         "weights_serial": _lazy("weights_serial"),
         "shade": shade,

@@ -163,6 +163,17 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
     "signed_volume": (
         "vislight.shadows._kernels_jit", "signed_volume", ("f8[:, ::1]", "i8[:, ::1]"), "f8",
     ),
+    "light_rays_run": (
+        "vislight.shadows._kernels_jit", "_light_rays_run",
+        (*_RUN, "i8", _I1, _M2, _M2, _M2, _V1, "b1", "f8", "f8", _V1, _V1, _V1, "f8", _I1,
+         "f8[:, :, ::1]", "b1[::1]", "f4[:, ::1]", "f4[:, ::1]", _F4, "b1[::1]", "b1[::1]"),
+        "void",
+    ),
+    "light_sample": (
+        "vislight.kernel.compiled", "sample_serial",
+        (_V1, _M2, _M2, _M2, "b1", "f8", _M2, _V1, _V1, _M2, "b1[::1]", "b1[::1]"),
+        "void",
+    ),
     "occlusion_point_run": (
         "vislight.shadows._occlusion_kernels_jit", "_point_run",
         (*_RUN, "i8", "i8", "i8", _M2, _M2, _M2, _M2, "f8", _V1, "f8", "f8[:, :, ::1]", _I1,

@@ -315,10 +315,16 @@ _NO_FLOATS = np.zeros(0, np.float32)
 _NO_FLAGS = np.zeros(0, np.bool_)
 
 
+def _writable(a: NDArray) -> NDArray:
+    """``a``, or a copy where it is read-only (a broadcast view, a caller's frozen array):
+    the kernels compiled at install take numba's mutable arrays."""
+    return a if a.flags.writeable else a.copy()
+
+
 def _rays(o: NDArray, d: NDArray, tfar: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    o32 = np.ascontiguousarray(o, dtype=np.float32).reshape(-1, 3)
-    d32 = np.ascontiguousarray(d, dtype=np.float32).reshape(-1, 3)
-    t32 = np.ascontiguousarray(np.broadcast_to(tfar, (o32.shape[0],)), dtype=np.float32)
+    o32 = _writable(np.ascontiguousarray(o, dtype=np.float32).reshape(-1, 3))
+    d32 = _writable(np.ascontiguousarray(d, dtype=np.float32).reshape(-1, 3))
+    t32 = _writable(np.ascontiguousarray(np.broadcast_to(tfar, (o32.shape[0],)), dtype=np.float32))
     if d32.shape != o32.shape:
         raise ValueError(f"ray origins {o32.shape} and directions {d32.shape} differ in shape")
     return o32, d32, t32
@@ -377,7 +383,7 @@ def cast(*args: Any) -> None:
     n = args[2].shape[0]
     blocks = (n + _BLOCK - 1) // _BLOCK
     runs = min(blocks, _RUNS)
-    if aot.run("cast_run", runs, args):
+    if aot.run("cast_run", runs, (runs, *args)):  # each run's call: (run, runs, *args)
         return
     from vislight.rays import _rtc_jit
 

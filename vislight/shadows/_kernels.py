@@ -26,7 +26,8 @@ import numpy as np
 from vislight.rays import aot, rtc
 
 __all__ = [
-    "edge_groups", "edge_keys", "frame_visibility", "light_depths", "rasterize", "signed_volume",
+    "edge_groups", "edge_keys", "frame_visibility", "light_depths", "light_rays", "rasterize",
+    "signed_volume",
 ]  # fmt: skip
 
 #: :data:`vislight.shadows._kernels_jit.TILE`, ``RASTER_RUNS`` and ``MAP_SIZE``
@@ -65,6 +66,21 @@ def edge_groups(key: Any, order: Any, third: Any, forward: Any, n_points: Any) -
 def signed_volume(pts: Any, tris: Any) -> Any:
     """:func:`vislight.shadows._kernels_jit.signed_volume`."""
     return _serial("signed_volume", (pts, tris))
+
+
+def light_rays(*args: Any) -> tuple:
+    """:func:`vislight.shadows._kernels_jit.light_rays` (the same arguments and results):
+    its runs of points on a pool of threads, the outputs made here."""
+    idx, fr = args[0], args[8]
+    n, S = int(idx.shape[0]), int(fr.shape[0])
+    out = (
+        np.empty((n * S, 3), np.float32), np.empty((n * S, 3), np.float32),
+        np.empty(n * S, np.float32), np.zeros(n * S, np.bool_), np.zeros(n * S, np.bool_),
+    )  # fmt: skip
+    runs = min(n, rtc._RUNS)
+    if aot.run("light_rays_run", runs, (runs, *args, *out)):
+        return out
+    return _jit().light_rays(*args)
 
 
 def frame_visibility(*args: Any) -> None:

@@ -187,6 +187,38 @@ def meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home, eps):
     return False
 
 
+@njit(cache=True)
+def _light_rays_run(run, runs, idx, P, G, Og, lp, distant, radius, cos_sun, fr, phi, center,
+                    eps, home, boxes, planar, o32, d32, t32, below, need):  # fmt: skip
+    """Run ``run`` of :func:`light_rays`: points ``run, run + runs, ...`` of ``idx``, their
+    rays written into ``o32``, ``d32``, ``t32``, ``below``, ``need`` (rows ``kk S ...``)."""
+    n = idx.shape[0]
+    S = fr.shape[0]
+    for kk in range(run, n, runs):
+        k = idx[kk]
+        p0, p1, p2 = P[k, 0], P[k, 1], P[k, 2]
+        ps = max(max(abs(p0), abs(p1)), abs(p2))
+        lk = one(lp, p0, p1, p2, ps, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, False, 0.0, False)
+        F = light_frame(lk[0], lk[1], lk[2], lk[3], G[k, 0], G[k, 1], G[k, 2], distant, radius,
+                        cos_sun, S > 1)  # fmt: skip
+        for i in range(S):
+            r = kk * S + i
+            ox, oy, oz, d0, d1, d2, reach, low = sample_ray(
+                fr[i], phi[i], S, F, P[k, 0], P[k, 1], P[k, 2], Og[k, 0], Og[k, 1], Og[k, 2],
+                distant, radius, eps,
+            )  # fmt: skip
+            o32[r, 0] = ox - center[0]
+            o32[r, 1] = oy - center[1]
+            o32[r, 2] = oz - center[2]
+            d32[r, 0] = d0
+            d32[r, 1] = d1
+            d32[r, 2] = d2
+            t32[r] = reach
+            below[r] = low
+            if not low:
+                need[r] = meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home[k], eps)
+
+
 @njit(parallel=True, cache=True)
 def light_rays(idx, P, G, Og, lp, distant, radius, cos_sun, fr, phi, center, eps, home, boxes,
                planar):  # fmt: skip
@@ -212,29 +244,11 @@ def light_rays(idx, P, G, Og, lp, distant, radius, cos_sun, fr, phi, center, eps
     t32 = np.empty(n * S, np.float32)
     below = np.zeros(n * S, np.bool_)
     need = np.zeros(n * S, np.bool_)
-    for kk in prange(n):
-        k = idx[kk]
-        p0, p1, p2 = P[k, 0], P[k, 1], P[k, 2]
-        ps = max(max(abs(p0), abs(p1)), abs(p2))
-        lk = one(lp, p0, p1, p2, ps, 0.0, 0.0, 0.0, False, 0.0, 0.0, 0.0, False, 0.0, False)
-        F = light_frame(lk[0], lk[1], lk[2], lk[3], G[k, 0], G[k, 1], G[k, 2], distant, radius,
-                        cos_sun, S > 1)  # fmt: skip
-        for i in range(S):
-            r = kk * S + i
-            ox, oy, oz, d0, d1, d2, reach, low = sample_ray(
-                fr[i], phi[i], S, F, P[k, 0], P[k, 1], P[k, 2], Og[k, 0], Og[k, 1], Og[k, 2],
-                distant, radius, eps,
-            )  # fmt: skip
-            o32[r, 0] = ox - center[0]
-            o32[r, 1] = oy - center[1]
-            o32[r, 2] = oz - center[2]
-            d32[r, 0] = d0
-            d32[r, 1] = d1
-            d32[r, 2] = d2
-            t32[r] = reach
-            below[r] = low
-            if not low:
-                need[r] = meets_boxes(ox, oy, oz, d0, d1, d2, reach, boxes, planar, home[k], eps)
+    runs = min(n, rtc._RUNS)
+    for run in prange(runs):
+        _light_rays_run(np.int64(run), runs, idx, P, G, Og, lp, distant, radius, cos_sun, fr,
+                        phi, center, eps, home, boxes, planar, o32, d32, t32, below,
+                        need)  # fmt: skip
     return o32, d32, t32, below, need
 
 
