@@ -302,6 +302,44 @@ def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, s
     assert 0.3 < fast.linear[..., 3].mean() < 1.0  # objects, and the background
 
 
+@pytest.mark.parametrize("points", [3000, 20000])  # 3 lights: serial, then in parts
+def test_shade_terms_weights_are_numbas_to_the_bit(monkeypatch, points):
+    """``vl.shade_terms``'s per-light weights (the light kernel's ``weights``, on the
+    calling thread for few points, in parts on the pool for many) through the extension
+    equal numba's kernel bit for bit."""
+    monkeypatch.delenv("VISLIGHT_KERNELS", raising=False)
+    from vislight.kernel import specification
+
+    ran = []
+    real_call, real_map = aot.call, aot.map_calls
+    monkeypatch.setattr(aot, "call", lambda name, *a: ran.append(name) or real_call(name, *a))
+    monkeypatch.setattr(aot, "map_calls", lambda n, *a: ran.append(n) or real_map(n, *a))
+    rng = np.random.default_rng(4)
+    p = rng.normal(size=(points, 3))
+    n = rng.normal(size=(points, 3))
+    lights = [
+        vl.PointLight((1, 2, 3), attenuation=(0.5, 0.1, 0.02)),
+        vl.SpotLight((0, 0, 4), (0, 0.1, -1), cutoff=40, exponent=3),
+        vl.DistantLight((1, -1, -1)),
+    ]
+    mat = vl.Material(0.1, 0.5, 0.8, 17.0)
+    vis = [rng.random(points), None, rng.random(points) > 0.3]
+    terms = [vl.shade_terms(p, n, (0.5, -4, 2), lights, mat, visibility=vis, model=m)
+             for m in ("phong", "blinn-phong")]  # fmt: skip
+    assert "light_weights" in ran
+    monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
+    specification._COMPILED.clear()  # numba's kernels from here on
+    try:
+        slow = [vl.shade_terms(p, n, (0.5, -4, 2), lights, mat, visibility=vis, model=m)
+                for m in ("phong", "blinn-phong")]  # fmt: skip
+    finally:
+        specification._COMPILED.clear()
+    for fast, jit in zip(terms, slow, strict=True):
+        for a, b in zip(fast.diffuse + fast.specular, jit.diffuse + jit.specular, strict=True):
+            np.testing.assert_array_equal(a, b)
+    assert np.abs(terms[0].specular[0]).max() > 0 and np.abs(terms[0].diffuse[2]).max() > 0
+
+
 @pytest.mark.parametrize("threads", [1, 2])
 def test_area_lights_are_numbas_to_the_bit(monkeypatch, threads):
     """Sized lights (the light kernel's per-point terms, ``sample``, and the shadow rays

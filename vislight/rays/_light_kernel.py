@@ -8,10 +8,10 @@ numba import, no compilation. ``shade_serial`` is the export itself, on the call
 thread; ``shade`` (numba's ``parallel=True``) runs it once per part of the points on
 the kernel pool: each point's colour is computed alone (the loop over ``prange`` reads
 and writes row ``i`` only), so the parts give numba's colours to the bit, and the counts
-of bad points add up (``tests/test_aot.py``). ``sample`` and ``sample_serial`` (a
-light's terms per point: area lights in the tracer) run the export ``light_sample`` the
-same way. Where the extension cannot run them (not built, other types,
-``VISLIGHT_KERNELS=jit``), and for ``weights``, numba's kernels of
+of bad points add up (``tests/test_aot.py``). ``sample`` (a light's terms per point:
+area lights in the tracer) and ``weights`` (``vl.shade_terms``) run the exports
+``light_sample`` and ``light_weights`` the same way. Where the extension cannot run them
+(not built, other types, ``VISLIGHT_KERNELS=jit``), numba's kernels of
 :mod:`vislight.kernel.compiled` run.
 
 Examples
@@ -75,13 +75,19 @@ def _sample_parts(args: tuple, threads: int) -> list[tuple]:
     ]  # fmt: skip
 
 
-def _lazy(name: str) -> Any:
-    def run(*args: Any) -> Any:
-        return getattr(_jit(), name)(*args)
-
-    run.__name__ = name
-    run.__doc__ = f":func:`vislight.kernel.compiled.{name}` (numba's)."
-    return run
+def _weights_parts(args: tuple, threads: int) -> list[tuple]:
+    """``weights``' arguments for parts of the points (each point's rows alone)."""
+    p, v, eye_mode, ff, vis = (args[i] for i in (0, 2, 3, 6, 10))
+    n = p.shape[0]
+    count = max(1, min(4 * threads, n // PART_MIN))
+    edges = [n * k // count for k in range(count + 1)]
+    return [
+        (p[a:b], args[1][a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *args[3:6],
+         ff[a:b] if ff.shape[0] else ff, *args[7:10],
+         np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis, args[11][a:b],
+         args[12][a:b])
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]  # fmt: skip
 
 
 def kernels(aot: ModuleType) -> dict[str, Any]:
@@ -109,11 +115,23 @@ def kernels(aot: ModuleType) -> dict[str, Any]:
         if aot.map_calls("light_sample", _sample_parts(_writable(args), aot.threads())) is None:
             _jit().sample(*args)
 
+    def weights_serial(*args: Any) -> None:
+        """:func:`vislight.kernel.compiled.weights_serial`."""
+        done, _ = aot.call("light_weights", _writable(args))
+        if not done:
+            _jit().weights_serial(*args)
+
+    def weights(*args: Any) -> None:
+        """:func:`vislight.kernel.compiled.weights`: parts of the points on the pool."""
+        parts = _weights_parts(_writable(args), aot.threads())
+        if aot.map_calls("light_weights", parts) is None:
+            _jit().weights(*args)
+
     return {
         "sample": sample,
         "sample_serial": sample_serial,
-        "weights": _lazy("weights"),
-        "weights_serial": _lazy("weights_serial"),
+        "weights": weights,
+        "weights_serial": weights_serial,
         "shade": shade,
         "shade_serial": shade_serial,
     }

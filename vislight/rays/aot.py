@@ -169,6 +169,11 @@ EXPORTS: dict[str, tuple[str, str, tuple[str, ...], str]] = {
          "f8[:, :, ::1]", "b1[::1]", "f4[:, ::1]", "f4[:, ::1]", _F4, "b1[::1]", "b1[::1]"),
         "void",
     ),
+    "light_weights": (
+        "vislight.kernel.compiled", "weights_serial",
+        (_M2, _M2, _M2, "b1", "f8", "b1", _U1, _M2, "b1", "f8", _M2, _M2, _M2),
+        "void",
+    ),
     "light_sample": (
         "vislight.kernel.compiled", "sample_serial",
         (_V1, _M2, _M2, _M2, "b1", "f8", _M2, _V1, _V1, _M2, "b1[::1]", "b1[::1]"),
