@@ -162,6 +162,22 @@ def test_a_shadowed_figure_loads_no_numba(tmp_path):
     assert _heavy_modules_loaded(script) == "[]"
 
 
+def test_the_light_kernel_alone_loads_no_numba():
+    """``vl.shade`` and ``vl.shade_terms`` called first in a new process, no renderer
+    imported (inputs past the numpy path's size): the extension's passes, no numba."""
+    script = (
+        "import sys, numpy as np, vislight as vl\n"
+        "rng = np.random.default_rng(0)\n"
+        "p, n = rng.normal(size=(20000, 3)), rng.normal(size=(20000, 3))\n"
+        "lights = [vl.PointLight((1, 2, 3)), vl.DistantLight((1, -1, -1))]\n"
+        "c = vl.shade(p, n, (0.5, -4, 2), lights, vl.Material(0.1, 0.5, 0.8, 17.0))\n"
+        "t = vl.shade_terms(p, n, (0.5, -4, 2), lights, vl.Material(0.1, 0.5, 0.8, 17.0))\n"
+        "assert c.max() > 0 and t.diffuse[0].max() > 0\n"
+        "print(sorted(m for m in ('numba', 'vtk', 'vtkmodules.all') if m in sys.modules))\n"
+    )
+    assert _heavy_modules_loaded(script) == "[]"
+
+
 def test_an_occlusion_figure_loads_no_numba():
     """A new process's first ambient-occlusion figures (the shader backend's per-pixel
     pass, and the tracer's occlusion rays) and its first ray-traced figure of an area

@@ -95,6 +95,10 @@ _SUBPACKAGES = {name: f"vislight.apps.{name}" for name in ("batch", "lab", "stud
 def __getattr__(name: str) -> Any:
     """Load a public name from its module on first use (PEP 562)."""
     if name in _PUBLIC:
+        if _PUBLIC[name].startswith("vislight.kernel."):
+            # the light kernel's passes compiled at install: rays.aot hands them to the
+            # kernel wing (which imports nothing above it) as it is imported, a few ms
+            importlib.import_module("vislight.rays.aot")
         value = getattr(importlib.import_module(_PUBLIC[name]), name)
     elif name in _SUBPACKAGES:
         value = importlib.import_module(_SUBPACKAGES[name])
