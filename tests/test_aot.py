@@ -291,6 +291,16 @@ def _traced_scene(parallel: bool):
     return pl, lights
 
 
+def _assert_same_frames(fast, slow) -> None:
+    """Two one-pass frames the same to the bit: image, ray counts, path weights (with
+    shadow and mirror rays)."""
+    assert "frame" in fast.stats["seconds"] and "frame" in slow.stats["seconds"]
+    np.testing.assert_array_equal(fast.linear, slow.linear)
+    for key in ("rays", "shadow_skipped", "max_weight"):
+        assert fast.stats[key] == slow.stats[key], key
+    assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
+
+
 @pytest.mark.parametrize(
     ("parallel", "two_sided", "samples"), [(False, False, 1), (True, True, 1), (False, False, 3)]
 )
@@ -310,11 +320,7 @@ def test_one_pass_frame_is_numbas_to_the_bit(monkeypatch, parallel, two_sided, s
     monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
     slow = vl.raytrace(pl, lighting, **kw)
     pl.close()
-    assert "frame" in fast.stats["seconds"] and "frame" in slow.stats["seconds"]
-    np.testing.assert_array_equal(fast.linear, slow.linear)
-    for key in ("rays", "shadow_skipped", "max_weight"):
-        assert fast.stats[key] == slow.stats[key], key
-    assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
+    _assert_same_frames(fast, slow)
     assert 0.3 < fast.linear[..., 3].mean() < 1.0  # objects, and the background
 
 
@@ -422,11 +428,7 @@ def test_one_pass_frame_of_scalar_colours_is_numbas_to_the_bit(monkeypatch, para
     monkeypatch.setenv("VISLIGHT_KERNELS", "jit")
     slow = vl.raytrace(pl, lighting, **kw)
     pl.close()
-    assert "frame" in fast.stats["seconds"] and "frame" in slow.stats["seconds"]
-    np.testing.assert_array_equal(fast.linear, slow.linear)
-    for key in ("rays", "shadow_skipped", "max_weight"):
-        assert fast.stats[key] == slow.stats[key], key
-    assert fast.stats["rays"]["shadow"] > 0 and fast.stats["rays"]["reflection"] > 0
+    _assert_same_frames(fast, slow)
 
 
 def test_face_normals_compiled_are_numpys_to_the_bit(monkeypatch):

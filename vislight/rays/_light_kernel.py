@@ -47,46 +47,50 @@ def _writable(args: tuple) -> tuple:
     )
 
 
-def _shade_parts(args: tuple, threads: int) -> list[tuple]:
-    """``shade``'s arguments for parts of the points (at most 4 per thread, taken in turn)."""
-    p, v, eye_mode, ff, vis, tint, out = (args[i] for i in (0, 2, 3, 6, 10, 11, 18))
-    n = p.shape[0]
+def _edges(n: int, threads: int) -> list[tuple[int, int]]:
+    """Points ``0 .. n - 1`` in parts: at least :data:`PART_MIN` each, at most 4 per
+    thread (taken in turn)."""
     count = max(1, min(4 * threads, n // PART_MIN))
     edges = [n * k // count for k in range(count + 1)]
-    return [
-        (p[a:b], args[1][a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *args[3:6],
-         ff[a:b] if ff.shape[0] else ff, *args[7:10],
-         np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis,
-         tint[a:b] if tint.shape[0] > 1 else tint, *args[12:18], out[a:b])
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
-    ]  # fmt: skip
+    return list(zip(edges[:-1], edges[1:], strict=True))
 
 
-def _sample_parts(args: tuple, threads: int) -> list[tuple]:
-    """``sample``'s arguments for parts of the points (each point's row alone)."""
-    lp, p, n, v, blinn, expo = args[:6]
-    n_pts = p.shape[0]
-    count = max(1, min(4 * threads, n_pts // PART_MIN))
-    edges = [n_pts * k // count for k in range(count + 1)]
+def _frame_rows(args: tuple, a: int, b: int) -> tuple:
+    """Rows ``a:b`` of the surface frame's arguments that ``shade`` and ``weights`` share
+    (``P, N, V, eye_mode, escale, two_sided, ff, LP, blinn, expo, vis``)."""
+    p, n, v, eye_mode, ff, vis = (args[i] for i in (0, 1, 2, 3, 6, 10))
+    return (
+        p[a:b], n[a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *args[3:6],
+        ff[a:b] if ff.shape[0] else ff, *args[7:10],
+        np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis,
+    )  # fmt: skip
+
+
+def _shade_parts(args: tuple, threads: int) -> list[tuple]:
+    """``shade``'s arguments for parts of the points."""
+    tint, out = args[11], args[18]
     return [
-        (lp, p[a:b], n[a:b], v[a:b] if v.shape[0] > 1 else v, blinn, expo,
-         *(x[a:b] for x in args[6:]))
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
+        (*_frame_rows(args, a, b), tint[a:b] if tint.shape[0] > 1 else tint, *args[12:18],
+         out[a:b])
+        for a, b in _edges(args[0].shape[0], threads)
     ]  # fmt: skip
 
 
 def _weights_parts(args: tuple, threads: int) -> list[tuple]:
     """``weights``' arguments for parts of the points (each point's rows alone)."""
-    p, v, eye_mode, ff, vis = (args[i] for i in (0, 2, 3, 6, 10))
-    n = p.shape[0]
-    count = max(1, min(4 * threads, n // PART_MIN))
-    edges = [n * k // count for k in range(count + 1)]
     return [
-        (p[a:b], args[1][a:b], v if eye_mode or v.shape[0] <= 1 else v[a:b], *args[3:6],
-         ff[a:b] if ff.shape[0] else ff, *args[7:10],
-         np.ascontiguousarray(vis[:, a:b]) if vis.shape[1] > 1 else vis, args[11][a:b],
-         args[12][a:b])
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
+        (*_frame_rows(args, a, b), args[11][a:b], args[12][a:b])
+        for a, b in _edges(args[0].shape[0], threads)
+    ]
+
+
+def _sample_parts(args: tuple, threads: int) -> list[tuple]:
+    """``sample``'s arguments for parts of the points (each point's row alone)."""
+    lp, p, n, v, blinn, expo = args[:6]
+    return [
+        (lp, p[a:b], n[a:b], v[a:b] if v.shape[0] > 1 else v, blinn, expo,
+         *(x[a:b] for x in args[6:]))
+        for a, b in _edges(p.shape[0], threads)
     ]  # fmt: skip
 
 
