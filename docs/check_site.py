@@ -14,7 +14,7 @@ It fails (exit status 1, one line per problem) when:
   around it, as a marker sphere that casts shadows, gives about 0 to 3%);
 - a page of the index, the gallery (every example) or the API (one page per public name)
   shows a broken image, links to a local page or file that does not exist, links to an
-  anchor that the target page lacks, or fails to load one of its own resources.
+  anchor that the target page's HTML lacks, or fails to load one of its own resources.
 
 External links (``http(s)://``) are listed but not fetched: the machines that build the site
 reach no web. Chromium is Debian's (``/usr/bin/chromium``), driven by Playwright without a
@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import sys
 import zlib
+from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
@@ -139,26 +140,33 @@ def browser_problems(html: Path) -> tuple[list[str], int, int]:
                     problems.append(f"{rel}: link to a missing file {file}")
                 elif target.fragment and file.suffix == ".html":
                     if file not in anchors:
-                        anchors[file] = _anchors_of(browser, file)
+                        anchors[file] = _anchors_of(file)
                     if unquote(target.fragment) not in anchors[file]:
                         problems.append(f"{rel}: link to a missing anchor {href}")
         browser.close()
     return problems, len(pages), len(external)
 
 
-def _anchors_of(browser, file: Path) -> set[str]:
-    """The ids (and legacy names) that a page defines."""
-    page = browser.new_page()
-    try:
-        page.goto(file.as_uri(), wait_until="load", timeout=30_000)
-        return set(
-            page.evaluate(
-                "() => Array.from(document.querySelectorAll('[id],[name]'))"
-                ".map(e => e.id || e.getAttribute('name'))"
-            )
-        )
-    finally:
-        page.close()
+class _Anchors(HTMLParser):
+    """The ids (and legacy names) of a page's elements, as its HTML defines them."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.found: set[str] = set()
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        for key, value in attrs:
+            if key in ("id", "name") and value:
+                self.found.add(value)
+
+
+def _anchors_of(file: Path) -> set[str]:
+    """The ids (and legacy names) that a page defines: read from its HTML, not opened in
+    the browser (a site links to hundreds of anchors; Sphinx writes every id into the
+    page, and an anchor only a script would add counts as missing)."""
+    parser = _Anchors()
+    parser.feed(file.read_text(encoding="utf-8", errors="replace"))
+    return parser.found
 
 
 def main(argv: list[str] | None = None) -> int:

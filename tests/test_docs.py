@@ -126,3 +126,21 @@ def test_the_top_bar_has_short_labels():
     labels = re.findall(r"^(.+?) <[^>]+>$", text, flags=re.M)
     assert labels[:4] == ["Getting Started", "User Guide", "Examples", "API Reference"]
     assert all(len(x) <= 16 for x in labels), labels
+
+
+def test_the_site_check_reads_a_pages_anchors_from_its_html(tmp_path):
+    """``docs/check_site.py`` takes a page's anchors from its HTML: ids and legacy names,
+    not the text of other attributes, and none an empty value."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("check_site", DOCS / "check_site.py")
+    check_site = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check_site)
+    page = tmp_path / "page.html"
+    page.write_text(
+        '<html><body><section id="usage"><h2 id="usage-two">x</h2></section>'
+        '<a name="legacy"></a><a href="#not-an-anchor" title="id">y</a><p id="">z</p>'
+        "</body></html>",
+        encoding="utf-8",
+    )
+    assert check_site._anchors_of(page) == {"usage", "usage-two", "legacy"}
