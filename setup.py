@@ -1,14 +1,17 @@
 """The build step of ``pip install``: vislight's kernels compiled ahead of time.
 
-Everything else is declared in ``pyproject.toml``. This adds one extension module,
-``vislight.rays._aot``: the serial numba kernels listed in
-:data:`vislight.rays.aot.EXPORTS`, compiled by ``numba.pycc`` (for a generic x86-64 CPU,
-so that a wheel runs anywhere) with their GIL released, and the digest of their source
-files (``stamp()``). Where it cannot be built (no C compiler), the install goes on with a
-warning and the kernels are compiled by numba on first use, as without this step;
+Everything else is declared in ``pyproject.toml``. This adds two extension modules,
+``vislight.rays._aot`` and ``vislight.rays._aot_tracer`` (:data:`vislight.rays.aot.MODULES`):
+the serial numba kernels listed in :data:`vislight.rays.aot.EXPORTS`, compiled by
+``numba.pycc`` (for a generic x86-64 CPU, so that a wheel runs anywhere) with their GIL
+released, and the digest of their source files (``stamp()``). The two are compiled at
+once, each in its own process (``python setup.py --vislight-kernels MODULE TARGET``):
+numba compiles on one core, and the ray tracer's passes are about half of the work.
+Where they cannot be built (no C compiler), the install goes on with a warning and the
+kernels are compiled by numba on first use, as without this step;
 ``VISLIGHT_REQUIRE_AOT=1`` makes that an error instead (CI), ``VISLIGHT_SKIP_AOT=1``
-skips the step. An extension already built from the same sources, setup.py, numba and
-Python (its key in ``__pycache__``) is kept: a second install compiles nothing.
+skips the step. Extensions already built from the same sources, setup.py, numba and
+Python (their keys in ``__pycache__``) are kept: a second install compiles nothing.
 """
 
 from __future__ import annotations
@@ -39,9 +42,10 @@ def _import_bare(module: str):
     return importlib.import_module(module)
 
 
-def compile_kernels(target: str) -> float:
-    """Compile :data:`vislight.rays.aot.EXPORTS` into the extension file ``target``;
-    returns the seconds it took."""
+def compile_kernels(target: str, module: str) -> float:
+    """Compile the exports of :data:`vislight.rays.aot.EXPORTS` that ``module`` (one of
+    :data:`vislight.rays.aot.MODULES`) holds into the extension file ``target``; returns
+    the seconds it took."""
     t0 = time.perf_counter()
     sys.path.insert(0, HERE)  # the vislight being built, not an installed one
     import numba.pycc.compiler as pycc_compiler
@@ -66,11 +70,13 @@ def compile_kernels(target: str) -> float:
     pycc_compiler.compile_extra = _compile_extra
     from vislight.rays import aot
 
-    cc = CC("_aot")
+    cc = CC(module)
     cc.output_dir = os.path.dirname(target)
     cc.output_file = os.path.basename(target)
-    for name, (module, function, args, ret) in aot.EXPORTS.items():
-        fn = getattr(_import_bare(module), function)
+    for name, (source, function, args, ret) in aot.EXPORTS.items():
+        if aot.module_of(name) != module:
+            continue
+        fn = getattr(_import_bare(source), function)
         py = getattr(fn, "py_func", fn)  # a numba dispatcher, or a plain function
         if py is fn:  # a plain function: numpy's (inf and NaN, no exception)
             models[py] = "numpy"
@@ -105,37 +111,74 @@ def build_key() -> str:
     return digest.hexdigest()
 
 
+def _compile_at_once(targets: dict[str, str]) -> float:
+    """Compile each of ``targets`` (a module of :data:`vislight.rays.aot.MODULES` to its
+    extension file) in its own process, all at once; returns the seconds it took."""
+    import subprocess
+
+    t0 = time.perf_counter()
+    procs = {
+        module: subprocess.Popen(
+            [sys.executable, os.path.abspath(__file__), "--vislight-kernels", module, target],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for module, target in targets.items()
+    }
+    failed = []
+    for module, proc in procs.items():
+        out, _ = proc.communicate()
+        if proc.returncode != 0:
+            failed.append(f"{module}: exit status {proc.returncode}: {out[-2000:]}")
+    if failed:
+        raise RuntimeError("; ".join(failed))
+    return time.perf_counter() - t0
+
+
 class BuildKernels(build_ext):
-    """``build_ext`` that compiles :data:`vislight.rays.aot.EXPORTS` with numba.pycc."""
+    """``build_ext`` that compiles :data:`vislight.rays.aot.EXPORTS` with numba.pycc (the
+    first of the kernels' extensions to be built builds them all, at once)."""
 
     def build_extension(self, ext: Extension) -> None:
-        if ext.name != "vislight.rays._aot":
+        if ext.name not in KERNEL_EXTENSIONS:
             super().build_extension(ext)
             return
-        if os.environ.get("VISLIGHT_SKIP_AOT"):
+        if os.environ.get("VISLIGHT_SKIP_AOT") or getattr(self, "_kernels_built", False):
             return
-        target = os.path.abspath(self.get_ext_fullpath(ext.name))
-        # an editable install copies the extension into the source tree: kept there, with
-        # its key, an unchanged one is copied back instead of compiled again
-        here = os.path.join(HERE, *ext.name.split(".")[:-1])
-        kept = os.path.join(here, os.path.basename(target))
-        stamp = os.path.join(here, "__pycache__", os.path.basename(target) + ".key")
+        self._kernels_built = True
         key = ""
         try:
             key = build_key()
-            with open(stamp) as fh:
-                if os.path.exists(kept) and fh.read() == key:
-                    if kept != target:
-                        os.makedirs(os.path.dirname(target), exist_ok=True)
-                        shutil.copyfile(kept, target)
-                    print("vislight: kernels compiled ahead of time: kept (unchanged)",
-                          file=sys.stderr)  # fmt: skip
-                    return
-        except Exception:  # no key yet (or no numba here: compile_kernels reports it)
+        except Exception:  # no numba here: compile_kernels reports it
             pass
         editable = bool(self.inplace or getattr(self, "editable_mode", False))
+        todo: dict[str, str] = {}
+        stamps: list[str] = []
+        for name in KERNEL_EXTENSIONS:
+            target = os.path.abspath(self.get_ext_fullpath(name))
+            # an editable install copies the extension into the source tree: kept there,
+            # with its key, an unchanged one is copied back instead of compiled again
+            here = os.path.join(HERE, *name.split(".")[:-1])
+            kept = os.path.join(here, os.path.basename(target))
+            stamp = os.path.join(here, "__pycache__", os.path.basename(target) + ".key")
+            stamps.append(stamp)
+            try:
+                with open(stamp) as fh:
+                    if key and os.path.exists(kept) and fh.read() == key:
+                        if kept != target:
+                            os.makedirs(os.path.dirname(target), exist_ok=True)
+                            shutil.copyfile(kept, target)
+                        continue
+            except OSError:  # no key yet
+                pass
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            todo[name.rsplit(".", 1)[1]] = target
+        if not todo:
+            print("vislight: kernels compiled ahead of time: kept (unchanged)", file=sys.stderr)
+            return
         try:
-            seconds = compile_kernels(target)
+            seconds = _compile_at_once(todo)
         except Exception as exc:  # no compiler, no numba: numba compiles on first use
             if os.environ.get("VISLIGHT_REQUIRE_AOT"):  # not swallowed as an optional's error
                 raise RuntimeError(
@@ -144,16 +187,26 @@ class BuildKernels(build_ext):
             print(f"vislight: kernels not compiled ahead of time ({exc!r}); numba will "
                   "compile them on first use", file=sys.stderr)  # fmt: skip
             return
-        print(f"vislight: kernels compiled ahead of time in {seconds:.1f} s", file=sys.stderr)
+        print(f"vislight: kernels compiled ahead of time in {seconds:.1f} s "
+              f"({len(todo)} modules at once)", file=sys.stderr)  # fmt: skip
         if key and editable:
-            os.makedirs(os.path.dirname(stamp), exist_ok=True)
-            with open(stamp, "w") as fh:
-                fh.write(key)
+            for stamp in stamps:
+                os.makedirs(os.path.dirname(stamp), exist_ok=True)
+                with open(stamp, "w") as fh:
+                    fh.write(key)
 
+
+#: The kernels' extension modules (:data:`vislight.rays.aot.MODULES`, named here: the
+#: build cannot import vislight before its dependencies are there).
+KERNEL_EXTENSIONS = ("vislight.rays._aot", "vislight.rays._aot_tracer")
+
+if __name__ == "__main__" and sys.argv[1:2] == ["--vislight-kernels"]:  # one module's build
+    compile_kernels(sys.argv[3], sys.argv[2])
+    sys.exit(0)
 
 setup(
     # optional: an extension this step could not compile (no compiler, no numba) is left
     # out of what an editable install copies, not an error (numba compiles on first use)
-    ext_modules=[Extension("vislight.rays._aot", sources=[], optional=True)],
+    ext_modules=[Extension(name, sources=[], optional=True) for name in KERNEL_EXTENSIONS],
     cmdclass={"build_ext": BuildKernels},
 )

@@ -15,10 +15,17 @@ from vislight.shadows.visibility import Occluders, pixel_visibility
 
 def test_extension_is_built_from_these_sources():
     """``pip install`` built the extension, from exactly the files in this tree."""
+    import importlib
+
     module = aot._module()
-    assert module is not None, "vislight.rays._aot was not built (see setup.py)"
+    assert module is not None, "vislight.rays._aot or _aot_tracer was not built (setup.py)"
     assert tuple(module.stamp()) == aot.source_digest()
     assert sorted(aot.EXPORTS) == sorted(n for n in aot.EXPORTS if hasattr(module, n))
+    for name in aot.MODULES:  # each module: the digest, and its exports only
+        part = importlib.import_module(f"vislight.rays.{name}")
+        assert tuple(part.stamp()) == aot.source_digest()
+        held = {n for n in aot.EXPORTS if hasattr(part, n)}
+        assert held == {n for n in aot.EXPORTS if aot.module_of(n) == name} != set()
 
 
 def test_constants_are_the_numba_kernels():

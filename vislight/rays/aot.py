@@ -2,8 +2,9 @@
 
 The shader backend's shadow pass and Embree's array queries are numba functions
 (:mod:`vislight.shadows._kernels_jit`, :mod:`vislight.rays._rtc_jit`). ``pip install``
-compiles the serial ones among them ahead of time with ``numba.pycc`` into one extension
-module, ``vislight.rays._aot`` (``setup.py``; the functions and their types are
+compiles the serial ones among them ahead of time with ``numba.pycc`` into two extension
+modules, ``vislight.rays._aot`` and ``vislight.rays._aot_tracer`` (:data:`MODULES`, built
+at once in two processes by ``setup.py``; the functions and their types are
 :data:`EXPORTS`). It needs neither numba nor a compiler to load (a few milliseconds), so
 that a new process's first shadowed figure pays neither numba's start (its import and
 the initialisation of its code generator: about 1.2 s on 2 cores) nor, in a new
@@ -40,8 +41,8 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "EXPORTS", "SOURCES", "available", "call", "map_calls", "matches", "run", "source_digest",
-    "threads",
+    "EXPORTS", "MODULES", "SOURCES", "available", "call", "map_calls", "matches", "module_of",
+    "run", "source_digest", "threads",
 ]  # fmt: skip
 
 _RUN = ("i8",)  # the run index every run function takes first
@@ -226,22 +227,45 @@ def source_digest() -> tuple[int, int, int, int]:
     return tuple(int(x) for x in raw)  # type: ignore[return-value]
 
 
+#: The extension modules the exports are compiled into (``setup.py`` builds them at once,
+#: each in its own process): the ray tracer's passes, and the others.
+MODULES = ("_aot", "_aot_tracer")
+_TRACER = "vislight.renderers.raytrace."
+
+
+def module_of(name: str) -> str:
+    """The extension module of :data:`MODULES` that holds the export ``name``.
+
+    Examples
+    --------
+    >>> module_of("trace_frame_run"), module_of("frame_run")
+    ('_aot_tracer', '_aot')
+    """
+    return MODULES[1] if EXPORTS[name][0].startswith(_TRACER) else MODULES[0]
+
+
 def _module() -> Any:
-    """``vislight.rays._aot``, or ``None`` where it was not built or was built from other
-    sources than the files here (loaded once; a stale module is reported once)."""
+    """The exports of :data:`MODULES` (and ``stamp``) as one namespace, or ``None`` where
+    a module was not built or was built from other sources than the files here (loaded
+    once; a stale module is reported once)."""
     global _MODULE, _LOADED
     if not _LOADED:
         with _LOCK:
             if not _LOADED:
+                import importlib
+                import types
+
                 from vislight.rays import abi
 
-                module = None
+                modules: list[Any] | None = None
                 try:
-                    abi.library()  # Embree first (RTLD_GLOBAL): the module calls its queries
-                    from vislight.rays import _aot as module
+                    abi.library()  # Embree first (RTLD_GLOBAL): the modules call its queries
+                    modules = [importlib.import_module(f"vislight.rays.{m}") for m in MODULES]
                 except (ImportError, OSError, RuntimeError):
-                    module = None
-                if module is not None and tuple(module.stamp()) != source_digest():
+                    modules = None
+                if modules is not None and any(
+                    tuple(m.stamp()) != source_digest() for m in modules
+                ):
                     import warnings
 
                     warnings.warn(
@@ -251,8 +275,13 @@ def _module() -> Any:
                         RuntimeWarning,
                         stacklevel=3,
                     )
-                    module = None
-                _MODULE, _LOADED = module, True
+                    modules = None
+                namespace = None
+                if modules is not None:
+                    found = {n: getattr(sys.modules[f"vislight.rays.{module_of(n)}"], n)
+                             for n in EXPORTS}  # fmt: skip
+                    namespace = types.SimpleNamespace(stamp=modules[0].stamp, **found)
+                _MODULE, _LOADED = namespace, True
     return _MODULE
 
 
