@@ -129,11 +129,12 @@ def _camera_rays(pos, right, up, fwd, w, h, start, off, tan_half, parallel, psca
 
 @_jit(inline="always")
 def _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, right, up, fwd, w,
-                   h, tan_half, parallel, pscale, center, inf):  # pragma: no cover  # fmt: skip
+                   h, tan_half, parallel, pscale, center, inf, R):  # pragma: no cover  # fmt: skip
     """The camera rays (:func:`_pixel_ray`, cast to float32 in Embree's frame) of the
     ``_PW x ph`` pixels from ``row1``, ``col1`` as the lanes of the packet ``pf``,
     ``pu``, ``pv`` (:func:`vislight.rays._rtc_jit.packet`), row by row; lanes of pixels
-    outside the image or the range ``first ... first + n - 1`` invalid."""
+    outside the image or the range ``first ... first + n - 1`` invalid. ``R[lane]``: the
+    lane's ray in float64 (origin, direction), for its shading: computed once."""
     rtc.clear_lanes(pv)
     for lane in range(_PW * ph):
         row = row1 + lane // _PW
@@ -145,6 +146,8 @@ def _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, righ
                 pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
                 parallel, pscale,
             )  # fmt: skip
+            R[lane, 0], R[lane, 1], R[lane, 2] = ox, oy, oz
+            R[lane, 3], R[lane, 4], R[lane, 5] = dx, dy, dz
             rtc.set_lane(
                 pf, pu, pv, _PW * ph, lane, np.float32(ox - center[0]),
                 np.float32(oy - center[1]), np.float32(oz - center[2]), np.float32(dx),
@@ -438,6 +441,7 @@ def _frame_run(
     P1 = np.empty((1, 3))
     N1 = np.empty((1, 3))
     V1 = np.empty((1, 3))
+    R = np.empty((_PW * ph, 6))  # the packet's rays in float64 (_camera_packet)
     n_cam = 0
     n_shadow = 0
     skipped = 0
@@ -452,7 +456,8 @@ def _frame_run(
             if row1 > r_last or col1 >= w:
                 continue
             _camera_packet(pf, pu, pv, ph, row1, col1, first, n, one_off, off, pos, right, up,
-                           fwd, w, h, tan_half, parallel_cam, pscale, center, inf)  # fmt: skip
+                           fwd, w, h, tan_half, parallel_cam, pscale, center, inf,
+                           R)  # fmt: skip
             rtc.intersect_packet(_PW * ph, pvaddr, scene, paddr, coherent)
             for lane in range(_PW * ph):
                 if pv[lane] == 0:
@@ -461,11 +466,8 @@ def _frame_run(
                 col = col1 + lane % _PW
                 pix = row * w + col
                 j = pix - first
-                k0 = 0 if one_off else j
-                ox, oy, oz, dx, dy, dz = _pixel_ray(
-                    pos, right, up, fwd, w, h, row, col, off[k0, 0], off[k0, 1], tan_half,
-                    parallel_cam, pscale,
-                )  # fmt: skip
+                ox, oy, oz = R[lane, 0], R[lane, 1], R[lane, 2]
+                dx, dy, dz = R[lane, 3], R[lane, 4], R[lane, 5]
                 n_cam += 1
                 kb = 0 if one_bg else j
                 cr, cg, cb = 0.0, 0.0, 0.0
