@@ -474,14 +474,14 @@ def _frame_run(
                 wgt = 1.0
                 depth = 0
                 while True:
-                    rtc.set_single(
-                        f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
-                        np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
-                        np.float32(dz), inf,
-                    )  # fmt: skip
                     if depth == 0:  # the camera ray: its lane's hit, as the ray alone has it
                         rtc.lane_hit(pf, pu, _PW * ph, lane, inf, f, fu, addr, scene, coherent)
                     else:
+                        rtc.set_single(
+                            f, fu, np.float32(ox - center[0]), np.float32(oy - center[1]),
+                            np.float32(oz - center[2]), np.float32(dx), np.float32(dy),
+                            np.float32(dz), inf,
+                        )  # fmt: skip
                         rtc.intersect1(scene, addr, incoherent)
                     g = fu[rtc._GEOM]
                     if g == rtc._INVALID:  # the background (docs/model.md, "Depth")
