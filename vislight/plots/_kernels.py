@@ -8,7 +8,7 @@ normal is zero), so that the two agree to the last bit here (``tests/test_scene.
 allows an ulp: numpy's einsum picks its order of summation by platform), with fewer
 temporaries.
 
-Two forms, the same results to the bit (``tests/test_aot.py``): :func:`_face_normals`,
+Two forms, the same results to the bit (``tests/test_aot_tracer.py``): :func:`_face_normals`,
 one loop over the triangles, compiled ahead of time at install into the extension of
 :mod:`vislight.rays.aot` (which sets :data:`compiled` when it is imported: this wing
 imports nothing above it), and :func:`face_normals_numpy`, column passes in numpy, where

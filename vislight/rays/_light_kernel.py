@@ -8,7 +8,7 @@ numba import, no compilation. ``shade_serial`` is the export itself, on the call
 thread; ``shade`` (numba's ``parallel=True``) runs it once per part of the points on
 the kernel pool: each point's colour is computed alone (the loop over ``prange`` reads
 and writes row ``i`` only), so the parts give numba's colours to the bit, and the counts
-of bad points add up (``tests/test_aot.py``). ``sample`` (a light's terms per point:
+of bad points add up (``tests/test_aot_tracer.py``). ``sample`` (a light's terms per point:
 area lights in the tracer) and ``weights`` (``vl.shade_terms``) run the exports
 ``light_sample`` and ``light_weights`` the same way. Where the extension cannot run them
 (not built, other types, ``VISLIGHT_KERNELS=jit``), numba's kernels of

@@ -14,7 +14,8 @@ The parallel loops of the numba kernels (``prange`` over runs of pixels, rays, p
 or bands, each run one call of a serial function) become :func:`run`: the same serial
 function called for every run, on a pool of Python threads (the exported functions
 release the GIL). The runs write disjoint parts of the outputs in the same order, so
-the results are those of the numba kernels, to the bit (``tests/test_aot.py``).
+the results are those of the numba kernels, to the bit (``tests/test_aot.py``,
+``tests/test_aot_tracer.py``).
 
 Where the module is missing (a build without a C compiler), or an argument has a type
 it was not compiled for, or ``VISLIGHT_KERNELS=jit`` is set, the callers fall back to

@@ -4,7 +4,7 @@ The tracer's parts call these (through :func:`.options._kernels`). Each is the f
 of the same name in :mod:`vislight.renderers.raytrace._kernels_jit` (the numba source,
 and its documentation), run through :mod:`vislight.rays.aot` when the extension built
 at install time has it and the arguments have the types it was built for: no numba
-import, no compilation, the same results to the bit (``tests/test_aot.py``).
+import, no compilation, the same results to the bit (``tests/test_aot_tracer.py``).
 
 - :func:`frame`, the one-pass frame: its runs of tiles (numba's ``prange``) on the pool
   of threads of :mod:`vislight.rays.aot`, each run the same serial function.
@@ -43,7 +43,7 @@ __all__ = [
 ]  # fmt: skip
 
 #: :data:`vislight.renderers.raytrace._kernels_jit._TILE` (the same value, without
-#: numba's import; ``tests/test_aot.py`` holds them equal)
+#: numba's import; ``tests/test_aot_tracer.py`` holds them equal)
 TILE = 32
 #: :data:`vislight.renderers.raytrace._kernels_jit._PW` (the same value, as :data:`TILE`)
 PACKET_COLUMNS = 4
