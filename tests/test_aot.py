@@ -229,3 +229,19 @@ def test_light_maps_are_numbas_to_the_bit(monkeypatch, kind, three_light_scene):
     assert np.array_equal(fast, slow, equal_nan=True)
     assert np.isfinite(fast[0, 1]).mean() > 0.01  # the casters mark texels
     pl.close()
+
+
+def test_setup_builds_the_modules_the_loader_loads():
+    """``setup.py`` names the kernels' extensions itself (it declares them before the
+    build's dependencies can be imported): the same as :data:`vislight.rays.aot.MODULES`."""
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse((Path(__file__).resolve().parent.parent / "setup.py").read_text())
+    names = next(
+        ast.literal_eval(node.value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and getattr(node.targets[0], "id", "") == "KERNEL_EXTENSIONS"
+    )
+    assert names == tuple(f"vislight.rays.{m}" for m in aot.MODULES)
