@@ -279,8 +279,8 @@ def _module() -> Any:
                     modules = None
                 namespace = None
                 if modules is not None:
-                    found = {n: getattr(sys.modules[f"vislight.rays.{module_of(n)}"], n)
-                             for n in EXPORTS}  # fmt: skip
+                    by_name = dict(zip(MODULES, modules, strict=True))
+                    found = {n: getattr(by_name[module_of(n)], n) for n in EXPORTS}
                     namespace = types.SimpleNamespace(stamp=modules[0].stamp, **found)
                 _MODULE, _LOADED = namespace, True
     return _MODULE
