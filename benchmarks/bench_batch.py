@@ -133,7 +133,6 @@ def bvh_reuse(folder: Path, repeats: int, size) -> dict:
         '[[meshes]]\npath = "ball.vtk"\n[sweep]\ncamera.azimuth = [0, 30, 60, 90, 120, 150]\n'
     )
     on, off = [], []
-    from vislight.rays import embree
 
     for r in range(repeats):
         for kept, store in ((True, on), (False, off)):
@@ -147,7 +146,7 @@ def bvh_reuse(folder: Path, repeats: int, size) -> dict:
                 store.append(time.perf_counter() - t0)
             finally:
                 batch.keep_geometries = real
-                embree.GEOMETRY_CACHE = None
+                batch.keep_geometries(False)
     return {"triangles": sphere.n_cells, "figures": 6, "cache_on_s": on, "cache_off_s": off,
             "off_over_on": statistics.median(off) / statistics.median(on)}  # fmt: skip
 

@@ -200,6 +200,7 @@ def bench_scene(mirror: bool, repeats: int, resolution: int = 400) -> dict:
     camera move (the cache on: the BVH and scene arrays reused), to set against
     Mitsuba's ``render`` alone.
     """
+    from vislight.plots import scene as extraction
     from vislight.rays import embree
 
     depth = 2 if mirror else 0
@@ -211,12 +212,14 @@ def bench_scene(mirror: bool, repeats: int, resolution: int = 400) -> dict:
     traced: list[float] = []  # vislight's tracing phase (stats "trace") per timed run
     mi_parts: dict[str, list[float]] = {"load": [], "render": []}
 
-    def run_vislight():
+    def run_vislight():  # a freshly built plot: no BVH and no surface kept from before
         cache, embree.GEOMETRY_CACHE = embree.GEOMETRY_CACHE, None
+        surfaces, extraction.SURFACE_CACHE = extraction.SURFACE_CACHE, None
         try:
             last["vl"] = vl.raytrace(pl, lighting, max_depth=depth, progress=False)
         finally:
             embree.GEOMETRY_CACHE = cache
+            extraction.SURFACE_CACHE = surfaces
         traced.append(last["vl"].stats["seconds"]["trace"])
 
     turn = [1.0]

@@ -144,3 +144,145 @@ def test_a_figure_with_an_overlay_renders_it():
     renders = _gl_renders(pl)
     res = vl.raytrace(pl, vl.Lighting([vl.PointLight((2, -2, 3))]), max_depth=0)
     assert len(renders) >= 1 and len(res.layers) == 1
+
+
+def _surface_calls(monkeypatch) -> list:
+    """Every fan triangulation the scene's extraction makes (a surface not reused)."""
+    from vislight.plots import scene
+
+    calls: list = []
+    real = scene._fan_triangles
+
+    def counting(surf):
+        calls.append(1)
+        return real(surf)
+
+    monkeypatch.setattr(scene, "_fan_triangles", counting)
+    return calls
+
+
+def _fresh_linear(pl: pv.Plotter, lighting: vl.Lighting, monkeypatch) -> np.ndarray:
+    """The plot traced with nothing kept from before (no surface, no BVH)."""
+    from vislight.plots import scene
+
+    with monkeypatch.context() as m:
+        m.setattr(scene, "SURFACE_CACHE", None)
+        m.setattr(embree, "GEOMETRY_CACHE", None)
+        return vl.raytrace(pl, lighting, max_depth=0).linear
+
+
+def test_a_second_frame_reuses_the_surfaces_as_read_only_arrays(monkeypatch):
+    from vislight.plots import scene
+
+    scene.SURFACE_CACHE.clear()
+    calls = _surface_calls(monkeypatch)
+    pl = _plot()
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((2, -2, 3))])
+    vl.raytrace(pl, lighting, max_depth=0)
+    assert len(calls) == 2  # the sphere and the plane
+    first = vl.Scene.from_plotter(pl).meshes
+    pl.camera.azimuth = 25.0
+    moved = vl.raytrace(pl, lighting, max_depth=0)
+    assert len(calls) == 2  # nothing triangulated again
+    again = vl.Scene.from_plotter(pl).meshes
+    for a, b in zip(first, again, strict=True):
+        for name in ("points", "triangles", "normals", "face_normals"):
+            assert getattr(a, name) is getattr(b, name)
+            assert not getattr(b, name).flags.writeable  # nobody can change them in place
+    with pytest.raises(ValueError, match="read-only"):
+        again[0].points[0, 0] = 1.0
+    np.testing.assert_array_equal(moved.linear, _fresh_linear(pl, lighting, monkeypatch))
+
+
+def _sphere_plot() -> tuple[pv.Plotter, pv.PolyData, object]:
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    sphere = pv.Sphere()
+    actor = pl.add_mesh(sphere, smooth_shading=True)
+    pl.add_mesh(pv.Plane(i_size=4, j_size=4).translate((0, 0, -0.5)))
+    return pl, sphere, actor
+
+
+@pytest.mark.parametrize("change", ["points", "normals", "position", "interpolation"])
+def test_a_surface_changed_through_pyvista_is_extracted_again(monkeypatch, change):
+    from vislight.plots import scene
+
+    scene.SURFACE_CACHE.clear()
+    pl, sphere, actor = _sphere_plot()
+    mesh = actor.mapper.dataset  # the data the mapper draws (PyVista's copy of it)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((2, -2, 3))])
+    before = vl.raytrace(pl, lighting, max_depth=0).linear
+    calls = _surface_calls(monkeypatch)
+    if change == "points":  # through PyVista's array: VTK's modified time moves
+        mesh.points[:, 2] *= 0.5
+    elif change == "normals":
+        mesh.point_data["Normals"][:] = -np.asarray(mesh.point_data["Normals"])
+    elif change == "position":
+        actor.position = (0.3, 0.0, 0.0)
+    else:
+        actor.prop.interpolation = "flat"
+    after = vl.raytrace(pl, lighting, max_depth=0).linear
+    assert len(calls) == 1  # the changed sphere, not the plane
+    assert not np.array_equal(before, after)
+    np.testing.assert_array_equal(after, _fresh_linear(pl, lighting, monkeypatch))
+
+
+def test_culled_surfaces_are_culled_again_from_each_camera(monkeypatch):
+    from vislight.plots import scene
+
+    scene.SURFACE_CACHE.clear()
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    pl.add_mesh(pv.Sphere(), culling="front", smooth_shading=True)
+    lighting = vl.Lighting([vl.AmbientLight(0.2), vl.PointLight((0, 0, 0), shadows=False)])
+    vl.raytrace(pl, lighting, max_depth=0)
+    calls = _surface_calls(monkeypatch)
+    for azimuth in (40.0, 80.0):
+        pl.camera.azimuth = azimuth
+        moved = vl.raytrace(pl, lighting, max_depth=0).linear
+        assert calls == []  # the triangles reused, the culling made anew
+        assert moved.max() > 0  # the inside of the sphere, lit from its centre
+        np.testing.assert_array_equal(moved, _fresh_linear(pl, lighting, monkeypatch))
+        calls.clear()
+
+
+def test_points_that_are_not_finite_are_warned_about_in_every_frame():
+    from vislight.plots import scene
+
+    scene.SURFACE_CACHE.clear()
+    pl = pv.Plotter(off_screen=True, window_size=(64, 48))
+    sphere = pv.Sphere()
+    sphere.points[5] = np.nan
+    pl.add_mesh(sphere, name="broken")
+    lighting = vl.Lighting([vl.PointLight((2, -2, 3))])
+    for _ in range(2):  # a dropped point is never kept: each frame says so
+        with pytest.warns(vl.NonFiniteGeometryWarning, match="broken"):
+            vl.raytrace(pl, lighting, max_depth=0)
+    assert len(scene.SURFACE_CACHE) == 0
+
+
+def test_keep_geometries_turns_both_caches_off_and_on(monkeypatch):
+    from vislight.plots import scene
+
+    monkeypatch.setattr(scene, "SURFACE_CACHE", scene.SURFACE_CACHE)
+    monkeypatch.setattr(embree, "GEOMETRY_CACHE", embree.GEOMETRY_CACHE)
+    vl.batch.keep_geometries(False)
+    assert scene.SURFACE_CACHE is None and embree.GEOMETRY_CACHE is None
+    calls = _surface_calls(monkeypatch)
+    pl = _plot()
+    lighting = vl.Lighting([vl.PointLight((2, -2, 3))])
+    vl.raytrace(pl, lighting, max_depth=0)
+    vl.raytrace(pl, lighting, max_depth=0)
+    assert len(calls) == 4  # every frame extracts both surfaces
+    vl.batch.keep_geometries(True)
+    assert scene.SURFACE_CACHE is not None and embree.GEOMETRY_CACHE is not None
+
+
+def test_the_surfaces_kept_stay_within_their_byte_budget(monkeypatch):
+    from vislight.plots import scene
+
+    scene.SURFACE_CACHE.clear()
+    monkeypatch.setattr(scene, "SURFACE_CACHE_BYTES", 1)
+    pl = _plot()
+    vl.raytrace(pl, vl.Lighting([vl.PointLight((2, -2, 3))]), max_depth=0)
+    assert len(scene.SURFACE_CACHE) == 1  # only the newest surface, the plane
+    (entry,) = scene.SURFACE_CACHE.values()
+    assert entry[3] > entry[2][0].nbytes  # its arrays and the VTK data it holds

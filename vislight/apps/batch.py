@@ -419,15 +419,21 @@ _CACHE = _Cache()
 def keep_geometries(on: bool = True) -> None:
     """Keep the tracer's BVHs between figures in this process (a worker's cache), or not.
 
-    Sets :data:`vislight.rays.embree.GEOMETRY_CACHE` (on by default): figures with the
-    same triangles (a sweep over lights, materials or the camera) then build one BVH.
+    Sets :data:`vislight.rays.embree.GEOMETRY_CACHE` and
+    :data:`vislight.plots.scene.SURFACE_CACHE` (both on by default): figures with the
+    same triangles (a sweep over lights, materials or the camera) then build one BVH,
+    and a plot's unchanged surfaces are extracted once.
     """
+    from vislight.plots import scene
     from vislight.rays import embree
 
     if on and embree.GEOMETRY_CACHE is None:
         embree.GEOMETRY_CACHE = collections.OrderedDict()
-    elif not on:
+    if on and scene.SURFACE_CACHE is None:
+        scene.SURFACE_CACHE = collections.OrderedDict()
+    if not on:
         embree.GEOMETRY_CACHE = None
+        scene.SURFACE_CACHE = None
 
 
 def _geometry_cache_on() -> bool:

@@ -39,8 +39,10 @@ per triangle (:attr:`SceneMesh.point_alpha`).
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import os
+import threading
 import warnings
 from typing import Any
 
@@ -1428,18 +1430,39 @@ def _surface(
     surf = ds if isinstance(ds, pv.PolyData) else ds.extract_surface(algorithm="dataset_surface")
     if surf.n_strips:
         surf = surf.triangulate()
-    # NaN/Inf points (or normals) and their cells are dropped, with a warning naming the
-    # actor: one of them would make the scene's bounds NaN (docs/reliability.md).
-    surf = without_nonfinite(surf, _actor_name(actor))
-    if surf.n_cells == 0 or surf.GetNumberOfPolys() == 0:
-        return None
-    tris, of_poly = _fan_triangles(surf)
-    keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
-    if not keep.all():
-        tris = tris[keep]
     identity = bool(np.array_equal(M, np.eye(4)))  # the common case: skip the transforms
-    pts = _world(surf.points, M)
-    fn = _face_normals(pts, tris)
+    # A polygon mesh seen before, unchanged (VTK's modified times): its triangles and
+    # normals as extracted then (SURFACE_CACHE).
+    key = _surface_key(surf, M, interpolation) if surf is ds else None
+    held = _held_surface(key, surf)
+    if held is not None:
+        tris, of_poly, keep, pts, fn, normals, flat = held
+    else:
+        # NaN/Inf points (or normals) and their cells are dropped, with a warning naming
+        # the actor: one of them would make the scene's bounds NaN (docs/reliability.md).
+        clean = without_nonfinite(surf, _actor_name(actor))
+        if clean.n_cells == 0 or clean.GetNumberOfPolys() == 0:
+            return None
+        tris, of_poly = _fan_triangles(clean)
+        keep = (tris[:, 0] != tris[:, 1]) | (tris[:, 0] != tris[:, 2])  # not all one vertex
+        if not keep.all():
+            tris = tris[keep]
+        pts = _world(clean.points, M)
+        fn = _face_normals(pts, tris)
+        if interpolation == "flat" or clean.point_data.active_normals is None:
+            normals = np.zeros_like(pts)  # unused with flat shading
+            flat = True
+        else:
+            n_obj = np.asarray(clean.point_data.active_normals, dtype=np.float64)
+            # docs/model.md, "Normals under a model-view matrix": N = (M^-1)^T
+            # (nothing to do for the identity)
+            normals = n_obj if identity else transform_normals(M[:3, :3], n_obj)
+            nl = np.linalg.norm(normals, axis=1, keepdims=True)
+            normals = np.divide(normals, nl, out=np.zeros_like(normals), where=nl > 0)
+            flat = False
+        if clean is surf:  # nothing dropped: kept for the next extraction
+            _hold_surface(key, surf, (tris, of_poly, keep, pts, fn, normals, flat))
+        surf = clean
     back, front = bool(prop.GetBackfaceCulling()), bool(prop.GetFrontfaceCulling())
     if camera is not None and (back or front):
         facing = _facing_camera(pts, tris, fn, camera)
@@ -1451,17 +1474,6 @@ def _surface(
         tris, fn = tris[shown], fn[shown]
         if tris.shape[0] == 0:
             return None
-    if interpolation == "flat" or surf.point_data.active_normals is None:
-        normals = np.zeros_like(pts)  # unused with flat shading
-        flat = True
-    else:
-        n_obj = np.asarray(surf.point_data.active_normals, dtype=np.float64)
-        # docs/model.md, "Normals under a model-view matrix": N = (M^-1)^T
-        # (nothing to do for the identity)
-        normals = n_obj if identity else transform_normals(M[:3, :3], n_obj)
-        nl = np.linalg.norm(normals, axis=1, keepdims=True)
-        normals = np.divide(normals, nl, out=np.zeros_like(normals), where=nl > 0)
-        flat = False
 
     pc = np.asarray(surf.point_data[_RGB]) if _RGB in surf.point_data else None
     cc = ca = None
@@ -1536,6 +1548,73 @@ def _fan_triangles(surf: Any) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     i = np.arange(of_poly.size, dtype=np.int64) - np.repeat(np.cumsum(per) - per, per) + 1
     tris = np.stack([conn[first], conn[first + i], conn[first + i + 1]], axis=1)
     return tris, of_poly
+
+
+#: Surfaces of polygon meshes kept for the next extraction of the same data (``None``: off):
+#: a second frame of a plot (only the camera, the lights or the materials changed)
+#: takes its triangles, world points and normals from here instead of fanning,
+#: transforming and normalising them again. An entry is used only while the data's
+#: points, polygons and normals are the same VTK objects with the same modified times
+#: (VTK's own test for drawing them again: a change made through PyVista or VTK is
+#: seen, one written behind VTK's back is not, in GL either) and the actor's matrix and
+#: interpolation are the same; its arrays are read-only. Turned off and on with
+#: :data:`vislight.rays.embree.GEOMETRY_CACHE` by :func:`vislight.batch.keep_geometries`.
+SURFACE_CACHE: collections.OrderedDict | None = collections.OrderedDict()
+#: How many bytes the surfaces in :data:`SURFACE_CACHE` may hold, their arrays and the VTK
+#: data they keep alive (least recently used dropped; the newest is always kept). A
+#: sphere of 318k triangles holds about 40 MB.
+SURFACE_CACHE_BYTES = 256 * 2**20
+_SURFACE_LOCK = threading.Lock()
+
+
+def _surface_key(surf: Any, M: NDArray, interpolation: str) -> tuple | None:
+    """What :data:`SURFACE_CACHE` finds a surface by: its points, polygons and point
+    normals (the VTK objects, held), their modified times, the matrix, the interpolation
+    (``None`` where the cache is off)."""
+    if SURFACE_CACHE is None:
+        return None
+    sources = (surf.GetPoints(), surf.GetPolys(), surf.GetPointData().GetNormals())
+    times = tuple(-1 if o is None else int(o.GetMTime()) for o in sources)
+    return sources, times, M.tobytes(), interpolation == "flat"
+
+
+def _held_surface(key: tuple | None, surf: Any) -> tuple | None:
+    """The arrays :func:`_hold_surface` kept under ``key``, or ``None``."""
+    cache = SURFACE_CACHE
+    if key is None or cache is None:
+        return None
+    sources, times, matrix, flat = key
+    with _SURFACE_LOCK:
+        entry = cache.get(tuple(id(o) for o in sources) + (matrix, flat))
+        if entry is None:
+            return None
+        held_sources, held_times, arrays, _ = entry
+        if held_times != times or any(
+            a is not b for a, b in zip(held_sources, sources, strict=True)
+        ):
+            return None
+        cache.move_to_end(tuple(id(o) for o in sources) + (matrix, flat))
+        return arrays
+
+
+def _hold_surface(key: tuple | None, surf: Any, arrays: tuple) -> None:
+    """Keep ``arrays`` (made read-only) under ``key`` in :data:`SURFACE_CACHE`."""
+    cache = SURFACE_CACHE
+    if key is None or cache is None:
+        return
+    sources, times, matrix, flat = key
+    size = 0
+    for a in arrays:
+        if isinstance(a, np.ndarray):
+            a.flags.writeable = False
+            size += a.nbytes
+    size += sum(1024 * int(o.GetActualMemorySize()) for o in sources if o is not None)
+    with _SURFACE_LOCK:
+        ident = tuple(id(o) for o in sources) + (matrix, flat)
+        cache[ident] = (sources, times, arrays, size)
+        cache.move_to_end(ident)
+        while len(cache) > 1 and sum(e[3] for e in cache.values()) > SURFACE_CACHE_BYTES:
+            cache.popitem(last=False)
 
 
 def _facing_camera(pts: NDArray, tris: NDArray, fn: NDArray, camera: Camera) -> NDArray:

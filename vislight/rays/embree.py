@@ -427,7 +427,8 @@ def _built_from(geo: Geometry, meshes: Sequence[SceneMesh]) -> bool:
     the same bits as the parts of ``geo``'s joined arrays, the same flat shading and
     shadow casting. A comparison of the arrays, not a digest of them: several times
     cheaper than hashing every byte (a 318k-triangle scene: 2 ms against 21-31 ms), and
-    exact."""
+    exact; none at all for a mesh whose arrays are the read-only ones ``geo`` was built
+    from (a surface reused by :data:`vislight.plots.scene.SURFACE_CACHE`)."""
     old = geo.meshes
     if len(old) != len(meshes) or geo.n_meshes != len(meshes):
         return False
@@ -439,6 +440,11 @@ def _built_from(geo: Geometry, meshes: Sequence[SceneMesh]) -> bool:
         if getattr(m, "casts_shadows", True) != getattr(was, "casts_shadows", True):
             return False
         p0, p1, t0, t1 = int(po[i]), int(po[i + 1]), int(to[i]), int(to[i + 1])
+        if all(
+            a is b and isinstance(a, np.ndarray) and not a.flags.writeable
+            for a, b in zip(_geometry_arrays(m), _geometry_arrays(was), strict=True)
+        ):
+            continue  # the very read-only arrays it was built from (SURFACE_CACHE)
         tris = np.asarray(m.triangles)
         held = geo.tris[t0:t1] if p0 == 0 else geo.tris[t0:t1] - p0
         if tris.shape != held.shape or not np.array_equal(held, tris):
