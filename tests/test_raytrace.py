@@ -1060,6 +1060,39 @@ def test_one_pass_frame_is_the_wavefront_image(monkeypatch, two_sided, parallel,
             assert res.stats[key] == want.stats[key], key
 
 
+@pytest.mark.parametrize("samples", [1, 3])
+def test_the_one_pass_frame_writes_every_pixel_of_its_first_sample(monkeypatch, samples):
+    """The frame's first sample writes its pixels (it reads nothing from the image, which
+    starts unset): arrays that start as NaN give the image that zeros give, bit for bit."""
+    import vislight.renderers.raytrace.integrator as integrator
+    import vislight.renderers.raytrace.options as tracer_module
+
+    pl, lighting = _one_pass_scene(False, False)
+    kw = dict(max_depth=2, alpha=True, samples=samples)
+    monkeypatch.setattr(tracer_module, "FUSED", True)
+    started: list = []
+
+    class _Numpy:  # numpy, whose empty() arrays start as NaN
+        def __getattr__(self, name):
+            return getattr(np, name)
+
+        @staticmethod
+        def empty(shape, *args, **kwargs):
+            if args or kwargs:  # the wavefront's index arrays
+                return np.empty(shape, *args, **kwargs)
+            started.append(shape)  # the image's float64 arrays
+            return np.full(shape, np.nan)
+
+    monkeypatch.setattr(integrator, "np", _Numpy())
+    unset = vl.raytrace(pl, lighting, **kw)
+    assert len(started) == 2  # the colour and the coverage
+    monkeypatch.setattr(tracer_module, "FUSED", False)  # the wavefront, from zeros
+    want = vl.raytrace(pl, lighting, **kw)
+    assert "frame" in unset.stats["seconds"] and "frame" not in want.stats["seconds"]
+    assert np.isfinite(unset.linear).all()
+    np.testing.assert_array_equal(unset.linear, want.linear)
+
+
 def _scalar_colour_scene(parallel: bool):
     """The one-pass frame's scalar colours: point scalars through VTK's colour texture
     (a colormap with below-, above-range and NaN colours, on a smooth mirror sphere; a

@@ -431,7 +431,7 @@ def _frame_run(
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half, parallel_cam,
     pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points, vnormals, fnormals,
     tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR, PCOL, CCOL, TEX, blinn,
-    two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
+    two_sided, eps, thr, max_depth, add, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """Run ``c`` of :func:`frame`: its tiles ``c, c + runs, ...``, camera rays in packets
     of ``_PW x ph`` pixels."""
@@ -471,6 +471,7 @@ def _frame_run(
                 n_cam += 1
                 kb = 0 if one_bg else j
                 cr, cg, cb = 0.0, 0.0, 0.0
+                hit = 0.0  # the camera ray's coverage
                 wgt = 1.0
                 depth = 0
                 while True:
@@ -494,7 +495,7 @@ def _frame_run(
                     ut = f[rtc._U]
                     vt = f[rtc._V]
                     if depth == 0:
-                        COV[j] += 1.0
+                        hit = 1.0
                     m = np.searchsorted(tri_ends, t, side="right")
                     px, py, pz, qx, qy, qz, gx, gy, gz = _surface(
                         t, np.float64(ut), np.float64(vt), tris, points, vnormals, fnormals,
@@ -565,9 +566,16 @@ def _frame_run(
                     n_mirror += 1
                     if refl_w > MAXW[c, depth]:
                         MAXW[c, depth] = refl_w
-                ACC[j, 0] += cr
-                ACC[j, 1] += cg
-                ACC[j, 2] += cb
+                if add:
+                    ACC[j, 0] += cr
+                    ACC[j, 1] += cg
+                    ACC[j, 2] += cb
+                    COV[j] += hit  # + 0.0 where it misses: the same value
+                else:  # the first sample: what 0.0 + the sum gives, not read first
+                    ACC[j, 0] = 0.0 + cr
+                    ACC[j, 1] = 0.0 + cg
+                    ACC[j, 2] = 0.0 + cb
+                    COV[j] = hit
     TALLY[c, 0] += n_cam
     TALLY[c, 1] += n_shadow
     TALLY[c, 2] += skipped
@@ -578,7 +586,7 @@ def _frame(
     scene, coherent, incoherent, pos, right, up, fwd, w, h, first, off, tan_half,
     parallel_cam, pscale, V0, eye_mode0, escale0, bg, center, geom_base, tris, points,
     vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF, SPE, LA, LP, LD, LS, CAST, FACTOR,
-    PCOL, CCOL, TEX, blinn, two_sided, eps, thr, max_depth, ACC, COV, TALLY, MAXW,
+    PCOL, CCOL, TEX, blinn, two_sided, eps, thr, max_depth, add, ACC, COV, TALLY, MAXW,
 ):  # pragma: no cover  # fmt: skip
     """The whole wavefront loop of :meth:`Tracer._trace` for one sample per pixel, one
     pixel at a time, with no arrays between the steps: the camera ray
@@ -594,10 +602,12 @@ def _frame(
     arithmetic in the same order per pixel as the passes of the wavefront, so the same
     image.
 
-    For pixels ``first + j`` of ``ACC`` (colour, added to) and ``COV`` (1 added where the
-    camera ray hits): objects (mesh ``m`` ends before triangle ``tri_ends[m]``: a search
-    in a few numbers, not a gather from a table per triangle) are triangle meshes, opaque
-    and lit, with
+    For pixels ``first + j`` of ``ACC`` (colour) and ``COV`` (1 where the camera ray
+    hits, else 0), added to where ``add``, else written (the first sample: every pixel of
+    the range is written once, ``0.0 + sum``, the bits the sum added to zeros gives, so
+    that the arrays need no zeros first): objects (mesh ``m`` ends before triangle
+    ``tri_ends[m]``: a search in a few numbers, not a gather from a table per triangle)
+    are triangle meshes, opaque and lit, with
     ``OBJ[m] = (smooth, terminator correction, mirror, colour mode, texel base, texture
     width, texture rows)``, ``OBJF[m] = (opacity,
     reflectivity, specular exponent)``, the material rows ``AMB``, ``DIF``, ``SPE``, the
@@ -630,7 +640,7 @@ def _frame(
             tan_half, parallel_cam, pscale, V0, eye_mode0, escale0, bg, center,
             geom_base, tris, points, vnormals, fnormals, tri_ends, OBJ, OBJF, AMB, DIF,
             SPE, LA, LP, LD, LS, CAST, FACTOR, PCOL, CCOL, TEX, blinn, two_sided, eps, thr,
-            max_depth, ACC, COV, TALLY, MAXW,
+            max_depth, add, ACC, COV, TALLY, MAXW,
         )  # fmt: skip
 
 

@@ -159,7 +159,8 @@ class OnePassFrame:
                    geo.tri_offsets[1:], obj, objf, amb, dif, spe, la, lp, ld, ls, cast, factor,
                    pcol, ccol, tex, self.lighting.model == "blinn-phong",
                    bool(self.lighting.two_sided), float(geo.eps), self.min_weight,
-                   self.max_depth, acc[a:b], acc_cov[a:b], tally, maxw)  # fmt: skip
+                   self.max_depth, s > 0, acc[a:b], acc_cov[a:b], tally,
+                   maxw)  # fmt: skip
                 bar.update(b - a)
         total.seconds["frame"] = time.perf_counter() - t0
         tot = tally.sum(axis=0)

@@ -136,10 +136,13 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
                 raise ValueError(f"tile must be (k, n) with 0 <= k < n, got {tile!r}")
             jobs = jobs[k * len(jobs) // n : (k + 1) * len(jobs) // n]
             first, last = (jobs[0], min(jobs[-1] + block, n_pix)) if jobs else (0, 0)
+        fused = None if record_rays else self._fused_inputs()
         # Colour and coverage apart: the colour is the image without a copy when no alpha
-        # channel is asked for.
-        acc = np.zeros((last - first, 3))
-        acc_cov = np.zeros(last - first)
+        # channel is asked for. The one-pass frame writes every pixel of its first sample
+        # (no zeros needed); the wavefront adds each sample.
+        start = np.empty if fused is not None and jobs else np.zeros
+        acc = start((last - first, 3))
+        acc_cov = start(last - first)
         total = _Counts.new(record_rays)
         lock = threading.Lock()
 
@@ -172,7 +175,6 @@ class Tracer(Prepared, CameraRays, SurfaceShading, ShadowRays, SecondaryRays, On
             disable=not progress,
             leave=False,
         )
-        fused = None if record_rays else self._fused_inputs()
         try:
             if fused is not None and jobs:
                 self._fused(fused, w, h, first, last, jobs, block, samples, seed, threads,
