@@ -7,11 +7,11 @@ scenes: **direct** light with shadows (``max_depth=0``), a **mirror floor** (flo
 plot** (the sphere at resolution 100: 19,602 triangles).
 
 - **vislight**: the whole ``vl.raytrace(plotter, ...)`` call of a freshly built plot:
-  scene extraction from the plotter, Embree BVH build (the geometry cache is off while it
-  runs), tracing and shading (for these scenes the tracer's one-pass frame,
+  scene extraction from the plotter, Embree BVH build (the geometry and surface caches are
+  off while it runs), tracing and shading (for these scenes the tracer's one-pass frame,
   :func:`vislight.renderers.raytrace._kernels.frame`).
 - **vislight, second frame**: the same plot again after a camera move of a degree, the
-  geometry cache on (the BVH and the scene arrays reused): against Mitsuba's ``render``
+  caches on (the BVH and the scene arrays reused): against Mitsuba's ``render``
   alone.
 - **raw Embree**: every ray that render cast, recorded and replayed through the same
   Embree scene's compiled queries on every core (``bench_raytrace.replayer``:
@@ -194,10 +194,10 @@ def build_and_rays(tracer, record: list):
 def bench_scene(mirror: bool, repeats: int, resolution: int = 400) -> dict:
     """One scene, every contender interleaved (see the module's docstring).
 
-    ``vislight`` is a figure of a freshly built plot: the geometry cache is off while it
-    runs, so every call extracts the scene and builds its BVH, as the first figure of a
+    ``vislight`` is a figure of a freshly built plot: the geometry and surface caches are
+    off while it runs, so every call extracts the scene and builds its BVH, as the first figure of a
     new plot does. ``vislight_second_frame`` is the next frame of the same plot after a
-    camera move (the cache on: the BVH and scene arrays reused), to set against
+    camera move (the caches on: the BVH and scene arrays reused), to set against
     Mitsuba's ``render`` alone.
     """
     from vislight.plots import scene as extraction
