@@ -69,6 +69,10 @@ _CTC = "_vislight_color_tcoords"
 class SceneMesh:
     """One actor's surface in world coordinates.
 
+    Extracted from a plot (:meth:`Scene.from_plotter`), its ``points``, ``triangles``,
+    ``normals`` and ``face_normals`` can be read-only arrays that the next extraction of
+    the same unchanged polygon mesh shares (:data:`SURFACE_CACHE`): copy one to change it.
+
     Attributes
     ----------
     points : ndarray, shape (V, 3)
