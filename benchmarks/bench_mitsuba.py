@@ -195,8 +195,8 @@ def bench_scene(mirror: bool, repeats: int, resolution: int = 400) -> dict:
     """One scene, every contender interleaved (see the module's docstring).
 
     ``vislight`` is a figure of a freshly built plot: the geometry and surface caches are
-    off while it runs, so every call extracts the scene and builds its BVH, as the first figure of a
-    new plot does. ``vislight_second_frame`` is the next frame of the same plot after a
+    off while it runs, so every call extracts the scene and builds its BVH, as the first
+    figure of a new plot does. ``vislight_second_frame`` is the next frame of the same plot after a
     camera move (the caches on: the BVH and scene arrays reused), to set against
     Mitsuba's ``render`` alone.
     """
