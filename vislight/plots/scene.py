@@ -1438,7 +1438,7 @@ def _surface(
     # A polygon mesh seen before, unchanged (VTK's modified times): its triangles and
     # normals as extracted then (SURFACE_CACHE).
     key = _surface_key(surf, M, interpolation) if surf is ds else None
-    held = _held_surface(key, surf)
+    held = _held_surface(key)
     if held is not None:
         tris, of_poly, keep, pts, fn, normals, flat = held
     else:
@@ -1465,7 +1465,7 @@ def _surface(
             normals = np.divide(normals, nl, out=np.zeros_like(normals), where=nl > 0)
             flat = False
         if clean is surf:  # nothing dropped: kept for the next extraction
-            _hold_surface(key, surf, (tris, of_poly, keep, pts, fn, normals, flat))
+            _hold_surface(key, (tris, of_poly, keep, pts, fn, normals, flat))
         surf = clean
     back, front = bool(prop.GetBackfaceCulling()), bool(prop.GetFrontfaceCulling())
     if camera is not None and (back or front):
@@ -1573,23 +1573,24 @@ _SURFACE_LOCK = threading.Lock()
 
 def _surface_key(surf: Any, M: NDArray, interpolation: str) -> tuple | None:
     """What :data:`SURFACE_CACHE` finds a surface by: its points, polygons and point
-    normals (the VTK objects, held), their modified times, the matrix, the interpolation
-    (``None`` where the cache is off)."""
+    normals (the VTK objects, held), their modified times, and the entry's name in the
+    cache (their ids, the matrix, the interpolation); ``None`` where the cache is off."""
     if SURFACE_CACHE is None:
         return None
     sources = (surf.GetPoints(), surf.GetPolys(), surf.GetPointData().GetNormals())
     times = tuple(-1 if o is None else int(o.GetMTime()) for o in sources)
-    return sources, times, M.tobytes(), interpolation == "flat"
+    ident = (*(id(o) for o in sources), M.tobytes(), interpolation == "flat")
+    return sources, times, ident
 
 
-def _held_surface(key: tuple | None, surf: Any) -> tuple | None:
+def _held_surface(key: tuple | None) -> tuple | None:
     """The arrays :func:`_hold_surface` kept under ``key``, or ``None``."""
     cache = SURFACE_CACHE
     if key is None or cache is None:
         return None
-    sources, times, matrix, flat = key
+    sources, times, ident = key
     with _SURFACE_LOCK:
-        entry = cache.get(tuple(id(o) for o in sources) + (matrix, flat))
+        entry = cache.get(ident)
         if entry is None:
             return None
         held_sources, held_times, arrays, _ = entry
@@ -1597,16 +1598,16 @@ def _held_surface(key: tuple | None, surf: Any) -> tuple | None:
             a is not b for a, b in zip(held_sources, sources, strict=True)
         ):
             return None
-        cache.move_to_end(tuple(id(o) for o in sources) + (matrix, flat))
+        cache.move_to_end(ident)
         return arrays
 
 
-def _hold_surface(key: tuple | None, surf: Any, arrays: tuple) -> None:
+def _hold_surface(key: tuple | None, arrays: tuple) -> None:
     """Keep ``arrays`` (made read-only) under ``key`` in :data:`SURFACE_CACHE`."""
     cache = SURFACE_CACHE
     if key is None or cache is None:
         return
-    sources, times, matrix, flat = key
+    sources, times, ident = key
     size = 0
     for a in arrays:
         if isinstance(a, np.ndarray):
@@ -1614,7 +1615,6 @@ def _hold_surface(key: tuple | None, surf: Any, arrays: tuple) -> None:
             size += a.nbytes
     size += sum(1024 * int(o.GetActualMemorySize()) for o in sources if o is not None)
     with _SURFACE_LOCK:
-        ident = tuple(id(o) for o in sources) + (matrix, flat)
         cache[ident] = (sources, times, arrays, size)
         cache.move_to_end(ident)
         while len(cache) > 1 and sum(e[3] for e in cache.values()) > SURFACE_CACHE_BYTES:
